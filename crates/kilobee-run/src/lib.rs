@@ -1,0 +1,43 @@
+//! Runs of kilobee: a scenario file in, tidy output files out, the same for
+//! every level.
+//!
+//! - [`scenario`]: the TOML scenario format, validated into a typed [`Scenario`]
+//!   (unknown keys are errors; every default is filled in and written back).
+//! - [`run`](mod@run): replicates in parallel, each with its own random stream from
+//!   `(seed, replicate)`, streamed to `timeseries.csv` in replicate order, and
+//!   the stationary [`Summary`].
+//! - [`output`]: files written under a temporary name and renamed when complete.
+//!
+//! # Example
+//!
+//! ```
+//! use kilobee_run::{Overrides, Scenario, run::run};
+//!
+//! let text = r#"
+//!     level = "well-mixed"
+//!     seed = 7
+//!     replicates = 4
+//!     [model]
+//!     lambda = 0.6
+//!     sites = [ { quality = 7, discovery = 0.3 }, { quality = 10, discovery = 0.3 } ]
+//!     [time]
+//!     steps = 100
+//!     transient = 50
+//! "#;
+//! let scenario = Scenario::from_toml(text, "example.toml", &Overrides::default())?;
+//! let mut csv = Vec::new();
+//! let summary = run(&scenario, &mut csv, &|| {})?;
+//! assert_eq!(summary.replicates, 4);
+//! assert_eq!(summary.stationary.mean.len(), 3);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+pub mod output;
+pub mod run;
+pub mod scenario;
+
+pub use run::{RunError, Summary};
+pub use scenario::{Level, Overrides, Scenario, ScenarioError};
+
+/// The kilobee version written into every output.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -1,0 +1,317 @@
+//! The scenario file: one TOML file drives every level.
+//!
+//! ```toml
+//! level = "well-mixed"        # mean-field | well-mixed
+//! seed = 7                    # default 1
+//! replicates = 100            # default 1
+//! [model]
+//! lambda = 0.6                # required
+//! dance = "geometric"         # or "fixed"; default "geometric"
+//! sites = [ { quality = 7, discovery = 0.3 }, { quality = 10, discovery = 0.3 } ]
+//! [swarm]
+//! n = 35                      # default 35
+//! initial = [5, 15, 15]       # agents in states 0, 1, .., k; default all uncommitted
+//! engine = "counts"           # or "agents"; default "counts"
+//! [time]
+//! steps = 300                 # default 300
+//! transient = 50              # default 50
+//! ```
+//!
+//! Unknown keys are errors. [`Scenario::to_toml`] writes the resolved scenario
+//! (every default filled in, plus `kilobee_version`), which reads back to the
+//! same scenario.
+
+use kilobee_model::{Dance, Model, ParamError, Site, Swarm};
+use kilobee_swarm::well_mixed::{EngineKind, MAX_AGENTS};
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// Level of realism a run simulates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Level {
+    /// Galla's deterministic equations (one trajectory, no replicates).
+    MeanField,
+    /// N stochastic agents that all see the global fractions.
+    WellMixed,
+}
+
+impl Level {
+    pub fn name(self) -> &'static str {
+        match self {
+            Level::MeanField => "mean-field",
+            Level::WellMixed => "well-mixed",
+        }
+    }
+}
+
+/// Largest replicate count a run accepts.
+pub const MAX_REPLICATES: u64 = 10_000_000;
+/// Largest step count a run accepts.
+pub const MAX_STEPS: u64 = 1_000_000_000;
+/// Largest swarm: fractions `n_j / N` stay exact in f64.
+pub const MAX_N: u64 = 1 << 50;
+
+/// Why a scenario could not be read.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ScenarioError {
+    /// Malformed TOML, an unknown key or a value of the wrong type.
+    #[error("{file}:{line}:{column}: {message}")]
+    Syntax { file: String, line: usize, column: usize, message: String },
+    /// A value outside its allowed range.
+    #[error("{file}: {error}")]
+    Param { file: String, error: ParamError },
+}
+
+/// Values given on the command line, which take precedence over the file.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Overrides {
+    pub level: Option<Level>,
+    pub seed: Option<u64>,
+    pub replicates: Option<u64>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileScenario {
+    level: Option<Level>,
+    seed: Option<u64>,
+    replicates: Option<u64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    kilobee_version: Option<String>,
+    model: FileModel,
+    #[serde(default)]
+    swarm: FileSwarm,
+    #[serde(default)]
+    time: FileTime,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileModel {
+    lambda: f64,
+    dance: Option<Dance>,
+    sites: Vec<FileSite>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileSite {
+    quality: f64,
+    discovery: f64,
+}
+
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileSwarm {
+    n: Option<u64>,
+    initial: Option<Vec<u64>>,
+    engine: Option<EngineKind>,
+}
+
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileTime {
+    steps: Option<u64>,
+    transient: Option<u64>,
+}
+
+/// A validated scenario with every default resolved.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    pub level: Level,
+    pub seed: u64,
+    /// Replicates to run (mean field always runs one trajectory).
+    pub replicates: u64,
+    pub model: Model,
+    pub swarm: Swarm,
+    pub engine: EngineKind,
+    /// Steps after the initial state: the run records steps 0..=steps.
+    pub steps: u64,
+    /// Steps before `transient` are left out of the stationary statistics.
+    pub transient: u64,
+}
+
+fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rfind('\n').map_or(before.len(), |i| before.len() - i - 1) + 1;
+    (line, column)
+}
+
+impl Scenario {
+    /// Parses and validates a scenario; `file` names it in error messages.
+    ///
+    /// # Errors
+    ///
+    /// [`ScenarioError::Syntax`] with line and column for malformed TOML,
+    /// unknown keys and wrong types; [`ScenarioError::Param`] naming the field,
+    /// value and allowed range for values out of range.
+    pub fn from_toml(text: &str, file: &str, overrides: &Overrides) -> Result<Self, ScenarioError> {
+        let raw: FileScenario = toml::from_str(text).map_err(|e| {
+            let (line, column) = e.span().map_or((1, 1), |s| line_column(text, s.start));
+            ScenarioError::Syntax { file: file.to_string(), line, column, message: e.message().trim().to_string() }
+        })?;
+        Self::resolve(raw, overrides).map_err(|error| ScenarioError::Param { file: file.to_string(), error })
+    }
+
+    fn resolve(raw: FileScenario, overrides: &Overrides) -> Result<Self, ParamError> {
+        let dance = raw.model.dance.unwrap_or(Dance::Geometric);
+        let sites = raw.model.sites.iter().map(|s| Site::new(s.quality, s.discovery)).collect();
+        let model = Model::new(sites, raw.model.lambda, dance)?;
+        let replicates = overrides.replicates.or(raw.replicates).unwrap_or(1);
+        if !(1..=MAX_REPLICATES).contains(&replicates) {
+            return Err(ParamError::new("replicates", replicates, format!("[1, {MAX_REPLICATES}]")));
+        }
+        let n = raw.swarm.n.unwrap_or(35);
+        if !(1..=MAX_N).contains(&n) {
+            return Err(ParamError::new("swarm.n", n, format!("[1, {MAX_N}]")));
+        }
+        let swarm = match raw.swarm.initial {
+            Some(initial) => Swarm::new(n, initial, model.k())?,
+            None => Swarm::uncommitted(n, model.k())?,
+        };
+        let engine = raw.swarm.engine.unwrap_or_default();
+        if engine == EngineKind::Agents && n > MAX_AGENTS {
+            return Err(ParamError::new(
+                "swarm.n",
+                n,
+                format!("[1, {MAX_AGENTS}] with swarm.engine = \"agents\" (\"counts\" has no such limit)"),
+            ));
+        }
+        let steps = raw.time.steps.unwrap_or(300);
+        if !(1..=MAX_STEPS).contains(&steps) {
+            return Err(ParamError::new("time.steps", steps, format!("[1, {MAX_STEPS}]")));
+        }
+        let transient = raw.time.transient.unwrap_or(50.min(steps));
+        if transient > steps {
+            return Err(ParamError::new("time.transient", transient, format!("[0, time.steps = {steps}]")));
+        }
+        Ok(Scenario {
+            level: overrides.level.or(raw.level).unwrap_or(Level::WellMixed),
+            seed: overrides.seed.or(raw.seed).unwrap_or(1),
+            replicates,
+            model,
+            swarm,
+            engine,
+            steps,
+            transient,
+        })
+    }
+
+    /// Replicates actually run: mean field is deterministic and runs once.
+    pub fn effective_replicates(&self) -> u64 {
+        match self.level {
+            Level::MeanField => 1,
+            Level::WellMixed => self.replicates,
+        }
+    }
+
+    /// The resolved scenario as TOML, with the kilobee version.
+    pub fn to_toml(&self) -> String {
+        let raw = FileScenario {
+            level: Some(self.level),
+            seed: Some(self.seed),
+            replicates: Some(self.replicates),
+            kilobee_version: Some(crate::VERSION.to_string()),
+            model: FileModel {
+                lambda: self.model.lambda(),
+                dance: Some(self.model.dance()),
+                sites: self.model.sites().iter().map(|s| FileSite { quality: s.quality, discovery: s.discovery }).collect(),
+            },
+            swarm: FileSwarm { n: Some(self.swarm.n()), initial: Some(self.swarm.initial().to_vec()), engine: Some(self.engine) },
+            time: FileTime { steps: Some(self.steps), transient: Some(self.transient) },
+        };
+        toml::to_string(&raw).expect("a scenario always serialises")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const STUDY: &str = r#"
+level = "well-mixed"
+seed = 7
+replicates = 100
+[model]
+lambda = 0.6
+dance = "geometric"
+sites = [ { quality = 7, discovery = 0.3 }, { quality = 10, discovery = 0.3 } ]
+[swarm]
+n = 35
+initial = [5, 15, 15]
+[time]
+steps = 300
+transient = 50
+"#;
+
+    fn parse(text: &str) -> Result<Scenario, ScenarioError> {
+        Scenario::from_toml(text, "s.toml", &Overrides::default())
+    }
+
+    #[test]
+    fn study_scenario_and_round_trip() {
+        let s = parse(STUDY).unwrap();
+        assert_eq!(s.replicates, 100);
+        assert_eq!(s.swarm.initial(), &[5, 15, 15]);
+        assert_eq!(s.engine, EngineKind::Counts);
+        let again = parse(&s.to_toml()).unwrap();
+        assert_eq!(again, s);
+        assert!(s.to_toml().contains("kilobee_version"));
+    }
+
+    #[test]
+    fn defaults() {
+        let s = parse("[model]\nlambda = 0.5\nsites = [{ quality = 7, discovery = 0.3 }]\n").unwrap();
+        assert_eq!((s.level, s.seed, s.replicates, s.steps, s.transient), (Level::WellMixed, 1, 1, 300, 50));
+        assert_eq!(s.swarm.initial(), &[35, 0]);
+        assert_eq!(s.model.dance(), Dance::Geometric);
+    }
+
+    #[test]
+    fn overrides_win() {
+        let o = Overrides { level: Some(Level::MeanField), seed: Some(9), replicates: Some(3) };
+        let s = Scenario::from_toml(STUDY, "s.toml", &o).unwrap();
+        assert_eq!((s.level, s.seed, s.replicates), (Level::MeanField, 9, 3));
+        assert_eq!(s.effective_replicates(), 1);
+        let o = Overrides { replicates: Some(0), ..Overrides::default() };
+        let e = Scenario::from_toml(STUDY, "s.toml", &o).unwrap_err();
+        assert_eq!(e.to_string(), "s.toml: replicates = 0: allowed [1, 10000000]");
+    }
+
+    #[test]
+    fn syntax_errors_point_at_the_line() {
+        let e = parse("level = \"well-mixed\"\n[model]\nlambda = \n").unwrap_err();
+        let ScenarioError::Syntax { line, .. } = e else { panic!("{e}") };
+        assert_eq!(line, 3);
+        let e = parse(&STUDY.replace("n = 35", "n = 35\ncolour = 3")).unwrap_err();
+        assert!(e.to_string().contains("s.toml:11:") && e.to_string().contains("colour"), "{e}");
+        let e = parse(&STUDY.replace("\"well-mixed\"", "\"quantum\"")).unwrap_err();
+        assert!(e.to_string().contains("s.toml:2:") && e.to_string().contains("mean-field"), "{e}");
+        let e = parse(&STUDY.replace("lambda = 0.6", "lambda = \"high\"")).unwrap_err();
+        assert!(e.to_string().contains("s.toml:6:"), "{e}");
+        assert!(!e.to_string().contains('\n'), "one line: {e}");
+    }
+
+    #[test]
+    fn range_errors_name_the_field() {
+        let cases = [
+            ("lambda = 0.6", "lambda = 1.6", "model.lambda = 1.6"),
+            ("quality = 7,", "quality = 0,", "model.sites.0.quality = 0"),
+            ("initial = [5, 15, 15]", "initial = [5, 15, 16]", "swarm.initial = [5, 15, 16]"),
+            ("transient = 50", "transient = 500", "time.transient = 500"),
+            ("steps = 300", "steps = 0", "time.steps = 0"),
+            ("n = 35", "n = 0", "swarm.n = 0"),
+        ];
+        for (from, to, expect) in cases {
+            let e = parse(&STUDY.replace(from, to)).unwrap_err();
+            assert!(matches!(e, ScenarioError::Param { .. }), "{e}");
+            assert!(e.to_string().contains(expect), "{e}");
+        }
+        let fixed = STUDY.replace("\"geometric\"", "\"fixed\"").replace("quality = 7,", "quality = 7.5,");
+        assert!(parse(&fixed).unwrap_err().to_string().contains("whole number"));
+        let huge = STUDY.replace("n = 35", "n = 2000000000").replace("initial = [5, 15, 15]", "engine = \"agents\"");
+        assert!(parse(&huge).unwrap_err().to_string().contains("swarm.engine"));
+    }
+}

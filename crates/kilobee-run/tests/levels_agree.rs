@@ -1,0 +1,107 @@
+//! Cross-level agreement: the well-mixed swarm against the mean field, and the
+//! run's output against thread count and a pinned seed.
+
+use kilobee_meanfield::stationary;
+use kilobee_run::{Overrides, Scenario, run::run};
+
+fn scenario(level: &str, dance: &str, pi: [f64; 2], lambda: f64, n: u64, replicates: u64, steps: u64, transient: u64) -> Scenario {
+    let third = n / 3;
+    let text = format!(
+        r#"
+level = "{level}"
+seed = 11
+replicates = {replicates}
+[model]
+lambda = {lambda}
+dance = "{dance}"
+sites = [ {{ quality = 7, discovery = {} }}, {{ quality = 10, discovery = {} }} ]
+[swarm]
+n = {n}
+initial = [{}, {third}, {third}]
+[time]
+steps = {steps}
+transient = {transient}
+"#,
+        pi[0],
+        pi[1],
+        n - 2 * third
+    );
+    Scenario::from_toml(&text, "test.toml", &Overrides::default()).unwrap()
+}
+
+#[test]
+fn large_well_mixed_swarm_matches_the_mean_field() {
+    // N = 10^6: finite-size bias of the stationary mean is O(1/N) ~ 1e-6, far
+    // below the tolerance, which is 5 standard errors of the mean (from the
+    // spread of the replicates' time averages) plus 1e-5. Fixed dances start as
+    // synchronised cohorts whose echo decays slowly (period ~ q, still ~1e-4 at
+    // step 400 for lambda = 0.9), hence their longer transient.
+    for dance in ["geometric", "fixed"] {
+        for pi in [[0.3, 0.3], [0.4, 0.2]] {
+            for lambda in [0.0, 0.3, 0.6, 0.9] {
+                let (steps, transient) = if dance == "fixed" { (2500, 1500) } else { (600, 200) };
+                let s = scenario("well-mixed", dance, pi, lambda, 1_000_000, 8, steps, transient);
+                let summary = run(&s, &mut std::io::sink(), &|| {}).unwrap();
+                let exact = stationary(&s.model);
+                let sem = summary.stationary.sem.clone().unwrap();
+                for j in 0..3 {
+                    let diff = (summary.stationary.mean[j] - exact.f[j]).abs();
+                    let tol = 5.0 * sem[j] + 1e-5;
+                    assert!(diff < tol, "{dance} {pi:?} lambda {lambda} f_{j}: {} vs {} (sem {})", summary.stationary.mean[j], exact.f[j], sem[j]);
+                }
+                let q = (summary.consensus.mean - exact.consensus).abs();
+                assert!(q < 5.0 * summary.consensus.sem.unwrap() + 3e-5, "{dance} {pi:?} {lambda}: Q");
+            }
+        }
+    }
+}
+
+#[test]
+fn mean_field_level_is_the_ode_stationary_point() {
+    let s = scenario("mean-field", "geometric", [0.3, 0.3], 0.6, 35, 1, 3000, 2500);
+    let summary = run(&s, &mut std::io::sink(), &|| {}).unwrap();
+    let exact = stationary(&s.model);
+    for j in 0..3 {
+        assert!((summary.stationary.mean[j] - exact.f[j]).abs() < 1e-8);
+        assert!(summary.stationary.std[j] < 1e-8);
+    }
+}
+
+fn output_with_threads(s: &Scenario, threads: usize) -> (Vec<u8>, String) {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    pool.install(|| {
+        let mut buf = Vec::new();
+        let summary = run(s, &mut buf, &|| {}).unwrap();
+        (buf, serde_json::to_string(&summary).unwrap())
+    })
+}
+
+#[test]
+fn output_is_identical_for_any_thread_count() {
+    for engine_dance in [("counts", "fixed"), ("agents", "geometric")] {
+        let mut s = scenario("well-mixed", engine_dance.1, [0.3, 0.3], 0.6, 35, 150, 200, 50);
+        s.engine = if engine_dance.0 == "agents" {
+            kilobee_swarm::well_mixed::EngineKind::Agents
+        } else {
+            kilobee_swarm::well_mixed::EngineKind::Counts
+        };
+        let one = output_with_threads(&s, 1);
+        let three = output_with_threads(&s, 3);
+        assert!(one == three, "{engine_dance:?}: output differs between 1 and 3 threads");
+    }
+}
+
+#[test]
+fn value_stability_of_a_run() {
+    // Pinned: the stationary summary of a small fixed-seed run. Any change to
+    // the random streams, the engines or the statistics shows up here.
+    let s = scenario("well-mixed", "geometric", [0.3, 0.3], 0.6, 35, 4, 100, 50);
+    let (csv, json) = output_with_threads(&s, 2);
+    let text = String::from_utf8(csv).unwrap();
+    let last = text.lines().last().unwrap().to_string();
+    let summary: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let got = format!("{last} | {} | {}", summary["stationary"]["mean"], summary["consensus"]["mean"]);
+    assert_eq!(got, PINNED);
+}
+
+const PINNED: &str = "3,100,0.14285714285714285,0.4,0.45714285714285713 | [0.14019607843137255,0.2840336134453782,0.5757703081232493] | 0.007703081232492998";
