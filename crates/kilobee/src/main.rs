@@ -1,0 +1,67 @@
+//! `kilobee`: the command-line front end. A thin layer over the library crates:
+//! it parses flags, maps errors to exit codes (2 = bad input, 1 = failure) and
+//! shows progress.
+
+mod mean_field;
+mod run;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Honeybee-like collective decisions in Kilobot swarms.
+#[derive(Debug, Parser)]
+#[command(name = "kilobee", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run a scenario file at any level; write timeseries.csv, summary.json, scenario.toml.
+    Run(run::RunArgs),
+    /// Galla's mean-field equations: stationary states, crossover, integration, phase grids.
+    #[command(subcommand)]
+    MeanField(mean_field::MeanFieldCommand),
+}
+
+/// Input the user can fix: exit code 2.
+#[derive(Debug)]
+pub struct BadInput(pub String);
+
+impl std::fmt::Display for BadInput {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for BadInput {}
+
+/// Shorthand for a bad-input error.
+pub fn bad(msg: impl Into<String>) -> anyhow::Error {
+    anyhow::Error::new(BadInput(msg.into()))
+}
+
+fn is_bad_input(e: &anyhow::Error) -> bool {
+    e.downcast_ref::<BadInput>().is_some()
+        || e.downcast_ref::<kilobee_run::ScenarioError>().is_some()
+        || e.downcast_ref::<kilobee_model::ParamError>().is_some()
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run(args) => run::run(args),
+        Command::MeanField(cmd) => mean_field::run(cmd),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            // One line: the chain joined, most specific last.
+            let msg: Vec<String> = e.chain().map(|c| c.to_string()).collect();
+            eprintln!("error: {}", msg.join(": "));
+            ExitCode::from(if is_bad_input(&e) { 2 } else { 1 })
+        }
+    }
+}

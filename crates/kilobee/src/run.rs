@@ -1,0 +1,104 @@
+//! `kilobee run`.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::{Args, ValueEnum};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use kilobee_run::output::OutputDir;
+use kilobee_run::{Level, Overrides, Scenario};
+
+use crate::bad;
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum LevelArg {
+    MeanField,
+    WellMixed,
+}
+
+impl From<LevelArg> for Level {
+    fn from(l: LevelArg) -> Level {
+        match l {
+            LevelArg::MeanField => Level::MeanField,
+            LevelArg::WellMixed => Level::WellMixed,
+        }
+    }
+}
+
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Scenario file (TOML).
+    scenario: PathBuf,
+    /// Output directory (created if needed; files in it are replaced).
+    #[arg(long)]
+    out: PathBuf,
+    /// Level to run, overriding the file's `level`.
+    #[arg(long, value_enum)]
+    level: Option<LevelArg>,
+    /// Seed, overriding the file's `seed`.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Replicates, overriding the file's `replicates`.
+    #[arg(long)]
+    replicates: Option<u64>,
+    /// Worker threads (default: all cores). Output does not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+pub fn run(args: RunArgs) -> Result<()> {
+    let file = args.scenario.display().to_string();
+    let text = std::fs::read_to_string(&args.scenario).map_err(|e| bad(format!("cannot read scenario {file}: {e}")))?;
+    let overrides = Overrides { level: args.level.map(Level::from), seed: args.seed, replicates: args.replicates };
+    let scenario = Scenario::from_toml(&text, &file, &overrides)?;
+    if let Some(threads) = args.threads {
+        if threads == 0 {
+            return Err(bad("--threads = 0: allowed an integer >= 1"));
+        }
+        rayon::ThreadPoolBuilder::new().num_threads(threads).build_global().context("starting worker threads")?;
+    }
+
+    let replicates = scenario.effective_replicates();
+    let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::with_draw_target(Some(replicates), ProgressDrawTarget::stderr()) };
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} replicates, {elapsed} elapsed, ETA {eta}").expect("valid template"),
+    );
+
+    let mut out = OutputDir::create(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
+    let summary = {
+        let mut ts = out.file("timeseries.csv")?;
+        let summary = kilobee_run::run::run(&scenario, &mut ts, &|| bar.inc(1))?;
+        ts.flush()?;
+        summary
+    };
+    bar.finish_and_clear();
+    {
+        let mut w = out.file("summary.json")?;
+        serde_json::to_writer_pretty(&mut w, &summary)?;
+        writeln!(w)?;
+        w.flush()?;
+    }
+    {
+        let mut w = out.file("scenario.toml")?;
+        w.write_all(scenario.to_toml().as_bytes())?;
+        w.flush()?;
+    }
+    out.commit().with_context(|| format!("writing {}", args.out.display()))?;
+
+    let fmt = |v: &[f64]| v.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>().join(", ");
+    println!(
+        "{} run, seed {}, {} replicate(s): stationary f = [{}], Q = {:.4} (std {:.4})",
+        summary.level,
+        summary.seed,
+        summary.replicates,
+        fmt(&summary.stationary.mean),
+        summary.consensus.mean,
+        summary.consensus.std
+    );
+    println!("wrote {}/{{timeseries.csv, summary.json, scenario.toml}}", args.out.display());
+    Ok(())
+}

@@ -1,0 +1,162 @@
+//! The `kilobee` command end to end: outputs, formats, exit codes.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn kilobee(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_kilobee")).args(args).output().expect("kilobee runs")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let p = std::env::temp_dir().join(format!("kilobee-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&p);
+    p
+}
+
+fn scenarios() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn stationary_json_shape() {
+    let o = kilobee(&["mean-field", "stationary", "--quality", "7,10", "--discovery", "0.3,0.3", "--lambda", "0.6", "--format", "json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let f: Vec<f64> = v["f"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    assert_eq!(f.len(), 3);
+    assert!((f.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+    assert!((v["consensus"].as_f64().unwrap() - (f[2] - 2.0 * f[1])).abs() < 1e-12);
+    assert_eq!(v["stable"], serde_json::Value::Bool(true));
+}
+
+#[test]
+fn crossover_json_shape() {
+    let o = kilobee(&["mean-field", "crossover", "--quality", "7,10", "--discovery", "0.3,0.3", "--format", "json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let l = v["lambda_star"].as_f64().unwrap();
+    assert!(l > 0.0 && l < 1.0);
+    let o = kilobee(&["mean-field", "crossover", "--quality", "10,10", "--discovery", "0.3,0.3", "--format", "json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["lambda_star"].is_null());
+    assert_eq!(v["regime"], "never-strong");
+}
+
+#[test]
+fn run_writes_the_three_files() {
+    let out = scratch("run");
+    let scenario = scenarios().join("symmetric.toml");
+    let o = kilobee(&["run", scenario.to_str().unwrap(), "--out", out.to_str().unwrap(), "--replicates", "6", "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let ts = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    assert!(ts.starts_with("replicate,step,f_0,f_1,f_2\n0,0,"));
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in ["level", "seed", "replicates", "stationary", "consensus", "outcomes"] {
+        assert!(summary.get(key).is_some(), "summary.json lacks {key}");
+    }
+    assert_eq!(summary["replicates"], 6);
+    assert_eq!(summary["stationary"]["mean"].as_array().unwrap().len(), 3);
+    let resolved = std::fs::read_to_string(out.join("scenario.toml")).unwrap();
+    assert!(resolved.contains("replicates = 6") && resolved.contains("kilobee_version"));
+    // The resolved scenario reproduces the run byte for byte, with other threads.
+    let again = scratch("again");
+    let o = kilobee(&["run", out.join("scenario.toml").to_str().unwrap(), "--out", again.to_str().unwrap(), "--threads", "1", "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in ["timeseries.csv", "summary.json", "scenario.toml"] {
+        assert_eq!(std::fs::read(out.join(f)).unwrap(), std::fs::read(again.join(f)).unwrap(), "{f}");
+    }
+    let names: Vec<String> = std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    assert_eq!(names.len(), 3, "{names:?}");
+    std::fs::remove_dir_all(&out).unwrap();
+    std::fs::remove_dir_all(&again).unwrap();
+}
+
+#[test]
+fn mean_field_level_from_the_same_file() {
+    let out = scratch("mf");
+    let scenario = scenarios().join("asymmetric.toml");
+    let o = kilobee(&["run", scenario.to_str().unwrap(), "--out", out.to_str().unwrap(), "--level", "mean-field"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["level"], "mean-field");
+    assert_eq!(summary["replicates"], 1);
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+fn assert_bad_input(args: &[&str], expect: &str) {
+    let o = kilobee(args);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains(expect), "{args:?}: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+}
+
+#[test]
+fn bad_input_exits_2_with_one_line_and_no_output() {
+    let dir = scratch("bad");
+    std::fs::create_dir_all(&dir).unwrap();
+    let write = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let good = std::fs::read_to_string(scenarios().join("symmetric.toml")).unwrap();
+    let cases = [
+        (write("lambda.toml", &good.replace("lambda = 0.6", "lambda = 1.5")), "model.lambda = 1.5: allowed [0, 1]"),
+        (write("syntax.toml", &good.replace("lambda = 0.6", "lambda = 0.6 0.7")), ":"),
+        (write("unknown.toml", &good.replace("[swarm]", "[swarm]\nspeed = 3")), "unknown field `speed`"),
+        (write("initial.toml", &good.replace("[5, 15, 15]", "[5, 15]")), "swarm.initial"),
+    ];
+    for (i, (file, expect)) in cases.iter().enumerate() {
+        let out = dir.join(format!("out{i}"));
+        assert_bad_input(&["run", file, "--out", out.to_str().unwrap()], expect);
+        assert!(!out.exists(), "{file}: output left behind");
+    }
+    let out = dir.join("out");
+    let out = out.to_str().unwrap();
+    assert_bad_input(&["run", &cases[0].0.replace("lambda", "missing"), "--out", out], "cannot read scenario");
+    assert_bad_input(&["run", &scenarios().join("symmetric.toml").to_string_lossy(), "--out", out, "--replicates", "0"], "replicates = 0");
+    assert_bad_input(
+        &["mean-field", "stationary", "--quality", "7,10", "--discovery", "0.6,0.6", "--lambda", "0.5"],
+        "--discovery",
+    );
+    assert_bad_input(&["mean-field", "stationary", "--quality", "7,0.5", "--discovery", "0.3,0.3", "--lambda", "0.5"], "--quality (site 2) = 0.5");
+    assert_bad_input(&["mean-field", "stationary", "--quality", "7,10", "--discovery", "0.3", "--lambda", "0.5"], "--discovery has 1 values");
+    assert_bad_input(&["mean-field", "stationary", "--quality", "7,10", "--discovery", "0.3,0.3", "--lambda", "2"], "--lambda = 2");
+    assert_bad_input(&["mean-field", "phase", "--quality", "7,10", "--s-max", "0.7"], "s = 0.7");
+    assert_bad_input(
+        &["mean-field", "integrate", "--quality", "7,10", "--discovery", "0.3,0.3", "--lambda", "0.5", "--initial", "0.5,0.5,0.5"],
+        "--initial",
+    );
+    // clap's own usage errors also exit 2
+    let o = kilobee(&["mean-field", "stationary", "--quality", "x"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!Path::new(out).exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn integrate_and_phase_write_csv_files() {
+    let dir = scratch("csv");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("traj.csv");
+    let o = kilobee(&["mean-field", "integrate", "--quality", "7,10", "--discovery", "0.3,0.3", "--lambda", "0.6", "--t-end", "10", "--out", path.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(text.lines().next(), Some("t,f_0,f_1,f_2"));
+    assert_eq!(text.lines().count(), 12);
+    let path = dir.join("phase.csv");
+    let o = kilobee(&["mean-field", "phase", "--quality", "7,10", "--weights", "2,1", "--s-steps", "3", "--lambda-steps", "4", "--out", path.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(text.lines().next(), Some("s,lambda,pi_1,pi_2,f_0,f_1,f_2,consensus,stable"));
+    assert_eq!(text.lines().count(), 13);
+    let o = kilobee(&["mean-field", "crossover-curve", "--quality", "7,10", "--qualities", "5,7", "--s-min", "0.1", "--s-max", "0.3", "--s-steps", "3"]);
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert_eq!(text.lines().next(), Some("quality,s,pi_1,pi_2,lambda_star,regime"));
+    assert_eq!(text.lines().count(), 7);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
