@@ -53,15 +53,8 @@ const A: [[f64; 6]; 7] = [
     [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
 ];
 /// Fifth- minus fourth-order weights: the local error estimate.
-const E: [f64; 7] = [
-    71.0 / 57600.0,
-    0.0,
-    -71.0 / 16695.0,
-    71.0 / 1920.0,
-    -17253.0 / 339200.0,
-    22.0 / 525.0,
-    -1.0 / 40.0,
-];
+const E: [f64; 7] =
+    [71.0 / 57600.0, 0.0, -71.0 / 16695.0, 71.0 / 1920.0, -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0];
 
 impl Dopri5 {
     /// Integrates `dy/dt = rhs(t, y)` from `(t0, y0)` and calls `out(t, y)` at
@@ -239,7 +232,13 @@ mod tests {
         assert_eq!(v[1], vec![1.0]);
         let e = Dopri5::default().solve(|_, y, dy| dy[0] = -y[0], 0.0, &[1.0], &[1.0, 0.5], |_, _| {});
         assert!(matches!(e, Err(OdeError::Times(..))));
-        let e = Dopri5 { max_steps: 3, ..Dopri5::default() }.solve(|_, y, dy| dy[0] = -y[0], 0.0, &[1.0], &[100.0], |_, _| {});
+        let e = Dopri5 { max_steps: 3, ..Dopri5::default() }.solve(
+            |_, y, dy| dy[0] = -y[0],
+            0.0,
+            &[1.0],
+            &[100.0],
+            |_, _| {},
+        );
         assert!(matches!(e, Err(OdeError::MaxSteps { .. })));
     }
 }

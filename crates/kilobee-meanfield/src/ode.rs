@@ -41,7 +41,12 @@ pub fn rhs(model: &Model, y: &[f64], dy: &mut [f64]) {
 ///
 /// O(k) per right-hand-side evaluation; the number of steps depends on the
 /// tolerances and not on the number of output times beyond one step each.
-pub fn integrate(model: &Model, initial: &[f64], times: &[f64], solver: &Dopri5) -> Result<Vec<Vec<f64>>, IntegrateError> {
+pub fn integrate(
+    model: &Model,
+    initial: &[f64],
+    times: &[f64],
+    solver: &Dopri5,
+) -> Result<Vec<Vec<f64>>, IntegrateError> {
     check_initial(initial, model.k())?;
     let mut out = Vec::with_capacity(times.len());
     solver.solve(

@@ -120,7 +120,13 @@ pub struct CurvePoint {
 /// # Complexity
 ///
 /// One [`crossover`] (~560 stationary solves) per point.
-pub fn crossover_curve(model: &Model, site: usize, qualities: &[f64], family: &Family, s: &[f64]) -> Result<Vec<CurvePoint>, ParamError> {
+pub fn crossover_curve(
+    model: &Model,
+    site: usize,
+    qualities: &[f64],
+    family: &Family,
+    s: &[f64],
+) -> Result<Vec<CurvePoint>, ParamError> {
     if site == 0 || site > model.k() {
         return Err(ParamError::new("site", site, format!("a site number in [1, {}]", model.k())));
     }

@@ -123,12 +123,10 @@ fn generic_point(model: &Model) -> Vec<f64> {
     let x = if lo == hi { lo } else { x };
     // The site with the smallest r_j - lambda x is the ill-conditioned one (near
     // lambda = 1 its denominator cancels): give it the remainder 1 - sum instead.
-    let stiff = (1..=model.k())
-        .filter(|&j| spont * sites[j - 1].discovery > 0.0)
-        .min_by(|&i, &j| {
-            let den = |j: usize| 1.0 / sites[j - 1].quality - lambda * x;
-            den(i).total_cmp(&den(j))
-        });
+    let stiff = (1..=model.k()).filter(|&j| spont * sites[j - 1].discovery > 0.0).min_by(|&i, &j| {
+        let den = |j: usize| 1.0 / sites[j - 1].quality - lambda * x;
+        den(i).total_cmp(&den(j))
+    });
     fractions_at(model, x, stiff)
 }
 
@@ -166,10 +164,7 @@ fn imitation_points(model: &Model) -> impl Iterator<Item = Vec<f64>> + '_ {
             return None;
         }
         // Sites with discovery need r_m > lambda x = r_j to stay positive.
-        let blocked = model
-            .sites()
-            .iter()
-            .any(|s| spont * s.discovery > 0.0 && 1.0 / s.quality <= 1.0 / site.quality);
+        let blocked = model.sites().iter().any(|s| spont * s.discovery > 0.0 && 1.0 / s.quality <= 1.0 / site.quality);
         if blocked {
             return None;
         }
@@ -197,7 +192,11 @@ mod tests {
 
     #[test]
     fn lambda_zero_closed_form() {
-        for (q, pi) in [(vec![7.0, 10.0], vec![0.3, 0.3]), (vec![7.0, 10.0], vec![0.4, 0.2]), (vec![2.0, 3.0, 50.0], vec![0.1, 0.5, 0.01])] {
+        for (q, pi) in [
+            (vec![7.0, 10.0], vec![0.3, 0.3]),
+            (vec![7.0, 10.0], vec![0.4, 0.2]),
+            (vec![2.0, 3.0, 50.0], vec![0.1, 0.5, 0.01]),
+        ] {
             let s = stationary(&model(&q, &pi, 0.0));
             let f0 = 1.0 / (1.0 + q.iter().zip(&pi).map(|(q, p)| q * p).sum::<f64>());
             let mut expect = vec![f0];
@@ -268,7 +267,9 @@ mod tests {
         let l = m.lambda();
         let den: Vec<f64> = m.sites().iter().map(|s| 1.0 / s.quality - l * x).collect();
         let a: Vec<f64> = m.sites().iter().map(|s| (1.0 - l) * s.discovery).collect();
-        let prod = |skip: Option<usize>| den.iter().enumerate().filter(|&(i, _)| Some(i) != skip).map(|(_, d)| d).product::<f64>();
+        let prod = |skip: Option<usize>| {
+            den.iter().enumerate().filter(|&(i, _)| Some(i) != skip).map(|(_, d)| d).product::<f64>()
+        };
         (1.0 - x) * prod(None) - x * (0..den.len()).map(|j| a[j] * prod(Some(j))).sum::<f64>()
     }
 

@@ -17,11 +17,7 @@ pub struct ParamError {
 
 impl ParamError {
     pub fn new(field: impl Into<String>, value: impl ToString, allowed: impl Into<String>) -> Self {
-        ParamError {
-            field: field.into(),
-            value: value.to_string(),
-            allowed: allowed.into(),
-        }
+        ParamError { field: field.into(), value: value.to_string(), allowed: allowed.into() }
     }
 
     /// Renames the field, e.g. to the name of a command-line flag.

@@ -80,7 +80,7 @@ impl Model {
                 return Err(ParamError::new(field("quality"), q, "a finite number > 0"));
             }
             match dance {
-                Dance::Fixed if !(q >= 1.0 && q <= MAX_FIXED_QUALITY && q.fract() == 0.0) => {
+                Dance::Fixed if !((1.0..=MAX_FIXED_QUALITY).contains(&q) && q.fract() == 0.0) => {
                     return Err(ParamError::new(
                         field("quality"),
                         q,
@@ -185,9 +185,7 @@ impl Model {
         let spont = 1.0 - self.lambda;
         let denom = 1.0 + spont * self.sites.iter().map(|s| s.discovery * s.quality).sum::<f64>();
         let f0 = 1.0 / denom;
-        std::iter::once(f0)
-            .chain(self.sites.iter().map(|s| spont * s.discovery * s.quality * f0))
-            .collect()
+        std::iter::once(f0).chain(self.sites.iter().map(|s| spont * s.discovery * s.quality * f0)).collect()
     }
 }
 

@@ -7,12 +7,7 @@ use std::ops::Add;
 /// `Q = f_b - 2 * max_{j != b} f_j`, with `fractions = [f_0, f_1, .., f_k]`.
 /// `Q > 0` is a strong consensus. With one site, `Q = f_1`.
 pub fn consensus(fractions: &[f64], best: usize) -> f64 {
-    let rival = fractions[1..]
-        .iter()
-        .enumerate()
-        .filter(|&(i, _)| i + 1 != best)
-        .map(|(_, &f)| f)
-        .fold(0.0, f64::max);
+    let rival = fractions[1..].iter().enumerate().filter(|&(i, _)| i + 1 != best).map(|(_, &f)| f).fold(0.0, f64::max);
     fractions[best] - 2.0 * rival
 }
 
@@ -30,6 +25,7 @@ pub enum Outcome {
 impl Outcome {
     /// Classifies dancing counts or fractions `[x_1, .., x_k]` (uncommitted
     /// excluded). Generic so that integer counts are compared exactly.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // "not greater" on purpose: NaN is a draw
     pub fn classify<T>(dancing: &[T]) -> Outcome
     where
         T: Copy + PartialOrd + Add<Output = T>,

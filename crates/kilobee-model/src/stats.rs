@@ -148,11 +148,7 @@ impl StationaryStats {
     /// Frequency of each outcome class, in the order of [`Outcome::all`].
     pub fn outcome_frequencies(&self) -> Vec<(Outcome, f64)> {
         let total = self.samples().max(1) as f64;
-        Outcome::all(self.k())
-            .into_iter()
-            .zip(&self.outcomes)
-            .map(|(o, &c)| (o, c as f64 / total))
-            .collect()
+        Outcome::all(self.k()).into_iter().zip(&self.outcomes).map(|(o, &c)| (o, c as f64 / total)).collect()
     }
 }
 

@@ -161,7 +161,8 @@ mod tests {
             w.flush().unwrap();
         }
         out.commit().unwrap();
-        let names: Vec<String> = fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+        let names: Vec<String> =
+            fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
         assert_eq!(names, ["a.csv"]);
         fs::remove_dir_all(&dir).unwrap();
     }

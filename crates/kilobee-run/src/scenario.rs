@@ -217,9 +217,18 @@ impl Scenario {
             model: FileModel {
                 lambda: self.model.lambda(),
                 dance: Some(self.model.dance()),
-                sites: self.model.sites().iter().map(|s| FileSite { quality: s.quality, discovery: s.discovery }).collect(),
+                sites: self
+                    .model
+                    .sites()
+                    .iter()
+                    .map(|s| FileSite { quality: s.quality, discovery: s.discovery })
+                    .collect(),
             },
-            swarm: FileSwarm { n: Some(self.swarm.n()), initial: Some(self.swarm.initial().to_vec()), engine: Some(self.engine) },
+            swarm: FileSwarm {
+                n: Some(self.swarm.n()),
+                initial: Some(self.swarm.initial().to_vec()),
+                engine: Some(self.engine),
+            },
             time: FileTime { steps: Some(self.steps), transient: Some(self.transient) },
         };
         toml::to_string(&raw).expect("a scenario always serialises")

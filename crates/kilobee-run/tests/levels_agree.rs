@@ -4,7 +4,16 @@
 use kilobee_meanfield::stationary;
 use kilobee_run::{Overrides, Scenario, run::run};
 
-fn scenario(level: &str, dance: &str, pi: [f64; 2], lambda: f64, n: u64, replicates: u64, steps: u64, transient: u64) -> Scenario {
+fn scenario(
+    level: &str,
+    dance: &str,
+    pi: [f64; 2],
+    lambda: f64,
+    n: u64,
+    replicates: u64,
+    steps: u64,
+    transient: u64,
+) -> Scenario {
     let third = n / 3;
     let text = format!(
         r#"
@@ -47,7 +56,13 @@ fn large_well_mixed_swarm_matches_the_mean_field() {
                 for j in 0..3 {
                     let diff = (summary.stationary.mean[j] - exact.f[j]).abs();
                     let tol = 5.0 * sem[j] + 1e-5;
-                    assert!(diff < tol, "{dance} {pi:?} lambda {lambda} f_{j}: {} vs {} (sem {})", summary.stationary.mean[j], exact.f[j], sem[j]);
+                    assert!(
+                        diff < tol,
+                        "{dance} {pi:?} lambda {lambda} f_{j}: {} vs {} (sem {})",
+                        summary.stationary.mean[j],
+                        exact.f[j],
+                        sem[j]
+                    );
                 }
                 let q = (summary.consensus.mean - exact.consensus).abs();
                 assert!(q < 5.0 * summary.consensus.sem.unwrap() + 3e-5, "{dance} {pi:?} {lambda}: Q");

@@ -215,7 +215,8 @@ fn largest_scale(f: &Family) -> f64 {
 fn emit(out: &Option<PathBuf>, text: &str) -> Result<()> {
     match out {
         Some(path) => {
-            let mut file = AtomicFile::create(path).map_err(|e| bad(format!("cannot write {}: {e}", path.display())))?;
+            let mut file =
+                AtomicFile::create(path).map_err(|e| bad(format!("cannot write {}: {e}", path.display())))?;
             file.writer().write_all(text.as_bytes())?;
             file.commit()?;
         }
@@ -246,7 +247,8 @@ pub fn run(cmd: MeanFieldCommand) -> Result<()> {
             let eig = stability::eigenvalues(&m, &s.f);
             match format {
                 Format::Json => {
-                    let v = serde_json::json!({"f": s.f, "consensus": s.consensus, "stable": s.stable, "eigenvalues": eig});
+                    let v =
+                        serde_json::json!({"f": s.f, "consensus": s.consensus, "stable": s.stable, "eigenvalues": eig});
                     println!("{v}");
                 }
                 Format::Text => {
@@ -255,7 +257,11 @@ pub fn run(cmd: MeanFieldCommand) -> Result<()> {
                     }
                     println!("Q   = {:.10} (best site {})", s.consensus, m.best_site());
                     let eig: Vec<String> = eig.iter().map(|e| format!("{e:.6}")).collect();
-                    println!("stable: {} (Jacobian eigenvalues {})", if s.stable { "yes" } else { "no" }, eig.join(", "));
+                    println!(
+                        "stable: {} (Jacobian eigenvalues {})",
+                        if s.stable { "yes" } else { "no" },
+                        eig.join(", ")
+                    );
                 }
             }
         }
@@ -263,7 +269,9 @@ pub fn run(cmd: MeanFieldCommand) -> Result<()> {
             let m = build_model(&model.quality, &model.discovery, 0.0)?;
             let c = crossover(&m);
             match format {
-                Format::Json => println!("{}", serde_json::json!({"lambda_star": c.lambda_star(), "regime": c.regime()})),
+                Format::Json => {
+                    println!("{}", serde_json::json!({"lambda_star": c.lambda_star(), "regime": c.regime()}))
+                }
                 Format::Text => match c.lambda_star() {
                     Some(l) => println!("lambda* = {l:.10}"),
                     None if c.regime() == "always-strong" => println!("no crossover: Q > 0 for every lambda in [0, 1)"),
@@ -282,7 +290,8 @@ pub fn run(cmd: MeanFieldCommand) -> Result<()> {
             if !(rtol > 0.0 && rtol < 1.0) {
                 return Err(bad(format!("--rtol = {rtol}: allowed (0, 1)")));
             }
-            let initial = initial.unwrap_or_else(|| std::iter::once(1.0).chain(std::iter::repeat_n(0.0, m.k())).collect());
+            let initial =
+                initial.unwrap_or_else(|| std::iter::once(1.0).chain(std::iter::repeat_n(0.0, m.k())).collect());
             let steps = (t_end / dt + 1e-9).floor() as usize;
             let times: Vec<f64> = (0..=steps).map(|i| i as f64 * dt).collect();
             let solver = Dopri5 { rtol, atol: rtol * 1e-2, ..Dopri5::default() };
@@ -307,7 +316,8 @@ pub fn run(cmd: MeanFieldCommand) -> Result<()> {
                     "--lambda-min = {lambda_min}, --lambda-max = {lambda_max}, --lambda-steps = {lambda_steps}: allowed 0 <= min <= max <= 1 and steps >= 1"
                 )));
             }
-            let grid = phase::grid(&base, &fam, &s, &linspace(lambda_min, lambda_max, lambda_steps)).map_err(flag_error)?;
+            let grid =
+                phase::grid(&base, &fam, &s, &linspace(lambda_min, lambda_max, lambda_steps)).map_err(flag_error)?;
             let k = base.k();
             let mut text = format!("s,lambda{}{},consensus,stable\n", cols("pi", 1, k), cols("f", 0, k));
             for p in grid {
@@ -324,9 +334,8 @@ pub fn run(cmd: MeanFieldCommand) -> Result<()> {
         }
         MeanFieldCommand::CrossoverCurve { family, site, qualities, out } => {
             let (base, fam, s) = family.resolve()?;
-            let curve = phase::crossover_curve(&base, site, &qualities, &fam, &s).map_err(|e| {
-                if e.field == "site" { bad(e.with_field("--site").to_string()) } else { flag_error(e) }
-            })?;
+            let curve = phase::crossover_curve(&base, site, &qualities, &fam, &s)
+                .map_err(|e| if e.field == "site" { bad(e.with_field("--site").to_string()) } else { flag_error(e) })?;
             let mut text = format!("quality,s{},lambda_star,regime\n", cols("pi", 1, base.k()));
             for p in curve {
                 push_row(&mut text, &[p.quality, p.s]);

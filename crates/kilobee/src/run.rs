@@ -63,9 +63,14 @@ pub fn run(args: RunArgs) -> Result<()> {
     }
 
     let replicates = scenario.effective_replicates();
-    let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::with_draw_target(Some(replicates), ProgressDrawTarget::stderr()) };
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::with_draw_target(Some(replicates), ProgressDrawTarget::stderr())
+    };
     bar.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} replicates, {elapsed} elapsed, ETA {eta}").expect("valid template"),
+        ProgressStyle::with_template("{bar:40} {pos}/{len} replicates, {elapsed} elapsed, ETA {eta}")
+            .expect("valid template"),
     );
 
     let mut out = OutputDir::create(&args.out).with_context(|| format!("creating {}", args.out.display()))?;

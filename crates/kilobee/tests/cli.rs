@@ -23,7 +23,18 @@ fn stderr(o: &Output) -> String {
 
 #[test]
 fn stationary_json_shape() {
-    let o = kilobee(&["mean-field", "stationary", "--quality", "7,10", "--discovery", "0.3,0.3", "--lambda", "0.6", "--format", "json"]);
+    let o = kilobee(&[
+        "mean-field",
+        "stationary",
+        "--quality",
+        "7,10",
+        "--discovery",
+        "0.3,0.3",
+        "--lambda",
+        "0.6",
+        "--format",
+        "json",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let f: Vec<f64> = v["f"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
@@ -49,11 +60,13 @@ fn crossover_json_shape() {
 fn run_writes_the_three_files() {
     let out = scratch("run");
     let scenario = scenarios().join("symmetric.toml");
-    let o = kilobee(&["run", scenario.to_str().unwrap(), "--out", out.to_str().unwrap(), "--replicates", "6", "--quiet"]);
+    let o =
+        kilobee(&["run", scenario.to_str().unwrap(), "--out", out.to_str().unwrap(), "--replicates", "6", "--quiet"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let ts = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
     assert!(ts.starts_with("replicate,step,f_0,f_1,f_2\n0,0,"));
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     for key in ["level", "seed", "replicates", "stationary", "consensus", "outcomes"] {
         assert!(summary.get(key).is_some(), "summary.json lacks {key}");
     }
@@ -63,12 +76,21 @@ fn run_writes_the_three_files() {
     assert!(resolved.contains("replicates = 6") && resolved.contains("kilobee_version"));
     // The resolved scenario reproduces the run byte for byte, with other threads.
     let again = scratch("again");
-    let o = kilobee(&["run", out.join("scenario.toml").to_str().unwrap(), "--out", again.to_str().unwrap(), "--threads", "1", "-q"]);
+    let o = kilobee(&[
+        "run",
+        out.join("scenario.toml").to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+        "--threads",
+        "1",
+        "-q",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     for f in ["timeseries.csv", "summary.json", "scenario.toml"] {
         assert_eq!(std::fs::read(out.join(f)).unwrap(), std::fs::read(again.join(f)).unwrap(), "{f}");
     }
-    let names: Vec<String> = std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    let names: Vec<String> =
+        std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
     assert_eq!(names.len(), 3, "{names:?}");
     std::fs::remove_dir_all(&out).unwrap();
     std::fs::remove_dir_all(&again).unwrap();
@@ -80,7 +102,8 @@ fn mean_field_level_from_the_same_file() {
     let scenario = scenarios().join("asymmetric.toml");
     let o = kilobee(&["run", scenario.to_str().unwrap(), "--out", out.to_str().unwrap(), "--level", "mean-field"]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["level"], "mean-field");
     assert_eq!(summary["replicates"], 1);
     std::fs::remove_dir_all(&out).unwrap();
@@ -118,17 +141,40 @@ fn bad_input_exits_2_with_one_line_and_no_output() {
     let out = dir.join("out");
     let out = out.to_str().unwrap();
     assert_bad_input(&["run", &cases[0].0.replace("lambda", "missing"), "--out", out], "cannot read scenario");
-    assert_bad_input(&["run", &scenarios().join("symmetric.toml").to_string_lossy(), "--out", out, "--replicates", "0"], "replicates = 0");
+    assert_bad_input(
+        &["run", &scenarios().join("symmetric.toml").to_string_lossy(), "--out", out, "--replicates", "0"],
+        "replicates = 0",
+    );
     assert_bad_input(
         &["mean-field", "stationary", "--quality", "7,10", "--discovery", "0.6,0.6", "--lambda", "0.5"],
         "--discovery",
     );
-    assert_bad_input(&["mean-field", "stationary", "--quality", "7,0.5", "--discovery", "0.3,0.3", "--lambda", "0.5"], "--quality (site 2) = 0.5");
-    assert_bad_input(&["mean-field", "stationary", "--quality", "7,10", "--discovery", "0.3", "--lambda", "0.5"], "--discovery has 1 values");
-    assert_bad_input(&["mean-field", "stationary", "--quality", "7,10", "--discovery", "0.3,0.3", "--lambda", "2"], "--lambda = 2");
+    assert_bad_input(
+        &["mean-field", "stationary", "--quality", "7,0.5", "--discovery", "0.3,0.3", "--lambda", "0.5"],
+        "--quality (site 2) = 0.5",
+    );
+    assert_bad_input(
+        &["mean-field", "stationary", "--quality", "7,10", "--discovery", "0.3", "--lambda", "0.5"],
+        "--discovery has 1 values",
+    );
+    assert_bad_input(
+        &["mean-field", "stationary", "--quality", "7,10", "--discovery", "0.3,0.3", "--lambda", "2"],
+        "--lambda = 2",
+    );
     assert_bad_input(&["mean-field", "phase", "--quality", "7,10", "--s-max", "0.7"], "s = 0.7");
     assert_bad_input(
-        &["mean-field", "integrate", "--quality", "7,10", "--discovery", "0.3,0.3", "--lambda", "0.5", "--initial", "0.5,0.5,0.5"],
+        &[
+            "mean-field",
+            "integrate",
+            "--quality",
+            "7,10",
+            "--discovery",
+            "0.3,0.3",
+            "--lambda",
+            "0.5",
+            "--initial",
+            "0.5,0.5,0.5",
+        ],
         "--initial",
     );
     // clap's own usage errors also exit 2
@@ -143,18 +189,57 @@ fn integrate_and_phase_write_csv_files() {
     let dir = scratch("csv");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("traj.csv");
-    let o = kilobee(&["mean-field", "integrate", "--quality", "7,10", "--discovery", "0.3,0.3", "--lambda", "0.6", "--t-end", "10", "--out", path.to_str().unwrap()]);
+    let o = kilobee(&[
+        "mean-field",
+        "integrate",
+        "--quality",
+        "7,10",
+        "--discovery",
+        "0.3,0.3",
+        "--lambda",
+        "0.6",
+        "--t-end",
+        "10",
+        "--out",
+        path.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = std::fs::read_to_string(&path).unwrap();
     assert_eq!(text.lines().next(), Some("t,f_0,f_1,f_2"));
     assert_eq!(text.lines().count(), 12);
     let path = dir.join("phase.csv");
-    let o = kilobee(&["mean-field", "phase", "--quality", "7,10", "--weights", "2,1", "--s-steps", "3", "--lambda-steps", "4", "--out", path.to_str().unwrap()]);
+    let o = kilobee(&[
+        "mean-field",
+        "phase",
+        "--quality",
+        "7,10",
+        "--weights",
+        "2,1",
+        "--s-steps",
+        "3",
+        "--lambda-steps",
+        "4",
+        "--out",
+        path.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = std::fs::read_to_string(&path).unwrap();
     assert_eq!(text.lines().next(), Some("s,lambda,pi_1,pi_2,f_0,f_1,f_2,consensus,stable"));
     assert_eq!(text.lines().count(), 13);
-    let o = kilobee(&["mean-field", "crossover-curve", "--quality", "7,10", "--qualities", "5,7", "--s-min", "0.1", "--s-max", "0.3", "--s-steps", "3"]);
+    let o = kilobee(&[
+        "mean-field",
+        "crossover-curve",
+        "--quality",
+        "7,10",
+        "--qualities",
+        "5,7",
+        "--s-min",
+        "0.1",
+        "--s-max",
+        "0.3",
+        "--s-steps",
+        "3",
+    ]);
     let text = String::from_utf8(o.stdout).unwrap();
     assert_eq!(text.lines().next(), Some("quality,s,pi_1,pi_2,lambda_star,regime"));
     assert_eq!(text.lines().count(), 7);
