@@ -1,0 +1,173 @@
+use kilobee_model::ParamError;
+use rand::Rng;
+use thiserror::Error;
+
+use crate::cells::PlacementGrid;
+
+/// A position in cm from the arena centre.
+pub type Point = [f64; 2];
+
+/// Random sequential addition of discs jams at a covered fraction of about
+/// 0.547 in the plane; denser requests cannot be placed this way.
+pub const RSA_JAMMING: f64 = 0.547;
+
+/// Attempts per disc before placement gives up.
+pub const ATTEMPTS_PER_DISC: u64 = 2_000;
+
+/// Why a configuration could not be placed.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum PlacementError {
+    #[error(
+        "cannot place {n} discs of diameter {d} cm in an arena of radius {radius} cm: they would cover {fraction:.3} of it, above the random-packing limit {RSA_JAMMING}"
+    )]
+    TooDense { n: u64, radius: f64, d: f64, fraction: f64 },
+    #[error(
+        "gave up placing {n} discs of diameter {d} cm in an arena of radius {radius} cm after {attempts} attempts ({placed} placed): lower the density"
+    )]
+    Stuck { n: u64, radius: f64, d: f64, attempts: u64, placed: u64 },
+}
+
+/// A rigid circular arena of radius `radius` holding discs of diameter `d`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Arena {
+    radius: f64,
+    bot_diameter: f64,
+}
+
+impl Arena {
+    /// # Errors
+    ///
+    /// When `radius` or `bot_diameter` is not a finite positive number, or the
+    /// disc does not fit (`bot_diameter > radius`).
+    pub fn new(radius: f64, bot_diameter: f64) -> Result<Self, ParamError> {
+        if !(bot_diameter.is_finite() && bot_diameter > 0.0) {
+            return Err(ParamError::new("arena.bot_diameter", bot_diameter, "a finite number > 0 (cm)"));
+        }
+        if !(radius.is_finite() && radius >= bot_diameter) {
+            return Err(ParamError::new(
+                "arena.radius",
+                radius,
+                format!("a finite number >= arena.bot_diameter = {bot_diameter} (cm)"),
+            ));
+        }
+        Ok(Arena { radius, bot_diameter })
+    }
+
+    /// The arena whose radius gives `n` discs a number density `density` per cm^2.
+    ///
+    /// # Errors
+    ///
+    /// As [`Arena::new`], and when `density` is not a finite positive number.
+    pub fn with_density(n: u64, density: f64, bot_diameter: f64) -> Result<Self, ParamError> {
+        if !(density.is_finite() && density > 0.0) {
+            return Err(ParamError::new("arena.density", density, "a finite number > 0 (per cm^2)"));
+        }
+        Arena::new((n as f64 / (std::f64::consts::PI * density)).sqrt(), bot_diameter)
+    }
+
+    pub fn radius(&self) -> f64 {
+        self.radius
+    }
+
+    pub fn bot_diameter(&self) -> f64 {
+        self.bot_diameter
+    }
+
+    /// Centres may lie at most this far from the arena centre.
+    pub fn centre_radius(&self) -> f64 {
+        self.radius - 0.5 * self.bot_diameter
+    }
+
+    /// `n` disc centres, uniform in the arena, no two closer than the diameter,
+    /// none closer to the wall than half the diameter.
+    ///
+    /// # Errors
+    ///
+    /// [`PlacementError::TooDense`] at once when the discs would cover more than
+    /// [`RSA_JAMMING`] of the arena; [`PlacementError::Stuck`] after
+    /// [`ATTEMPTS_PER_DISC`] x n attempts.
+    ///
+    /// # Complexity
+    ///
+    /// O(1) expected per attempt (a grid of cells of side d); O(n) memory.
+    pub fn place<R: Rng + ?Sized>(&self, n: u64, rng: &mut R) -> Result<Vec<Point>, PlacementError> {
+        let d = self.bot_diameter;
+        let fraction = n as f64 * (0.5 * d).powi(2) / self.radius.powi(2);
+        if fraction > RSA_JAMMING {
+            return Err(PlacementError::TooDense { n, radius: self.radius, d, fraction });
+        }
+        let rc = self.centre_radius();
+        let mut grid = PlacementGrid::new(rc, d);
+        let mut points: Vec<Point> = Vec::with_capacity(n as usize);
+        let budget = ATTEMPTS_PER_DISC.saturating_mul(n.max(1));
+        let mut attempts = 0;
+        let d2 = d * d;
+        while (points.len() as u64) < n {
+            if attempts >= budget {
+                return Err(PlacementError::Stuck { n, radius: self.radius, d, attempts, placed: points.len() as u64 });
+            }
+            attempts += 1;
+            let r = rc * uniform(rng).sqrt();
+            let theta = std::f64::consts::TAU * uniform(rng);
+            let p = [r * theta.cos(), r * theta.sin()];
+            if !grid.overlaps(&points, p, d2) {
+                grid.insert(points.len(), p);
+                points.push(p);
+            }
+        }
+        Ok(points)
+    }
+}
+
+fn uniform<R: Rng + ?Sized>(rng: &mut R) -> f64 {
+    (rng.next_u64() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_xoshiro::Xoshiro256PlusPlus;
+
+    fn rng(a: u64, b: u64, c: u64) -> Xoshiro256PlusPlus {
+        Xoshiro256PlusPlus::seed_from_u64(a ^ (b << 20) ^ (c << 40))
+    }
+
+    #[test]
+    fn configurations_respect_wall_and_overlap() {
+        let arena = Arena::new(20.0, 3.3).unwrap();
+        for rep in 0..50 {
+            let pts = arena.place(35, &mut rng(1, rep, 1)).unwrap();
+            assert_eq!(pts.len(), 35);
+            for (i, a) in pts.iter().enumerate() {
+                assert!(a[0].hypot(a[1]) <= 20.0 - 1.65 + 1e-12);
+                for b in &pts[..i] {
+                    assert!((a[0] - b[0]).hypot(a[1] - b[1]) >= 3.3);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn dense_requests_fail_fast() {
+        let arena = Arena::new(20.0, 3.3).unwrap();
+        let t = std::time::Instant::now();
+        let e = arena.place(1000, &mut rng(1, 0, 1)).unwrap_err();
+        assert!(matches!(e, PlacementError::TooDense { .. }), "{e}");
+        assert!(e.to_string().contains("1000 discs") && e.to_string().contains("radius 20"));
+        // Just below the jamming limit RSA may still get stuck: bounded, not a hang.
+        let e = arena.place(78, &mut rng(1, 0, 1));
+        if let Err(e) = e {
+            assert!(matches!(e, PlacementError::Stuck { .. }));
+        }
+        assert!(t.elapsed().as_secs_f64() < 1.0);
+    }
+
+    #[test]
+    fn density_sets_the_radius() {
+        let a = Arena::with_density(35, 0.028, 3.3).unwrap();
+        assert!((a.radius() - 19.947).abs() < 1e-3);
+        assert_eq!(Arena::new(1.0, 3.3).unwrap_err().field, "arena.radius");
+        assert_eq!(Arena::with_density(35, -1.0, 3.3).unwrap_err().field, "arena.density");
+    }
+}

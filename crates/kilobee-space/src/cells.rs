@@ -1,0 +1,173 @@
+use crate::Point;
+
+/// A cell list over a fixed set of points: a square grid of cells of side at
+/// least the search radius, with the points of each cell stored contiguously
+/// (counting sort). A fixed-radius query looks at the 3 x 3 cells around a point.
+///
+/// At most ~4N cells are used (the side grows when the radius is tiny against
+/// the extent), so memory is O(N).
+#[derive(Debug, Clone)]
+pub struct CellList {
+    side: f64,
+    per_row: usize,
+    origin: [f64; 2],
+    /// Points of cell `c` are `order[start[c]..start[c + 1]]`.
+    start: Vec<u32>,
+    order: Vec<u32>,
+}
+
+impl CellList {
+    /// Bins `points` into cells of side >= `radius`.
+    pub fn new(points: &[Point], radius: f64) -> Self {
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for p in points {
+            for a in 0..2 {
+                lo[a] = lo[a].min(p[a]);
+                hi[a] = hi[a].max(p[a]);
+            }
+        }
+        if points.is_empty() {
+            (lo, hi) = ([0.0; 2], [0.0; 2]);
+        }
+        let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(f64::MIN_POSITIVE);
+        let max_per_row = ((4 * points.len().max(1)) as f64).sqrt().ceil().max(1.0);
+        let per_row = (extent / radius).floor().clamp(1.0, max_per_row) as usize;
+        let side = (extent / per_row as f64).max(radius);
+        let mut list = CellList { side, per_row, origin: lo, start: vec![0; per_row * per_row + 1], order: Vec::new() };
+        let cells: Vec<u32> = points.iter().map(|&p| list.cell_index(p) as u32).collect();
+        for &c in &cells {
+            list.start[c as usize + 1] += 1;
+        }
+        for c in 0..per_row * per_row {
+            list.start[c + 1] += list.start[c];
+        }
+        let mut fill = list.start.clone();
+        list.order = vec![0; points.len()];
+        for (i, &c) in cells.iter().enumerate() {
+            list.order[fill[c as usize] as usize] = i as u32;
+            fill[c as usize] += 1;
+        }
+        list
+    }
+
+    fn cell_xy(&self, p: Point) -> (usize, usize) {
+        let at = |a: usize| (((p[a] - self.origin[a]) / self.side).floor().max(0.0) as usize).min(self.per_row - 1);
+        (at(0), at(1))
+    }
+
+    fn cell_index(&self, p: Point) -> usize {
+        let (x, y) = self.cell_xy(p);
+        y * self.per_row + x
+    }
+
+    /// Every pair `(i, j)`, `i < j`, closer than `radius`, via `f(i, j, distance)`.
+    ///
+    /// # Complexity
+    ///
+    /// O(N + pairs examined); the pairs examined lie within 3 x 3 cells.
+    pub fn pairs_within(points: &[Point], radius: f64, mut f: impl FnMut(usize, usize, f64)) {
+        if points.is_empty() || !(radius > 0.0) {
+            return;
+        }
+        let list = CellList::new(points, radius);
+        let r2 = radius * radius;
+        let n = list.per_row;
+        for (i, &p) in points.iter().enumerate() {
+            let (cx, cy) = list.cell_xy(p);
+            for y in cy.saturating_sub(1)..=(cy + 1).min(n - 1) {
+                for x in cx.saturating_sub(1)..=(cx + 1).min(n - 1) {
+                    let c = y * n + x;
+                    for &j in &list.order[list.start[c] as usize..list.start[c + 1] as usize] {
+                        let j = j as usize;
+                        if j > i {
+                            let d2 = dist2(points[j], p);
+                            if d2 < r2 {
+                                f(i, j, d2.sqrt());
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// A grid for placing discs of diameter `d`: cells of side `d / sqrt(2)` hold at
+/// most one centre each, so it is a flat array, and an overlap check looks at
+/// the 5 x 5 cells around a candidate.
+#[derive(Debug, Clone)]
+pub(crate) struct PlacementGrid {
+    side: f64,
+    per_row: usize,
+    extent: f64,
+    cells: Vec<u32>,
+}
+
+impl PlacementGrid {
+    const EMPTY: u32 = u32::MAX;
+
+    /// A grid over `[-extent, extent]^2`.
+    pub(crate) fn new(extent: f64, d: f64) -> Self {
+        let side = d / std::f64::consts::SQRT_2;
+        let per_row = ((2.0 * extent / side).ceil() as usize).max(1);
+        PlacementGrid { side, per_row, extent, cells: vec![Self::EMPTY; per_row * per_row] }
+    }
+
+    fn cell_xy(&self, p: Point) -> (usize, usize) {
+        let at = |x: f64| (((x + self.extent) / self.side).floor().max(0.0) as usize).min(self.per_row - 1);
+        (at(p[0]), at(p[1]))
+    }
+
+    /// Whether a placed centre lies closer than `sqrt(d2)` to `p`.
+    pub(crate) fn overlaps(&self, points: &[Point], p: Point, d2: f64) -> bool {
+        let (cx, cy) = self.cell_xy(p);
+        let n = self.per_row;
+        for y in cy.saturating_sub(2)..=(cy + 2).min(n - 1) {
+            for x in cx.saturating_sub(2)..=(cx + 2).min(n - 1) {
+                let j = self.cells[y * n + x];
+                if j != Self::EMPTY && dist2(points[j as usize], p) < d2 {
+                    return true;
+                }
+            }
+        }
+        false
+    }
+
+    pub(crate) fn insert(&mut self, index: usize, p: Point) {
+        let (x, y) = self.cell_xy(p);
+        debug_assert_eq!(self.cells[y * self.per_row + x], Self::EMPTY, "two centres closer than d");
+        self.cells[y * self.per_row + x] = index as u32;
+    }
+}
+
+fn dist2(a: Point, b: Point) -> f64 {
+    let dx = a[0] - b[0];
+    let dy = a[1] - b[1];
+    dx * dx + dy * dy
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The cell list finds exactly the pairs a brute-force double loop finds.
+        #[test]
+        fn pairs_match_brute_force(pts in prop::collection::vec((-30.0f64..30.0, -30.0f64..30.0), 0..120), r in 0.01f64..25.0) {
+            let points: Vec<Point> = pts.iter().map(|&(x, y)| [x, y]).collect();
+            let mut fast = Vec::new();
+            CellList::pairs_within(&points, r, |i, j, _| fast.push((i, j)));
+            fast.sort();
+            let mut slow = Vec::new();
+            for i in 0..points.len() {
+                for j in i + 1..points.len() {
+                    if dist2(points[i], points[j]) < r * r {
+                        slow.push((i, j));
+                    }
+                }
+            }
+            prop_assert_eq!(fast, slow);
+        }
+    }
+}
