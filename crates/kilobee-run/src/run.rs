@@ -12,6 +12,8 @@ use std::io::{self, Write};
 use kilobee_meanfield::{Dopri5, integrate};
 use kilobee_model::stats::StationaryStats;
 use kilobee_model::{Model, Outcome};
+use kilobee_space::{Csr, PlacementError};
+use kilobee_swarm::quenched::Quenched;
 use kilobee_swarm::well_mixed::WellMixed;
 use kilobee_swarm::{Engine, stream};
 use rayon::prelude::*;
@@ -33,6 +35,8 @@ pub enum RunError {
     MeanField(#[from] kilobee_meanfield::IntegrateError),
     #[error(transparent)]
     Param(#[from] kilobee_model::ParamError),
+    #[error(transparent)]
+    Placement(#[from] PlacementError),
 }
 
 /// Mean, standard deviation and standard error of a set of quantities.
@@ -108,8 +112,13 @@ fn push_row(csv: &mut String, replicate: u64, step: u64, f: &[f64]) {
 }
 
 fn well_mixed_replicate(scenario: &Scenario, replicate: u64) -> Result<Replicate, RunError> {
+    let engine = WellMixed::new(scenario.engine, &scenario.model, &scenario.swarm)?;
+    stochastic_replicate(scenario, replicate, engine)
+}
+
+/// Steps any stochastic engine, recording every step and the stationary statistics.
+fn stochastic_replicate<E: Engine>(scenario: &Scenario, replicate: u64, mut engine: E) -> Result<Replicate, RunError> {
     let model = &scenario.model;
-    let mut engine = WellMixed::new(scenario.engine, model, &scenario.swarm)?;
     let mut rng = stream::rng(scenario.seed, replicate, stream::DYNAMICS);
     let mut stats = StationaryStats::new(model.k(), model.best_site());
     let mut csv = String::new();
@@ -130,6 +139,14 @@ fn well_mixed_replicate(scenario: &Scenario, replicate: u64) -> Result<Replicate
     }
     stats.end_replicate();
     Ok(Replicate { csv, stats })
+}
+
+fn quenched_replicate(scenario: &Scenario, replicate: u64) -> Result<Replicate, RunError> {
+    let mut placement = stream::rng(scenario.seed, replicate, stream::PLACEMENT);
+    let positions = scenario.arena.place(scenario.swarm.n(), &mut placement)?;
+    let neighbours = Csr::within(&positions, scenario.r_int);
+    let engine = Quenched::new(&scenario.model, &scenario.swarm, neighbours);
+    stochastic_replicate(scenario, replicate, engine)
 }
 
 fn mean_field_trajectory(scenario: &Scenario) -> Result<Replicate, RunError> {
@@ -169,13 +186,14 @@ pub fn run(scenario: &Scenario, timeseries: &mut dyn Write, progress: &(dyn Fn()
             total.merge(&r.stats);
             progress();
         }
-        Level::WellMixed => {
+        Level::WellMixed | Level::Quenched => {
+            let simulate = if scenario.level == Level::Quenched { quenched_replicate } else { well_mixed_replicate };
             let ids: Vec<u64> = (0..scenario.replicates).collect();
             for chunk in ids.chunks(CHUNK) {
                 let results: Vec<Result<Replicate, RunError>> = chunk
                     .par_iter()
                     .map(|&r| {
-                        let out = well_mixed_replicate(scenario, r);
+                        let out = simulate(scenario, r);
                         progress();
                         out
                     })

@@ -1,7 +1,7 @@
 //! The scenario file: one TOML file drives every level.
 //!
 //! ```toml
-//! level = "well-mixed"        # mean-field | well-mixed
+//! level = "well-mixed"        # mean-field | well-mixed | quenched
 //! seed = 7                    # default 1
 //! replicates = 100            # default 1
 //! [model]
@@ -15,6 +15,11 @@
 //! [time]
 //! steps = 300                 # default 300
 //! transient = 50              # default 50
+//! [arena]                     # spatial levels
+//! radius = 20.0               # cm, default 20; or `density` (per cm^2) and R follows from N
+//! bot_diameter = 3.3          # cm, default 3.3
+//! [network]
+//! r_int = 6.5                 # cm, default 6.5 (quenched: neighbours closer than this)
 //! ```
 //!
 //! Unknown keys are errors. [`Scenario::to_toml`] writes the resolved scenario
@@ -22,6 +27,7 @@
 //! same scenario.
 
 use kilobee_model::{Dance, Model, ParamError, Site, Swarm};
+use kilobee_space::Arena;
 use kilobee_swarm::well_mixed::{EngineKind, MAX_AGENTS};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -34,6 +40,8 @@ pub enum Level {
     MeanField,
     /// N stochastic agents that all see the global fractions.
     WellMixed,
+    /// N agents at fixed random positions that see their neighbours within r_int.
+    Quenched,
 }
 
 impl Level {
@@ -41,6 +49,7 @@ impl Level {
         match self {
             Level::MeanField => "mean-field",
             Level::WellMixed => "well-mixed",
+            Level::Quenched => "quenched",
         }
     }
 }
@@ -84,6 +93,26 @@ struct FileScenario {
     swarm: FileSwarm,
     #[serde(default)]
     time: FileTime,
+    #[serde(default)]
+    arena: FileArena,
+    #[serde(default)]
+    network: FileNetwork,
+}
+
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileArena {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    radius: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    density: Option<f64>,
+    bot_diameter: Option<f64>,
+}
+
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileNetwork {
+    r_int: Option<f64>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -130,6 +159,10 @@ pub struct Scenario {
     pub steps: u64,
     /// Steps before `transient` are left out of the stationary statistics.
     pub transient: u64,
+    /// The arena of the spatial levels.
+    pub arena: Arena,
+    /// Interaction radius of the quenched level (cm).
+    pub r_int: f64,
 }
 
 fn line_column(text: &str, offset: usize) -> (usize, usize) {
@@ -187,8 +220,45 @@ impl Scenario {
         if transient > steps {
             return Err(ParamError::new("time.transient", transient, format!("[0, time.steps = {steps}]")));
         }
+        let d = raw.arena.bot_diameter.unwrap_or(3.3);
+        let arena = match (raw.arena.radius, raw.arena.density) {
+            (Some(_), Some(density)) => {
+                return Err(ParamError::new(
+                    "arena.density",
+                    density,
+                    "unset when arena.radius is given (give one of the two)",
+                ));
+            }
+            (_, Some(density)) => Arena::with_density(n, density, d)?,
+            (radius, None) => Arena::new(radius.unwrap_or(20.0), d)?,
+        };
+        let r_int = raw.network.r_int.unwrap_or(6.5);
+        if !(r_int.is_finite() && r_int >= 0.0) {
+            return Err(ParamError::new("network.r_int", r_int, "a finite number >= 0 (cm)"));
+        }
+        let level = overrides.level.or(raw.level).unwrap_or(Level::WellMixed);
+        if level == Level::Quenched {
+            let fraction = n as f64 * (0.5 * d).powi(2) / arena.radius().powi(2);
+            if fraction > kilobee_space::arena::RSA_JAMMING {
+                return Err(ParamError::new(
+                    "swarm.n",
+                    n,
+                    format!(
+                        "at most {} discs of diameter {d} cm in an arena of radius {} cm (random packing covers at most {})",
+                        (kilobee_space::arena::RSA_JAMMING * arena.radius().powi(2) / (0.5 * d).powi(2)).floor(),
+                        arena.radius(),
+                        kilobee_space::arena::RSA_JAMMING
+                    ),
+                ));
+            }
+            if n > u32::MAX as u64 / 2 {
+                return Err(ParamError::new("swarm.n", n, "at most 2^31 agents at the quenched level"));
+            }
+        }
         Ok(Scenario {
-            level: overrides.level.or(raw.level).unwrap_or(Level::WellMixed),
+            level,
+            arena,
+            r_int,
             seed: overrides.seed.or(raw.seed).unwrap_or(1),
             replicates,
             model,
@@ -203,7 +273,7 @@ impl Scenario {
     pub fn effective_replicates(&self) -> u64 {
         match self.level {
             Level::MeanField => 1,
-            Level::WellMixed => self.replicates,
+            Level::WellMixed | Level::Quenched => self.replicates,
         }
     }
 
@@ -230,6 +300,12 @@ impl Scenario {
                 engine: Some(self.engine),
             },
             time: FileTime { steps: Some(self.steps), transient: Some(self.transient) },
+            arena: FileArena {
+                radius: Some(self.arena.radius()),
+                density: None,
+                bot_diameter: Some(self.arena.bot_diameter()),
+            },
+            network: FileNetwork { r_int: Some(self.r_int) },
         };
         toml::to_string(&raw).expect("a scenario always serialises")
     }

@@ -107,6 +107,18 @@ fn output_is_identical_for_any_thread_count() {
 }
 
 #[test]
+fn quenched_output_is_identical_for_any_thread_count() {
+    let mut s = scenario("quenched", "fixed", [0.3, 0.3], 0.6, 35, 100, 200, 50);
+    s.r_int = 6.5;
+    let one = output_with_threads(&s, 1);
+    let three = output_with_threads(&s, 3);
+    assert!(one == three, "quenched output differs between 1 and 3 threads");
+    // A different r_int changes the result: the network is really used.
+    s.r_int = 12.0;
+    assert!(output_with_threads(&s, 2) != one);
+}
+
+#[test]
 fn value_stability_of_a_run() {
     // Pinned: the stationary summary of a small fixed-seed run. Any change to
     // the random streams, the engines or the statistics shows up here.

@@ -8,6 +8,7 @@
 //! - [`well_mixed`]: every agent sees the global fractions; per-agent
 //!   ([`well_mixed::Agents`], the readable reference) and aggregated on counts
 //!   ([`well_mixed::Counts`], cost per step independent of N).
+//! - [`quenched`]: agents at fixed positions that see only their neighbours.
 //!
 //! # Example
 //!
@@ -27,6 +28,7 @@
 //! ```
 
 mod engine;
+pub mod quenched;
 pub mod stream;
 pub mod well_mixed;
 

@@ -47,6 +47,8 @@ fn is_bad_input(e: &anyhow::Error) -> bool {
     e.downcast_ref::<BadInput>().is_some()
         || e.downcast_ref::<kilobee_run::ScenarioError>().is_some()
         || e.downcast_ref::<kilobee_model::ParamError>().is_some()
+        // A configuration that cannot be placed: the density is the user's.
+        || matches!(e.downcast_ref::<kilobee_run::RunError>(), Some(kilobee_run::RunError::Placement(_)))
 }
 
 fn main() -> ExitCode {

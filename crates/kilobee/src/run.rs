@@ -15,6 +15,7 @@ use crate::bad;
 pub enum LevelArg {
     MeanField,
     WellMixed,
+    Quenched,
 }
 
 impl From<LevelArg> for Level {
@@ -22,6 +23,7 @@ impl From<LevelArg> for Level {
         match l {
             LevelArg::MeanField => Level::MeanField,
             LevelArg::WellMixed => Level::WellMixed,
+            LevelArg::Quenched => Level::Quenched,
         }
     }
 }

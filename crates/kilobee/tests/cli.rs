@@ -245,3 +245,30 @@ fn integrate_and_phase_write_csv_files() {
     assert_eq!(text.lines().count(), 7);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn quenched_level_runs_and_rejects_impossible_densities() {
+    let out = scratch("quenched");
+    let scenario = scenarios().join("quenched.toml");
+    let o = kilobee(&["run", scenario.to_str().unwrap(), "--out", out.to_str().unwrap(), "--replicates", "4", "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["level"], "quenched");
+    let resolved = std::fs::read_to_string(out.join("scenario.toml")).unwrap();
+    assert!(resolved.contains("r_int = 6.5") && resolved.contains("radius = 20.0"), "{resolved}");
+    std::fs::remove_dir_all(&out).unwrap();
+
+    let dir = scratch("dense");
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(&scenario)
+        .unwrap()
+        .replace("n = 35", "n = 500")
+        .replace("initial = [5, 15, 15]", "initial = [500, 0, 0]");
+    let file = dir.join("dense.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.join("out");
+    assert_bad_input(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()], "swarm.n = 500");
+    assert!(!out.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
