@@ -33,3 +33,20 @@ pub mod stream;
 pub mod well_mixed;
 
 pub use engine::Engine;
+
+use kilobee_model::{Dance, Model, Swarm};
+
+/// Per-agent initial states: agent i gets the state of its rank in
+/// `swarm.initial()`, and dancers a fresh dance (`q_j` steps left, fixed dances
+/// only; empty for geometric ones).
+pub(crate) fn initial_states(model: &Model, swarm: &Swarm) -> (Vec<u8>, Vec<u32>) {
+    let mut site = Vec::with_capacity(swarm.n() as usize);
+    for (s, &c) in swarm.initial().iter().enumerate() {
+        site.extend(std::iter::repeat_n(s as u8, c as usize));
+    }
+    let remaining = match model.dance() {
+        Dance::Fixed => site.iter().map(|&s| if s == 0 { 0 } else { model.quality(s as usize) as u32 }).collect(),
+        Dance::Geometric => Vec::new(),
+    };
+    (site, remaining)
+}

@@ -36,14 +36,7 @@ impl Quenched {
     /// When the neighbour list does not have `swarm.n()` nodes.
     pub fn new(model: &Model, swarm: &Swarm, neighbours: Csr) -> Self {
         assert_eq!(neighbours.len() as u64, swarm.n(), "one neighbour list per agent");
-        let mut site = Vec::with_capacity(swarm.n() as usize);
-        for (s, &c) in swarm.initial().iter().enumerate() {
-            site.extend(std::iter::repeat_n(s as u8, c as usize));
-        }
-        let remaining = match model.dance() {
-            Dance::Fixed => site.iter().map(|&s| if s == 0 { 0 } else { model.quality(s as usize) as u32 }).collect(),
-            Dance::Geometric => Vec::new(),
-        };
+        let (site, remaining) = crate::initial_states(model, swarm);
         let k = model.k();
         Quenched {
             model: model.clone(),

@@ -49,14 +49,7 @@ impl Agents {
             ));
         }
         let k = model.k();
-        let mut site = Vec::with_capacity(swarm.n() as usize);
-        for (s, &c) in swarm.initial().iter().enumerate() {
-            site.extend(std::iter::repeat_n(s as u8, c as usize));
-        }
-        let remaining = match model.dance() {
-            Dance::Fixed => site.iter().map(|&s| if s == 0 { 0 } else { model.quality(s as usize) as u32 }).collect(),
-            Dance::Geometric => Vec::new(),
-        };
+        let (site, remaining) = crate::initial_states(model, swarm);
         // Index 0 unused so that `stop[site]` needs no offset.
         let stop = std::iter::once(0).chain((1..=k).map(|j| threshold(model.stop_rate(j)))).collect();
         Ok(Agents {
