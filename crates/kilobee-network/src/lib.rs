@@ -5,6 +5,8 @@
 //! - [`sweep`]: the observables at every radius of an ascending grid in one
 //!   pass, adding edges in order of length (Newman–Ziff) instead of recomputing
 //!   clusters for each radius.
+//! - [`percolation`]: averages over many configurations from any [`percolation::Source`],
+//!   the threshold `r*`, `P(s)` and `P(k)` there, and power-law fits.
 //!
 //! # Example
 //!
@@ -18,6 +20,8 @@
 //! assert_eq!(at[1].largest, 4);
 //! assert_eq!(Clusters::from_edges(4, &[(0, 1)]).largest, 2);
 //! ```
+
+pub mod percolation;
 
 use petgraph::unionfind::UnionFind;
 
@@ -97,6 +101,14 @@ impl Growing {
 
     pub fn clusters(&self) -> Clusters {
         Clusters { n: self.size.len(), edges: self.edges, largest: self.largest, sum_squares: self.sum_squares }
+    }
+
+    /// Every cluster once, as `(root node, size)`.
+    pub fn roots(&mut self) -> Vec<(usize, usize)> {
+        (0..self.size.len())
+            .filter(|&i| self.sets.find_mut(i as u32) as usize == i)
+            .map(|i| (i, self.size[i] as usize))
+            .collect()
     }
 
     /// Size of the cluster holding `node`.

@@ -7,6 +7,7 @@
 //!   `(seed, replicate)`, streamed to `timeseries.csv` in replicate order, and
 //!   the stationary [`Summary`].
 //! - [`output`]: files written under a temporary name and renamed when complete.
+//! - [`percolation`](mod@percolation): network analyses of quenched configurations and their files.
 //!
 //! # Example
 //!
@@ -33,6 +34,7 @@
 //! ```
 
 pub mod output;
+pub mod percolation;
 pub mod run;
 pub mod scenario;
 

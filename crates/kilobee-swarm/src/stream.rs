@@ -20,6 +20,8 @@ pub type StreamRng = Xoshiro256PlusPlus;
 pub const DYNAMICS: u64 = 0;
 /// Stream of random initial positions (spatial levels).
 pub const PLACEMENT: u64 = 1;
+/// Stream of bootstrap resampling in analyses.
+pub const BOOTSTRAP: u64 = 2;
 
 /// SplitMix64's finaliser: a bijection on u64 with good avalanche.
 fn mix(mut z: u64) -> u64 {

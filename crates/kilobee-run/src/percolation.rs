@@ -1,0 +1,201 @@
+//! Percolation analyses of quenched configurations and their output files.
+//!
+//! Configuration `c` of seed `s` is placed from `stream::rng(s, c, PLACEMENT)`,
+//! exactly like replicate `c` of a quenched run with the same seed, so a run and
+//! its network analysis see the same configurations.
+
+use std::io::{self, Write};
+
+use kilobee_network::percolation::{Distribution, Percolation, PowerLaw, Source, analyse, fit_power_law};
+use kilobee_space::{Arena, PlacementError};
+use kilobee_swarm::stream;
+use serde::Serialize;
+
+use crate::output::{OutputDir, push_f64};
+
+/// Random non-overlapping configurations of `n` discs in `arena`.
+#[derive(Debug, Clone)]
+pub struct QuenchedSource {
+    pub arena: Arena,
+    pub n: u64,
+    pub seed: u64,
+}
+
+impl Source for QuenchedSource {
+    type Error = PlacementError;
+
+    fn n(&self) -> usize {
+        self.n as usize
+    }
+
+    fn radius(&self) -> f64 {
+        self.arena.radius()
+    }
+
+    fn edges(&self, index: u64, r_max: f64) -> Result<Vec<(u32, u32, f64)>, PlacementError> {
+        let points = self.arena.place(self.n, &mut stream::rng(self.seed, index, stream::PLACEMENT))?;
+        Ok(kilobee_network::candidate_edges(&points, r_max))
+    }
+}
+
+/// Analyses `configs` configurations of `source` with `bootstrap` resamples
+/// seeded from `seed`.
+///
+/// # Errors
+///
+/// The source's error for a configuration that cannot be made.
+pub fn run<S: Source>(source: &S, configs: u64, radii: &[f64], bootstrap: usize, seed: u64) -> Result<Percolation, S::Error> {
+    let mut rng = stream::rng(seed, source.n() as u64, stream::BOOTSTRAP);
+    analyse(source, configs, radii, bootstrap, &mut rng)
+}
+
+/// `threshold.json` and the JSON printed by `kilobee percolation`.
+#[derive(Debug, Clone, Serialize)]
+pub struct ThresholdJson {
+    pub r_star: f64,
+    pub r_star_err: f64,
+    pub eta_star: f64,
+    pub grid_err: f64,
+    pub bootstrap_err: f64,
+    pub n: usize,
+    pub radius: f64,
+    pub configs: u64,
+}
+
+impl From<&Percolation> for ThresholdJson {
+    fn from(p: &Percolation) -> Self {
+        let t = &p.threshold;
+        ThresholdJson {
+            r_star: t.r_star,
+            r_star_err: t.r_star_err,
+            eta_star: t.eta_star,
+            grid_err: t.grid_err,
+            bootstrap_err: t.bootstrap_err,
+            n: p.n,
+            radius: p.radius,
+            configs: p.configs,
+        }
+    }
+}
+
+/// Header of the observables table.
+pub const TABLE_HEADER: &str =
+    "r_int,eta,mean_size,mean_size_se,largest_fraction,largest_fraction_se,mean_degree,mean_degree_se";
+
+fn table(p: &Percolation) -> String {
+    let mut s = format!("{TABLE_HEADER}\n");
+    for q in &p.points {
+        let values = [
+            q.r_int,
+            q.eta,
+            q.mean_size.mean,
+            q.mean_size.se,
+            q.largest_fraction.mean,
+            q.largest_fraction.se,
+            q.mean_degree.mean,
+            q.mean_degree.se,
+        ];
+        for (i, v) in values.iter().enumerate() {
+            if i > 0 {
+                s.push(',');
+            }
+            push_f64(&mut s, *v);
+        }
+        s.push('\n');
+    }
+    s
+}
+
+fn distribution_csv(name: &str, d: &Distribution) -> String {
+    let mut s = format!("{name},count,p\n");
+    for &(v, c, p) in d {
+        s.push_str(&format!("{v},{c},"));
+        push_f64(&mut s, p);
+        s.push('\n');
+    }
+    s
+}
+
+fn write(out: &mut OutputDir, name: &str, text: &str) -> io::Result<()> {
+    let mut w = out.file(name)?;
+    w.write_all(text.as_bytes())?;
+    w.flush()
+}
+
+/// Writes `percolation{suffix}.csv`, `cluster_sizes{suffix}.csv`,
+/// `degrees{suffix}.csv` and `threshold{suffix}.json`.
+///
+/// # Errors
+///
+/// When a file cannot be written.
+pub fn write_analysis(out: &mut OutputDir, p: &Percolation, suffix: &str) -> io::Result<()> {
+    write(out, &format!("percolation{suffix}.csv"), &table(p))?;
+    write(out, &format!("cluster_sizes{suffix}.csv"), &distribution_csv("s", &p.cluster_sizes))?;
+    write(out, &format!("degrees{suffix}.csv"), &distribution_csv("k", &p.degrees))?;
+    let json = serde_json::to_string_pretty(&ThresholdJson::from(p)).expect("serialisable") + "\n";
+    write(out, &format!("threshold{suffix}.json"), &json)
+}
+
+/// Finite-size scaling: `r*^2` against N.
+#[derive(Debug, Clone, Serialize)]
+pub struct ScalingJson {
+    /// Exponent b of `r*^2 = A N^b`.
+    pub exponent: f64,
+    /// Its standard error from the fit residuals (`null` with two sizes).
+    pub exponent_err: Option<f64>,
+    pub prefactor: f64,
+    pub points: Vec<ThresholdJson>,
+}
+
+/// Fits `r*^2 = A N^b` over the analyses and writes `scaling.csv` and `scaling.json`.
+///
+/// # Errors
+///
+/// When a file cannot be written.
+///
+/// # Panics
+///
+/// With fewer than two analyses.
+pub fn write_scaling(out: &mut OutputDir, analyses: &[Percolation]) -> io::Result<ScalingJson> {
+    let fit: PowerLaw = fit_power_law(&analyses.iter().map(|p| (p.n as f64, p.threshold.r_star.powi(2))).collect::<Vec<_>>());
+    let mut csv = String::from("n,radius,r_star,r_star_err,eta_star\n");
+    for p in analyses {
+        csv.push_str(&format!("{},", p.n));
+        for (i, v) in [p.radius, p.threshold.r_star, p.threshold.r_star_err, p.threshold.eta_star].iter().enumerate() {
+            if i > 0 {
+                csv.push(',');
+            }
+            push_f64(&mut csv, *v);
+        }
+        csv.push('\n');
+    }
+    write(out, "scaling.csv", &csv)?;
+    let json = ScalingJson {
+        exponent: fit.exponent,
+        exponent_err: fit.exponent_err.is_finite().then_some(fit.exponent_err),
+        prefactor: fit.prefactor,
+        points: analyses.iter().map(ThresholdJson::from).collect(),
+    };
+    write(out, "scaling.json", &(serde_json::to_string_pretty(&json).expect("serialisable") + "\n"))?;
+    Ok(json)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use kilobee_network::percolation::radius_grid;
+
+    #[test]
+    fn study_arena_threshold_is_deterministic_and_plausible() {
+        let src = QuenchedSource { arena: Arena::new(20.0, 3.3).unwrap(), n: 35, seed: 1 };
+        let radii = radius_grid(2.0, 12.0, 0.1);
+        let a = run(&src, 200, &radii, 50, 1).unwrap();
+        let b = run(&src, 200, &radii, 50, 1).unwrap();
+        assert_eq!(a, b);
+        // At n = 0.028 / cm^2 the continuum threshold for point centres is
+        // r_c = 2 sqrt(1.128 / (pi n)) = 7.16 cm; 35 discs in a closed arena peak
+        // nearby (hard cores and the wall shift it).
+        assert!(a.threshold.r_star > 5.0 && a.threshold.r_star < 10.0, "{:?}", a.threshold);
+        assert!(a.threshold.r_star_err > 0.0);
+    }
+}
