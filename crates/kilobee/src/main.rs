@@ -3,6 +3,7 @@
 //! shows progress.
 
 mod mean_field;
+mod percolation;
 mod run;
 
 use std::process::ExitCode;
@@ -24,6 +25,8 @@ enum Command {
     /// Galla's mean-field equations: stationary states, crossover, integration, phase grids.
     #[command(subcommand)]
     MeanField(mean_field::MeanFieldCommand),
+    /// Clusters of proximity networks against r_int over many configurations: <S>, S_max/N, <k>, r*.
+    Percolation(percolation::PercolationArgs),
 }
 
 /// Input the user can fix: exit code 2.
@@ -56,6 +59,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run(args) => run::run(args),
         Command::MeanField(cmd) => mean_field::run(cmd),
+        Command::Percolation(args) => percolation::run_percolation(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -272,3 +272,51 @@ fn quenched_level_runs_and_rejects_impossible_densities() {
     assert!(!out.exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn percolation_outputs_and_thread_independence() {
+    let one = scratch("perc1");
+    let two = scratch("perc2");
+    let args = |out: &Path, threads: &str| -> Vec<String> {
+        ["percolation", "--n", "35", "--density", "0.028", "--configs", "300", "--r-step", "0.1", "--format", "json", "--threads", threads, "--out"]
+            .iter()
+            .map(|s| s.to_string())
+            .chain([out.to_str().unwrap().to_string()])
+            .collect()
+    };
+    let a: Vec<String> = args(&one, "1");
+    let o = kilobee(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for key in ["r_star", "r_star_err", "eta_star"] {
+        assert!(v[key].as_f64().is_some(), "{key}");
+    }
+    let b: Vec<String> = args(&two, "2");
+    let o2 = kilobee(&b.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(o.stdout, o2.stdout);
+    for f in ["percolation.csv", "cluster_sizes.csv", "degrees.csv", "threshold.json"] {
+        assert_eq!(std::fs::read(one.join(f)).unwrap(), std::fs::read(two.join(f)).unwrap(), "{f}");
+    }
+    let table = std::fs::read_to_string(one.join("percolation.csv")).unwrap();
+    assert!(table.starts_with("r_int,eta,mean_size,mean_size_se,largest_fraction,largest_fraction_se,mean_degree,mean_degree_se\n"));
+    assert_eq!(table.lines().count(), 1 + 101);
+    std::fs::remove_dir_all(&one).unwrap();
+    std::fs::remove_dir_all(&two).unwrap();
+
+    let scal = scratch("scaling");
+    let o = kilobee(&["percolation", "--scaling", "35,70,140", "--configs", "100", "--r-step", "0.1", "--format", "json", "--out", scal.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["exponent"].as_f64().is_some() && v["exponent_err"].as_f64().is_some());
+    assert_eq!(v["points"].as_array().unwrap().len(), 3);
+    assert!(scal.join("scaling.csv").exists() && scal.join("percolation_n140.csv").exists());
+    std::fs::remove_dir_all(&scal).unwrap();
+
+    let bad = scratch("perc-bad");
+    let b = bad.to_str().unwrap();
+    assert_bad_input(&["percolation", "--n", "5000", "--radius", "20", "--out", b], "cannot place 5000 discs");
+    assert_bad_input(&["percolation", "--density=-1", "--out", b], "--density = -1");
+    assert_bad_input(&["percolation", "--scaling", "35", "--out", b], "--scaling");
+    assert_bad_input(&["percolation", "--r-min", "5", "--r-max", "4", "--out", b], "--r-min");
+    assert!(!bad.exists());
+}

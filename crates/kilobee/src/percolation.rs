@@ -1,0 +1,137 @@
+//! `kilobee percolation`.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::{Args, ValueEnum};
+use kilobee_network::percolation::radius_grid;
+use kilobee_run::output::OutputDir;
+use kilobee_run::percolation::{QuenchedSource, ThresholdJson, run, write_analysis, write_scaling};
+use kilobee_space::Arena;
+
+use crate::bad;
+use crate::mean_field::Format;
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum SourceArg {
+    /// Random non-overlapping positions, fixed during the analysis.
+    Quenched,
+}
+
+#[derive(Debug, Args)]
+pub struct PercolationArgs {
+    /// Where configurations come from.
+    #[arg(long, value_enum, default_value_t = SourceArg::Quenched)]
+    source: SourceArg,
+    /// Agents per configuration.
+    #[arg(long, default_value_t = 35, conflicts_with = "scaling")]
+    n: u64,
+    /// Finite-size scaling over these N (e.g. 35,70,140,280,492) at fixed density or radius.
+    #[arg(long, value_delimiter = ',')]
+    scaling: Option<Vec<u64>>,
+    /// Number density per cm^2 (R follows from N); default 0.028 unless --radius is given.
+    #[arg(long, conflicts_with = "radius")]
+    density: Option<f64>,
+    /// Arena radius in cm (fixed for every N).
+    #[arg(long)]
+    radius: Option<f64>,
+    /// Disc diameter in cm.
+    #[arg(long, default_value_t = 3.3)]
+    bot_diameter: f64,
+    /// Configurations per N.
+    #[arg(long, default_value_t = 1000)]
+    configs: u64,
+    #[arg(long, default_value_t = 2.0)]
+    r_min: f64,
+    #[arg(long, default_value_t = 12.0)]
+    r_max: f64,
+    #[arg(long, default_value_t = 0.05)]
+    r_step: f64,
+    /// Bootstrap resamples of configurations for the uncertainty of r*.
+    #[arg(long, default_value_t = 200)]
+    bootstrap: usize,
+    /// Seed of the configurations and the bootstrap.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Output directory.
+    #[arg(long)]
+    out: PathBuf,
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    format: Format,
+    /// Worker threads (default: all cores). Output does not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+fn arena(args: &PercolationArgs, n: u64) -> Result<Arena> {
+    let rename = |e: kilobee_model::ParamError| {
+        let field = e.field.replace("arena.", "--").replace('_', "-");
+        bad(e.with_field(field).to_string())
+    };
+    match args.radius {
+        Some(r) => Arena::new(r, args.bot_diameter).map_err(rename),
+        None => Arena::with_density(n, args.density.unwrap_or(0.028), args.bot_diameter).map_err(rename),
+    }
+}
+
+pub fn run_percolation(args: PercolationArgs) -> Result<()> {
+    let SourceArg::Quenched = args.source;
+    if args.configs == 0 {
+        return Err(bad("--configs = 0: allowed an integer >= 1"));
+    }
+    if !(args.r_min.is_finite() && args.r_min >= 0.0 && args.r_max.is_finite() && args.r_max > args.r_min) {
+        return Err(bad(format!("--r-min = {}, --r-max = {}: allowed 0 <= r-min < r-max", args.r_min, args.r_max)));
+    }
+    if !(args.r_step > 0.0 && (args.r_max - args.r_min) / args.r_step <= 1e6) {
+        return Err(bad(format!("--r-step = {}: allowed > 0 with at most 10^6 radii", args.r_step)));
+    }
+    if let Some(threads) = args.threads {
+        if threads == 0 {
+            return Err(bad("--threads = 0: allowed an integer >= 1"));
+        }
+        rayon::ThreadPoolBuilder::new().num_threads(threads).build_global().context("starting worker threads")?;
+    }
+    let sizes = match &args.scaling {
+        Some(s) if s.len() < 2 => return Err(bad(format!("--scaling = {s:?}: allowed at least two sizes"))),
+        Some(s) => s.clone(),
+        None => vec![args.n],
+    };
+    if let Some(&n) = sizes.iter().find(|&&n| n == 0 || n > u32::MAX as u64 / 2) {
+        return Err(bad(format!("--n = {n}: allowed [1, 2^31]")));
+    }
+    // Validate every arena before any work.
+    let arenas: Vec<Arena> = sizes.iter().map(|&n| arena(&args, n)).collect::<Result<_>>()?;
+    let radii = radius_grid(args.r_min, args.r_max, args.r_step);
+
+    let mut out = OutputDir::create(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
+    let mut analyses = Vec::new();
+    for (&n, &arena) in sizes.iter().zip(&arenas) {
+        let source = QuenchedSource { arena, n, seed: args.seed };
+        let p = run(&source, args.configs, &radii, args.bootstrap, args.seed).map_err(|e| bad(e.to_string()))?;
+        let suffix = if args.scaling.is_some() { format!("_n{n}") } else { String::new() };
+        write_analysis(&mut out, &p, &suffix)?;
+        analyses.push(p);
+    }
+    let scaling = if args.scaling.is_some() { Some(write_scaling(&mut out, &analyses)?) } else { None };
+    out.commit().with_context(|| format!("writing {}", args.out.display()))?;
+
+    match (&scaling, args.format) {
+        (Some(s), Format::Json) => println!("{}", serde_json::to_string(s)?),
+        (None, Format::Json) => println!("{}", serde_json::to_string(&ThresholdJson::from(&analyses[0]))?),
+        (_, Format::Text) => {
+            for p in &analyses {
+                let t = &p.threshold;
+                println!(
+                    "N = {}, R = {:.3} cm: r* = {:.3} +- {:.3} cm, eta* = {:.3} ({} configurations)",
+                    p.n, p.radius, t.r_star, t.r_star_err, t.eta_star, p.configs
+                );
+            }
+            if let Some(s) = &scaling {
+                let err = s.exponent_err.map_or("n/a".to_string(), |e| format!("{e:.4}"));
+                println!("r*^2 = {:.4} N^({:.4} +- {err})", s.prefactor, s.exponent);
+            }
+            println!("wrote {}", args.out.display());
+        }
+    }
+    Ok(())
+}
