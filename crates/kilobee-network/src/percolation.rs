@@ -102,12 +102,7 @@ fn argmax(values: &[f64]) -> usize {
 
 fn distribution(counts: &[u64]) -> Distribution {
     let total: u64 = counts.iter().sum();
-    counts
-        .iter()
-        .enumerate()
-        .filter(|&(_, &c)| c > 0)
-        .map(|(v, &c)| (v, c, c as f64 / total.max(1) as f64))
-        .collect()
+    counts.iter().enumerate().filter(|&(_, &c)| c > 0).map(|(v, &c)| (v, c, c as f64 / total.max(1) as f64)).collect()
 }
 
 /// Runs `configs` configurations of `source` over the ascending `radii`, with
@@ -172,7 +167,8 @@ pub fn analyse<S: Source, R: Rng + ?Sized>(
         }
         peaks.push(radii[argmax(&sums)]);
     }
-    let bootstrap_err = if peaks.len() > 1 { estimate(peaks.iter().copied()).se * (peaks.len() as f64).sqrt() } else { 0.0 };
+    let bootstrap_err =
+        if peaks.len() > 1 { estimate(peaks.iter().copied()).se * (peaks.len() as f64).sqrt() } else { 0.0 };
     let r_star = radii[peak];
     let grid_err = spacing(peak);
     let threshold = Threshold {
@@ -269,7 +265,8 @@ mod tests {
 
     #[test]
     fn power_law_fit_recovers_exact_laws() {
-        let pts: Vec<(f64, f64)> = [35.0, 70.0, 140.0, 280.0].iter().map(|&x| (x, 3.0 * f64::powf(x, -0.375))).collect();
+        let pts: Vec<(f64, f64)> =
+            [35.0, 70.0, 140.0, 280.0].iter().map(|&x| (x, 3.0 * f64::powf(x, -0.375))).collect();
         let fit = fit_power_law(&pts);
         assert!((fit.exponent + 0.375).abs() < 1e-12 && (fit.prefactor - 3.0).abs() < 1e-12);
         assert!(fit.exponent_err < 1e-12);

@@ -44,7 +44,13 @@ impl Source for QuenchedSource {
 /// # Errors
 ///
 /// The source's error for a configuration that cannot be made.
-pub fn run<S: Source>(source: &S, configs: u64, radii: &[f64], bootstrap: usize, seed: u64) -> Result<Percolation, S::Error> {
+pub fn run<S: Source>(
+    source: &S,
+    configs: u64,
+    radii: &[f64],
+    bootstrap: usize,
+    seed: u64,
+) -> Result<Percolation, S::Error> {
     let mut rng = stream::rng(seed, source.n() as u64, stream::BOOTSTRAP);
     analyse(source, configs, radii, bootstrap, &mut rng)
 }
@@ -157,7 +163,8 @@ pub struct ScalingJson {
 ///
 /// With fewer than two analyses.
 pub fn write_scaling(out: &mut OutputDir, analyses: &[Percolation]) -> io::Result<ScalingJson> {
-    let fit: PowerLaw = fit_power_law(&analyses.iter().map(|p| (p.n as f64, p.threshold.r_star.powi(2))).collect::<Vec<_>>());
+    let fit: PowerLaw =
+        fit_power_law(&analyses.iter().map(|p| (p.n as f64, p.threshold.r_star.powi(2))).collect::<Vec<_>>());
     let mut csv = String::from("n,radius,r_star,r_star_err,eta_star\n");
     for p in analyses {
         csv.push_str(&format!("{},", p.n));

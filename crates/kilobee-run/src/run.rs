@@ -142,9 +142,13 @@ fn stochastic_replicate<E: Engine>(scenario: &Scenario, replicate: u64, mut engi
 }
 
 fn quenched_replicate(scenario: &Scenario, replicate: u64) -> Result<Replicate, RunError> {
-    let mut placement = stream::rng(scenario.seed, replicate, stream::PLACEMENT);
-    let positions = scenario.arena.place(scenario.swarm.n(), &mut placement)?;
-    let neighbours = Csr::within(&positions, scenario.r_int);
+    let neighbours = match &scenario.positions {
+        Some(given) => Csr::within(&given.points, scenario.r_int),
+        None => {
+            let mut placement = stream::rng(scenario.seed, replicate, stream::PLACEMENT);
+            Csr::within(&scenario.arena.place(scenario.swarm.n(), &mut placement)?, scenario.r_int)
+        }
+    };
     let engine = Quenched::new(&scenario.model, &scenario.swarm, neighbours);
     stochastic_replicate(scenario, replicate, engine)
 }

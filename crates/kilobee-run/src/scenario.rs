@@ -20,6 +20,7 @@
 //! bot_diameter = 3.3          # cm, default 3.3
 //! [network]
 //! r_int = 6.5                 # cm, default 6.5 (quenched: neighbours closer than this)
+//! # [arena] positions = "positions.csv": fixed x,y per agent (cm), relative to this file
 //! ```
 //!
 //! Unknown keys are errors. [`Scenario::to_toml`] writes the resolved scenario
@@ -27,7 +28,9 @@
 //! same scenario.
 
 use kilobee_model::{Dance, Model, ParamError, Site, Swarm};
-use kilobee_space::Arena;
+use std::path::Path;
+
+use kilobee_space::{Arena, Point};
 use kilobee_swarm::well_mixed::{EngineKind, MAX_AGENTS};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -107,6 +110,8 @@ struct FileArena {
     #[serde(skip_serializing_if = "Option::is_none")]
     density: Option<f64>,
     bot_diameter: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    positions: Option<String>,
 }
 
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
@@ -163,6 +168,38 @@ pub struct Scenario {
     pub arena: Arena,
     /// Interaction radius of the quenched level (cm).
     pub r_int: f64,
+    /// Positions given in a file (every replicate uses them), or random ones.
+    pub positions: Option<Positions>,
+}
+
+/// Agent positions read from a CSV file with columns `x,y` (cm from the arena
+/// centre), one row per agent in agent order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Positions {
+    /// The file, as an absolute path when it could be resolved.
+    pub path: String,
+    pub points: Vec<Point>,
+}
+
+fn read_positions(path: &Path) -> Result<Vec<Point>, ParamError> {
+    #[derive(Deserialize)]
+    struct Row {
+        x: f64,
+        y: f64,
+    }
+    let field = "arena.positions";
+    let shown = path.display().to_string();
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .map_err(|e| ParamError::new(field, &shown, format!("a readable CSV file with columns x,y ({e})")))?;
+    let mut points = Vec::new();
+    for (i, row) in reader.deserialize::<Row>().enumerate() {
+        let row = row
+            .map_err(|e| ParamError::new(format!("{field} row {}", i + 1), &shown, format!("two numbers x,y ({e})")))?;
+        points.push([row.x, row.y]);
+    }
+    Ok(points)
 }
 
 fn line_column(text: &str, offset: usize) -> (usize, usize) {
@@ -185,10 +222,11 @@ impl Scenario {
             let (line, column) = e.span().map_or((1, 1), |s| line_column(text, s.start));
             ScenarioError::Syntax { file: file.to_string(), line, column, message: e.message().trim().to_string() }
         })?;
-        Self::resolve(raw, overrides).map_err(|error| ScenarioError::Param { file: file.to_string(), error })
+        let dir = Path::new(file).parent().unwrap_or(Path::new("."));
+        Self::resolve(raw, overrides, dir).map_err(|error| ScenarioError::Param { file: file.to_string(), error })
     }
 
-    fn resolve(raw: FileScenario, overrides: &Overrides) -> Result<Self, ParamError> {
+    fn resolve(raw: FileScenario, overrides: &Overrides, dir: &Path) -> Result<Self, ParamError> {
         let dance = raw.model.dance.unwrap_or(Dance::Geometric);
         let sites = raw.model.sites.iter().map(|s| Site::new(s.quality, s.discovery)).collect();
         let model = Model::new(sites, raw.model.lambda, dance)?;
@@ -232,12 +270,22 @@ impl Scenario {
             (_, Some(density)) => Arena::with_density(n, density, d)?,
             (radius, None) => Arena::new(radius.unwrap_or(20.0), d)?,
         };
+        let positions = match &raw.arena.positions {
+            None => None,
+            Some(given) => {
+                let path = dir.join(given);
+                let points = read_positions(&path)?;
+                arena.validate(&points, n, "arena.positions")?;
+                let path = std::fs::canonicalize(&path).unwrap_or(path).display().to_string();
+                Some(Positions { path, points })
+            }
+        };
         let r_int = raw.network.r_int.unwrap_or(6.5);
         if !(r_int.is_finite() && r_int >= 0.0) {
             return Err(ParamError::new("network.r_int", r_int, "a finite number >= 0 (cm)"));
         }
         let level = overrides.level.or(raw.level).unwrap_or(Level::WellMixed);
-        if level == Level::Quenched {
+        if level == Level::Quenched && positions.is_none() {
             let fraction = n as f64 * (0.5 * d).powi(2) / arena.radius().powi(2);
             if fraction > kilobee_space::arena::RSA_JAMMING {
                 return Err(ParamError::new(
@@ -259,6 +307,7 @@ impl Scenario {
             level,
             arena,
             r_int,
+            positions,
             seed: overrides.seed.or(raw.seed).unwrap_or(1),
             replicates,
             model,
@@ -304,6 +353,7 @@ impl Scenario {
                 radius: Some(self.arena.radius()),
                 density: None,
                 bot_diameter: Some(self.arena.bot_diameter()),
+                positions: self.positions.as_ref().map(|p| p.path.clone()),
             },
             network: FileNetwork { r_int: Some(self.r_int) },
         };
@@ -377,6 +427,29 @@ transient = 50
         let e = parse(&STUDY.replace("lambda = 0.6", "lambda = \"high\"")).unwrap_err();
         assert!(e.to_string().contains("s.toml:6:"), "{e}");
         assert!(!e.to_string().contains('\n'), "one line: {e}");
+    }
+
+    #[test]
+    fn positions_from_a_file() {
+        let dir = std::env::temp_dir().join(format!("kilobee-positions-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("pos.csv"), "x,y\n0,0\n3.3,0\n0,5\n").unwrap();
+        std::fs::write(dir.join("bad.csv"), "x,y\n0,0\n1,0\n0,5\n").unwrap();
+        let text = "level = \"quenched\"\n[model]\nlambda = 0.5\nsites = [{ quality = 7, discovery = 0.3 }]\n[swarm]\nn = 3\n[arena]\npositions = \"pos.csv\"\n";
+        let file = dir.join("s.toml");
+        let s = Scenario::from_toml(text, file.to_str().unwrap(), &Overrides::default()).unwrap();
+        assert_eq!(s.positions.as_ref().unwrap().points, vec![[0.0, 0.0], [3.3, 0.0], [0.0, 5.0]]);
+        // The resolved scenario names the file by an absolute path and reads back.
+        let again = Scenario::from_toml(&s.to_toml(), "/elsewhere/s.toml", &Overrides::default()).unwrap();
+        assert_eq!(again.positions, s.positions);
+        let e = Scenario::from_toml(&text.replace("pos.csv", "bad.csv"), file.to_str().unwrap(), &Overrides::default());
+        assert!(e.unwrap_err().to_string().contains("arena.positions rows 1 and 2"));
+        let e = Scenario::from_toml(&text.replace("n = 3", "n = 4"), file.to_str().unwrap(), &Overrides::default());
+        assert!(e.unwrap_err().to_string().contains("exactly swarm.n = 4"));
+        let e =
+            Scenario::from_toml(&text.replace("pos.csv", "missing.csv"), file.to_str().unwrap(), &Overrides::default());
+        assert!(e.unwrap_err().to_string().contains("arena.positions"));
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

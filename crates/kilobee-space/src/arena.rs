@@ -119,6 +119,50 @@ impl Arena {
     }
 }
 
+impl Arena {
+    /// Checks user-given positions: `n` of them, finite, every centre at most
+    /// `R - d/2` from the centre, no two closer than `d`.
+    ///
+    /// # Errors
+    ///
+    /// A [`ParamError`] on `field` naming the first offending row (1-based).
+    ///
+    /// # Complexity
+    ///
+    /// O(N) with a cell list.
+    pub fn validate(&self, points: &[Point], n: u64, field: &str) -> Result<(), ParamError> {
+        if points.len() as u64 != n {
+            return Err(ParamError::new(
+                field,
+                format!("{} positions", points.len()),
+                format!("exactly swarm.n = {n} rows"),
+            ));
+        }
+        let rc = self.centre_radius();
+        for (i, p) in points.iter().enumerate() {
+            if !(p[0].is_finite() && p[1].is_finite() && p[0].hypot(p[1]) <= rc + 1e-9) {
+                return Err(ParamError::new(
+                    format!("{field} row {}", i + 1),
+                    format!("({}, {})", p[0], p[1]),
+                    format!("a centre at most R - d/2 = {rc} cm from the arena centre"),
+                ));
+            }
+        }
+        let mut overlap = None;
+        crate::CellList::pairs_within(points, self.bot_diameter - 1e-9, |i, j, _| {
+            overlap.get_or_insert((i, j));
+        });
+        if let Some((i, j)) = overlap {
+            return Err(ParamError::new(
+                format!("{field} rows {} and {}", i + 1, j + 1),
+                format!("({}, {}) and ({}, {})", points[i][0], points[i][1], points[j][0], points[j][1]),
+                format!("centres at least bot_diameter = {} cm apart", self.bot_diameter),
+            ));
+        }
+        Ok(())
+    }
+}
+
 fn uniform<R: Rng + ?Sized>(rng: &mut R) -> f64 {
     (rng.next_u64() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
 }
@@ -161,6 +205,15 @@ mod tests {
             assert!(matches!(e, PlacementError::Stuck { .. }));
         }
         assert!(t.elapsed().as_secs_f64() < 1.0);
+    }
+
+    #[test]
+    fn given_positions_are_checked() {
+        let arena = Arena::new(20.0, 3.3).unwrap();
+        assert!(arena.validate(&[[0.0, 0.0], [3.3, 0.0]], 2, "p").is_ok());
+        assert_eq!(arena.validate(&[[0.0, 0.0], [3.0, 0.0]], 2, "p").unwrap_err().field, "p rows 1 and 2");
+        assert_eq!(arena.validate(&[[0.0, 0.0], [19.0, 0.0]], 2, "p").unwrap_err().field, "p row 2");
+        assert!(arena.validate(&[[0.0, 0.0]], 2, "p").is_err());
     }
 
     #[test]

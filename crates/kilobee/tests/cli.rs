@@ -278,11 +278,26 @@ fn percolation_outputs_and_thread_independence() {
     let one = scratch("perc1");
     let two = scratch("perc2");
     let args = |out: &Path, threads: &str| -> Vec<String> {
-        ["percolation", "--n", "35", "--density", "0.028", "--configs", "300", "--r-step", "0.1", "--format", "json", "--threads", threads, "--out"]
-            .iter()
-            .map(|s| s.to_string())
-            .chain([out.to_str().unwrap().to_string()])
-            .collect()
+        [
+            "percolation",
+            "--n",
+            "35",
+            "--density",
+            "0.028",
+            "--configs",
+            "300",
+            "--r-step",
+            "0.1",
+            "--format",
+            "json",
+            "--threads",
+            threads,
+            "--out",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([out.to_str().unwrap().to_string()])
+        .collect()
     };
     let a: Vec<String> = args(&one, "1");
     let o = kilobee(&a.iter().map(String::as_str).collect::<Vec<_>>());
@@ -298,13 +313,27 @@ fn percolation_outputs_and_thread_independence() {
         assert_eq!(std::fs::read(one.join(f)).unwrap(), std::fs::read(two.join(f)).unwrap(), "{f}");
     }
     let table = std::fs::read_to_string(one.join("percolation.csv")).unwrap();
-    assert!(table.starts_with("r_int,eta,mean_size,mean_size_se,largest_fraction,largest_fraction_se,mean_degree,mean_degree_se\n"));
+    assert!(table.starts_with(
+        "r_int,eta,mean_size,mean_size_se,largest_fraction,largest_fraction_se,mean_degree,mean_degree_se\n"
+    ));
     assert_eq!(table.lines().count(), 1 + 101);
     std::fs::remove_dir_all(&one).unwrap();
     std::fs::remove_dir_all(&two).unwrap();
 
     let scal = scratch("scaling");
-    let o = kilobee(&["percolation", "--scaling", "35,70,140", "--configs", "100", "--r-step", "0.1", "--format", "json", "--out", scal.to_str().unwrap()]);
+    let o = kilobee(&[
+        "percolation",
+        "--scaling",
+        "35,70,140",
+        "--configs",
+        "100",
+        "--r-step",
+        "0.1",
+        "--format",
+        "json",
+        "--out",
+        scal.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(v["exponent"].as_f64().is_some() && v["exponent_err"].as_f64().is_some());
