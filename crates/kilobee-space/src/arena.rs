@@ -207,6 +207,23 @@ mod tests {
         assert!(t.elapsed().as_secs_f64() < 1.0);
     }
 
+    proptest::proptest! {
+        /// Any placed configuration: inside the wall, no overlaps, or a clean error.
+        #[test]
+        fn placement_is_valid_or_an_error(n in 1u64..400, radius in 3.3f64..60.0, seed in 0u64..1000) {
+            let arena = Arena::new(radius, 3.3).unwrap();
+            match arena.place(n, &mut rng(seed, n, 1)) {
+                Ok(pts) => {
+                    proptest::prop_assert_eq!(pts.len() as u64, n);
+                    proptest::prop_assert!(arena.validate(&pts, n, "placed").is_ok());
+                }
+                Err(PlacementError::TooDense { .. }) | Err(PlacementError::Stuck { .. }) => {
+                    proptest::prop_assert!(n as f64 * 1.65f64.powi(2) / radius.powi(2) > 0.2);
+                }
+            }
+        }
+    }
+
     #[test]
     fn given_positions_are_checked() {
         let arena = Arena::new(20.0, 3.3).unwrap();
