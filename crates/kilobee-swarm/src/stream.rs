@@ -22,6 +22,12 @@ pub const DYNAMICS: u64 = 0;
 pub const PLACEMENT: u64 = 1;
 /// Stream of bootstrap resampling in analyses.
 pub const BOOTSTRAP: u64 = 2;
+/// Stream of emulated robot bodies: initial headings, speed and turn factors.
+pub const BODIES: u64 = 3;
+/// Stream of the infrared medium: phases, receptions, distance noise.
+pub const MEDIUM: u64 = 4;
+/// Robot `i`'s own stream (its controller's random numbers) is `ROBOT + i`.
+pub const ROBOT: u64 = 1 << 32;
 
 /// SplitMix64's finaliser: a bijection on u64 with good avalanche.
 fn mix(mut z: u64) -> u64 {

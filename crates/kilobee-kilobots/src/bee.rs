@@ -1,0 +1,203 @@
+//! The honeybee decision controller on a robot (SPEC section 4).
+//!
+//! All robots share decision windows of `window` loops (synchronised clocks).
+//! A dancer walks and advertises its site (LED green for site 1, blue for site
+//! 2); an uncommitted robot stops (LED red) and records the distinct robots it
+//! hears during the window and the state each advertised. At the end of a
+//! window an uncommitted robot sets `f_j = (heard dancing for j) / (heard)`, or 0
+//! if it heard none, and commits with `p_j`. A dance lasts `q_j` windows (fixed)
+//! or ends at each window end with probability `1/q_j` (geometric); then the
+//! robot stops, forgets what it heard, and listens for a full window.
+
+use std::sync::Arc;
+
+use kilobee_model::{Dance, Model};
+use rand::Rng;
+
+use crate::controller::{Controller, Kilo, Led, Message, Motion};
+use crate::params::Params;
+use crate::walk::{Walk, WalkLoops};
+
+/// What an uncommitted robot heard in one window.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Detection {
+    /// The window that just ended (0-based).
+    pub window: u64,
+    /// Distinct robots heard.
+    pub detected: u32,
+    /// Of those, how many advertised each site `1..=k`.
+    pub per_site: Vec<u32>,
+}
+
+/// Shared settings of every bee controller in a swarm.
+#[derive(Debug, Clone)]
+pub struct BeeSettings {
+    pub model: Model,
+    pub window: u64,
+    pub max_distance: f64,
+    pub walk: WalkLoops,
+}
+
+impl BeeSettings {
+    pub fn new(model: &Model, params: &Params) -> Arc<Self> {
+        Arc::new(BeeSettings {
+            model: model.clone(),
+            window: params.decision.window,
+            max_distance: params.decision.max_distance,
+            walk: WalkLoops::new(params),
+        })
+    }
+}
+
+/// One robot's decision program.
+#[derive(Debug, Clone)]
+pub struct Bee {
+    settings: Arc<BeeSettings>,
+    site: u8,
+    /// Windows left in a fixed dance.
+    windows_left: u64,
+    walk: Walk,
+    /// Distinct senders heard this window, with the state each advertised first.
+    heard: Vec<(u32, u8)>,
+    p: Vec<f64>,
+    f: Vec<f64>,
+    last: Option<Detection>,
+}
+
+const U53: f64 = 1.0 / 9_007_199_254_740_992.0;
+
+fn uniform<R: Rng + ?Sized>(rng: &mut R) -> f64 {
+    (rng.next_u64() >> 11) as f64 * U53
+}
+
+impl Bee {
+    /// A robot starting in `site` (0 = uncommitted); a dancer starts a fresh dance.
+    pub fn new(settings: Arc<BeeSettings>, site: u8) -> Self {
+        let k = settings.model.k();
+        let mut bee = Bee {
+            settings,
+            site: 0,
+            windows_left: 0,
+            walk: Walk::default(),
+            heard: Vec::new(),
+            p: vec![0.0; k],
+            f: vec![0.0; k],
+            last: None,
+        };
+        if site != 0 {
+            bee.commit(site);
+        }
+        bee
+    }
+
+    /// 0 = uncommitted, j = dancing for site j.
+    pub fn site(&self) -> u8 {
+        self.site
+    }
+
+    /// The detection of the window that ended at the last boundary, if this
+    /// robot was listening; taken once.
+    pub fn take_detection(&mut self) -> Option<Detection> {
+        self.last.take()
+    }
+
+    fn commit(&mut self, site: u8) {
+        self.site = site;
+        self.windows_left = self.settings.model.quality(site as usize) as u64;
+        self.walk.restart();
+    }
+
+    fn end_of_window(&mut self, kilo: &mut Kilo) {
+        let window = kilo.ticks() / self.settings.window - 1;
+        if self.site != 0 {
+            let stop = match self.settings.model.dance() {
+                Dance::Fixed => {
+                    self.windows_left -= 1;
+                    self.windows_left == 0
+                }
+                Dance::Geometric => uniform(kilo.rng()) < self.settings.model.stop_rate(self.site as usize),
+            };
+            if stop {
+                self.site = 0;
+                self.heard.clear();
+            }
+            return;
+        }
+        let k = self.settings.model.k();
+        let mut per_site = vec![0u32; k];
+        for &(_, s) in &self.heard {
+            if (1..=k).contains(&(s as usize)) {
+                per_site[s as usize - 1] += 1;
+            }
+        }
+        let detected = self.heard.len() as u32;
+        for (f, &c) in self.f.iter_mut().zip(&per_site) {
+            *f = if detected == 0 { 0.0 } else { c as f64 / detected as f64 };
+        }
+        self.settings.model.commit_probabilities(&self.f, &mut self.p);
+        let u = uniform(kilo.rng());
+        let mut cumulative = 0.0;
+        let mut chosen = 0;
+        for (j, &p) in self.p.iter().enumerate() {
+            cumulative += p;
+            if u < cumulative {
+                chosen = j as u8 + 1;
+                break;
+            }
+        }
+        self.heard.clear();
+        self.last = Some(Detection { window, detected, per_site });
+        if chosen != 0 {
+            self.commit(chosen);
+        }
+    }
+}
+
+impl Controller for Bee {
+    fn setup(&mut self, kilo: &mut Kilo) {
+        kilo.set_motion(Motion::Stop);
+    }
+
+    fn tick(&mut self, kilo: &mut Kilo) {
+        let ticks = kilo.ticks();
+        if ticks > 0 && ticks % self.settings.window == 0 {
+            self.end_of_window(kilo);
+        }
+        let (motion, led) = match self.site {
+            0 => (Motion::Stop, Led::Red),
+            s => (
+                self.walk.tick(&self.settings.walk, kilo.rng()),
+                if s == 1 {
+                    Led::Green
+                } else if s == 2 {
+                    Led::Blue
+                } else {
+                    Led::White
+                },
+            ),
+        };
+        kilo.set_motion(motion);
+        kilo.set_led(led);
+    }
+
+    fn message_tx(&mut self, kilo: &mut Kilo) -> Option<Message> {
+        let mut m = Message::default();
+        m.data[..4].copy_from_slice(&kilo.uid().to_le_bytes());
+        m.data[4] = self.site;
+        Some(m)
+    }
+
+    fn message_rx(&mut self, _: &mut Kilo, message: &Message, distance: f64) {
+        if self.site != 0 || distance > self.settings.max_distance {
+            return;
+        }
+        let id = u32::from_le_bytes([message.data[0], message.data[1], message.data[2], message.data[3]]);
+        if !self.heard.iter().any(|&(h, _)| h == id) {
+            self.heard.push((id, message.data[4]));
+        }
+    }
+
+    fn observed_state(&self) -> u8 {
+        self.site
+    }
+}

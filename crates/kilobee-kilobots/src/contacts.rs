@@ -1,0 +1,116 @@
+//! Time-integrated contact networks: robots i and j are linked in a window of
+//! `delta_t` loops if their centre distance was below `r_int` at any loop of
+//! it. Recorded as edge lists with the minimum distance reached (up to
+//! `r_max`), so a percolation sweep over `r_int` needs one pass.
+//!
+//! The window of `delta_t` loops is the last `delta_t` loops of each decision
+//! window, ending at its boundary: loops `B - delta_t + 1 ..= B` for the boundary
+//! `B = (w + 1) * window` of window w (`delta_t = 0`: the snapshot at `B`).
+
+use std::collections::HashMap;
+
+use kilobee_space::CellList;
+
+use crate::world::World;
+
+/// One time-integrated network: `(i, j, minimum distance)`, `i < j`, sorted.
+pub type Network = Vec<(u32, u32, f64)>;
+
+/// Records the networks of every decision window for several `delta_t`.
+#[derive(Debug, Clone)]
+pub struct ContactRecorder {
+    window: u64,
+    delta_t: Vec<u64>,
+    r_max: f64,
+    skin: f64,
+    pairs: Vec<(u32, u32)>,
+    /// Per delta_t, per cached pair: minimum distance this window.
+    mins: Vec<Vec<f64>>,
+    /// Minima of pairs from lists replaced during this window.
+    merged: Vec<HashMap<(u32, u32), f64>>,
+    built_at: f64,
+}
+
+impl ContactRecorder {
+    /// # Panics
+    ///
+    /// When a `delta_t` exceeds the window.
+    pub fn new(window: u64, delta_t: &[u64], r_max: f64, skin: f64) -> Self {
+        assert!(delta_t.iter().all(|&d| d <= window), "delta_t longer than the window");
+        ContactRecorder {
+            window,
+            delta_t: delta_t.to_vec(),
+            r_max,
+            skin,
+            pairs: Vec::new(),
+            mins: vec![Vec::new(); delta_t.len()],
+            merged: vec![HashMap::new(); delta_t.len()],
+            built_at: f64::NEG_INFINITY,
+        }
+    }
+
+    fn flush(&mut self) {
+        for (k, mins) in self.mins.iter_mut().enumerate() {
+            for (p, m) in self.pairs.iter().zip(mins.iter_mut()) {
+                if *m < self.r_max {
+                    let e = self.merged[k].entry(*p).or_insert(f64::INFINITY);
+                    *e = e.min(*m);
+                }
+                *m = f64::INFINITY;
+            }
+        }
+    }
+
+    fn rebuild(&mut self, world: &World) {
+        self.flush();
+        let pairs = &mut self.pairs;
+        pairs.clear();
+        CellList::pairs_within(&world.bodies.positions(), self.r_max + self.skin, |i, j, _| {
+            pairs.push((i as u32, j as u32))
+        });
+        for m in &mut self.mins {
+            m.clear();
+            m.resize(self.pairs.len(), f64::INFINITY);
+        }
+        self.built_at = world.moved();
+    }
+
+    /// Observes the world after loop `ticks`; at a window boundary returns the
+    /// ended window's index and its network for each `delta_t` (in the order given).
+    pub fn observe(&mut self, ticks: u64, world: &World) -> Option<(u64, Vec<Network>)> {
+        if ticks == 0 {
+            // Loop 0 ends no window: window w covers loops w W + 1 ..= (w + 1) W.
+            return None;
+        }
+        let to_boundary = (self.window - ticks % self.window) % self.window;
+        let active: Vec<bool> = self.delta_t.iter().map(|&d| to_boundary < d || to_boundary == 0).collect();
+        if active.iter().any(|&a| a) {
+            if 2.0 * (world.moved() - self.built_at) > self.skin {
+                self.rebuild(world);
+            }
+            let b = &world.bodies;
+            for (idx, &(i, j)) in self.pairs.iter().enumerate() {
+                let d = (b.x[j as usize] - b.x[i as usize]).hypot(b.y[j as usize] - b.y[i as usize]);
+                for (k, &on) in active.iter().enumerate() {
+                    if on && d < self.mins[k][idx] {
+                        self.mins[k][idx] = d;
+                    }
+                }
+            }
+        }
+        if to_boundary != 0 {
+            return None;
+        }
+        self.flush();
+        let networks = self
+            .merged
+            .iter_mut()
+            .map(|m| {
+                let mut net: Network = m.drain().map(|((i, j), d)| (i, j, d)).collect();
+                net.sort_by_key(|a| (a.0, a.1));
+                net
+            })
+            .collect();
+        Some((ticks / self.window - 1, networks))
+    }
+}

@@ -1,0 +1,92 @@
+//! One emulated swarm, stepped loop by loop in a fixed order:
+//!
+//! 1. every controller's `tick`, in id order (it sets motors and LED);
+//! 2. the world: motion, then contact resolution;
+//! 3. the medium: due senders' `message_tx`, then every `message_rx`;
+//! 4. the loop counter advances.
+
+use kilobee_swarm::stream::StreamRng;
+
+use crate::controller::{Controller, Kilo, Led};
+use crate::medium::Medium;
+use crate::world::World;
+
+/// A swarm of robots running controllers of type `C`.
+pub struct Emulator<C: Controller> {
+    pub world: World,
+    pub medium: Medium,
+    controllers: Vec<C>,
+    rngs: Vec<StreamRng>,
+    leds: Vec<Led>,
+    ticks: u64,
+}
+
+impl<C: Controller> Emulator<C> {
+    /// Builds the swarm and calls every controller's `setup`.
+    ///
+    /// # Panics
+    ///
+    /// When the numbers of bodies, controllers and random streams differ.
+    pub fn new(world: World, medium: Medium, controllers: Vec<C>, rngs: Vec<StreamRng>) -> Self {
+        assert!(world.bodies.len() == controllers.len() && rngs.len() == controllers.len());
+        let n = controllers.len();
+        let mut e = Emulator { world, medium, controllers, rngs, leds: vec![Led::Off; n], ticks: 0 };
+        for i in 0..n {
+            let (c, mut kilo) = e.kilo(i);
+            c.setup(&mut kilo);
+        }
+        e
+    }
+
+    fn kilo(&mut self, i: usize) -> (&mut C, Kilo<'_>) {
+        let kilo = Kilo {
+            uid: i as u32,
+            ticks: self.ticks,
+            rng: &mut self.rngs[i],
+            motion: &mut self.world.bodies.motion[i],
+            led: &mut self.leds[i],
+        };
+        (&mut self.controllers[i], kilo)
+    }
+
+    /// Loops run so far.
+    pub fn ticks(&self) -> u64 {
+        self.ticks
+    }
+
+    pub fn controllers(&self) -> &[C] {
+        &self.controllers
+    }
+
+    pub fn controllers_mut(&mut self) -> &mut [C] {
+        &mut self.controllers
+    }
+
+    pub fn leds(&self) -> &[Led] {
+        &self.leds
+    }
+
+    /// One controller loop for every robot.
+    pub fn step(&mut self) {
+        for i in 0..self.controllers.len() {
+            let (c, mut kilo) = self.kilo(i);
+            c.tick(&mut kilo);
+        }
+        self.world.step();
+        let senders = self.medium.senders(self.ticks).to_vec();
+        for i in senders {
+            let i = i as usize;
+            let (c, mut kilo) = self.kilo(i);
+            if let Some(m) = c.message_tx(&mut kilo) {
+                self.medium.broadcast(&self.world, i, m);
+            }
+        }
+        let inbox = self.medium.take_inbox();
+        for (j, m, d) in &inbox {
+            let (c, mut kilo) = self.kilo(*j as usize);
+            c.message_rx(&mut kilo, m, *d);
+        }
+        self.medium.return_inbox(inbox);
+        self.ticks += 1;
+    }
+}

@@ -1,0 +1,213 @@
+//! Parameters of the emulator, in the units of the scenario file (cm, seconds,
+//! degrees) with the defaults of SPEC section 4, and their conversion to
+//! controller loops.
+
+use kilobee_model::ParamError;
+use serde::{Deserialize, Serialize};
+
+/// The robot body and its motion.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RobotParams {
+    /// Controller loop duration in seconds. Default 0.0103 (800 loops = 8.24 s).
+    pub loop_s: f64,
+    /// Forward speed, cm/s. Default 0.9.
+    pub speed: f64,
+    /// Relative standard deviation of each robot's speed factor (drawn once,
+    /// clamped to [0.5, 1.5]). Default 0.1; 0 makes all robots equal.
+    pub speed_spread: f64,
+    /// Turning rate while pivoting, degrees/s. Default 45.
+    pub turn_rate: f64,
+    /// Relative standard deviation of each robot's turning rate. Default 0.1.
+    pub turn_spread: f64,
+    /// The rear leg a robot pivots on, cm in its body frame (x forward, y to
+    /// the left of the turn); mirrored for the other turn. Default [-0.8, 1.2]:
+    /// the centre swings on a circle of radius 1.44 cm. [0, 0] turns on the spot.
+    pub pivot: [f64; 2],
+}
+
+impl Default for RobotParams {
+    fn default() -> Self {
+        RobotParams {
+            loop_s: 0.0103,
+            speed: 0.9,
+            speed_spread: 0.1,
+            turn_rate: 45.0,
+            turn_spread: 0.1,
+            pivot: [-0.8, 1.2],
+        }
+    }
+}
+
+/// The infrared medium.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct IrParams {
+    /// Broadcast period, s (random phase per robot). Default 0.48 (47 loops).
+    pub period: f64,
+    /// Physical range: centre distance below which a message can arrive, cm.
+    /// Default 10 (a Kilobot's IR reaches about 10 cm; the controller's own
+    /// filter is `decision.max_distance`).
+    pub range: f64,
+    /// Probability that each receiver in range gets a message. Default 0.5.
+    pub success: f64,
+    /// Standard deviation of the distance estimate, cm (Gaussian). Default 0.5.
+    pub distance_noise: f64,
+}
+
+impl Default for IrParams {
+    fn default() -> Self {
+        IrParams { period: 0.48, range: 10.0, success: 0.5, distance_noise: 0.5 }
+    }
+}
+
+/// The persistent random walk.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WalkParams {
+    /// Mean of the exponential straight-run duration, s. Default 3.8.
+    pub straight_mean: f64,
+    /// Duration of a short turn, s. Default 2.8 (about 125 degrees).
+    pub short_turn: f64,
+    /// Duration of a long turn, s. Default 5.8 (about 251 degrees).
+    pub long_turn: f64,
+}
+
+impl Default for WalkParams {
+    fn default() -> Self {
+        WalkParams { straight_mean: 3.8, short_turn: 2.8, long_turn: 5.8 }
+    }
+}
+
+/// Which program the robots run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ControllerKind {
+    /// The honeybee decision controller.
+    #[default]
+    Bee,
+    /// The persistent random walk alone: every robot moves (network studies).
+    Walk,
+}
+
+/// The decision controller.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DecisionParams {
+    /// Decision window, loops. Default 800.
+    pub window: u64,
+    /// Controller. Default bee.
+    pub controller: ControllerKind,
+    /// Messages with an estimated distance above this are ignored, cm. Default 7.
+    pub max_distance: f64,
+}
+
+impl Default for DecisionParams {
+    fn default() -> Self {
+        DecisionParams { window: 800, controller: ControllerKind::Bee, max_distance: 7.0 }
+    }
+}
+
+/// Collision handling.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CollisionParams {
+    /// Largest overlap left between two robots after a loop, cm. Default 0.01
+    /// (0.3% of a diameter); smaller costs more relaxation passes.
+    pub tolerance: f64,
+    /// Most relaxation passes per loop. Default 20.
+    pub max_passes: u32,
+    /// Extra reach of the cached neighbour lists, cm; they are rebuilt when a
+    /// robot may have moved half of it. Default 1: larger lists, fewer rebuilds.
+    pub skin: f64,
+}
+
+impl Default for CollisionParams {
+    fn default() -> Self {
+        CollisionParams { tolerance: 0.01, max_passes: 20, skin: 1.0 }
+    }
+}
+
+/// Every emulator parameter.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Params {
+    pub robot: RobotParams,
+    pub ir: IrParams,
+    pub walk: WalkParams,
+    pub decision: DecisionParams,
+    pub collision: CollisionParams,
+}
+
+fn positive(field: &str, x: f64) -> Result<(), ParamError> {
+    if x.is_finite() && x > 0.0 { Ok(()) } else { Err(ParamError::new(field, x, "a finite number > 0")) }
+}
+
+fn non_negative(field: &str, x: f64) -> Result<(), ParamError> {
+    if x.is_finite() && x >= 0.0 { Ok(()) } else { Err(ParamError::new(field, x, "a finite number >= 0")) }
+}
+
+impl Params {
+    /// # Errors
+    ///
+    /// The first field out of range, named as in the scenario file.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let r = &self.robot;
+        positive("robot.loop_s", r.loop_s)?;
+        positive("robot.speed", r.speed)?;
+        non_negative("robot.speed_spread", r.speed_spread)?;
+        positive("robot.turn_rate", r.turn_rate)?;
+        non_negative("robot.turn_spread", r.turn_spread)?;
+        if !(r.pivot.iter().all(|x| x.is_finite()) && r.pivot[0].hypot(r.pivot[1]) <= 3.0) {
+            return Err(ParamError::new("robot.pivot", format!("{:?}", r.pivot), "a point within 3 cm of the centre"));
+        }
+        let ir = &self.ir;
+        positive("ir.period", ir.period)?;
+        if ir.period / r.loop_s > 1e6 {
+            return Err(ParamError::new("ir.period", ir.period, "at most 10^6 loops"));
+        }
+        non_negative("ir.range", ir.range)?;
+        if !(0.0..=1.0).contains(&ir.success) {
+            return Err(ParamError::new("ir.success", ir.success, "[0, 1]"));
+        }
+        non_negative("ir.distance_noise", ir.distance_noise)?;
+        let w = &self.walk;
+        positive("walk.straight_mean", w.straight_mean)?;
+        positive("walk.short_turn", w.short_turn)?;
+        positive("walk.long_turn", w.long_turn)?;
+        let d = &self.decision;
+        if !(1..=100_000_000).contains(&d.window) {
+            return Err(ParamError::new("decision.window", d.window, "[1, 10^8] loops"));
+        }
+        non_negative("decision.max_distance", d.max_distance)?;
+        let c = &self.collision;
+        positive("collision.tolerance", c.tolerance)?;
+        if !(1..=1000).contains(&c.max_passes) {
+            return Err(ParamError::new("collision.max_passes", c.max_passes, "[1, 1000]"));
+        }
+        positive("collision.skin", c.skin)?;
+        Ok(())
+    }
+
+    /// Seconds to loops, at least one.
+    pub fn loops(&self, seconds: f64) -> u64 {
+        ((seconds / self.robot.loop_s).round() as u64).max(1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_follow_the_spec() {
+        let p = Params::default();
+        assert!(p.validate().is_ok());
+        assert_eq!(p.loops(p.ir.period), 47);
+        assert_eq!(p.loops(p.walk.short_turn), 272);
+        assert_eq!(p.loops(p.walk.long_turn), 563);
+        assert!((p.decision.window as f64 * p.robot.loop_s - 8.24).abs() < 1e-9);
+        let mut bad = p;
+        bad.ir.success = 1.5;
+        assert_eq!(bad.validate().unwrap_err().field, "ir.success");
+    }
+}

@@ -1,0 +1,129 @@
+//! Building an emulated swarm for one replicate: positions, bodies with their
+//! per-robot variation, the medium and the controllers, each from its own
+//! random stream of `(seed, replicate)`.
+
+use kilobee_model::{Model, ParamError, Swarm};
+use kilobee_space::{Arena, PlacementError, Point};
+use kilobee_swarm::stream::{self, StreamRng};
+use rand::{Rng, RngExt};
+use rand_distr::{Distribution, StandardNormal};
+use thiserror::Error;
+
+use crate::bee::{Bee, BeeSettings};
+use crate::controller::Controller;
+use crate::emulator::Emulator;
+use crate::medium::Medium;
+use crate::params::Params;
+use crate::walk::WalkController;
+use crate::world::World;
+
+/// Why a swarm could not be built.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum BuildError {
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    #[error(transparent)]
+    Placement(#[from] PlacementError),
+}
+
+fn factor<R: Rng + ?Sized>(rng: &mut R, spread: f64) -> f64 {
+    let z: f64 = StandardNormal.sample(rng);
+    (1.0 + spread * z).clamp(0.5, 1.5)
+}
+
+/// The world of replicate `replicate`: given or random positions, random
+/// headings, per-robot speed and turning factors.
+///
+/// # Errors
+///
+/// When random positions cannot be placed.
+pub fn world(
+    n: u64,
+    arena: &Arena,
+    positions: Option<&[Point]>,
+    params: &Params,
+    seed: u64,
+    replicate: u64,
+) -> Result<World, PlacementError> {
+    let positions: Vec<Point> = match positions {
+        Some(p) => p.to_vec(),
+        None => arena.place(n, &mut stream::rng(seed, replicate, stream::PLACEMENT))?,
+    };
+    let mut rng = stream::rng(seed, replicate, stream::BODIES);
+    let mut headings = Vec::with_capacity(positions.len());
+    let mut speed = Vec::with_capacity(positions.len());
+    let mut turn = Vec::with_capacity(positions.len());
+    let omega = params.robot.turn_rate.to_radians();
+    for _ in 0..positions.len() {
+        headings.push(rng.random::<f64>() * std::f64::consts::TAU);
+        speed.push(params.robot.speed * factor(&mut rng, params.robot.speed_spread));
+        turn.push(omega * factor(&mut rng, params.robot.turn_spread));
+    }
+    Ok(World::new(arena.radius(), arena.bot_diameter(), params, &positions, &headings, &speed, &turn))
+}
+
+fn emulator<C: Controller>(
+    world: World,
+    params: &Params,
+    seed: u64,
+    replicate: u64,
+    controllers: Vec<C>,
+) -> Emulator<C> {
+    let n = controllers.len();
+    let medium = Medium::new(
+        n,
+        params.loops(params.ir.period),
+        params.ir.range,
+        params.ir.success,
+        params.ir.distance_noise,
+        stream::rng(seed, replicate, stream::MEDIUM),
+    );
+    let rngs: Vec<StreamRng> = (0..n as u64).map(|i| stream::rng(seed, replicate, stream::ROBOT + i)).collect();
+    Emulator::new(world, medium, controllers, rngs)
+}
+
+/// A swarm running the bee decision controller; robot `i` starts in the state
+/// of its rank in `swarm.initial()`.
+///
+/// # Errors
+///
+/// Invalid parameters, or positions that cannot be placed.
+pub fn bees(
+    model: &Model,
+    swarm: &Swarm,
+    arena: &Arena,
+    positions: Option<&[Point]>,
+    params: &Params,
+    seed: u64,
+    replicate: u64,
+) -> Result<Emulator<Bee>, BuildError> {
+    params.validate()?;
+    let world = world(swarm.n(), arena, positions, params, seed, replicate)?;
+    let settings = BeeSettings::new(model, params);
+    let mut controllers = Vec::with_capacity(swarm.n() as usize);
+    for (s, &c) in swarm.initial().iter().enumerate() {
+        for _ in 0..c {
+            controllers.push(Bee::new(settings.clone(), s as u8));
+        }
+    }
+    Ok(emulator(world, params, seed, replicate, controllers))
+}
+
+/// A swarm in which every robot runs the persistent random walk.
+///
+/// # Errors
+///
+/// Invalid parameters, or positions that cannot be placed.
+pub fn walkers(
+    n: u64,
+    arena: &Arena,
+    positions: Option<&[Point]>,
+    params: &Params,
+    seed: u64,
+    replicate: u64,
+) -> Result<Emulator<WalkController>, BuildError> {
+    params.validate()?;
+    let world = world(n, arena, positions, params, seed, replicate)?;
+    let controllers = (0..n).map(|_| WalkController::new(params)).collect();
+    Ok(emulator(world, params, seed, replicate, controllers))
+}

@@ -1,0 +1,268 @@
+//! The emulator against its parameters and against the well-mixed limit.
+
+use kilobee_model::{Dance, Model, Site, Swarm};
+use kilobee_space::Arena;
+use kilobee_swarm::stream;
+
+use crate::controller::{Controller, Kilo, Message, Motion};
+use crate::emulator::Emulator;
+use crate::medium::Medium;
+use crate::params::Params;
+use crate::swarm;
+use crate::world::World;
+
+fn exact_params() -> Params {
+    let mut p = Params::default();
+    p.robot.speed_spread = 0.0;
+    p.robot.turn_spread = 0.0;
+    p
+}
+
+fn lone_robot(p: &Params, heading: f64) -> World {
+    World::new(20.0, 3.3, p, &[[0.0, 0.0]], &[heading], &[p.robot.speed], &[p.robot.turn_rate.to_radians()])
+}
+
+#[test]
+fn straight_speed_matches_the_parameter() {
+    let p = exact_params();
+    let mut w = lone_robot(&p, 0.7);
+    w.bodies.motion[0] = Motion::Straight;
+    let loops = 1000;
+    for _ in 0..loops {
+        w.step();
+    }
+    let dist = w.bodies.x[0].hypot(w.bodies.y[0]);
+    let expect = p.robot.speed * p.robot.loop_s * loops as f64;
+    assert!((dist - expect).abs() < 1e-9, "{dist} vs {expect}");
+    assert!((w.bodies.heading(0) - 0.7).abs() < 1e-12);
+}
+
+#[test]
+fn turns_pivot_on_the_rear_leg_at_the_turn_rate() {
+    let p = exact_params();
+    for (motion, sign) in [(Motion::Left, 1.0), (Motion::Right, -1.0)] {
+        let mut w = lone_robot(&p, 0.0);
+        w.bodies.motion[0] = motion;
+        let loops = p.loops(p.walk.short_turn);
+        for _ in 0..loops {
+            w.step();
+        }
+        let turned = w.bodies.heading(0);
+        let expect = sign * (p.robot.turn_rate * p.robot.loop_s * loops as f64).to_radians();
+        assert!(
+            (turned - expect).abs() < 1e-9,
+            "{motion:?}: {} vs {} degrees",
+            turned.to_degrees(),
+            expect.to_degrees()
+        );
+        // The pivot leg has not moved: it is at (px, +-py) in the initial frame.
+        let [px, py] = p.robot.pivot;
+        let (leg_x, leg_y) = (px, sign * py);
+        let (hx, hy) = (w.bodies.hx[0], w.bodies.hy[0]);
+        let now_x = w.bodies.x[0] + px * hx - sign * py * hy;
+        let now_y = w.bodies.y[0] + px * hy + sign * py * hx;
+        assert!((now_x - leg_x).abs() < 1e-9 && (now_y - leg_y).abs() < 1e-9);
+    }
+    // 2.8 s at 45 deg/s is the study's short turn of about 125 degrees.
+    assert!((p.loops(2.8) as f64 * p.robot.loop_s * 45.0 - 126.07).abs() < 0.01);
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(12))]
+    /// Walking robots never leave the arena, and no overlap exceeds the
+    /// tolerance after any loop.
+    #[test]
+    fn robots_stay_inside_and_apart(n in 2u64..120, seed in 0u64..10_000, radius in 12.0f64..30.0) {
+        let params = Params::default();
+        let arena = Arena::new(radius, 3.3).unwrap();
+        let n = n.min((0.45 * radius * radius / (1.65f64 * 1.65)) as u64);
+        let mut e = swarm::walkers(n, &arena, None, &params, seed, 0).unwrap();
+        for _ in 0..3000 {
+            e.step();
+            let b = &e.world.bodies;
+            for i in 0..b.len() {
+                proptest::prop_assert!(b.x[i].hypot(b.y[i]) <= radius - 1.65 + 1e-9);
+            }
+            let overlap = e.world.max_overlap();
+            proptest::prop_assert!(overlap <= params.collision.tolerance, "overlap {} at loop {}", overlap, e.ticks());
+        }
+    }
+}
+
+/// A program that stands still, broadcasts every time, and counts receptions.
+#[derive(Default)]
+struct Counter {
+    sent: u64,
+    received: u64,
+    max_distance: f64,
+}
+
+impl Controller for Counter {
+    fn setup(&mut self, _: &mut Kilo) {}
+    fn tick(&mut self, kilo: &mut Kilo) {
+        kilo.set_motion(Motion::Stop);
+    }
+    fn message_tx(&mut self, _: &mut Kilo) -> Option<Message> {
+        self.sent += 1;
+        Some(Message::default())
+    }
+    fn message_rx(&mut self, _: &mut Kilo, _: &Message, distance: f64) {
+        self.received += 1;
+        self.max_distance = self.max_distance.max(distance);
+    }
+    fn observed_state(&self) -> u8 {
+        0
+    }
+}
+
+fn pair(distance: f64, params: &Params) -> Emulator<Counter> {
+    let pts = [[-0.5 * distance, 0.0], [0.5 * distance, 0.0]];
+    let world = World::new(20.0, 3.3, params, &pts, &[0.0, 0.0], &[0.9, 0.9], &[0.8, 0.8]);
+    let medium = Medium::new(
+        2,
+        params.loops(params.ir.period),
+        params.ir.range,
+        params.ir.success,
+        params.ir.distance_noise,
+        stream::rng(3, 0, 4),
+    );
+    Emulator::new(
+        world,
+        medium,
+        vec![Counter::default(), Counter::default()],
+        vec![stream::rng(3, 0, 5), stream::rng(3, 0, 6)],
+    )
+}
+
+#[test]
+fn messages_arrive_at_the_success_rate_and_never_beyond_range() {
+    let params = Params::default();
+    let mut e = pair(6.0, &params);
+    for _ in 0..200_000 {
+        e.step();
+    }
+    for c in e.controllers() {
+        // Binomial(sent, 0.5): within 4.5 standard deviations.
+        let (n, k) = (c.sent as f64, c.received as f64);
+        let sd = (n * 0.25).sqrt();
+        assert!((k - 0.5 * n).abs() < 4.5 * sd, "received {k} of {n}");
+        assert!(n > 4000.0);
+    }
+    let mut far = pair(params.ir.range + 0.01, &params);
+    for _ in 0..20_000 {
+        far.step();
+    }
+    assert!(far.controllers().iter().all(|c| c.received == 0 && c.sent > 0));
+    // Distance estimates are noisy around the truth.
+    let mut exact = params;
+    exact.ir.distance_noise = 0.0;
+    exact.ir.success = 1.0;
+    let mut e = pair(6.0, &exact);
+    for _ in 0..500 {
+        e.step();
+    }
+    assert!(e.controllers().iter().all(|c| (c.max_distance - 6.0).abs() < 1e-12 && c.received == c.sent));
+}
+
+/// Stationary mean of f_2 over windows `transient..windows` of each replicate,
+/// with its standard error over replicates.
+fn stationary_f2(mut window_counts: impl FnMut(u64) -> Vec<f64>, reps: u64) -> (f64, f64) {
+    let means: Vec<f64> = (0..reps)
+        .map(|r| {
+            let v = window_counts(r);
+            v.iter().sum::<f64>() / v.len() as f64
+        })
+        .collect();
+    let m = means.iter().sum::<f64>() / reps as f64;
+    let var = means.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (reps - 1) as f64;
+    (m, (var / reps as f64).sqrt())
+}
+
+#[test]
+fn all_hearing_all_is_the_self_excluded_well_mixed_swarm() {
+    // Range over the whole arena, every message received, no distance filter:
+    // an uncommitted robot hears all N - 1 others each window, so its f_j is
+    // n_j / (N - 1) — exactly the quenched engine on a complete graph (the
+    // well-mixed rule up to self-exclusion). Same law: tolerance 5 combined
+    // standard errors.
+    let model = Model::new(vec![Site::new(7.0, 0.3), Site::new(10.0, 0.3)], 0.6, Dance::Fixed).unwrap();
+    let swarm = Swarm::new(35, vec![5, 15, 15], 2).unwrap();
+    let arena = Arena::new(20.0, 3.3).unwrap();
+    let mut params = Params::default();
+    params.ir.range = 100.0;
+    params.ir.success = 1.0;
+    params.decision.max_distance = 1000.0;
+    params.decision.window = 200; // 4 broadcasts per robot per window suffice with success 1
+    let (windows, transient, reps) = (160u64, 30u64, 40u64);
+    let (bee, se_bee) = stationary_f2(
+        |r| {
+            let mut e = swarm::bees(&model, &swarm, &arena, None, &params, 9, r).unwrap();
+            let mut f2 = Vec::new();
+            for l in 0..=windows * params.decision.window {
+                e.step();
+                if l % params.decision.window == 0 && l / params.decision.window >= transient {
+                    f2.push(e.controllers().iter().filter(|b| b.observed_state() == 2).count() as f64 / 35.0);
+                }
+            }
+            f2
+        },
+        reps,
+    );
+    use kilobee_swarm::Engine;
+    let (quenched, se_q) = stationary_f2(
+        |r| {
+            let all: Vec<(u32, u32)> = (0..35u32).flat_map(|i| (i + 1..35).map(move |j| (i, j))).collect();
+            let mut e =
+                kilobee_swarm::quenched::Quenched::new(&model, &swarm, kilobee_space::Csr::from_edges(35, &all));
+            let mut rng = stream::rng(9, r, 0);
+            let mut f2 = Vec::new();
+            for t in 0..windows {
+                e.step(&mut rng);
+                if t + 1 >= transient {
+                    f2.push(e.counts()[2] as f64 / 35.0);
+                }
+            }
+            f2
+        },
+        200,
+    );
+    let tol = 5.0 * (se_bee * se_bee + se_q * se_q).sqrt();
+    assert!((bee - quenched).abs() < tol, "emulated {bee} vs quenched complete graph {quenched} (tol {tol})");
+}
+
+#[test]
+fn contact_networks_match_brute_force() {
+    // Record windows of 0, 50 and 100 loops and compare with a brute-force
+    // minimum over stored positions.
+    let params = Params::default();
+    let arena = Arena::new(15.0, 3.3).unwrap();
+    let mut e = swarm::walkers(30, &arena, None, &params, 4, 0).unwrap();
+    let window = 100;
+    let mut rec = crate::contacts::ContactRecorder::new(window, &[0, 50, 100], 8.0, params.collision.skin);
+    let mut history: Vec<Vec<[f64; 2]>> = Vec::new();
+    for l in 0..=3 * window {
+        e.step();
+        history.push(e.world.bodies.positions());
+        if let Some((w, nets)) = rec.observe(l, &e.world) {
+            assert_eq!((w + 1) * window, l);
+            for (net, dt) in nets.iter().zip([0u64, 50, 100]) {
+                let first = if dt == 0 { l } else { l + 1 - dt };
+                let mut expect = Vec::new();
+                for i in 0..30usize {
+                    for j in i + 1..30 {
+                        let d = (first..=l)
+                            .map(|t| {
+                                let p = &history[t as usize];
+                                (p[i][0] - p[j][0]).hypot(p[i][1] - p[j][1])
+                            })
+                            .fold(f64::INFINITY, f64::min);
+                        if d < 8.0 {
+                            expect.push((i as u32, j as u32, d));
+                        }
+                    }
+                }
+                assert_eq!(net, &expect, "window {w}, delta_t {dt}");
+            }
+        }
+    }
+}

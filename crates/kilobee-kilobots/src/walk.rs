@@ -1,0 +1,138 @@
+//! The persistent random walk of SPEC section 4, as a controller part and as a
+//! controller of its own.
+
+use rand::Rng;
+use rand_distr::{Distribution, Exp};
+
+use crate::controller::{Controller, Kilo, Led, Message, Motion};
+use crate::params::Params;
+
+/// Walk durations in loops.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WalkLoops {
+    pub straight_mean: f64,
+    pub short_turn: u64,
+    pub long_turn: u64,
+}
+
+impl WalkLoops {
+    pub fn new(p: &Params) -> Self {
+        WalkLoops {
+            straight_mean: p.walk.straight_mean / p.robot.loop_s,
+            short_turn: p.loops(p.walk.short_turn),
+            long_turn: p.loops(p.walk.long_turn),
+        }
+    }
+}
+
+/// Go straight for an exponential time, then turn left or right for a short
+/// or a long turn (equal odds each), and repeat.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Walk {
+    motion: Motion,
+    left: u64,
+}
+
+impl Walk {
+    /// Starts a new straight run at the next tick.
+    pub fn restart(&mut self) {
+        self.left = 0;
+        self.motion = Motion::Stop;
+    }
+
+    /// The motion for this loop.
+    pub fn tick<R: Rng + ?Sized>(&mut self, loops: &WalkLoops, rng: &mut R) -> Motion {
+        if self.left == 0 {
+            if matches!(self.motion, Motion::Straight) {
+                let u = rng.next_u64();
+                self.motion = if u & 1 == 0 { Motion::Left } else { Motion::Right };
+                self.left = if u & 2 == 0 { loops.short_turn } else { loops.long_turn };
+            } else {
+                self.motion = Motion::Straight;
+                let t: f64 = Exp::new(1.0 / loops.straight_mean).expect("positive mean").sample(rng);
+                self.left = (t.round() as u64).max(1);
+            }
+        }
+        self.left -= 1;
+        self.motion
+    }
+}
+
+/// Every robot walks and broadcasts its id (for contact and network studies).
+#[derive(Debug, Clone)]
+pub struct WalkController {
+    loops: WalkLoops,
+    walk: Walk,
+}
+
+impl WalkController {
+    pub fn new(params: &Params) -> Self {
+        let mut walk = Walk::default();
+        walk.restart();
+        WalkController { loops: WalkLoops::new(params), walk }
+    }
+}
+
+impl Controller for WalkController {
+    fn setup(&mut self, kilo: &mut Kilo) {
+        kilo.set_led(Led::White);
+    }
+
+    fn tick(&mut self, kilo: &mut Kilo) {
+        let m = self.walk.tick(&self.loops, kilo.rng());
+        kilo.set_motion(m);
+    }
+
+    fn message_tx(&mut self, kilo: &mut Kilo) -> Option<Message> {
+        let mut m = Message::default();
+        m.data[..4].copy_from_slice(&kilo.uid().to_le_bytes());
+        Some(m)
+    }
+
+    fn message_rx(&mut self, _: &mut Kilo, _: &Message, _: f64) {}
+
+    fn observed_state(&self) -> u8 {
+        0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use kilobee_swarm::stream;
+
+    #[test]
+    fn straight_runs_are_exponential_and_turns_fixed() {
+        let loops = WalkLoops::new(&Params::default());
+        let mut w = Walk::default();
+        w.restart();
+        let mut rng = stream::rng(1, 0, 0);
+        let (mut runs, mut total, mut turns) = (0u64, 0u64, [0u64; 2]);
+        let mut current = (Motion::Stop, 0u64);
+        for _ in 0..5_000_000 {
+            let m = w.tick(&loops, &mut rng);
+            if m == current.0 {
+                current.1 += 1;
+                continue;
+            }
+            match current.0 {
+                Motion::Straight => {
+                    runs += 1;
+                    total += current.1;
+                }
+                Motion::Left | Motion::Right => {
+                    assert!(current.1 == loops.short_turn || current.1 == loops.long_turn, "turn of {}", current.1);
+                    turns[(current.1 == loops.long_turn) as usize] += 1;
+                }
+                _ => {}
+            }
+            current = (m, 1);
+        }
+        // Mean straight run within 4 standard errors (exponential: sd = mean).
+        let mean = total as f64 / runs as f64;
+        let se = loops.straight_mean / (runs as f64).sqrt();
+        assert!((mean - loops.straight_mean).abs() < 4.0 * se + 0.5, "{mean} vs {}", loops.straight_mean);
+        let frac = turns[0] as f64 / (turns[0] + turns[1]) as f64;
+        assert!((frac - 0.5).abs() < 4.0 * (0.25 / (turns[0] + turns[1]) as f64).sqrt());
+    }
+}
