@@ -55,13 +55,14 @@ pub struct Bee {
     settings: Arc<BeeSettings>,
     site: u8,
     /// Windows left in a fixed dance.
-    windows_left: u64,
+    windows_left: u32,
     walk: Walk,
+    /// Loops until the next window boundary (a countdown spares a division per loop).
+    to_boundary: u64,
     /// Distinct senders heard this window, with the state each advertised first.
     heard: Vec<(u32, u8)>,
-    p: Vec<f64>,
-    f: Vec<f64>,
-    last: Option<Detection>,
+    /// Boxed: read once a window, so the per-loop state stays small.
+    last: Option<Box<Detection>>,
 }
 
 const U53: f64 = 1.0 / 9_007_199_254_740_992.0;
@@ -73,15 +74,13 @@ fn uniform<R: Rng + ?Sized>(rng: &mut R) -> f64 {
 impl Bee {
     /// A robot starting in `site` (0 = uncommitted); a dancer starts a fresh dance.
     pub fn new(settings: Arc<BeeSettings>, site: u8) -> Self {
-        let k = settings.model.k();
         let mut bee = Bee {
             settings,
             site: 0,
+            to_boundary: 0,
             windows_left: 0,
             walk: Walk::default(),
             heard: Vec::new(),
-            p: vec![0.0; k],
-            f: vec![0.0; k],
             last: None,
         };
         if site != 0 {
@@ -98,12 +97,12 @@ impl Bee {
     /// The detection of the window that ended at the last boundary, if this
     /// robot was listening; taken once.
     pub fn take_detection(&mut self) -> Option<Detection> {
-        self.last.take()
+        self.last.take().map(|d| *d)
     }
 
     fn commit(&mut self, site: u8) {
         self.site = site;
-        self.windows_left = self.settings.model.quality(site as usize) as u64;
+        self.windows_left = self.settings.model.quality(site as usize) as u32;
         self.walk.restart();
     }
 
@@ -131,14 +130,14 @@ impl Bee {
             }
         }
         let detected = self.heard.len() as u32;
-        for (f, &c) in self.f.iter_mut().zip(&per_site) {
-            *f = if detected == 0 { 0.0 } else { c as f64 / detected as f64 };
-        }
-        self.settings.model.commit_probabilities(&self.f, &mut self.p);
+        let f: Vec<f64> =
+            per_site.iter().map(|&c| if detected == 0 { 0.0 } else { c as f64 / detected as f64 }).collect();
+        let mut p = vec![0.0; k];
+        self.settings.model.commit_probabilities(&f, &mut p);
         let u = uniform(kilo.rng());
         let mut cumulative = 0.0;
         let mut chosen = 0;
-        for (j, &p) in self.p.iter().enumerate() {
+        for (j, &p) in p.iter().enumerate() {
             cumulative += p;
             if u < cumulative {
                 chosen = j as u8 + 1;
@@ -146,7 +145,7 @@ impl Bee {
             }
         }
         self.heard.clear();
-        self.last = Some(Detection { window, detected, per_site });
+        self.last = Some(Box::new(Detection { window, detected, per_site }));
         if chosen != 0 {
             self.commit(chosen);
         }
@@ -156,13 +155,18 @@ impl Bee {
 impl Controller for Bee {
     fn setup(&mut self, kilo: &mut Kilo) {
         kilo.set_motion(Motion::Stop);
+        let w = self.settings.window;
+        self.to_boundary = (w - kilo.ticks() % w) % w;
     }
 
     fn tick(&mut self, kilo: &mut Kilo) {
-        let ticks = kilo.ticks();
-        if ticks > 0 && ticks % self.settings.window == 0 {
-            self.end_of_window(kilo);
+        if self.to_boundary == 0 {
+            if kilo.ticks() > 0 {
+                self.end_of_window(kilo);
+            }
+            self.to_boundary = self.settings.window;
         }
+        self.to_boundary -= 1;
         let (motion, led) = match self.site {
             0 => (Motion::Stop, Led::Red),
             s => (

@@ -73,9 +73,9 @@ impl<C: Controller> Emulator<C> {
             c.tick(&mut kilo);
         }
         self.world.step();
-        let senders = self.medium.senders(self.ticks).to_vec();
-        for i in senders {
-            let i = i as usize;
+        let phase = self.medium.phase(self.ticks);
+        for s in 0..self.medium.senders_in(phase) {
+            let i = self.medium.sender(phase, s);
             let (c, mut kilo) = self.kilo(i);
             if let Some(m) = c.message_tx(&mut kilo) {
                 self.medium.broadcast(&self.world, i, m);

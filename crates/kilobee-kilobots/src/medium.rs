@@ -4,8 +4,9 @@
 //! motion, each sender due this loop (in id order) is asked for its message;
 //! every robot closer than the physical range receives it independently with
 //! probability `success`, with a distance estimate `true + N(0, noise^2)`
-//! (at least 0). All messages of a loop are then delivered in (sender,
-//! receiver) order.
+//! (at least 0). All messages of a loop are then delivered in the order they
+//! were sent (senders by id; receivers in the cell list's order, which depends
+//! only on the state).
 
 use kilobee_swarm::stream::StreamRng;
 use rand::{Rng, RngExt};
@@ -25,6 +26,7 @@ pub struct Medium {
     noise: f64,
     rng: StreamRng,
     inbox: Vec<(u32, Message, f64)>,
+    scratch: Vec<(u32, f64)>,
 }
 
 impl Medium {
@@ -34,25 +36,41 @@ impl Medium {
         for i in 0..n {
             by_phase[rng.random_range(0..period) as usize].push(i as u32);
         }
-        Medium { period, by_phase, range, success, noise, rng, inbox: Vec::new() }
+        Medium { period, by_phase, range, success, noise, rng, inbox: Vec::new(), scratch: Vec::new() }
     }
 
     /// Robots that broadcast at loop `ticks`.
     pub fn senders(&self, ticks: u64) -> &[u32] {
-        &self.by_phase[(ticks % self.period) as usize]
+        &self.by_phase[self.phase(ticks)]
+    }
+
+    pub(crate) fn phase(&self, ticks: u64) -> usize {
+        (ticks % self.period) as usize
+    }
+
+    pub(crate) fn senders_in(&self, phase: usize) -> usize {
+        self.by_phase[phase].len()
+    }
+
+    pub(crate) fn sender(&self, phase: usize, s: usize) -> usize {
+        self.by_phase[phase][s] as usize
     }
 
     /// Queues the deliveries of `message` sent by `sender`.
     pub fn broadcast(&mut self, world: &World, sender: usize, message: Message) {
         let b = &world.bodies;
         let r2 = self.range * self.range;
-        for &j in world.ir_candidates(sender) {
-            let dx = b.x[j as usize] - b.x[sender];
-            let dy = b.y[j as usize] - b.y[sender];
+        let (x, y) = (b.x[sender], b.y[sender]);
+        // Candidates come in the cell list's order, fixed by the state.
+        let mut receivers = std::mem::take(&mut self.scratch);
+        world.for_each_ir_candidate(sender, |j| {
+            let (dx, dy) = (b.x[j] - x, b.y[j] - y);
             let d2 = dx * dx + dy * dy;
-            if d2 >= r2 {
-                continue;
+            if d2 < r2 {
+                receivers.push((j as u32, d2));
             }
+        });
+        for &(j, d2) in &receivers {
             let u = (self.rng.next_u64() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0);
             if u >= self.success {
                 continue;
@@ -60,6 +78,8 @@ impl Medium {
             let z: f64 = if self.noise > 0.0 { StandardNormal.sample(&mut self.rng) } else { 0.0 };
             self.inbox.push((j, message, (d2.sqrt() + self.noise * z).max(0.0)));
         }
+        receivers.clear();
+        self.scratch = receivers;
     }
 
     /// Takes this loop's deliveries: `(receiver, message, distance estimate)`.

@@ -47,7 +47,7 @@ pub fn world(
 ) -> Result<World, PlacementError> {
     let positions: Vec<Point> = match positions {
         Some(p) => p.to_vec(),
-        None => arena.place(n, &mut stream::rng(seed, replicate, stream::PLACEMENT))?,
+        None => spatial_order(arena.place(n, &mut stream::rng(seed, replicate, stream::PLACEMENT))?, arena.radius()),
     };
     let mut rng = stream::rng(seed, replicate, stream::BODIES);
     let mut headings = Vec::with_capacity(positions.len());
@@ -60,6 +60,40 @@ pub fn world(
         turn.push(omega * factor(&mut rng, params.robot.turn_spread));
     }
     Ok(World::new(arena.radius(), arena.bot_diameter(), params, &positions, &headings, &speed, &turn))
+}
+
+/// Random positions renumbered along a Z-order (Morton) curve of 8 cm cells,
+/// so that robots close in space are close in memory. The positions are i.i.d.,
+/// so this is only a relabelling.
+fn spatial_order(mut points: Vec<Point>, radius: f64) -> Vec<Point> {
+    let cell = 8.0;
+    let key = |p: &Point| {
+        let x = ((p[0] + radius) / cell) as u32;
+        let y = ((p[1] + radius) / cell) as u32;
+        let spread = |mut v: u64| {
+            v &= 0xFFFF_FFFF;
+            v = (v | (v << 16)) & 0x0000_FFFF_0000_FFFF;
+            v = (v | (v << 8)) & 0x00FF_00FF_00FF_00FF;
+            v = (v | (v << 4)) & 0x0F0F_0F0F_0F0F_0F0F;
+            v = (v | (v << 2)) & 0x3333_3333_3333_3333;
+            (v | (v << 1)) & 0x5555_5555_5555_5555
+        };
+        spread(x as u64) | (spread(y as u64) << 1)
+    };
+    points.sort_by_key(key);
+    points
+}
+
+/// Initial states of `swarm` in a random order (Fisher–Yates on `rng`): with
+/// spatially ordered robots, assigning by rank would cluster the states.
+fn shuffled_states<R: Rng + ?Sized>(swarm: &Swarm, rng: &mut R) -> Vec<u8> {
+    let mut states: Vec<u8> =
+        swarm.initial().iter().enumerate().flat_map(|(s, &c)| std::iter::repeat_n(s as u8, c as usize)).collect();
+    for i in (1..states.len()).rev() {
+        let j = rng.random_range(0..=i);
+        states.swap(i, j);
+    }
+    states
 }
 
 fn emulator<C: Controller>(
@@ -82,8 +116,9 @@ fn emulator<C: Controller>(
     Emulator::new(world, medium, controllers, rngs)
 }
 
-/// A swarm running the bee decision controller; robot `i` starts in the state
-/// of its rank in `swarm.initial()`.
+/// A swarm running the bee decision controller. With random positions the
+/// initial states are assigned in random order; with given positions robot `i`
+/// (row i of the file) starts in the state of its rank in `swarm.initial()`.
 ///
 /// # Errors
 ///
@@ -100,12 +135,13 @@ pub fn bees(
     params.validate()?;
     let world = world(swarm.n(), arena, positions, params, seed, replicate)?;
     let settings = BeeSettings::new(model, params);
-    let mut controllers = Vec::with_capacity(swarm.n() as usize);
-    for (s, &c) in swarm.initial().iter().enumerate() {
-        for _ in 0..c {
-            controllers.push(Bee::new(settings.clone(), s as u8));
+    let states: Vec<u8> = match positions {
+        Some(_) => {
+            swarm.initial().iter().enumerate().flat_map(|(s, &c)| std::iter::repeat_n(s as u8, c as usize)).collect()
         }
-    }
+        None => shuffled_states(swarm, &mut stream::rng(seed, replicate, stream::PLACEMENT + stream::ROBOT / 2)),
+    };
+    let controllers = states.into_iter().map(|s| Bee::new(settings.clone(), s)).collect();
     Ok(emulator(world, params, seed, replicate, controllers))
 }
 

@@ -266,3 +266,16 @@ fn contact_networks_match_brute_force() {
         }
     }
 }
+
+#[test]
+fn squeeze_against_the_wall_regression() {
+    // Found by the property test: 7 robots in R = 12 cm.
+    let params = Params::default();
+    let arena = Arena::new(12.0, 3.3).unwrap();
+    let mut e = swarm::walkers(7, &arena, None, &params, 7086, 0).unwrap();
+    for _ in 0..3000 {
+        e.step();
+        let overlap = e.world.max_overlap();
+        assert!(overlap <= params.collision.tolerance, "overlap {} at loop {}", overlap, e.ticks());
+    }
+}

@@ -30,7 +30,7 @@ impl WalkLoops {
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Walk {
     motion: Motion,
-    left: u64,
+    left: u32,
 }
 
 impl Walk {
@@ -46,11 +46,11 @@ impl Walk {
             if matches!(self.motion, Motion::Straight) {
                 let u = rng.next_u64();
                 self.motion = if u & 1 == 0 { Motion::Left } else { Motion::Right };
-                self.left = if u & 2 == 0 { loops.short_turn } else { loops.long_turn };
+                self.left = (if u & 2 == 0 { loops.short_turn } else { loops.long_turn }).min(u32::MAX as u64) as u32;
             } else {
                 self.motion = Motion::Straight;
                 let t: f64 = Exp::new(1.0 / loops.straight_mean).expect("positive mean").sample(rng);
-                self.left = (t.round() as u64).max(1);
+                self.left = (t.round().min(u32::MAX as f64) as u32).max(1);
             }
         }
         self.left -= 1;

@@ -14,6 +14,8 @@ pub struct CellList {
     /// Points of cell `c` are `order[start[c]..start[c + 1]]`.
     start: Vec<u32>,
     order: Vec<u32>,
+    /// The cell of each point.
+    cell: Vec<u32>,
 }
 
 impl CellList {
@@ -33,7 +35,14 @@ impl CellList {
         let max_per_row = ((4 * points.len().max(1)) as f64).sqrt().ceil().max(1.0);
         let per_row = (extent / radius).floor().clamp(1.0, max_per_row) as usize;
         let side = (extent / per_row as f64).max(radius);
-        let mut list = CellList { side, per_row, origin: lo, start: vec![0; per_row * per_row + 1], order: Vec::new() };
+        let mut list = CellList {
+            side,
+            per_row,
+            origin: lo,
+            start: vec![0; per_row * per_row + 1],
+            order: Vec::new(),
+            cell: Vec::new(),
+        };
         let cells: Vec<u32> = points.iter().map(|&p| list.cell_index(p) as u32).collect();
         for &c in &cells {
             list.start[c as usize + 1] += 1;
@@ -47,7 +56,26 @@ impl CellList {
             list.order[fill[c as usize] as usize] = i as u32;
             fill[c as usize] += 1;
         }
+        list.cell = cells;
         list
+    }
+
+    /// Calls `f(j)` for every point `j != i` in the 3 x 3 cells around the cell
+    /// of point `i`: a superset of the points within the cell side of it.
+    pub fn for_each_candidate(&self, i: usize, mut f: impl FnMut(usize)) {
+        let c = self.cell[i] as usize;
+        let n = self.per_row;
+        let (cx, cy) = (c % n, c / n);
+        for y in cy.saturating_sub(1)..=(cy + 1).min(n - 1) {
+            for x in cx.saturating_sub(1)..=(cx + 1).min(n - 1) {
+                let cell = y * n + x;
+                for &j in &self.order[self.start[cell] as usize..self.start[cell + 1] as usize] {
+                    if j as usize != i {
+                        f(j as usize);
+                    }
+                }
+            }
+        }
     }
 
     fn cell_xy(&self, p: Point) -> (usize, usize) {

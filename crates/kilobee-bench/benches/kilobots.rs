@@ -1,0 +1,32 @@
+//! Robot-loops per second of the bee controller, R grown to keep n = 0.028 / cm^2.
+
+use divan::{Bencher, black_box};
+use kilobee_kilobots::params::Params;
+use kilobee_kilobots::swarm;
+use kilobee_model::{Dance, Model, Site, Swarm};
+use kilobee_space::Arena;
+
+fn main() {
+    divan::main();
+}
+
+/// 800 loops (one decision window) of the study's swarm scaled to N robots,
+/// started from the study's proportions (1/7 uncommitted, 3/7 per site).
+#[divan::bench(args = [35, 492, 5000, 100_000], sample_count = 5)]
+fn bee_window(bencher: Bencher, n: u64) {
+    let model = Model::new(vec![Site::new(7.0, 0.3), Site::new(10.0, 0.3)], 0.6, Dance::Fixed).unwrap();
+    let d = n * 3 / 7;
+    let swarm = Swarm::new(n, vec![n - 2 * d, d, d], 2).unwrap();
+    let arena = Arena::with_density(n, 0.028, 3.3).unwrap();
+    let mut e = swarm::bees(&model, &swarm, &arena, None, &Params::default(), 1, 0).unwrap();
+    // Warm up past the synchronised start.
+    for _ in 0..1600 {
+        e.step();
+    }
+    bencher.counter(divan::counter::ItemsCount::new((n * 800) as usize)).bench_local(|| {
+        for _ in 0..800 {
+            e.step();
+        }
+        black_box(e.ticks())
+    });
+}
