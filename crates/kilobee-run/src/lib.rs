@@ -27,12 +27,13 @@
 //! "#;
 //! let scenario = Scenario::from_toml(text, "example.toml", &Overrides::default())?;
 //! let mut csv = Vec::new();
-//! let summary = run(&scenario, &mut csv, &|| {})?;
+//! let summary = run(&scenario, &mut kilobee_run::run::Sinks::timeseries(&mut csv), &|| {})?;
 //! assert_eq!(summary.replicates, 4);
 //! assert_eq!(summary.stationary.mean.len(), 3);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod kilobots;
 pub mod output;
 pub mod percolation;
 pub mod run;

@@ -39,7 +39,7 @@ impl Source for QuenchedSource {
 }
 
 /// Analyses `configs` configurations of `source` with `bootstrap` resamples
-/// seeded from `seed`.
+/// seeded from `seed` (and the source's N, so sizes of a scaling run differ).
 ///
 /// # Errors
 ///
@@ -205,4 +205,51 @@ mod tests {
         assert!(a.threshold.r_star > 5.0 && a.threshold.r_star < 10.0, "{:?}", a.threshold);
         assert!(a.threshold.r_star_err > 0.0);
     }
+}
+
+/// Contact networks recorded in advance (for example from emulated robots):
+/// configuration `c` is the `c`-th network.
+#[derive(Debug, Clone)]
+pub struct Recorded {
+    pub n: usize,
+    pub radius: f64,
+    pub networks: Vec<kilobee_kilobots::contacts::Network>,
+}
+
+impl Source for Recorded {
+    type Error = std::convert::Infallible;
+
+    fn n(&self) -> usize {
+        self.n
+    }
+
+    fn radius(&self) -> f64 {
+        self.radius
+    }
+
+    fn edges(&self, index: u64, r_max: f64) -> Result<Vec<(u32, u32, f64)>, Self::Error> {
+        Ok(self.networks[index as usize].iter().copied().filter(|e| e.2 < r_max).collect())
+    }
+}
+
+/// The time-integrated contact networks of every replicate of a kilobots
+/// scenario, one [`Recorded`] source per `delta_t`: configurations are the
+/// windows from the transient on of replicate 0, then replicate 1, and so on.
+///
+/// # Errors
+///
+/// When a swarm cannot be built.
+pub fn kilobot_sources(scenario: &crate::Scenario, delta_t: &[u64]) -> Result<Vec<Recorded>, crate::RunError> {
+    use rayon::prelude::*;
+    let per_replicate: Vec<Vec<Vec<kilobee_kilobots::contacts::Network>>> = (0..scenario.replicates)
+        .into_par_iter()
+        .map(|r| crate::kilobots::contact_networks(scenario, r, delta_t))
+        .collect::<Result<_, _>>()?;
+    Ok((0..delta_t.len())
+        .map(|d| Recorded {
+            n: scenario.swarm.n() as usize,
+            radius: scenario.arena.radius(),
+            networks: per_replicate.iter().flat_map(|rep| rep[d].iter().cloned()).collect(),
+        })
+        .collect())
 }

@@ -8,9 +8,10 @@
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::io::{self, Write};
+use std::path::Path;
 
 use kilobee_meanfield::{Dopri5, integrate};
-use kilobee_model::stats::StationaryStats;
+use kilobee_model::stats::{Moments, StationaryStats};
 use kilobee_model::{Model, Outcome};
 use kilobee_space::{Csr, PlacementError};
 use kilobee_swarm::quenched::Quenched;
@@ -20,6 +21,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 use thiserror::Error;
 
+use crate::kilobots::{self, Buffer, Wants};
 use crate::output::push_f64;
 use crate::scenario::{Level, Scenario};
 
@@ -67,6 +69,19 @@ pub struct Summary {
     pub consensus: Spread<f64>,
     /// Frequency of each outcome class over stationary time points.
     pub outcomes: BTreeMap<String, f64>,
+    /// Kilobots: distinct robots detected per uncommitted robot and window,
+    /// over windows from the transient on.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub detected: Option<Detected>,
+}
+
+/// Mean and standard deviation of the distinct robots detected.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Detected {
+    pub mean: f64,
+    pub std: f64,
+    /// Detections (uncommitted robot x window) counted.
+    pub count: u64,
 }
 
 impl Summary {
@@ -83,6 +98,7 @@ impl Summary {
             stationary: Spread { mean: stats.mean(), std: stats.std(), sem: stats.sem() },
             consensus: Spread { mean: stats.consensus.mean, std: stats.consensus.std(), sem: stats.consensus_sem() },
             outcomes: stats.outcome_frequencies().into_iter().map(|(o, f)| (o.to_string(), f)).collect(),
+            detected: None,
         }
     }
 }
@@ -96,13 +112,43 @@ pub fn timeseries_header(k: usize) -> String {
     h
 }
 
-/// One replicate's CSV rows and stationary statistics.
-struct Replicate {
-    csv: String,
-    stats: StationaryStats,
+/// One replicate's CSV rows, stationary statistics and recordings.
+pub(crate) struct Replicate {
+    pub(crate) csv: String,
+    pub(crate) stats: StationaryStats,
+    /// Distinct robots detected per uncommitted robot and window (kilobots).
+    pub(crate) detected: Moments,
+    pub(crate) detections: Option<Buffer>,
+    pub(crate) trajectory: Option<Buffer>,
+    pub(crate) contacts: Option<Buffer>,
 }
 
-fn push_row(csv: &mut String, replicate: u64, step: u64, f: &[f64]) {
+impl Replicate {
+    fn plain(csv: String, stats: StationaryStats) -> Self {
+        Replicate { csv, stats, detected: Moments::default(), detections: None, trajectory: None, contacts: None }
+    }
+}
+
+/// Where a run's files go. Every level writes `timeseries`; the kilobots
+/// level also writes the others that are given.
+pub struct Sinks<'a> {
+    pub timeseries: &'a mut dyn Write,
+    pub detections: Option<&'a mut dyn Write>,
+    pub trajectory: Option<&'a mut dyn Write>,
+    pub contacts: Option<&'a mut dyn Write>,
+    /// Directory for per-replicate temporary files, so recordings are streamed
+    /// to disk instead of held in memory; `None` keeps them in memory.
+    pub spool: Option<&'a Path>,
+}
+
+impl<'a> Sinks<'a> {
+    /// Only a time series.
+    pub fn timeseries(timeseries: &'a mut dyn Write) -> Self {
+        Sinks { timeseries, detections: None, trajectory: None, contacts: None, spool: None }
+    }
+}
+
+pub(crate) fn push_row(csv: &mut String, replicate: u64, step: u64, f: &[f64]) {
     let _ = write!(csv, "{replicate},{step}");
     for &x in f {
         csv.push(',');
@@ -138,7 +184,7 @@ fn stochastic_replicate<E: Engine>(scenario: &Scenario, replicate: u64, mut engi
         }
     }
     stats.end_replicate();
-    Ok(Replicate { csv, stats })
+    Ok(Replicate::plain(csv, stats))
 }
 
 fn quenched_replicate(scenario: &Scenario, replicate: u64) -> Result<Replicate, RunError> {
@@ -166,52 +212,89 @@ fn mean_field_trajectory(scenario: &Scenario) -> Result<Replicate, RunError> {
         }
     }
     stats.end_replicate();
-    Ok(Replicate { csv, stats })
+    Ok(Replicate::plain(csv, stats))
 }
 
-/// Runs every replicate of `scenario`, writes `timeseries.csv` rows (header
-/// first) to `timeseries`, calls `progress` after each replicate, and returns
-/// the summary.
+/// Runs every replicate of `scenario`, writes the time series (header first)
+/// and, at the kilobots level, the other given sinks; calls `progress` after
+/// each replicate and returns the summary.
 ///
 /// # Errors
 ///
-/// [`RunError`] when writing fails or the mean-field integration fails.
+/// [`RunError`] when writing fails, the mean-field integration fails, or a
+/// configuration cannot be placed.
 ///
 /// # Complexity
 ///
-/// Replicates x steps x (engine cost per step); memory O([`CHUNK`] x steps).
-pub fn run(scenario: &Scenario, timeseries: &mut dyn Write, progress: &(dyn Fn() + Sync)) -> Result<Summary, RunError> {
-    writeln!(timeseries, "{}", timeseries_header(scenario.model.k()))?;
-    let mut total = StationaryStats::new(scenario.model.k(), scenario.model.best_site());
-    match scenario.level {
-        Level::MeanField => {
-            let r = mean_field_trajectory(scenario)?;
-            timeseries.write_all(r.csv.as_bytes())?;
-            total.merge(&r.stats);
-            progress();
-        }
-        Level::WellMixed | Level::Quenched => {
-            let simulate = if scenario.level == Level::Quenched { quenched_replicate } else { well_mixed_replicate };
-            let ids: Vec<u64> = (0..scenario.replicates).collect();
-            for chunk in ids.chunks(CHUNK) {
-                let results: Vec<Result<Replicate, RunError>> = chunk
-                    .par_iter()
-                    .map(|&r| {
-                        let out = simulate(scenario, r);
-                        progress();
-                        out
-                    })
-                    .collect();
-                for r in results {
-                    let r = r?;
-                    timeseries.write_all(r.csv.as_bytes())?;
-                    total.merge(&r.stats);
+/// Replicates x steps x (engine cost per step); memory O([`CHUNK`] x steps)
+/// plus, without a spool directory, the recordings of a chunk.
+pub fn run(scenario: &Scenario, sinks: &mut Sinks, progress: &(dyn Fn() + Sync)) -> Result<Summary, RunError> {
+    let k = scenario.model.k();
+    writeln!(sinks.timeseries, "{}", timeseries_header(k))?;
+    let wants = Wants {
+        detections: sinks.detections.is_some(),
+        trajectory: sinks.trajectory.is_some(),
+        contacts: sinks.contacts.is_some(),
+    };
+    if let Some(w) = sinks.detections.as_mut() {
+        writeln!(w, "{}", kilobots::detections_header(k))?;
+    }
+    if let Some(w) = sinks.trajectory.as_mut() {
+        writeln!(w, "{}", kilobots::TRAJECTORY_HEADER)?;
+    }
+    if let Some(w) = sinks.contacts.as_mut() {
+        writeln!(w, "{}", kilobots::CONTACTS_HEADER)?;
+    }
+    let mut total = StationaryStats::new(k, scenario.model.best_site());
+    let mut detected = Moments::default();
+    if scenario.level == Level::MeanField {
+        let r = mean_field_trajectory(scenario)?;
+        sinks.timeseries.write_all(r.csv.as_bytes())?;
+        total.merge(&r.stats);
+        progress();
+    } else {
+        let spool = sinks.spool;
+        let simulate = |r: u64| match scenario.level {
+            Level::Quenched => quenched_replicate(scenario, r),
+            Level::Kilobots => kilobots::replicate(scenario, r, wants, spool),
+            _ => well_mixed_replicate(scenario, r),
+        };
+        let ids: Vec<u64> = (0..scenario.replicates).collect();
+        for chunk in ids.chunks(CHUNK) {
+            let results: Vec<Result<Replicate, RunError>> = chunk
+                .par_iter()
+                .map(|&r| {
+                    let out = simulate(r);
+                    progress();
+                    out
+                })
+                .collect();
+            for r in results {
+                let r = r?;
+                sinks.timeseries.write_all(r.csv.as_bytes())?;
+                total.merge(&r.stats);
+                detected.merge(&r.detected);
+                for (buffer, sink) in [
+                    (r.detections, &mut sinks.detections),
+                    (r.trajectory, &mut sinks.trajectory),
+                    (r.contacts, &mut sinks.contacts),
+                ] {
+                    if let (Some(b), Some(s)) = (buffer, sink.as_mut()) {
+                        b.drain_into(*s)?;
+                    }
                 }
             }
         }
     }
-    timeseries.flush()?;
-    Ok(Summary::new(scenario, &total))
+    sinks.timeseries.flush()?;
+    for s in [&mut sinks.detections, &mut sinks.trajectory, &mut sinks.contacts].into_iter().flatten() {
+        s.flush()?;
+    }
+    let mut summary = Summary::new(scenario, &total);
+    if scenario.level == Level::Kilobots {
+        summary.detected = Some(Detected { mean: detected.mean, std: detected.std(), count: detected.count });
+    }
+    Ok(summary)
 }
 
 #[cfg(test)]
@@ -229,7 +312,7 @@ mod tests {
     #[test]
     fn timeseries_shape() {
         let mut buf = Vec::new();
-        let s = run(&scenario(""), &mut buf, &|| {}).unwrap();
+        let s = run(&scenario(""), &mut Sinks::timeseries(&mut buf), &|| {}).unwrap();
         let text = String::from_utf8(buf).unwrap();
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines[0], "replicate,step,f_0,f_1,f_2");
@@ -248,7 +331,7 @@ mod tests {
     #[test]
     fn mean_field_runs_once() {
         let mut buf = Vec::new();
-        let s = run(&scenario("level = \"mean-field\""), &mut buf, &|| {}).unwrap();
+        let s = run(&scenario("level = \"mean-field\""), &mut Sinks::timeseries(&mut buf), &|| {}).unwrap();
         assert_eq!(s.replicates, 1);
         assert_eq!(s.stationary.sem, None);
         assert_eq!(String::from_utf8(buf).unwrap().lines().count(), 22);

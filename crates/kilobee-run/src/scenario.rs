@@ -23,6 +23,10 @@
 //! # [arena] positions = "positions.csv": fixed x,y per agent (cm), relative to this file
 //! ```
 //!
+//! The kilobots level adds `[robot]`, `[ir]`, `[walk]`, `[decision]`,
+//! `[collision]` and `[record]` (see `kilobee_kilobots::params` for every field
+//! and default); `time.steps` and `time.transient` then count decision windows.
+//!
 //! Unknown keys are errors. [`Scenario::to_toml`] writes the resolved scenario
 //! (every default filled in, plus `kilobee_version`), which reads back to the
 //! same scenario.
@@ -30,6 +34,7 @@
 use kilobee_model::{Dance, Model, ParamError, Site, Swarm};
 use std::path::Path;
 
+use kilobee_kilobots::params::{CollisionParams, DecisionParams, IrParams, Params, RobotParams, WalkParams};
 use kilobee_space::{Arena, Point};
 use kilobee_swarm::well_mixed::{EngineKind, MAX_AGENTS};
 use serde::{Deserialize, Serialize};
@@ -45,6 +50,8 @@ pub enum Level {
     WellMixed,
     /// N agents at fixed random positions that see their neighbours within r_int.
     Quenched,
+    /// Emulated Kilobots that move, collide and exchange IR messages.
+    Kilobots,
 }
 
 impl Level {
@@ -53,6 +60,7 @@ impl Level {
             Level::MeanField => "mean-field",
             Level::WellMixed => "well-mixed",
             Level::Quenched => "quenched",
+            Level::Kilobots => "kilobots",
         }
     }
 }
@@ -100,6 +108,38 @@ struct FileScenario {
     arena: FileArena,
     #[serde(default)]
     network: FileNetwork,
+    #[serde(default)]
+    robot: RobotParams,
+    #[serde(default)]
+    ir: IrParams,
+    #[serde(default)]
+    walk: WalkParams,
+    #[serde(default)]
+    decision: DecisionParams,
+    #[serde(default)]
+    collision: CollisionParams,
+    #[serde(default)]
+    record: Record,
+}
+
+/// What a kilobots run records besides the fractions and detections.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Record {
+    /// Write every robot's position, heading and LED every this many loops
+    /// (`trajectory.csv`); 0 = no trajectory. Default 0.
+    pub trajectory_every: u64,
+    /// Time-integrated contact networks of each window for these Delta_t
+    /// (loops, 0 = snapshot at the window end) in `contacts.csv`. Default none.
+    pub contacts_delta_t: Vec<u64>,
+    /// Contacts are recorded up to this distance, cm. Default 12.
+    pub contacts_r_max: f64,
+}
+
+impl Default for Record {
+    fn default() -> Self {
+        Record { trajectory_every: 0, contacts_delta_t: Vec::new(), contacts_r_max: 12.0 }
+    }
 }
 
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
@@ -170,6 +210,10 @@ pub struct Scenario {
     pub r_int: f64,
     /// Positions given in a file (every replicate uses them), or random ones.
     pub positions: Option<Positions>,
+    /// Emulator parameters (kilobots level).
+    pub kilobots: Params,
+    /// Optional recordings of the kilobots level.
+    pub record: Record,
 }
 
 /// Agent positions read from a CSV file with columns `x,y` (cm from the arena
@@ -285,7 +329,36 @@ impl Scenario {
             return Err(ParamError::new("network.r_int", r_int, "a finite number >= 0 (cm)"));
         }
         let level = overrides.level.or(raw.level).unwrap_or(Level::WellMixed);
-        if level == Level::Quenched && positions.is_none() {
+        let kilobots =
+            Params { robot: raw.robot, ir: raw.ir, walk: raw.walk, decision: raw.decision, collision: raw.collision };
+        kilobots.validate()?;
+        let record = raw.record.clone();
+        if record.trajectory_every > 100_000_000 {
+            return Err(ParamError::new("record.trajectory_every", record.trajectory_every, "[0, 10^8] loops"));
+        }
+        if let Some(&dt) = record.contacts_delta_t.iter().find(|&&dt| dt > kilobots.decision.window) {
+            return Err(ParamError::new(
+                "record.contacts_delta_t",
+                dt,
+                format!("[0, decision.window = {}] loops", kilobots.decision.window),
+            ));
+        }
+        if !(record.contacts_r_max.is_finite() && record.contacts_r_max > 0.0) {
+            return Err(ParamError::new("record.contacts_r_max", record.contacts_r_max, "a finite number > 0 (cm)"));
+        }
+        if level == Level::Kilobots {
+            if n > u32::MAX as u64 / 2 {
+                return Err(ParamError::new("swarm.n", n, "at most 2^31 robots"));
+            }
+            if steps.saturating_mul(kilobots.decision.window) > 1 << 40 {
+                return Err(ParamError::new(
+                    "time.steps",
+                    steps,
+                    "at most 2^40 loops in all (steps x decision.window)",
+                ));
+            }
+        }
+        if matches!(level, Level::Quenched | Level::Kilobots) && positions.is_none() {
             let fraction = n as f64 * (0.5 * d).powi(2) / arena.radius().powi(2);
             if fraction > kilobee_space::arena::RSA_JAMMING {
                 return Err(ParamError::new(
@@ -308,6 +381,8 @@ impl Scenario {
             arena,
             r_int,
             positions,
+            kilobots,
+            record,
             seed: overrides.seed.or(raw.seed).unwrap_or(1),
             replicates,
             model,
@@ -322,7 +397,7 @@ impl Scenario {
     pub fn effective_replicates(&self) -> u64 {
         match self.level {
             Level::MeanField => 1,
-            Level::WellMixed | Level::Quenched => self.replicates,
+            Level::WellMixed | Level::Quenched | Level::Kilobots => self.replicates,
         }
     }
 
@@ -356,6 +431,12 @@ impl Scenario {
                 positions: self.positions.as_ref().map(|p| p.path.clone()),
             },
             network: FileNetwork { r_int: Some(self.r_int) },
+            robot: self.kilobots.robot,
+            ir: self.kilobots.ir,
+            walk: self.kilobots.walk,
+            decision: self.kilobots.decision,
+            collision: self.kilobots.collision,
+            record: self.record.clone(),
         };
         toml::to_string(&raw).expect("a scenario always serialises")
     }

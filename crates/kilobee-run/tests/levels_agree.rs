@@ -2,7 +2,8 @@
 //! run's output against thread count and a pinned seed.
 
 use kilobee_meanfield::stationary;
-use kilobee_run::{Overrides, Scenario, run::run};
+use kilobee_run::run::{Sinks, run};
+use kilobee_run::{Overrides, Scenario};
 
 fn scenario(
     level: &str,
@@ -50,7 +51,7 @@ fn large_well_mixed_swarm_matches_the_mean_field() {
             for lambda in [0.0, 0.3, 0.6, 0.9] {
                 let (steps, transient) = if dance == "fixed" { (2500, 1500) } else { (600, 200) };
                 let s = scenario("well-mixed", dance, pi, lambda, 1_000_000, 8, steps, transient);
-                let summary = run(&s, &mut std::io::sink(), &|| {}).unwrap();
+                let summary = run(&s, &mut Sinks::timeseries(&mut std::io::sink()), &|| {}).unwrap();
                 let exact = stationary(&s.model);
                 let sem = summary.stationary.sem.clone().unwrap();
                 for j in 0..3 {
@@ -74,7 +75,7 @@ fn large_well_mixed_swarm_matches_the_mean_field() {
 #[test]
 fn mean_field_level_is_the_ode_stationary_point() {
     let s = scenario("mean-field", "geometric", [0.3, 0.3], 0.6, 35, 1, 3000, 2500);
-    let summary = run(&s, &mut std::io::sink(), &|| {}).unwrap();
+    let summary = run(&s, &mut Sinks::timeseries(&mut std::io::sink()), &|| {}).unwrap();
     let exact = stationary(&s.model);
     for j in 0..3 {
         assert!((summary.stationary.mean[j] - exact.f[j]).abs() < 1e-8);
@@ -86,7 +87,7 @@ fn output_with_threads(s: &Scenario, threads: usize) -> (Vec<u8>, String) {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     pool.install(|| {
         let mut buf = Vec::new();
-        let summary = run(s, &mut buf, &|| {}).unwrap();
+        let summary = run(s, &mut Sinks::timeseries(&mut buf), &|| {}).unwrap();
         (buf, serde_json::to_string(&summary).unwrap())
     })
 }

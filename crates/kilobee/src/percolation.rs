@@ -6,7 +6,8 @@ use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use kilobee_network::percolation::radius_grid;
 use kilobee_run::output::OutputDir;
-use kilobee_run::percolation::{QuenchedSource, ThresholdJson, run, write_analysis, write_scaling};
+use kilobee_run::percolation::{QuenchedSource, ThresholdJson, kilobot_sources, run, write_analysis, write_scaling};
+use kilobee_run::{Level, Overrides, Scenario};
 use kilobee_space::Arena;
 
 use crate::bad;
@@ -16,6 +17,8 @@ use crate::mean_field::Format;
 pub enum SourceArg {
     /// Random non-overlapping positions, fixed during the analysis.
     Quenched,
+    /// Time-integrated contact networks of emulated robots (give a scenario file).
+    Kilobots,
 }
 
 #[derive(Debug, Args)]
@@ -23,6 +26,15 @@ pub struct PercolationArgs {
     /// Where configurations come from.
     #[arg(long, value_enum, default_value_t = SourceArg::Quenched)]
     source: SourceArg,
+    /// Kilobots scenario file (with --source kilobots): its replicates are run
+    /// and every window from the transient on is a configuration.
+    scenario: Option<PathBuf>,
+    /// Integration windows of the contact networks, loops (with --source kilobots).
+    #[arg(long, value_delimiter = ',', default_value = "0,400,800")]
+    delta_t: Vec<u64>,
+    /// Replicates of the scenario, overriding the file (with --source kilobots).
+    #[arg(long)]
+    replicates: Option<u64>,
     /// Agents per configuration.
     #[arg(long, default_value_t = 35, conflicts_with = "scaling")]
     n: u64,
@@ -63,22 +75,7 @@ pub struct PercolationArgs {
     threads: Option<usize>,
 }
 
-fn arena(args: &PercolationArgs, n: u64) -> Result<Arena> {
-    let rename = |e: kilobee_model::ParamError| {
-        let field = e.field.replace("arena.", "--").replace('_', "-");
-        bad(e.with_field(field).to_string())
-    };
-    match args.radius {
-        Some(r) => Arena::new(r, args.bot_diameter).map_err(rename),
-        None => Arena::with_density(n, args.density.unwrap_or(0.028), args.bot_diameter).map_err(rename),
-    }
-}
-
-pub fn run_percolation(args: PercolationArgs) -> Result<()> {
-    let SourceArg::Quenched = args.source;
-    if args.configs == 0 {
-        return Err(bad("--configs = 0: allowed an integer >= 1"));
-    }
+fn check_common(args: &PercolationArgs) -> Result<()> {
     if !(args.r_min.is_finite() && args.r_min >= 0.0 && args.r_max.is_finite() && args.r_max > args.r_min) {
         return Err(bad(format!("--r-min = {}, --r-max = {}: allowed 0 <= r-min < r-max", args.r_min, args.r_max)));
     }
@@ -91,6 +88,91 @@ pub fn run_percolation(args: PercolationArgs) -> Result<()> {
         }
         rayon::ThreadPoolBuilder::new().num_threads(threads).build_global().context("starting worker threads")?;
     }
+    Ok(())
+}
+
+/// `--source kilobots`: emulated robots' contact networks for each Delta_t.
+fn run_kilobots(args: PercolationArgs) -> Result<()> {
+    let Some(path) = &args.scenario else {
+        return Err(bad(
+            "--source kilobots needs a scenario file (kilobee percolation --source kilobots SCENARIO.toml ...)",
+        ));
+    };
+    check_common(&args)?;
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read scenario {file}: {e}")))?;
+    let overrides = Overrides { level: Some(Level::Kilobots), seed: None, replicates: args.replicates };
+    let mut scenario = Scenario::from_toml(&text, &file, &overrides)?;
+    scenario.record.contacts_r_max = scenario.record.contacts_r_max.max(args.r_max);
+    if let Some(&dt) = args.delta_t.iter().find(|&&d| d > scenario.kilobots.decision.window) {
+        return Err(bad(format!(
+            "--delta-t = {dt}: allowed [0, decision.window = {}] loops",
+            scenario.kilobots.decision.window
+        )));
+    }
+    if scenario.transient >= scenario.steps {
+        return Err(bad(format!(
+            "time.transient = {}: allowed below time.steps = {} so that some windows are analysed",
+            scenario.transient, scenario.steps
+        )));
+    }
+    let radii = radius_grid(args.r_min, args.r_max, args.r_step);
+    let sources = kilobot_sources(&scenario, &args.delta_t)?;
+    let mut out = OutputDir::create(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
+    let mut rows = Vec::new();
+    for (source, &dt) in sources.iter().zip(&args.delta_t) {
+        let configs = source.networks.len() as u64;
+        let p = match run(source, configs, &radii, args.bootstrap, args.seed) {
+            Ok(p) => p,
+            Err(never) => match never {},
+        };
+        write_analysis(&mut out, &p, &format!("_dt{dt}"))?;
+        let mut json = serde_json::to_value(ThresholdJson::from(&p))?;
+        json["delta_t"] = dt.into();
+        rows.push((json, p));
+    }
+    out.commit().with_context(|| format!("writing {}", args.out.display()))?;
+    match args.format {
+        Format::Json => {
+            let list: Vec<&serde_json::Value> = rows.iter().map(|r| &r.0).collect();
+            println!("{}", serde_json::to_string(&list)?);
+        }
+        Format::Text => {
+            for (_, p) in &rows {
+                let t = &p.threshold;
+                println!(
+                    "{} windows of {} robots: r* = {:.3} +- {:.3} cm, eta* = {:.3}",
+                    p.configs, p.n, t.r_star, t.r_star_err, t.eta_star
+                );
+            }
+            println!("wrote {}", args.out.display());
+        }
+    }
+    Ok(())
+}
+
+fn arena(args: &PercolationArgs, n: u64) -> Result<Arena> {
+    let rename = |e: kilobee_model::ParamError| {
+        let field = e.field.replace("arena.", "--").replace('_', "-");
+        bad(e.with_field(field).to_string())
+    };
+    match args.radius {
+        Some(r) => Arena::new(r, args.bot_diameter).map_err(rename),
+        None => Arena::with_density(n, args.density.unwrap_or(0.028), args.bot_diameter).map_err(rename),
+    }
+}
+
+pub fn run_percolation(args: PercolationArgs) -> Result<()> {
+    if let SourceArg::Kilobots = args.source {
+        return run_kilobots(args);
+    }
+    if args.scenario.is_some() {
+        return Err(bad("a scenario file is read only with --source kilobots"));
+    }
+    if args.configs == 0 {
+        return Err(bad("--configs = 0: allowed an integer >= 1"));
+    }
+    check_common(&args)?;
     let sizes = match &args.scaling {
         Some(s) if s.len() < 2 => return Err(bad(format!("--scaling = {s:?}: allowed at least two sizes"))),
         Some(s) => s.clone(),

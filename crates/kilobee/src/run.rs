@@ -7,6 +7,7 @@ use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use kilobee_run::output::OutputDir;
+use kilobee_run::run::Sinks;
 use kilobee_run::{Level, Overrides, Scenario};
 
 use crate::bad;
@@ -16,6 +17,7 @@ pub enum LevelArg {
     MeanField,
     WellMixed,
     Quenched,
+    Kilobots,
 }
 
 impl From<LevelArg> for Level {
@@ -24,6 +26,7 @@ impl From<LevelArg> for Level {
             LevelArg::MeanField => Level::MeanField,
             LevelArg::WellMixed => Level::WellMixed,
             LevelArg::Quenched => Level::Quenched,
+            LevelArg::Kilobots => Level::Kilobots,
         }
     }
 }
@@ -76,12 +79,25 @@ pub fn run(args: RunArgs) -> Result<()> {
     );
 
     let mut out = OutputDir::create(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
+    let kilobots = scenario.level == Level::Kilobots;
+    let mut ts = out.file("timeseries.csv")?;
+    let mut det = if kilobots { Some(out.file("detections.csv")?) } else { None };
+    let mut traj =
+        if kilobots && scenario.record.trajectory_every > 0 { Some(out.file("trajectory.csv")?) } else { None };
+    let mut cont =
+        if kilobots && !scenario.record.contacts_delta_t.is_empty() { Some(out.file("contacts.csv")?) } else { None };
+    let spool = out.path().to_path_buf();
     let summary = {
-        let mut ts = out.file("timeseries.csv")?;
-        let summary = kilobee_run::run::run(&scenario, &mut ts, &|| bar.inc(1))?;
-        ts.flush()?;
-        summary
+        let mut sinks = Sinks {
+            timeseries: &mut ts,
+            detections: det.as_mut().map(|w| w as &mut dyn Write),
+            trajectory: traj.as_mut().map(|w| w as &mut dyn Write),
+            contacts: cont.as_mut().map(|w| w as &mut dyn Write),
+            spool: Some(&spool),
+        };
+        kilobee_run::run::run(&scenario, &mut sinks, &|| bar.inc(1))?
     };
+    drop((ts, det, traj, cont));
     bar.finish_and_clear();
     {
         let mut w = out.file("summary.json")?;
@@ -106,6 +122,9 @@ pub fn run(args: RunArgs) -> Result<()> {
         summary.consensus.mean,
         summary.consensus.std
     );
-    println!("wrote {}/{{timeseries.csv, summary.json, scenario.toml}}", args.out.display());
+    if let Some(d) = &summary.detected {
+        println!("uncommitted robots detected {:.2} distinct robots per window (std {:.2})", d.mean, d.std);
+    }
+    println!("wrote {}", args.out.display());
     Ok(())
 }
