@@ -133,3 +133,89 @@ fn value_stability_of_a_run() {
 }
 
 const PINNED: &str = "3,100,0.14285714285714285,0.4,0.45714285714285713 | [0.14019607843137255,0.2840336134453782,0.5757703081232493] | 0.007703081232492998";
+
+fn kilobots_scenario(extra_record: &str) -> Scenario {
+    let text = format!(
+        r#"
+level = "kilobots"
+seed = 5
+replicates = 5
+[model]
+lambda = 0.6
+dance = "fixed"
+sites = [ {{ quality = 3, discovery = 0.3 }}, {{ quality = 4, discovery = 0.3 }} ]
+[swarm]
+n = 20
+initial = [4, 8, 8]
+[time]
+steps = 6
+transient = 2
+[arena]
+radius = 15.0
+[decision]
+window = 200
+[record]
+{extra_record}
+"#
+    );
+    Scenario::from_toml(&text, "kb.toml", &Overrides::default()).unwrap()
+}
+
+/// Every output of a kilobots run, as bytes.
+fn kilobots_outputs(s: &Scenario, threads: usize, spool: Option<&std::path::Path>) -> Vec<Vec<u8>> {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    pool.install(|| {
+        let (mut ts, mut det, mut traj, mut cont) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let summary = {
+            let mut sinks = Sinks {
+                timeseries: &mut ts,
+                detections: Some(&mut det),
+                trajectory: Some(&mut traj),
+                contacts: Some(&mut cont),
+                spool,
+            };
+            run(s, &mut sinks, &|| {}).unwrap()
+        };
+        vec![ts, det, traj, cont, serde_json::to_vec(&summary).unwrap()]
+    })
+}
+
+#[test]
+fn kilobots_outputs_are_identical_for_any_thread_count_and_spooling() {
+    let s = kilobots_scenario("trajectory_every = 50\ncontacts_delta_t = [0, 100, 200]");
+    let one = kilobots_outputs(&s, 1, None);
+    let dir = std::env::temp_dir().join(format!("kilobee-spool-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let three = kilobots_outputs(&s, 3, Some(&dir));
+    assert!(one == three, "kilobots outputs differ between 1 thread in memory and 3 threads spooled");
+    assert!(std::fs::read_dir(&dir).unwrap().next().is_none(), "spool files left behind");
+    std::fs::remove_dir_all(&dir).unwrap();
+    let text = |i: usize| String::from_utf8(one[i].clone()).unwrap();
+    assert_eq!(text(0).lines().count(), 1 + 5 * 7);
+    assert!(text(1).starts_with("replicate,window,robot,detected,site_1,site_2\n"));
+    // 20 robots every 50 loops over 6 windows of 200 loops: 25 frames per replicate.
+    assert_eq!(text(2).lines().count(), 1 + 5 * 25 * 20);
+    for row in text(3).lines().skip(1) {
+        let cols: Vec<&str> = row.split(',').collect();
+        let d: f64 = cols[5].parse().unwrap();
+        assert!(d < 12.0 && d >= 3.3 - 0.01, "{row}");
+    }
+    // Detections per site never exceed the robots detected.
+    for row in text(1).lines().skip(1) {
+        let c: Vec<u32> = row.split(',').map(|x| x.parse().unwrap()).collect();
+        assert!(c[4] + c[5] <= c[3] && c[3] < 20, "{row}");
+    }
+}
+
+#[test]
+fn value_stability_of_a_kilobots_run() {
+    // Pinned: the last window of the last replicate and the detection mean.
+    let s = kilobots_scenario("");
+    let out = kilobots_outputs(&s, 2, None);
+    let ts = String::from_utf8(out[0].clone()).unwrap();
+    let summary: serde_json::Value = serde_json::from_slice(&out[4]).unwrap();
+    let got = format!("{} | {}", ts.lines().last().unwrap(), summary["detected"]["mean"]);
+    assert_eq!(got, KILOBOTS_PINNED);
+}
+
+const KILOBOTS_PINNED: &str = "4,6,0.2,0.25,0.55 | 3.521739130434783";

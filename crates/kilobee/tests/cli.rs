@@ -349,3 +349,75 @@ fn percolation_outputs_and_thread_independence() {
     assert_bad_input(&["percolation", "--r-min", "5", "--r-max", "4", "--out", b], "--r-min");
     assert!(!bad.exists());
 }
+
+#[test]
+fn kilobots_level_writes_its_files() {
+    let dir = scratch("kilobots");
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(scenarios().join("kilobots.toml"))
+        .unwrap()
+        .replace("steps = 200", "steps = 4")
+        .replace("transient = 50", "transient = 1")
+        .replace("replicates = 50", "replicates = 2")
+        .replace("trajectory_every = 0", "trajectory_every = 400")
+        .replace("contacts_delta_t = []", "contacts_delta_t = [0, 400, 800]");
+    let file = dir.join("kb.toml");
+    std::fs::write(&file, &text).unwrap();
+    let out = dir.join("out");
+    let o = kilobee(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let read = |f: &str| std::fs::read_to_string(out.join(f)).unwrap();
+    assert_eq!(read("timeseries.csv").lines().count(), 1 + 2 * 5);
+    assert!(read("detections.csv").starts_with("replicate,window,robot,detected,site_1,site_2\n"));
+    assert!(read("trajectory.csv").starts_with("replicate,loop,robot,x,y,heading,led\n0,0,0,"));
+    assert!(read("contacts.csv").starts_with("replicate,window,delta_t,i,j,distance\n"));
+    let summary: serde_json::Value = serde_json::from_str(&read("summary.json")).unwrap();
+    assert_eq!(summary["level"], "kilobots");
+    assert!(summary["detected"]["mean"].as_f64().unwrap() > 0.0);
+    assert!(summary["detected"]["std"].as_f64().is_some());
+    let names: Vec<String> =
+        std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    assert_eq!(names.len(), 6, "{names:?}");
+
+    // Percolation of the emulated robots' contact networks.
+    let perc = dir.join("perc");
+    let o = kilobee(&[
+        "percolation",
+        "--source",
+        "kilobots",
+        file.to_str().unwrap(),
+        "--delta-t",
+        "0,800",
+        "--r-step",
+        "0.1",
+        "--bootstrap",
+        "20",
+        "--format",
+        "json",
+        "--out",
+        perc.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let list = v.as_array().unwrap();
+    assert_eq!(list.len(), 2);
+    assert_eq!(list[1]["delta_t"], 800);
+    assert!(list[0]["r_star"].as_f64().is_some() && list[0]["r_star_err"].as_f64().is_some());
+    assert!(perc.join("percolation_dt800.csv").exists());
+
+    let bad = text.replace("contacts_delta_t = [0, 400, 800]", "contacts_delta_t = [0, 900]");
+    std::fs::write(&file, bad).unwrap();
+    let out2 = dir.join("out2");
+    assert_bad_input(
+        &["run", file.to_str().unwrap(), "--out", out2.to_str().unwrap()],
+        "record.contacts_delta_t = 900",
+    );
+    assert!(!out2.exists());
+    let bad = text.replace("success = 0.5", "success = 2");
+    std::fs::write(&file, bad).unwrap();
+    assert_bad_input(&["run", file.to_str().unwrap(), "--out", out2.to_str().unwrap()], "ir.success = 2");
+    let bad = text.replace("[walk]", "[walk]\nsped = 3");
+    std::fs::write(&file, bad).unwrap();
+    assert_bad_input(&["run", file.to_str().unwrap(), "--out", out2.to_str().unwrap()], "unknown field `sped`");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
