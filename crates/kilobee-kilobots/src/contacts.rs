@@ -65,9 +65,7 @@ impl ContactRecorder {
         self.flush();
         let pairs = &mut self.pairs;
         pairs.clear();
-        CellList::pairs_within(&world.bodies.positions(), self.r_max + self.skin, |i, j, _| {
-            pairs.push((i as u32, j as u32))
-        });
+        CellList::pairs_within(&world.bodies.pos, self.r_max + self.skin, |i, j, _| pairs.push((i as u32, j as u32)));
         for m in &mut self.mins {
             m.clear();
             m.resize(self.pairs.len(), f64::INFINITY);
@@ -90,7 +88,8 @@ impl ContactRecorder {
             }
             let b = &world.bodies;
             for (idx, &(i, j)) in self.pairs.iter().enumerate() {
-                let d = (b.x[j as usize] - b.x[i as usize]).hypot(b.y[j as usize] - b.y[i as usize]);
+                let d =
+                    (b.pos[j as usize][0] - b.pos[i as usize][0]).hypot(b.pos[j as usize][1] - b.pos[i as usize][1]);
                 for (k, &on) in active.iter().enumerate() {
                     if on && d < self.mins[k][idx] {
                         self.mins[k][idx] = d;

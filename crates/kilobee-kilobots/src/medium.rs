@@ -60,11 +60,11 @@ impl Medium {
     pub fn broadcast(&mut self, world: &World, sender: usize, message: Message) {
         let b = &world.bodies;
         let r2 = self.range * self.range;
-        let (x, y) = (b.x[sender], b.y[sender]);
+        let (x, y) = (b.pos[sender][0], b.pos[sender][1]);
         // Candidates come in the cell list's order, fixed by the state.
         let mut receivers = std::mem::take(&mut self.scratch);
         world.for_each_ir_candidate(sender, |j| {
-            let (dx, dy) = (b.x[j] - x, b.y[j] - y);
+            let (dx, dy) = (b.pos[j][0] - x, b.pos[j][1] - y);
             let d2 = dx * dx + dy * dy;
             if d2 < r2 {
                 receivers.push((j as u32, d2));

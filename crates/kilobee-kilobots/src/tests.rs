@@ -31,7 +31,7 @@ fn straight_speed_matches_the_parameter() {
     for _ in 0..loops {
         w.step();
     }
-    let dist = w.bodies.x[0].hypot(w.bodies.y[0]);
+    let dist = w.bodies.pos[0][0].hypot(w.bodies.pos[0][1]);
     let expect = p.robot.speed * p.robot.loop_s * loops as f64;
     assert!((dist - expect).abs() < 1e-9, "{dist} vs {expect}");
     assert!((w.bodies.heading(0) - 0.7).abs() < 1e-12);
@@ -58,9 +58,9 @@ fn turns_pivot_on_the_rear_leg_at_the_turn_rate() {
         // The pivot leg has not moved: it is at (px, +-py) in the initial frame.
         let [px, py] = p.robot.pivot;
         let (leg_x, leg_y) = (px, sign * py);
-        let (hx, hy) = (w.bodies.hx[0], w.bodies.hy[0]);
-        let now_x = w.bodies.x[0] + px * hx - sign * py * hy;
-        let now_y = w.bodies.y[0] + px * hy + sign * py * hx;
+        let (hx, hy) = (w.bodies.head[0][0], w.bodies.head[0][1]);
+        let now_x = w.bodies.pos[0][0] + px * hx - sign * py * hy;
+        let now_y = w.bodies.pos[0][1] + px * hy + sign * py * hx;
         assert!((now_x - leg_x).abs() < 1e-9 && (now_y - leg_y).abs() < 1e-9);
     }
     // 2.8 s at 45 deg/s is the study's short turn of about 125 degrees.
@@ -81,7 +81,7 @@ proptest::proptest! {
             e.step();
             let b = &e.world.bodies;
             for i in 0..b.len() {
-                proptest::prop_assert!(b.x[i].hypot(b.y[i]) <= radius - 1.65 + 1e-9);
+                proptest::prop_assert!(b.pos[i][0].hypot(b.pos[i][1]) <= radius - 1.65 + 1e-9);
             }
             let overlap = e.world.max_overlap();
             proptest::prop_assert!(overlap <= params.collision.tolerance, "overlap {} at loop {}", overlap, e.ticks());

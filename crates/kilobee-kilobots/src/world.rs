@@ -14,19 +14,18 @@ use crate::params::Params;
 /// Robot bodies: structure of arrays, indexed by robot id.
 #[derive(Debug, Clone)]
 pub struct Bodies {
-    pub x: Vec<f64>,
-    pub y: Vec<f64>,
-    /// Heading as a unit vector `(cos, sin)`.
-    pub hx: Vec<f64>,
-    pub hy: Vec<f64>,
+    /// Centre `[x, y]`, cm from the arena centre (interleaved: one cache line
+    /// holds both coordinates of a robot).
+    pub pos: Vec<[f64; 2]>,
+    /// Heading as a unit vector `[cos, sin]`.
+    pub head: Vec<[f64; 2]>,
     /// Forward step per loop, cm.
     pub step: Vec<f64>,
     /// Per-loop rotation of a turning robot, `(cos, sin)` of its angle.
     pub turn: Vec<(f64, f64)>,
     pub motion: Vec<Motion>,
     /// Positions at the last rebuild of the neighbour lists.
-    anchor_x: Vec<f64>,
-    anchor_y: Vec<f64>,
+    anchor: Vec<[f64; 2]>,
     /// Squared distance from the anchor beyond which the lists are stale.
     anchor_limit: f64,
     /// Some robot went beyond it since the last rebuild.
@@ -37,53 +36,67 @@ impl Bodies {
     /// Projects robot `i` back inside the wall radius `w`; returns the correction.
     #[inline]
     fn confine(&mut self, i: usize, w: f64) -> f64 {
-        let r2 = self.x[i] * self.x[i] + self.y[i] * self.y[i];
+        let r2 = self.pos[i][0] * self.pos[i][0] + self.pos[i][1] * self.pos[i][1];
         if r2 <= w * w {
             return 0.0;
         }
         let r = r2.sqrt();
-        self.x[i] *= w / r;
-        self.y[i] *= w / r;
+        self.pos[i][0] *= w / r;
+        self.pos[i][1] *= w / r;
         r - w
     }
 
     /// Records that robot `i` moved: checks it against its anchor.
     #[inline]
     fn moved(&mut self, i: usize) {
-        let (dx, dy) = (self.x[i] - self.anchor_x[i], self.y[i] - self.anchor_y[i]);
+        let (dx, dy) = (self.pos[i][0] - self.anchor[i][0], self.pos[i][1] - self.anchor[i][1]);
         self.stale |= dx * dx + dy * dy > self.anchor_limit;
     }
 
     pub fn len(&self) -> usize {
-        self.x.len()
+        self.pos.len()
     }
 
     pub fn is_empty(&self) -> bool {
-        self.x.is_empty()
+        self.pos.is_empty()
     }
 
     pub fn position(&self, i: usize) -> Point {
-        [self.x[i], self.y[i]]
+        self.pos[i]
     }
 
     pub fn positions(&self) -> Vec<Point> {
-        (0..self.len()).map(|i| self.position(i)).collect()
+        self.pos.clone()
     }
 
     /// Heading in radians, in (-pi, pi].
     pub fn heading(&self, i: usize) -> f64 {
-        self.hy[i].atan2(self.hx[i])
+        self.head[i][1].atan2(self.head[i][0])
     }
 }
 
-/// Scratch of the contact relaxation: which robots moved in which pass, and
-/// how far each was pushed since the last full pass.
+const NONE: u32 = u32::MAX;
+
+/// Scratch of the contact relaxation: the pairs near contact with a linked
+/// list of them per robot, who was pushed in which pass, and how far each robot
+/// was pushed since the last full pass.
 #[derive(Debug, Clone, Default)]
 struct Relaxation {
+    /// Pairs within the margin of contact at the last full pass.
     near: Vec<(u32, u32)>,
+    /// Per robot, the first entry of its near pairs (valid when `head_epoch`
+    /// matches `epoch`); entry `e` is pair `e / 2`, and `next[e]` the robot's
+    /// following entry.
+    head: Vec<u32>,
+    head_epoch: Vec<u32>,
+    next: Vec<u32>,
+    epoch: u32,
     /// The pass in which each robot was last pushed.
     stamp: Vec<u32>,
     pass: u32,
+    /// Robots pushed in the previous and the current pass.
+    previous: Vec<u32>,
+    current: Vec<u32>,
     /// Push distance accumulated since the last full pass, and who has some.
     acc: Vec<f64>,
     touched: Vec<u32>,
@@ -91,13 +104,25 @@ struct Relaxation {
 }
 
 impl Relaxation {
+    fn resize(&mut self, n: usize) {
+        if self.stamp.len() != n {
+            self.stamp = vec![NONE; n];
+            self.head = vec![NONE; n];
+            self.head_epoch = vec![NONE; n];
+            self.acc = vec![0.0; n];
+        }
+    }
+
     fn push(&mut self, i: usize, by: f64) {
         if self.acc[i] == 0.0 {
             self.touched.push(i as u32);
         }
         self.acc[i] += by;
         self.acc_max = self.acc_max.max(self.acc[i]);
-        self.stamp[i] = self.pass;
+        if self.stamp[i] != self.pass {
+            self.stamp[i] = self.pass;
+            self.current.push(i as u32);
+        }
     }
 
     fn reset_acc(&mut self) {
@@ -107,69 +132,114 @@ impl Relaxation {
         self.touched.clear();
         self.acc_max = 0.0;
     }
+
+    fn link(&mut self, robot: u32, entry: u32) {
+        let r = robot as usize;
+        let first = if self.head_epoch[r] == self.epoch { self.head[r] } else { NONE };
+        self.head[r] = entry;
+        self.head_epoch[r] = self.epoch;
+        self.next.push(first);
+    }
+
+    fn begin_pass(&mut self) {
+        std::mem::swap(&mut self.previous, &mut self.current);
+        self.current.clear();
+        self.pass = self.pass.wrapping_add(1);
+        if self.pass == NONE {
+            self.pass = 0;
+        }
+    }
 }
 
-/// One Gauss–Seidel pass: separates pairs that overlap by more than `slack`
-/// (half each along the line of centres, the wall pushing back at once).
-/// A full pass scans `pairs` and collects those within `margin` of contact
-/// into the relaxation's near list; a partial pass scans only near pairs with
-/// a robot pushed in the previous pass. Returns whether anything moved.
-fn relax(
-    b: &mut Bodies,
-    r: &mut Relaxation,
-    pairs: &[(u32, u32)],
-    full: bool,
+/// Contact geometry of one relaxation.
+#[derive(Debug, Clone, Copy)]
+struct Contact {
     d: f64,
     wall: f64,
+    /// Pairs overlapping by at most this are left alone.
     slack: f64,
+    /// Pairs within this of contact are near.
     margin: f64,
+}
+
+/// Separates `(i, j)` if they overlap by more than the slack (half each along
+/// the line of centres, the wall pushing back at once); returns whether it did.
+#[inline]
+fn resolve_pair(
+    b: &mut Bodies,
+    r: &mut Relaxation,
+    c: Contact,
+    (i, j): (usize, usize),
+    (r2, dx, dy): (f64, f64, f64),
 ) -> bool {
     // Overlap <= slack  <=>  r^2 >= (d - slack)^2: no square root for pairs
     // resting in contact.
-    let inner2 = (d - slack) * (d - slack);
-    let reach2 = (d + margin) * (d + margin);
-    let previous = r.pass;
-    r.pass = r.pass.wrapping_add(1);
+    if r2 >= (c.d - c.slack) * (c.d - c.slack) {
+        return false;
+    }
+    let dist = r2.sqrt();
+    let half = 0.5 * (c.d - dist);
+    // Coincident centres: separate along x.
+    let (ux, uy) = if dist > 1e-12 { (dx / dist, dy / dist) } else { (1.0, 0.0) };
+    b.pos[i][0] -= half * ux;
+    b.pos[i][1] -= half * uy;
+    b.pos[j][0] += half * ux;
+    b.pos[j][1] += half * uy;
+    let back_i = b.confine(i, c.wall);
+    let back_j = b.confine(j, c.wall);
+    b.moved(i);
+    b.moved(j);
+    r.push(i, half + back_i);
+    r.push(j, half + back_j);
+    true
+}
+
+#[inline]
+fn separation(b: &Bodies, i: usize, j: usize) -> (f64, f64, f64) {
+    let dx = b.pos[j][0] - b.pos[i][0];
+    let dy = b.pos[j][1] - b.pos[i][1];
+    (dx * dx + dy * dy, dx, dy)
+}
+
+/// A full Gauss–Seidel pass over every cached pair; collects the near pairs
+/// and their per-robot lists. Returns whether anything moved.
+fn relax_full(b: &mut Bodies, r: &mut Relaxation, pairs: &[(u32, u32)], c: Contact) -> bool {
+    r.begin_pass();
+    r.near.clear();
+    r.next.clear();
+    r.epoch = r.epoch.wrapping_add(1);
+    let reach2 = (c.d + c.margin) * (c.d + c.margin);
     let mut moved = false;
-    let taken = if full { Vec::new() } else { std::mem::take(&mut r.near) };
-    if full {
-        r.near.clear();
-    }
-    let list: &[(u32, u32)] = if full { pairs } else { &taken };
-    for &(i, j) in list {
-        let (iu, ju) = (i as usize, j as usize);
-        if !full && r.stamp[iu] != previous && r.stamp[ju] != previous {
+    for &(i, j) in pairs {
+        let (r2, dx, dy) = separation(b, i as usize, j as usize);
+        if r2 >= reach2 {
             continue;
         }
-        let dx = b.x[ju] - b.x[iu];
-        let dy = b.y[ju] - b.y[iu];
-        let r2 = dx * dx + dy * dy;
-        if full && r2 < reach2 {
-            r.near.push((i, j));
-        }
-        if r2 >= inner2 {
-            continue;
-        }
-        let dist = r2.sqrt();
-        let overlap = d - dist;
-        // Coincident centres: separate along x.
-        let (ux, uy) = if dist > 1e-12 { (dx / dist, dy / dist) } else { (1.0, 0.0) };
-        let half = 0.5 * overlap;
-        b.x[iu] -= half * ux;
-        b.y[iu] -= half * uy;
-        b.x[ju] += half * ux;
-        b.y[ju] += half * uy;
-        let back_i = b.confine(iu, wall);
-        let back_j = b.confine(ju, wall);
-        b.moved(iu);
-        b.moved(ju);
-        r.push(iu, half + back_i);
-        r.push(ju, half + back_j);
-        moved = true;
+        let e = 2 * r.near.len() as u32;
+        r.near.push((i, j));
+        r.link(i, e);
+        r.link(j, e + 1);
+        moved |= resolve_pair(b, r, c, (i as usize, j as usize), (r2, dx, dy));
     }
-    if !full {
-        r.near = taken;
+    moved
+}
+
+/// A partial pass: the near pairs of robots pushed in the previous pass.
+fn relax_partial(b: &mut Bodies, r: &mut Relaxation, c: Contact) -> bool {
+    r.begin_pass();
+    let mut moved = false;
+    let robots = std::mem::take(&mut r.previous);
+    for &robot in &robots {
+        let rb = robot as usize;
+        let mut e = if r.head_epoch[rb] == r.epoch { r.head[rb] } else { NONE };
+        while e != NONE {
+            let (i, j) = r.near[(e / 2) as usize];
+            let sep = separation(b, i as usize, j as usize);
+            moved |= resolve_pair(b, r, c, (i as usize, j as usize), sep);
+            e = r.next[e as usize];
+        }
     }
+    r.previous = robots;
     moved
 }
 
@@ -217,15 +287,12 @@ impl World {
         assert!(headings.len() == n && speed.len() == n && turn_rate.len() == n);
         let dt = params.robot.loop_s;
         let bodies = Bodies {
-            x: positions.iter().map(|p| p[0]).collect(),
-            y: positions.iter().map(|p| p[1]).collect(),
-            hx: headings.iter().map(|h| h.cos()).collect(),
-            hy: headings.iter().map(|h| h.sin()).collect(),
+            pos: positions.to_vec(),
+            head: headings.iter().map(|h| [h.cos(), h.sin()]).collect(),
             step: speed.iter().map(|v| v * dt).collect(),
             turn: turn_rate.iter().map(|w| ((w * dt).cos(), (w * dt).sin())).collect(),
             motion: vec![Motion::Stop; n],
-            anchor_x: Vec::new(),
-            anchor_y: Vec::new(),
+            anchor: Vec::new(),
             // Rebuild at 0.4 skin rather than 0.5: the next loop's motion and
             // pushes must not carry a pair from outside the lists into contact.
             anchor_limit: (0.4 * params.collision.skin).powi(2),
@@ -241,7 +308,7 @@ impl World {
         let mut world = World {
             bodies,
             wall: arena_radius - 0.5 * diameter,
-            diameter: diameter,
+            diameter,
             pivot: params.robot.pivot,
             tolerance: params.collision.tolerance,
             max_passes: params.collision.max_passes,
@@ -264,19 +331,18 @@ impl World {
         if !self.bodies.stale {
             return;
         }
-        let pts = self.bodies.positions();
+        let pts = &self.bodies.pos;
         self.pairs.clear();
         let pairs = &mut self.pairs;
-        CellList::pairs_within(&pts, self.diameter + self.skin, |i, j, _| pairs.push((i as u32, j as u32)));
-        self.ir = CellList::new(&pts, self.ir_range + self.skin);
+        CellList::pairs_within(pts, self.diameter + self.skin, |i, j, _| pairs.push((i as u32, j as u32)));
+        self.ir = CellList::new(pts, self.ir_range + self.skin);
         // Renormalise headings against slow rounding drift of the rotations.
-        for (hx, hy) in self.bodies.hx.iter_mut().zip(self.bodies.hy.iter_mut()) {
-            let norm = hx.hypot(*hy);
-            *hx /= norm;
-            *hy /= norm;
+        for h in &mut self.bodies.head {
+            let norm = h[0].hypot(h[1]);
+            h[0] /= norm;
+            h[1] /= norm;
         }
-        self.bodies.anchor_x.clone_from(&self.bodies.x);
-        self.bodies.anchor_y.clone_from(&self.bodies.y);
+        self.bodies.anchor.clone_from(&self.bodies.pos);
         self.bodies.stale = false;
         self.rebuilds += 1;
     }
@@ -319,13 +385,13 @@ impl World {
         let wall = self.wall;
         let b = &mut self.bodies;
         let [px, py] = self.pivot;
-        for i in 0..b.x.len() {
-            let (hx, hy) = (b.hx[i], b.hy[i]);
+        for i in 0..b.pos.len() {
+            let (hx, hy) = (b.head[i][0], b.head[i][1]);
             match b.motion[i] {
                 Motion::Stop => {}
                 Motion::Straight => {
-                    b.x[i] += b.step[i] * hx;
-                    b.y[i] += b.step[i] * hy;
+                    b.pos[i][0] += b.step[i] * hx;
+                    b.pos[i][1] += b.step[i] * hy;
                     b.confine(i, wall);
                     b.moved(i);
                 }
@@ -337,10 +403,10 @@ impl World {
                     let ox = px * hx - side * hy;
                     let oy = px * hy + side * hx;
                     let (rx, ry) = (-ox, -oy);
-                    b.x[i] += ox + (c * rx - s * ry);
-                    b.y[i] += oy + (s * rx + c * ry);
-                    b.hx[i] = c * hx - s * hy;
-                    b.hy[i] = s * hx + c * hy;
+                    b.pos[i][0] += ox + (c * rx - s * ry);
+                    b.pos[i][1] += oy + (s * rx + c * ry);
+                    b.head[i][0] = c * hx - s * hy;
+                    b.head[i][1] = s * hx + c * hy;
                     b.confine(i, wall);
                     b.moved(i);
                 }
@@ -350,31 +416,29 @@ impl World {
 
     /// Relaxation: push pairs overlapping by more than half the tolerance apart
     /// until a pass moves nothing; that pass proves every listed pair is within
-    /// half the tolerance. Pairs farther than a margin (4 x tolerance) from
+    /// half the tolerance. Pairs farther than a margin (20 x tolerance) from
     /// contact are skipped until some robot has been pushed half the margin
     /// since the last full pass. Returns the largest accumulated push.
     fn resolve_contacts(&mut self) -> f64 {
-        let margin = 4.0 * self.tolerance;
-        let slack = 0.5 * self.tolerance;
-        let n = self.bodies.len();
+        let c =
+            Contact { d: self.diameter, wall: self.wall, slack: 0.5 * self.tolerance, margin: 20.0 * self.tolerance };
         let mut r = std::mem::take(&mut self.relaxation);
-        if r.stamp.len() != n {
-            r.stamp = vec![u32::MAX; n];
-            r.acc = vec![0.0; n];
-        }
+        r.resize(self.bodies.len());
         let mut pushed = 0.0f64;
         let mut full = true;
         for pass in 0..self.max_passes {
-            if full {
+            let moved = if full {
                 pushed = pushed.max(r.acc_max);
                 r.reset_acc();
-            }
-            let moved = relax(&mut self.bodies, &mut r, &self.pairs, full, self.diameter, self.wall, slack, margin);
+                relax_full(&mut self.bodies, &mut r, &self.pairs, c)
+            } else {
+                relax_partial(&mut self.bodies, &mut r, c)
+            };
             if !moved {
                 self.passes += pass as u64 + 1;
                 break;
             }
-            full = r.acc_max > 0.5 * (margin - slack);
+            full = r.acc_max > 0.5 * (c.margin - c.slack);
         }
         pushed = pushed.max(r.acc_max);
         r.reset_acc();
@@ -386,7 +450,7 @@ impl World {
     /// cell list), for checks.
     pub fn max_overlap(&self) -> f64 {
         let mut worst: f64 = 0.0;
-        CellList::pairs_within(&self.bodies.positions(), self.diameter, |_, _, r| worst = worst.max(self.diameter - r));
+        CellList::pairs_within(&self.bodies.pos, self.diameter, |_, _, r| worst = worst.max(self.diameter - r));
         worst
     }
 }

@@ -187,9 +187,9 @@ fn simulate<C: Recorded>(
             for i in 0..b.len() {
                 line.clear();
                 let _ = write!(line, "{replicate},{l},{i},");
-                push_f64(&mut line, b.x[i]);
+                push_f64(&mut line, b.pos[i][0]);
                 line.push(',');
-                push_f64(&mut line, b.y[i]);
+                push_f64(&mut line, b.pos[i][1]);
                 line.push(',');
                 push_f64(&mut line, b.heading(i));
                 let _ = writeln!(line, ",{}", e.leds()[i].name());

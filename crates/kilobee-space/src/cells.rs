@@ -94,7 +94,7 @@ impl CellList {
     ///
     /// O(N + pairs examined); the pairs examined lie within 3 x 3 cells.
     pub fn pairs_within(points: &[Point], radius: f64, mut f: impl FnMut(usize, usize, f64)) {
-        if points.is_empty() || !(radius > 0.0) {
+        if points.is_empty() || radius.is_nan() || radius <= 0.0 {
             return;
         }
         let list = CellList::new(points, radius);
