@@ -164,19 +164,19 @@ struct Contact {
 
 /// Separates `(i, j)` if they overlap by more than the slack (half each along
 /// the line of centres, the wall pushing back at once); returns whether it did.
-#[inline]
-fn resolve_pair(
-    b: &mut Bodies,
-    r: &mut Relaxation,
-    c: Contact,
-    (i, j): (usize, usize),
-    (r2, dx, dy): (f64, f64, f64),
-) -> bool {
+#[inline(always)]
+fn resolve_pair(b: &mut Bodies, r: &mut Relaxation, c: Contact, ij: (usize, usize), sep: (f64, f64, f64)) -> bool {
     // Overlap <= slack  <=>  r^2 >= (d - slack)^2: no square root for pairs
     // resting in contact.
-    if r2 >= (c.d - c.slack) * (c.d - c.slack) {
+    if sep.0 >= (c.d - c.slack) * (c.d - c.slack) {
         return false;
     }
+    push_apart(b, r, c, ij, sep);
+    true
+}
+
+#[inline(never)]
+fn push_apart(b: &mut Bodies, r: &mut Relaxation, c: Contact, (i, j): (usize, usize), (r2, dx, dy): (f64, f64, f64)) {
     let dist = r2.sqrt();
     let half = 0.5 * (c.d - dist);
     // Coincident centres: separate along x.
@@ -191,7 +191,6 @@ fn resolve_pair(
     b.moved(j);
     r.push(i, half + back_i);
     r.push(j, half + back_j);
-    true
 }
 
 #[inline]
