@@ -279,3 +279,9 @@ fn squeeze_against_the_wall_regression() {
         assert!(overlap <= params.collision.tolerance, "overlap {} at loop {}", overlap, e.ticks());
     }
 }
+
+#[test]
+fn controller_state_stays_small() {
+    // The bee's per-loop state is read by every tick: keep it within a cache line.
+    assert!(std::mem::size_of::<crate::bee::Bee>() <= 64, "{}", std::mem::size_of::<crate::bee::Bee>());
+}
