@@ -13,7 +13,8 @@ use kilobee_space::CellList;
 
 use crate::world::World;
 
-/// One time-integrated network: `(i, j, minimum distance)`, `i < j`, sorted.
+/// One time-integrated network: `(i, j, minimum distance)` by robot ids,
+/// `i < j`, sorted.
 pub type Network = Vec<(u32, u32, f64)>;
 
 /// Records the networks of every decision window for several `delta_t`.
@@ -23,12 +24,17 @@ pub struct ContactRecorder {
     delta_t: Vec<u64>,
     r_max: f64,
     skin: f64,
+    /// Cached pairs as slots (to read positions) ...
     pairs: Vec<(u32, u32)>,
+    /// ... and as robot ids, `(smaller, larger)` (to report them).
+    ids: Vec<(u32, u32)>,
     /// Per delta_t, per cached pair: minimum distance this window.
     mins: Vec<Vec<f64>>,
-    /// Minima of pairs from lists replaced during this window.
+    /// Minima of pairs from lists replaced during this window, by robot ids.
     merged: Vec<HashMap<(u32, u32), f64>>,
     built_at: f64,
+    /// The world's storage generation the slots refer to.
+    generation: u64,
 }
 
 impl ContactRecorder {
@@ -43,15 +49,17 @@ impl ContactRecorder {
             r_max,
             skin,
             pairs: Vec::new(),
+            ids: Vec::new(),
             mins: vec![Vec::new(); delta_t.len()],
             merged: vec![HashMap::new(); delta_t.len()],
             built_at: f64::NEG_INFINITY,
+            generation: u64::MAX,
         }
     }
 
     fn flush(&mut self) {
         for (k, mins) in self.mins.iter_mut().enumerate() {
-            for (p, m) in self.pairs.iter().zip(mins.iter_mut()) {
+            for (p, m) in self.ids.iter().zip(mins.iter_mut()) {
                 if *m < self.r_max {
                     let e = self.merged[k].entry(*p).or_insert(f64::INFINITY);
                     *e = e.min(*m);
@@ -66,6 +74,16 @@ impl ContactRecorder {
         let pairs = &mut self.pairs;
         pairs.clear();
         CellList::pairs_within(&world.bodies.pos, self.r_max + self.skin, |i, j, _| pairs.push((i as u32, j as u32)));
+        let id = &world.bodies.ids;
+        self.ids = self
+            .pairs
+            .iter()
+            .map(|&(i, j)| {
+                let (a, b) = (id[i as usize], id[j as usize]);
+                (a.min(b), a.max(b))
+            })
+            .collect();
+        self.generation = world.generation();
         for m in &mut self.mins {
             m.clear();
             m.resize(self.pairs.len(), f64::INFINITY);
@@ -83,7 +101,9 @@ impl ContactRecorder {
         let to_boundary = (self.window - ticks % self.window) % self.window;
         let active: Vec<bool> = self.delta_t.iter().map(|&d| to_boundary < d || to_boundary == 0).collect();
         if active.iter().any(|&a| a) {
-            if 2.0 * (world.moved() - self.built_at) > self.skin {
+            // Rebuild when robots may have left the cached reach, or when the
+            // world renumbered its storage (cached slots are then stale).
+            if 2.0 * (world.moved() - self.built_at) > self.skin || self.generation != world.generation() {
                 self.rebuild(world);
             }
             let b = &world.bodies;

@@ -19,6 +19,7 @@ pub struct Emulator<C: Controller> {
     rngs: Vec<StreamRng>,
     leds: Vec<Led>,
     ticks: u64,
+    reorder_every: u64,
 }
 
 impl<C: Controller> Emulator<C> {
@@ -27,10 +28,10 @@ impl<C: Controller> Emulator<C> {
     /// # Panics
     ///
     /// When the numbers of bodies, controllers and random streams differ.
-    pub fn new(world: World, medium: Medium, controllers: Vec<C>, rngs: Vec<StreamRng>) -> Self {
+    pub fn new(world: World, medium: Medium, controllers: Vec<C>, rngs: Vec<StreamRng>, reorder_every: u64) -> Self {
         assert!(world.bodies.len() == controllers.len() && rngs.len() == controllers.len());
         let n = controllers.len();
-        let mut e = Emulator { world, medium, controllers, rngs, leds: vec![Led::Off; n], ticks: 0 };
+        let mut e = Emulator { world, medium, controllers, rngs, leds: vec![Led::Off; n], ticks: 0, reorder_every };
         for i in 0..n {
             let (c, mut kilo) = e.kilo(i);
             c.setup(&mut kilo);
@@ -40,7 +41,7 @@ impl<C: Controller> Emulator<C> {
 
     fn kilo(&mut self, i: usize) -> (&mut C, Kilo<'_>) {
         let kilo = Kilo {
-            uid: i as u32,
+            uid: self.world.bodies.ids[i],
             ticks: self.ticks,
             rng: &mut self.rngs[i],
             motion: &mut self.world.bodies.motion[i],
@@ -54,20 +55,46 @@ impl<C: Controller> Emulator<C> {
         self.ticks
     }
 
+    /// Controllers in storage (slot) order; the robot in slot `k` is
+    /// `world.bodies.ids[k]`.
     pub fn controllers(&self) -> &[C] {
         &self.controllers
     }
 
+    /// See [`Emulator::controllers`].
     pub fn controllers_mut(&mut self) -> &mut [C] {
         &mut self.controllers
     }
 
+    /// LEDs in slot order.
     pub fn leds(&self) -> &[Led] {
         &self.leds
     }
 
+    /// `slots[id]`: the slot of each robot id.
+    pub fn slots(&self) -> Vec<u32> {
+        let mut slots = vec![0u32; self.controllers.len()];
+        for (k, &id) in self.world.bodies.ids.iter().enumerate() {
+            slots[id as usize] = k as u32;
+        }
+        slots
+    }
+
+    /// Renumbers storage along a space-filling curve (ids unchanged).
+    pub fn reorder(&mut self) {
+        let order = self.world.spatial_order();
+        self.world.permute(&order);
+        self.medium.permute(&order);
+        self.controllers = reorder_vec(std::mem::take(&mut self.controllers), &order);
+        self.rngs = reorder_vec(std::mem::take(&mut self.rngs), &order);
+        self.leds = crate::world::permuted(&self.leds, &order);
+    }
+
     /// One controller loop for every robot.
     pub fn step(&mut self) {
+        if self.reorder_every > 0 && self.ticks > 0 && self.ticks % self.reorder_every == 0 {
+            self.reorder();
+        }
         for i in 0..self.controllers.len() {
             let (c, mut kilo) = self.kilo(i);
             c.tick(&mut kilo);
@@ -89,4 +116,10 @@ impl<C: Controller> Emulator<C> {
         self.medium.return_inbox(inbox);
         self.ticks += 1;
     }
+}
+
+/// `v` reordered so that element `k` is the old `v[order[k]]`, without cloning.
+fn reorder_vec<T>(v: Vec<T>, order: &[u32]) -> Vec<T> {
+    let mut slots: Vec<Option<T>> = v.into_iter().map(Some).collect();
+    order.iter().map(|&k| slots[k as usize].take().expect("a permutation")).collect()
 }

@@ -39,7 +39,21 @@ impl Medium {
         Medium { period, by_phase, range, success, noise, rng, inbox: Vec::new(), scratch: Vec::new() }
     }
 
-    /// Robots that broadcast at loop `ticks`.
+    /// Follows a storage reorder: `order[k]` is the old slot of new slot `k`.
+    pub fn permute(&mut self, order: &[u32]) {
+        let mut new_slot = vec![0u32; order.len()];
+        for (k, &old) in order.iter().enumerate() {
+            new_slot[old as usize] = k as u32;
+        }
+        for list in &mut self.by_phase {
+            for s in list.iter_mut() {
+                *s = new_slot[*s as usize];
+            }
+            list.sort_unstable();
+        }
+    }
+
+    /// Robots (slots) that broadcast at loop `ticks`.
     pub fn senders(&self, ticks: u64) -> &[u32] {
         &self.by_phase[self.phase(ticks)]
     }

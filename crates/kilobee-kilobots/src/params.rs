@@ -120,11 +120,16 @@ pub struct CollisionParams {
     /// Extra reach of the cached neighbour lists, cm; they are rebuilt when a
     /// robot may have moved half of it. Default 1: larger lists, fewer rebuilds.
     pub skin: f64,
+    /// Every this many loops robots are renumbered internally along a
+    /// space-filling curve, keeping neighbours close in memory (ids and
+    /// results per robot are unaffected; the order of floating-point work is).
+    /// Default 1024; 0 = never.
+    pub reorder_every: u64,
 }
 
 impl Default for CollisionParams {
     fn default() -> Self {
-        CollisionParams { tolerance: 0.01, max_passes: 20, skin: 1.0 }
+        CollisionParams { tolerance: 0.01, max_passes: 20, skin: 1.0, reorder_every: 1024 }
     }
 }
 

@@ -66,21 +66,7 @@ pub fn world(
 /// so that robots close in space are close in memory. The positions are i.i.d.,
 /// so this is only a relabelling.
 fn spatial_order(mut points: Vec<Point>, radius: f64) -> Vec<Point> {
-    let cell = 8.0;
-    let key = |p: &Point| {
-        let x = ((p[0] + radius) / cell) as u32;
-        let y = ((p[1] + radius) / cell) as u32;
-        let spread = |mut v: u64| {
-            v &= 0xFFFF_FFFF;
-            v = (v | (v << 16)) & 0x0000_FFFF_0000_FFFF;
-            v = (v | (v << 8)) & 0x00FF_00FF_00FF_00FF;
-            v = (v | (v << 4)) & 0x0F0F_0F0F_0F0F_0F0F;
-            v = (v | (v << 2)) & 0x3333_3333_3333_3333;
-            (v | (v << 1)) & 0x5555_5555_5555_5555
-        };
-        spread(x as u64) | (spread(y as u64) << 1)
-    };
-    points.sort_by_key(key);
+    points.sort_by_key(|&p| crate::world::morton(p, radius, 8.0));
     points
 }
 
@@ -113,7 +99,7 @@ fn emulator<C: Controller>(
         stream::rng(seed, replicate, stream::MEDIUM),
     );
     let rngs: Vec<StreamRng> = (0..n as u64).map(|i| stream::rng(seed, replicate, stream::ROBOT + i)).collect();
-    Emulator::new(world, medium, controllers, rngs)
+    Emulator::new(world, medium, controllers, rngs, params.collision.reorder_every)
 }
 
 /// A swarm running the bee decision controller. With random positions the

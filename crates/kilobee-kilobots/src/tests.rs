@@ -131,6 +131,7 @@ fn pair(distance: f64, params: &Params) -> Emulator<Counter> {
         medium,
         vec![Counter::default(), Counter::default()],
         vec![stream::rng(3, 0, 5), stream::rng(3, 0, 6)],
+        0,
     )
 }
 
@@ -233,16 +234,20 @@ fn all_hearing_all_is_the_self_excluded_well_mixed_swarm() {
 #[test]
 fn contact_networks_match_brute_force() {
     // Record windows of 0, 50 and 100 loops and compare with a brute-force
-    // minimum over stored positions.
-    let params = Params::default();
+    // minimum over stored positions (by robot id: storage is renumbered every
+    // 37 loops here, so the recorder must follow it).
+    let mut params = Params::default();
+    params.collision.reorder_every = 37;
     let arena = Arena::new(15.0, 3.3).unwrap();
     let mut e = swarm::walkers(30, &arena, None, &params, 4, 0).unwrap();
     let window = 100;
+    assert!(e.world.generation() == 0);
     let mut rec = crate::contacts::ContactRecorder::new(window, &[0, 50, 100], 8.0, params.collision.skin);
     let mut history: Vec<Vec<[f64; 2]>> = Vec::new();
     for l in 0..=3 * window {
         e.step();
-        history.push(e.world.bodies.positions());
+        let slots = e.slots();
+        history.push(slots.iter().map(|&k| e.world.bodies.pos[k as usize]).collect());
         if let Some((w, nets)) = rec.observe(l, &e.world) {
             assert_eq!((w + 1) * window, l);
             for (net, dt) in nets.iter().zip([0u64, 50, 100]) {
@@ -265,6 +270,30 @@ fn contact_networks_match_brute_force() {
             }
         }
     }
+    assert!(e.world.generation() >= 8, "storage was renumbered");
+}
+
+#[test]
+fn renumbering_storage_keeps_robots_and_their_programs_together() {
+    // Robot ids, positions and controller states move together in a reorder.
+    let params = Params::default();
+    let arena = Arena::new(20.0, 3.3).unwrap();
+    let model = Model::new(vec![Site::new(7.0, 0.3), Site::new(10.0, 0.3)], 0.6, Dance::Fixed).unwrap();
+    let swarm_ = Swarm::new(35, vec![5, 15, 15], 2).unwrap();
+    let mut e = swarm::bees(&model, &swarm_, &arena, None, &params, 3, 0).unwrap();
+    for _ in 0..500 {
+        e.step();
+    }
+    let by_id = |e: &Emulator<crate::bee::Bee>| {
+        let slots = e.slots();
+        slots.iter().map(|&k| (e.world.bodies.pos[k as usize], e.controllers()[k as usize].site())).collect::<Vec<_>>()
+    };
+    let before = by_id(&e);
+    e.reorder();
+    assert_eq!(by_id(&e), before);
+    let mut ids = e.world.bodies.ids.clone();
+    ids.sort_unstable();
+    assert_eq!(ids, (0..35).collect::<Vec<u32>>());
 }
 
 #[test]

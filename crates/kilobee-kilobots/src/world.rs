@@ -24,6 +24,9 @@ pub struct Bodies {
     /// Per-loop rotation of a turning robot, `(cos, sin)` of its angle.
     pub turn: Vec<(f64, f64)>,
     pub motion: Vec<Motion>,
+    /// The robot id in each slot: storage is reordered along a space-filling
+    /// curve from time to time, ids never change.
+    pub ids: Vec<u32>,
     /// Positions at the last rebuild of the neighbour lists.
     anchor: Vec<[f64; 2]>,
     /// Squared distance from the anchor beyond which the lists are stale.
@@ -76,6 +79,24 @@ impl Bodies {
 }
 
 const NONE: u32 = u32::MAX;
+
+/// `v` reordered so that element `k` is `v[order[k]]`.
+pub fn permuted<T: Clone>(v: &[T], order: &[u32]) -> Vec<T> {
+    order.iter().map(|&k| v[k as usize].clone()).collect()
+}
+
+/// Z-order key of `p` on a grid of `cell` cm over `[-r, r]^2`.
+pub fn morton(p: Point, r: f64, cell: f64) -> u64 {
+    let spread = |v: f64| {
+        let mut v = ((v + r) / cell).max(0.0) as u64 & 0xFFFF_FFFF;
+        v = (v | (v << 16)) & 0x0000_FFFF_0000_FFFF;
+        v = (v | (v << 8)) & 0x00FF_00FF_00FF_00FF;
+        v = (v | (v << 4)) & 0x0F0F_0F0F_0F0F_0F0F;
+        v = (v | (v << 2)) & 0x3333_3333_3333_3333;
+        (v | (v << 1)) & 0x5555_5555_5555_5555
+    };
+    spread(p[0]) | (spread(p[1]) << 1)
+}
 
 /// Scratch of the contact relaxation: the pairs near contact with a linked
 /// list of them per robot, who was pushed in which pass, and how far each robot
@@ -263,6 +284,7 @@ pub struct World {
     ir: CellList,
     max_step: f64,
     rebuilds: u64,
+    generation: u64,
     passes: u64,
     /// Sum over loops of the largest distance any robot moved: a bound on how
     /// far any robot went, for caches kept outside the world.
@@ -291,6 +313,7 @@ impl World {
             step: speed.iter().map(|v| v * dt).collect(),
             turn: turn_rate.iter().map(|w| ((w * dt).cos(), (w * dt).sin())).collect(),
             motion: vec![Motion::Stop; n],
+            ids: (0..n as u32).collect(),
             anchor: Vec::new(),
             // Rebuild at 0.4 skin rather than 0.5: the next loop's motion and
             // pushes must not carry a pair from outside the lists into contact.
@@ -318,6 +341,7 @@ impl World {
             ir: CellList::new(&[], 1.0),
             max_step,
             rebuilds: 0,
+            generation: 0,
             passes: 0,
             moved: 0.0,
         };
@@ -344,6 +368,35 @@ impl World {
         self.bodies.anchor.clone_from(&self.bodies.pos);
         self.bodies.stale = false;
         self.rebuilds += 1;
+    }
+
+    /// Storage reorders so far; slot indices change with each.
+    pub fn generation(&self) -> u64 {
+        self.generation
+    }
+
+    /// The slot order that sorts robots along a Z-order (Morton) curve of
+    /// 8 cm cells: robots close in space end up close in memory.
+    pub fn spatial_order(&self) -> Vec<u32> {
+        let r = self.wall + self.diameter;
+        let mut order: Vec<u32> = (0..self.bodies.len() as u32).collect();
+        order.sort_by_key(|&k| morton(self.bodies.pos[k as usize], r, 8.0));
+        order
+    }
+
+    /// Moves the robot in old slot `order[k]` to slot `k`; neighbour lists are
+    /// rebuilt before the next loop.
+    pub fn permute(&mut self, order: &[u32]) {
+        let b = &mut self.bodies;
+        b.pos = permuted(&b.pos, order);
+        b.head = permuted(&b.head, order);
+        b.step = permuted(&b.step, order);
+        b.turn = permuted(&b.turn, order);
+        b.motion = permuted(&b.motion, order);
+        b.ids = permuted(&b.ids, order);
+        b.stale = true;
+        self.relaxation = Relaxation::default();
+        self.generation += 1;
     }
 
     /// Relaxation passes run so far.

@@ -183,16 +183,18 @@ fn simulate<C: Recorded>(
         if let Some(out) = trajectory.as_mut()
             && l % every == 0
         {
+            let slots = e.slots();
             let b = &e.world.bodies;
-            for i in 0..b.len() {
+            for (id, &slot) in slots.iter().enumerate() {
+                let k = slot as usize;
                 line.clear();
-                let _ = write!(line, "{replicate},{l},{i},");
-                push_f64(&mut line, b.pos[i][0]);
+                let _ = write!(line, "{replicate},{l},{id},");
+                push_f64(&mut line, b.pos[k][0]);
                 line.push(',');
-                push_f64(&mut line, b.pos[i][1]);
+                push_f64(&mut line, b.pos[k][1]);
                 line.push(',');
-                push_f64(&mut line, b.heading(i));
-                let _ = writeln!(line, ",{}", e.leds()[i].name());
+                push_f64(&mut line, b.heading(k));
+                let _ = writeln!(line, ",{}", e.leds()[k].name());
                 out.write_all(line.as_bytes())?;
             }
         }
@@ -227,8 +229,15 @@ fn simulate<C: Recorded>(
         if w == 0 {
             continue;
         }
-        for (robot, c) in e.controllers_mut().iter_mut().enumerate() {
-            let Some(d) = c.detection() else { continue };
+        let ids = e.world.bodies.ids.clone();
+        let mut found: Vec<(u32, Detection)> = Vec::new();
+        for (k, c) in e.controllers_mut().iter_mut().enumerate() {
+            if let Some(d) = c.detection() {
+                found.push((ids[k], d));
+            }
+        }
+        found.sort_unstable_by_key(|f| f.0);
+        for (robot, d) in found {
             if d.window >= scenario.transient {
                 detected.push(d.detected as f64);
             }
