@@ -39,6 +39,7 @@ impl<C: Controller> Emulator<C> {
         e
     }
 
+    #[inline]
     fn kilo(&mut self, i: usize) -> (&mut C, Kilo<'_>) {
         let kilo = Kilo {
             uid: self.world.bodies.ids[i],
@@ -95,9 +96,13 @@ impl<C: Controller> Emulator<C> {
         if self.reorder_every > 0 && self.ticks > 0 && self.ticks % self.reorder_every == 0 {
             self.reorder();
         }
-        for i in 0..self.controllers.len() {
-            let (c, mut kilo) = self.kilo(i);
-            c.tick(&mut kilo);
+        // Zipped slices: one Kilo view per robot without bounds checks.
+        let ticks = self.ticks;
+        let b = &mut self.world.bodies;
+        let views =
+            self.controllers.iter_mut().zip(self.rngs.iter_mut()).zip(b.motion.iter_mut()).zip(self.leds.iter_mut());
+        for ((((c, rng), motion), led), &uid) in views.zip(b.ids.iter()) {
+            c.tick(&mut Kilo { uid, ticks, rng, motion, led });
         }
         self.world.step();
         let phase = self.medium.phase(self.ticks);

@@ -235,11 +235,16 @@ fn relax_full(b: &mut Bodies, r: &mut Relaxation, pairs: &[(u32, u32)], c: Conta
         if r2 >= reach2 {
             continue;
         }
-        let e = 2 * r.near.len() as u32;
         r.near.push((i, j));
-        r.link(i, e);
-        r.link(j, e + 1);
         moved |= resolve_pair(b, r, c, (i as usize, j as usize), (r2, dx, dy));
+    }
+    // Per-robot lists only when partial passes will follow.
+    if moved {
+        for e in 0..r.near.len() {
+            let (i, j) = r.near[e];
+            r.link(i, 2 * e as u32);
+            r.link(j, 2 * e as u32 + 1);
+        }
     }
     moved
 }
@@ -359,11 +364,12 @@ impl World {
         let pairs = &mut self.pairs;
         CellList::pairs_within(pts, self.diameter + self.skin, |i, j, _| pairs.push((i as u32, j as u32)));
         self.ir = CellList::new(pts, self.ir_range + self.skin);
-        // Renormalise headings against slow rounding drift of the rotations.
+        // Renormalise headings against slow rounding drift of the rotations:
+        // one Newton step towards |h| = 1 (the drift is ~1e-16 per loop).
         for h in &mut self.bodies.head {
-            let norm = h[0].hypot(h[1]);
-            h[0] /= norm;
-            h[1] /= norm;
+            let k = 1.5 - 0.5 * (h[0] * h[0] + h[1] * h[1]);
+            h[0] *= k;
+            h[1] *= k;
         }
         self.bodies.anchor.clone_from(&self.bodies.pos);
         self.bodies.stale = false;
