@@ -123,13 +123,13 @@ pub struct CollisionParams {
     /// Every this many loops robots are renumbered internally along a
     /// space-filling curve, keeping neighbours close in memory (ids and
     /// results per robot are unaffected; the order of floating-point work is).
-    /// Default 1024; 0 = never.
+    /// Default 256 (a sort of N keys: negligible); 0 = never.
     pub reorder_every: u64,
 }
 
 impl Default for CollisionParams {
     fn default() -> Self {
-        CollisionParams { tolerance: 0.01, max_passes: 20, skin: 1.0, reorder_every: 1024 }
+        CollisionParams { tolerance: 0.01, max_passes: 20, skin: 1.0, reorder_every: 256 }
     }
 }
 
