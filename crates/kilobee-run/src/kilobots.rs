@@ -120,27 +120,47 @@ fn build_error(e: BuildError) -> RunError {
     }
 }
 
+/// Something to do with a replicate's emulated swarm, whatever its controller.
+trait WithSwarm {
+    type Out;
+    fn with<C: Recorded>(self, e: Emulator<C>) -> Result<Self::Out, RunError>;
+}
+
+/// Builds replicate `replicate`'s swarm with the scenario's controller and hands it to `job`.
+fn with_swarm<J: WithSwarm>(scenario: &Scenario, replicate: u64, job: J) -> Result<J::Out, RunError> {
+    let positions = scenario.positions.as_ref().map(|p| p.points.as_slice());
+    let p = &scenario.kilobots;
+    match p.decision.controller {
+        ControllerKind::Bee => job.with(
+            swarm::bees(&scenario.model, &scenario.swarm, &scenario.arena, positions, p, scenario.seed, replicate)
+                .map_err(build_error)?,
+        ),
+        ControllerKind::Walk => job.with(
+            swarm::walkers(scenario.swarm.n(), &scenario.arena, positions, p, scenario.seed, replicate)
+                .map_err(build_error)?,
+        ),
+    }
+}
+
 pub(crate) fn replicate(
     scenario: &Scenario,
     replicate: u64,
     wants: Wants,
     spool: Option<&Path>,
 ) -> Result<Replicate, RunError> {
-    let positions = scenario.positions.as_ref().map(|p| p.points.as_slice());
-    let p = &scenario.kilobots;
-    match p.decision.controller {
-        ControllerKind::Bee => {
-            let e =
-                swarm::bees(&scenario.model, &scenario.swarm, &scenario.arena, positions, p, scenario.seed, replicate)
-                    .map_err(build_error)?;
-            simulate(scenario, replicate, e, wants, spool)
-        }
-        ControllerKind::Walk => {
-            let e = swarm::walkers(scenario.swarm.n(), &scenario.arena, positions, p, scenario.seed, replicate)
-                .map_err(build_error)?;
-            simulate(scenario, replicate, e, wants, spool)
+    struct Run<'a> {
+        scenario: &'a Scenario,
+        replicate: u64,
+        wants: Wants,
+        spool: Option<&'a Path>,
+    }
+    impl WithSwarm for Run<'_> {
+        type Out = Replicate;
+        fn with<C: Recorded>(self, e: Emulator<C>) -> Result<Replicate, RunError> {
+            simulate(self.scenario, self.replicate, e, self.wants, self.spool)
         }
     }
+    with_swarm(scenario, replicate, Run { scenario, replicate, wants, spool })
 }
 
 fn simulate<C: Recorded>(
@@ -263,21 +283,17 @@ fn simulate<C: Recorded>(
 ///
 /// When the swarm cannot be built.
 pub fn contact_networks(scenario: &Scenario, replicate: u64, delta_t: &[u64]) -> Result<Vec<Vec<Network>>, RunError> {
-    let positions = scenario.positions.as_ref().map(|p| p.points.as_slice());
-    let p = &scenario.kilobots;
-    match p.decision.controller {
-        ControllerKind::Bee => {
-            let e =
-                swarm::bees(&scenario.model, &scenario.swarm, &scenario.arena, positions, p, scenario.seed, replicate)
-                    .map_err(build_error)?;
-            Ok(networks_of(scenario, e, delta_t))
-        }
-        ControllerKind::Walk => {
-            let e = swarm::walkers(scenario.swarm.n(), &scenario.arena, positions, p, scenario.seed, replicate)
-                .map_err(build_error)?;
-            Ok(networks_of(scenario, e, delta_t))
+    struct Networks<'a> {
+        scenario: &'a Scenario,
+        delta_t: &'a [u64],
+    }
+    impl WithSwarm for Networks<'_> {
+        type Out = Vec<Vec<Network>>;
+        fn with<C: Recorded>(self, e: Emulator<C>) -> Result<Self::Out, RunError> {
+            Ok(networks_of(self.scenario, e, self.delta_t))
         }
     }
+    with_swarm(scenario, replicate, Networks { scenario, delta_t })
 }
 
 fn networks_of<C: Controller>(scenario: &Scenario, mut e: Emulator<C>, delta_t: &[u64]) -> Vec<Vec<Network>> {
