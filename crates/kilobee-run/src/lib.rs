@@ -8,6 +8,7 @@
 //!   the stationary [`Summary`].
 //! - [`output`]: files written under a temporary name and renamed when complete.
 //! - [`percolation`](mod@percolation): network analyses of quenched configurations and their files.
+//! - [`sweep`]: axes over any parameter, point x replicate tasks persisted one by one, shards and merging.
 //!
 //! # Example
 //!
@@ -38,6 +39,7 @@ pub mod output;
 pub mod percolation;
 pub mod run;
 pub mod scenario;
+pub mod sweep;
 
 pub use run::{RunError, Summary};
 pub use scenario::{Level, Overrides, Scenario, ScenarioError};

@@ -215,6 +215,29 @@ fn mean_field_trajectory(scenario: &Scenario) -> Result<Replicate, RunError> {
     Ok(Replicate::plain(csv, stats))
 }
 
+/// One replicate of a stochastic level.
+fn stochastic(scenario: &Scenario, replicate: u64, wants: Wants, spool: Option<&Path>) -> Result<Replicate, RunError> {
+    match scenario.level {
+        Level::Quenched => quenched_replicate(scenario, replicate),
+        Level::Kilobots => kilobots::replicate(scenario, replicate, wants, spool),
+        Level::WellMixed | Level::MeanField => well_mixed_replicate(scenario, replicate),
+    }
+}
+
+/// The stationary statistics of replicate `replicate` alone (the mean field's
+/// single trajectory for any replicate), without writing anything.
+///
+/// # Errors
+///
+/// As [`run`].
+pub fn replicate_stats(scenario: &Scenario, replicate: u64) -> Result<StationaryStats, RunError> {
+    let r = match scenario.level {
+        Level::MeanField => mean_field_trajectory(scenario)?,
+        _ => stochastic(scenario, replicate, Wants::default(), None)?,
+    };
+    Ok(r.stats)
+}
+
 /// Runs every replicate of `scenario`, writes the time series (header first)
 /// and, at the kilobots level, the other given sinks; calls `progress` after
 /// each replicate and returns the summary.
@@ -254,11 +277,7 @@ pub fn run(scenario: &Scenario, sinks: &mut Sinks, progress: &(dyn Fn() + Sync))
         progress();
     } else {
         let spool = sinks.spool;
-        let simulate = |r: u64| match scenario.level {
-            Level::Quenched => quenched_replicate(scenario, r),
-            Level::Kilobots => kilobots::replicate(scenario, r, wants, spool),
-            _ => well_mixed_replicate(scenario, r),
-        };
+        let simulate = |r: u64| stochastic(scenario, r, wants, spool);
         let ids: Vec<u64> = (0..scenario.replicates).collect();
         for chunk in ids.chunks(CHUNK) {
             let results: Vec<Result<Replicate, RunError>> = chunk

@@ -81,6 +81,10 @@ pub enum ScenarioError {
     /// A value outside its allowed range.
     #[error("{file}: {error}")]
     Param { file: String, error: ParamError },
+    /// A key or value problem found without a position in the file (for
+    /// example in a sweep point).
+    #[error("{file}: {message}")]
+    Invalid { file: String, message: String },
 }
 
 /// Values given on the command line, which take precedence over the file.
@@ -246,7 +250,7 @@ fn read_positions(path: &Path) -> Result<Vec<Point>, ParamError> {
     Ok(points)
 }
 
-fn line_column(text: &str, offset: usize) -> (usize, usize) {
+pub(crate) fn line_column(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
     let line = before.matches('\n').count() + 1;
     let column = before.rfind('\n').map_or(before.len(), |i| before.len() - i - 1) + 1;
@@ -265,6 +269,21 @@ impl Scenario {
         let raw: FileScenario = toml::from_str(text).map_err(|e| {
             let (line, column) = e.span().map_or((1, 1), |s| line_column(text, s.start));
             ScenarioError::Syntax { file: file.to_string(), line, column, message: e.message().trim().to_string() }
+        })?;
+        let dir = Path::new(file).parent().unwrap_or(Path::new("."));
+        Self::resolve(raw, overrides, dir).map_err(|error| ScenarioError::Param { file: file.to_string(), error })
+    }
+
+    /// Parses and validates a scenario given as a TOML table (a sweep point);
+    /// `file` names it in messages and locates relative paths.
+    ///
+    /// # Errors
+    ///
+    /// [`ScenarioError::Invalid`] for unknown keys and wrong types,
+    /// [`ScenarioError::Param`] for values out of range.
+    pub fn from_table(table: toml::Table, file: &str, overrides: &Overrides) -> Result<Self, ScenarioError> {
+        let raw: FileScenario = toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| {
+            ScenarioError::Invalid { file: file.to_string(), message: e.message().trim().to_string() }
         })?;
         let dir = Path::new(file).parent().unwrap_or(Path::new("."));
         Self::resolve(raw, overrides, dir).map_err(|error| ScenarioError::Param { file: file.to_string(), error })

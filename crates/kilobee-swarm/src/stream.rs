@@ -37,6 +37,12 @@ fn mix(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// The seed of point `point` of a sweep with seed `seed`: its replicates then
+/// use `rng(point_seed(seed, point), replicate, stream)`.
+pub fn point_seed(seed: u64, point: u64) -> u64 {
+    mix(mix(seed ^ 0x5EED_5EED_5EED_5EED) ^ point)
+}
+
 /// The random stream for `(seed, task, stream)`.
 pub fn rng(seed: u64, task: u64, stream: u64) -> StreamRng {
     StreamRng::seed_from_u64(mix(mix(mix(seed) ^ task) ^ stream))

@@ -5,6 +5,7 @@
 mod mean_field;
 mod percolation;
 mod run;
+mod sweep;
 
 use std::process::ExitCode;
 
@@ -27,6 +28,10 @@ enum Command {
     MeanField(mean_field::MeanFieldCommand),
     /// Clusters of proximity networks against r_int over many configurations: <S>, S_max/N, <k>, r*.
     Percolation(percolation::PercolationArgs),
+    /// Run a scenario's [sweep] axes: point x replicate tasks, resumable and shardable.
+    Sweep(sweep::SweepArgs),
+    /// Combine shard directories of a sweep into the unsharded output.
+    Merge(sweep::MergeArgs),
 }
 
 /// Input the user can fix: exit code 2.
@@ -60,6 +65,8 @@ fn main() -> ExitCode {
         Command::Run(args) => run::run(args),
         Command::MeanField(cmd) => mean_field::run(cmd),
         Command::Percolation(args) => percolation::run_percolation(args),
+        Command::Sweep(args) => sweep::sweep(args),
+        Command::Merge(args) => sweep::merge_shards(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

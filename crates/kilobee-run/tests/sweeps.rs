@@ -1,0 +1,97 @@
+//! Sweeps: identical results for any thread count, resumed and uninterrupted
+//! runs, and merged shards and the unsharded run.
+
+use std::path::{Path, PathBuf};
+
+use kilobee_run::Overrides;
+use kilobee_run::sweep::{Shard, Sweep, merge, run};
+
+const SCENARIO: &str = r#"
+level = "well-mixed"
+seed = 11
+replicates = 3
+[model]
+lambda = 0.6
+dance = "fixed"
+sites = [ { quality = 7, discovery = 0.3 }, { quality = 10, discovery = 0.3 } ]
+[swarm]
+n = 35
+initial = [5, 15, 15]
+[time]
+steps = 80
+transient = 20
+[network]
+r_int = 8.0
+[sweep]
+"model.lambda" = [0.0, 0.45, 0.9]
+"level" = ["well-mixed", "quenched", "mean-field"]
+"model.sites.0.discovery" = { from = 0.2, to = 0.3, step = 0.1 }
+"#;
+
+fn scratch(name: &str) -> PathBuf {
+    let p = std::env::temp_dir().join(format!("kilobee-sweeps-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&p);
+    p
+}
+
+fn tables(dir: &Path) -> (Vec<u8>, Vec<u8>) {
+    (std::fs::read(dir.join("results.csv")).unwrap(), std::fs::read(dir.join("points.csv")).unwrap())
+}
+
+fn sweep() -> Sweep {
+    Sweep::from_toml(SCENARIO, "sweep.toml", &Overrides::default()).unwrap()
+}
+
+fn run_with_threads(dir: &Path, threads: usize, shard: Shard) {
+    let s = sweep();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    pool.install(|| run(&s, dir, shard, &|| {}).unwrap());
+}
+
+#[test]
+fn thread_count_resume_and_shards_do_not_change_results() {
+    let s = sweep();
+    assert_eq!(s.points.len(), 3 * 3 * 2);
+    let one = scratch("one");
+    run_with_threads(&one, 1, Shard::ALL);
+    let reference = tables(&one);
+    let text = String::from_utf8(reference.0.clone()).unwrap();
+    // Mean field runs one trajectory per point, the others three replicates.
+    assert_eq!(text.lines().count(), 1 + 6 * 3 * 2 + 6);
+    assert!(text.starts_with("point,replicate,model.lambda,level,model.sites.0.discovery,f_0_mean"));
+
+    let three = scratch("three");
+    run_with_threads(&three, 3, Shard::ALL);
+    assert!(tables(&three) == reference, "results differ between 1 and 3 threads");
+
+    // Kill simulated: remove some finished tasks and the tables, then resume.
+    for entry in std::fs::read_dir(three.join("tasks")).unwrap().step_by(3) {
+        std::fs::remove_file(entry.unwrap().path()).unwrap();
+    }
+    std::fs::remove_file(three.join("results.csv")).unwrap();
+    let progress = {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        pool.install(|| run(&s, &three, Shard::ALL, &|| {}).unwrap())
+    };
+    assert!(progress.ran > 0 && progress.done_before > 0 && progress.complete);
+    assert!(tables(&three) == reference, "a resumed sweep differs from the uninterrupted one");
+
+    let shards: Vec<PathBuf> = (1..=3).map(|k| scratch(&format!("shard{k}"))).collect();
+    for (k, dir) in shards.iter().enumerate() {
+        let p = {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+            pool.install(|| run(&s, dir, Shard { index: k + 1, count: 3 }, &|| {}).unwrap())
+        };
+        assert!(!p.complete);
+    }
+    let merged = scratch("merged");
+    merge(&s, &merged, &shards).unwrap();
+    assert!(tables(&merged) == reference, "merged shards differ from the unsharded sweep");
+    // A missing shard is reported, not papered over.
+    let partial = scratch("partial");
+    assert!(merge(&s, &partial, &shards[..2]).unwrap_err().to_string().contains("none of the shard directories"));
+
+    for d in [one, three, merged, partial].iter().chain(&shards) {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}

@@ -1,0 +1,111 @@
+//! `kilobee sweep` and `kilobee merge`.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use kilobee_run::Overrides;
+use kilobee_run::output::AtomicFile;
+use kilobee_run::sweep::{Shard, Sweep, SweepError, merge, run};
+
+use crate::bad;
+
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// Scenario file with a [sweep] table.
+    scenario: PathBuf,
+    /// Output directory: tasks/, results.csv, points.csv, sweep.toml.
+    #[arg(long)]
+    out: PathBuf,
+    /// Run only shard K of M (tasks t with t mod M = K - 1), e.g. for a Slurm array.
+    #[arg(long)]
+    shard: Option<String>,
+    /// Worker threads (default: all cores). Output does not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The sweep's scenario file.
+    scenario: PathBuf,
+    /// Output directory of the merged sweep.
+    #[arg(long)]
+    out: PathBuf,
+    /// Shard output directories.
+    #[arg(required = true)]
+    shards: Vec<PathBuf>,
+}
+
+fn load(path: &PathBuf) -> Result<(String, Sweep)> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read scenario {file}: {e}")))?;
+    let sweep = Sweep::from_toml(&text, &file, &Overrides::default()).map_err(input)?;
+    Ok((text, sweep))
+}
+
+fn input(e: SweepError) -> anyhow::Error {
+    if e.is_input() { bad(e.to_string()) } else { anyhow::Error::new(e) }
+}
+
+fn write_copy(out: &std::path::Path, text: &str) -> Result<()> {
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let mut f = AtomicFile::create(out.join("sweep.toml"))?;
+    use std::io::Write;
+    writeln!(f.writer(), "# kilobee {}\n{text}", kilobee_run::VERSION)?;
+    f.commit()?;
+    Ok(())
+}
+
+pub fn sweep(args: SweepArgs) -> Result<()> {
+    let (text, sweep) = load(&args.scenario)?;
+    let shard = match &args.shard {
+        None => Shard::ALL,
+        Some(s) => Shard::parse(s).ok_or_else(|| bad(format!("--shard = {s}: allowed K/M with 1 <= K <= M")))?,
+    };
+    if let Some(threads) = args.threads {
+        if threads == 0 {
+            return Err(bad("--threads = 0: allowed an integer >= 1"));
+        }
+        rayon::ThreadPoolBuilder::new().num_threads(threads).build_global().context("starting worker threads")?;
+    }
+    write_copy(&args.out, &text)?;
+    let tasks = sweep.tasks().len();
+    let mine = (0..tasks).filter(|t| t % shard.count == shard.index - 1).count() as u64;
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::with_draw_target(Some(mine), ProgressDrawTarget::stderr())
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} tasks, {elapsed} elapsed, ETA {eta}")
+            .expect("valid template"),
+    );
+    let p = run(&sweep, &args.out, shard, &|| bar.inc(1)).map_err(input)?;
+    bar.finish_and_clear();
+    println!(
+        "{} points x {} replicates: {} tasks of this shard already done, {} run now",
+        sweep.points.len(),
+        sweep.replicates,
+        p.done_before,
+        p.ran
+    );
+    if p.complete {
+        println!("wrote {}/results.csv and points.csv", args.out.display());
+    } else {
+        println!("shard {}/{} done; `kilobee merge` the shard directories when all have run", shard.index, shard.count);
+    }
+    Ok(())
+}
+
+pub fn merge_shards(args: MergeArgs) -> Result<()> {
+    let (text, sweep) = load(&args.scenario)?;
+    write_copy(&args.out, &text)?;
+    merge(&sweep, &args.out, &args.shards).map_err(input)?;
+    println!("wrote {}/results.csv and points.csv", args.out.display());
+    Ok(())
+}
