@@ -421,3 +421,38 @@ fn kilobots_level_writes_its_files() {
     assert_bad_input(&["run", file.to_str().unwrap(), "--out", out2.to_str().unwrap()], "unknown field `sped`");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn sweep_and_merge_from_the_command_line() {
+    let dir = scratch("sweep");
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(scenarios().join("symmetric.toml"))
+        .unwrap()
+        .replace("replicates = 100", "replicates = 2")
+        .replace("steps = 300", "steps = 60")
+        + "\n[sweep]\n\"model.lambda\" = [0.0, 0.6]\n\"swarm.n\" = [20, 35]\n";
+    let text = text.replace("initial = [5, 15, 15]\n", "");
+    let file = dir.join("sweep.toml");
+    std::fs::write(&file, &text).unwrap();
+    let (f, whole, s1, s2, merged) = (file.to_str().unwrap(), dir.join("whole"), dir.join("s1"), dir.join("s2"), dir.join("merged"));
+    for (out, shard) in [(&whole, None), (&s1, Some("1/2")), (&s2, Some("2/2"))] {
+        let mut args = vec!["sweep", f, "--out", out.to_str().unwrap(), "-q"];
+        if let Some(s) = shard {
+            args.extend(["--shard", s]);
+        }
+        let o = kilobee(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let o = kilobee(&["merge", f, "--out", merged.to_str().unwrap(), s1.to_str().unwrap(), s2.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for t in ["results.csv", "points.csv"] {
+        assert_eq!(std::fs::read(whole.join(t)).unwrap(), std::fs::read(merged.join(t)).unwrap(), "{t}");
+    }
+    let points = std::fs::read_to_string(whole.join("points.csv")).unwrap();
+    assert_eq!(points.lines().count(), 1 + 4);
+    assert!(points.starts_with("point,model.lambda,swarm.n,replicates,f_0_mean,f_0_std,f_0_sem"));
+    assert_bad_input(&["sweep", f, "--out", whole.to_str().unwrap(), "--shard", "3/2"], "--shard = 3/2");
+    std::fs::write(&file, text.replace("[0.0, 0.6]", "[0.0, 1.6]")).unwrap();
+    assert_bad_input(&["sweep", f, "--out", dir.join("bad").to_str().unwrap()], "model.lambda = 1.6");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
