@@ -1,0 +1,180 @@
+//! Analysis of kilobee time series, for simulations and real robots alike.
+//!
+//! - [`Histogram`]: distributions `P(f)` of a fraction, binned either on the
+//!   `N + 1` values `k / N` a swarm of N can show ([`Histogram::swarm`]) or on
+//!   `B` equal bins of [0, 1] ([`Histogram::uniform`]).
+//! - [`jensen_shannon`]: divergence between two histograms, in nats (0 for
+//!   identical, ln 2 for disjoint).
+//! - [`bootstrap_mean`]: percentile-bootstrap confidence interval of a mean.
+//!
+//! # Example
+//!
+//! ```
+//! use kilobee_analysis::{Histogram, jensen_shannon};
+//!
+//! let mut p = Histogram::swarm(35);
+//! let mut q = Histogram::swarm(35);
+//! for k in 0..10 {
+//!     p.add(k as f64 / 35.0);
+//!     q.add((25 + k) as f64 / 35.0);
+//! }
+//! assert!((jensen_shannon(&p, &q) - std::f64::consts::LN_2).abs() < 1e-12);
+//! ```
+
+use rand::{Rng, RngExt};
+
+/// Counts of a fraction in [0, 1] over bins.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Histogram {
+    counts: Vec<u64>,
+    /// Swarm binning: bin k holds f = k / N (rounded); else uniform bins.
+    swarm: Option<u64>,
+}
+
+impl Histogram {
+    /// `N + 1` bins, bin `k` for `f = k / N` (values are rounded to the nearest
+    /// `k / N`): the exact binning for fractions of a swarm of N.
+    ///
+    /// # Panics
+    ///
+    /// When `n` is 0.
+    pub fn swarm(n: u64) -> Self {
+        assert!(n > 0);
+        Histogram { counts: vec![0; n as usize + 1], swarm: Some(n) }
+    }
+
+    /// `bins` equal bins: bin `i` covers `[i / B, (i + 1) / B)`, the last one
+    /// also holds 1. For continuous fractions (mean field, mixtures of N).
+    ///
+    /// # Panics
+    ///
+    /// When `bins` is 0.
+    pub fn uniform(bins: usize) -> Self {
+        assert!(bins > 0);
+        Histogram { counts: vec![0; bins], swarm: None }
+    }
+
+    /// Adds one value (clamped into [0, 1]; NaN is ignored).
+    pub fn add(&mut self, f: f64) {
+        if f.is_nan() {
+            return;
+        }
+        let f = f.clamp(0.0, 1.0);
+        let bins = self.counts.len();
+        let i = match self.swarm {
+            Some(n) => (f * n as f64).round() as usize,
+            None => ((f * bins as f64) as usize).min(bins - 1),
+        };
+        self.counts[i.min(bins - 1)] += 1;
+    }
+
+    pub fn counts(&self) -> &[u64] {
+        &self.counts
+    }
+
+    pub fn total(&self) -> u64 {
+        self.counts.iter().sum()
+    }
+
+    /// The centre of each bin (`k / N` for swarm binning).
+    pub fn centres(&self) -> Vec<f64> {
+        let bins = self.counts.len();
+        match self.swarm {
+            Some(n) => (0..bins).map(|k| k as f64 / n as f64).collect(),
+            None => (0..bins).map(|i| (i as f64 + 0.5) / bins as f64).collect(),
+        }
+    }
+
+    /// Probabilities `P(f)` per bin (all zero when empty).
+    pub fn probabilities(&self) -> Vec<f64> {
+        let total = self.total().max(1) as f64;
+        self.counts.iter().map(|&c| c as f64 / total).collect()
+    }
+}
+
+/// Jensen–Shannon divergence between two histograms with the same bins, in
+/// nats: `JSD = (KL(P || M) + KL(Q || M)) / 2` with `M = (P + Q) / 2`; 0 for
+/// identical distributions, ln 2 for disjoint ones.
+///
+/// # Panics
+///
+/// When the histograms have different bins.
+pub fn jensen_shannon(p: &Histogram, q: &Histogram) -> f64 {
+    assert_eq!(p.counts.len(), q.counts.len(), "histograms with different bins");
+    let (p, q) = (p.probabilities(), q.probabilities());
+    let kl = |a: &[f64], m: &[f64]| -> f64 { a.iter().zip(m).filter(|(x, _)| **x > 0.0).map(|(x, y)| x * (x / y).ln()).sum() };
+    let m: Vec<f64> = p.iter().zip(&q).map(|(a, b)| 0.5 * (a + b)).collect();
+    (0.5 * kl(&p, &m) + 0.5 * kl(&q, &m)).max(0.0)
+}
+
+/// Percentile-bootstrap confidence interval of the mean of `values` at
+/// `level` (e.g. 0.95) from `resamples` resamples drawn with `rng`. Returns
+/// `(low, high)`; `None` when `values` is empty.
+///
+/// # Complexity
+///
+/// O(resamples x values + resamples log resamples).
+pub fn bootstrap_mean<R: Rng + ?Sized>(values: &[f64], resamples: usize, level: f64, rng: &mut R) -> Option<(f64, f64)> {
+    if values.is_empty() || resamples == 0 {
+        return None;
+    }
+    let n = values.len();
+    let mut means: Vec<f64> = (0..resamples)
+        .map(|_| (0..n).map(|_| values[rng.random_range(0..n)]).sum::<f64>() / n as f64)
+        .collect();
+    means.sort_by(f64::total_cmp);
+    let alpha = (1.0 - level.clamp(0.0, 1.0)) / 2.0;
+    let at = |q: f64| means[((q * (resamples - 1) as f64).round() as usize).min(resamples - 1)];
+    Some((at(alpha), at(1.0 - alpha)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    #[test]
+    fn identical_histograms_have_zero_divergence_and_disjoint_ln2() {
+        let mut p = Histogram::uniform(10);
+        let mut q = Histogram::uniform(10);
+        for f in [0.05, 0.15, 0.15, 0.95] {
+            p.add(f);
+            q.add(f);
+        }
+        assert_eq!(jensen_shannon(&p, &q), 0.0);
+        let mut r = Histogram::uniform(10);
+        r.add(0.55);
+        r.add(0.65);
+        assert!((jensen_shannon(&p, &r) - std::f64::consts::LN_2).abs() < 1e-12);
+        // Symmetric and between the two.
+        let mut s = Histogram::uniform(10);
+        s.add(0.05);
+        s.add(0.55);
+        let (a, b) = (jensen_shannon(&p, &s), jensen_shannon(&s, &p));
+        assert!((a - b).abs() < 1e-15 && a > 0.0 && a < std::f64::consts::LN_2);
+    }
+
+    #[test]
+    fn swarm_binning_is_exact_on_k_over_n() {
+        let mut h = Histogram::swarm(35);
+        for k in 0..=35u64 {
+            h.add(k as f64 / 35.0);
+        }
+        assert!(h.counts().iter().all(|&c| c == 1));
+        assert_eq!(h.centres()[7], 0.2);
+        let mut u = Histogram::uniform(4);
+        u.add(1.0);
+        u.add(0.25);
+        assert_eq!(u.counts(), &[0, 1, 0, 1]);
+    }
+
+    #[test]
+    fn bootstrap_interval_covers_the_mean() {
+        let values: Vec<f64> = (0..200).map(|i| (i % 10) as f64).collect();
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(1);
+        let (lo, hi) = bootstrap_mean(&values, 2000, 0.95, &mut rng).unwrap();
+        // Mean 4.5, standard error 2.87 / sqrt(200) = 0.203: the 95% interval is about +-0.4.
+        assert!(lo < 4.5 && hi > 4.5 && hi - lo > 0.6 && hi - lo < 1.0, "({lo}, {hi})");
+        assert_eq!(bootstrap_mean(&[], 10, 0.95, &mut rng), None);
+    }
+}
