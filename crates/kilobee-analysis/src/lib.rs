@@ -102,7 +102,9 @@ impl Histogram {
 pub fn jensen_shannon(p: &Histogram, q: &Histogram) -> f64 {
     assert_eq!(p.counts.len(), q.counts.len(), "histograms with different bins");
     let (p, q) = (p.probabilities(), q.probabilities());
-    let kl = |a: &[f64], m: &[f64]| -> f64 { a.iter().zip(m).filter(|(x, _)| **x > 0.0).map(|(x, y)| x * (x / y).ln()).sum() };
+    let kl = |a: &[f64], m: &[f64]| -> f64 {
+        a.iter().zip(m).filter(|(x, _)| **x > 0.0).map(|(x, y)| x * (x / y).ln()).sum()
+    };
     let m: Vec<f64> = p.iter().zip(&q).map(|(a, b)| 0.5 * (a + b)).collect();
     (0.5 * kl(&p, &m) + 0.5 * kl(&q, &m)).max(0.0)
 }
@@ -114,14 +116,18 @@ pub fn jensen_shannon(p: &Histogram, q: &Histogram) -> f64 {
 /// # Complexity
 ///
 /// O(resamples x values + resamples log resamples).
-pub fn bootstrap_mean<R: Rng + ?Sized>(values: &[f64], resamples: usize, level: f64, rng: &mut R) -> Option<(f64, f64)> {
+pub fn bootstrap_mean<R: Rng + ?Sized>(
+    values: &[f64],
+    resamples: usize,
+    level: f64,
+    rng: &mut R,
+) -> Option<(f64, f64)> {
     if values.is_empty() || resamples == 0 {
         return None;
     }
     let n = values.len();
-    let mut means: Vec<f64> = (0..resamples)
-        .map(|_| (0..n).map(|_| values[rng.random_range(0..n)]).sum::<f64>() / n as f64)
-        .collect();
+    let mut means: Vec<f64> =
+        (0..resamples).map(|_| (0..n).map(|_| values[rng.random_range(0..n)]).sum::<f64>() / n as f64).collect();
     means.sort_by(f64::total_cmp);
     let alpha = (1.0 - level.clamp(0.0, 1.0)) / 2.0;
     let at = |q: f64| means[((q * (resamples - 1) as f64).round() as usize).min(resamples - 1)];

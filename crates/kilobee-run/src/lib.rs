@@ -8,6 +8,7 @@
 //!   the stationary [`Summary`].
 //! - [`output`]: files written under a temporary name and renamed when complete.
 //! - [`percolation`](mod@percolation): network analyses of quenched configurations and their files.
+//! - [`analyse`]: the same statistics for a time series file, including real robots' LED counts.
 //! - [`sweep`]: axes over any parameter, point x replicate tasks persisted one by one, shards and merging.
 //!
 //! # Example
@@ -34,6 +35,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod analyse;
 pub mod kilobots;
 pub mod output;
 pub mod percolation;

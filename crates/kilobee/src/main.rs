@@ -2,6 +2,7 @@
 //! it parses flags, maps errors to exit codes (2 = bad input, 1 = failure) and
 //! shows progress.
 
+mod analyse;
 mod mean_field;
 mod percolation;
 mod run;
@@ -32,6 +33,8 @@ enum Command {
     Sweep(sweep::SweepArgs),
     /// Combine shard directories of a sweep into the unsharded output.
     Merge(sweep::MergeArgs),
+    /// Stationary statistics, P(f_j), JSD and outcomes of a time series (simulated or real robots).
+    Analyse(analyse::AnalyseArgs),
 }
 
 /// Input the user can fix: exit code 2.
@@ -67,6 +70,7 @@ fn main() -> ExitCode {
         Command::Percolation(args) => percolation::run_percolation(args),
         Command::Sweep(args) => sweep::sweep(args),
         Command::Merge(args) => sweep::merge_shards(args),
+        Command::Analyse(args) => analyse::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

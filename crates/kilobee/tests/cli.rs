@@ -434,7 +434,8 @@ fn sweep_and_merge_from_the_command_line() {
     let text = text.replace("initial = [5, 15, 15]\n", "");
     let file = dir.join("sweep.toml");
     std::fs::write(&file, &text).unwrap();
-    let (f, whole, s1, s2, merged) = (file.to_str().unwrap(), dir.join("whole"), dir.join("s1"), dir.join("s2"), dir.join("merged"));
+    let (f, whole, s1, s2, merged) =
+        (file.to_str().unwrap(), dir.join("whole"), dir.join("s1"), dir.join("s2"), dir.join("merged"));
     for (out, shard) in [(&whole, None), (&s1, Some("1/2")), (&s2, Some("2/2"))] {
         let mut args = vec!["sweep", f, "--out", out.to_str().unwrap(), "-q"];
         if let Some(s) = shard {
@@ -454,5 +455,27 @@ fn sweep_and_merge_from_the_command_line() {
     assert_bad_input(&["sweep", f, "--out", whole.to_str().unwrap(), "--shard", "3/2"], "--shard = 3/2");
     std::fs::write(&file, text.replace("[0.0, 0.6]", "[0.0, 1.6]")).unwrap();
     assert_bad_input(&["sweep", f, "--out", dir.join("bad").to_str().unwrap()], "model.lambda = 1.6");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn analyse_reads_real_robot_led_counts() {
+    let dir = scratch("analyse");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("robots.csv");
+    std::fs::write(&file, "window,red,green,blue\n0,5,15,15\n1,3,14,18\n2,6,9,20\n3,7,7,21\n").unwrap();
+    let out = dir.join("out");
+    let o =
+        kilobee(&["analyse", file.to_str().unwrap(), "--n", "35", "--transient", "1", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["samples"], 3);
+    let f2 = v["stationary"]["mean"][2].as_f64().unwrap();
+    assert!((f2 - (18.0 + 20.0 + 21.0) / 105.0).abs() < 1e-12);
+    assert!(v["jsd_f1_f2"].as_f64().unwrap() > 0.0);
+    let hist = std::fs::read_to_string(out.join("histograms.csv")).unwrap();
+    assert_eq!(hist.lines().count(), 1 + 36);
+    std::fs::write(&file, "time,red\n0,1\n").unwrap();
+    assert_bad_input(&["analyse", file.to_str().unwrap()], "allowed replicate,step");
     std::fs::remove_dir_all(&dir).unwrap();
 }

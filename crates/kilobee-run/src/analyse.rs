@@ -1,0 +1,206 @@
+//! Analysis of a time series file: kilobee's own `timeseries.csv`, or the
+//! counts of real robots filmed per window, so experiments and simulations go
+//! through the same statistics.
+//!
+//! Accepted headers:
+//! - `replicate,step,f_0,..,f_k` (kilobee's output);
+//! - `window,f_0,..,f_k` (fractions per window, one experiment);
+//! - `window,red,green,blue` (LED counts per window: uncommitted, site 1,
+//!   site 2), divided by N (`n`, or the row's total when N is not given).
+
+use std::collections::BTreeMap;
+
+use kilobee_analysis::{Histogram, jensen_shannon};
+use kilobee_model::Outcome;
+use kilobee_model::stats::StationaryStats;
+use serde::Serialize;
+use thiserror::Error;
+
+/// Why a series could not be read.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum AnalyseError {
+    #[error("{file}: {message}")]
+    Format { file: String, message: String },
+    #[error("{file}:{line}: {message}")]
+    Row { file: String, line: usize, message: String },
+}
+
+/// Replicates of fractions per time point: `series[replicate][t] = [f_0..f_k]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    pub replicates: Vec<Vec<Vec<f64>>>,
+    /// Agents per replicate when known (counts, or `n` given).
+    pub n: Option<u64>,
+}
+
+/// Reads a series; `n` is the number of robots (needed only to divide counts
+/// when rows do not add up to it, and for exact histogram bins).
+///
+/// # Errors
+///
+/// An unknown header, a row with the wrong number of fields or a non-number.
+pub fn read_series(text: &str, file: &str, n: Option<u64>) -> Result<Series, AnalyseError> {
+    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
+    let (_, header) = lines.next().ok_or(AnalyseError::Format { file: file.into(), message: "empty file".into() })?;
+    let cols: Vec<&str> = header.split(',').map(str::trim).collect();
+    enum Kind {
+        Kilobee,
+        Fractions,
+        Leds,
+    }
+    let kind = if cols.len() >= 3 && cols[0] == "replicate" && cols[1] == "step" && cols[2] == "f_0" {
+        Kind::Kilobee
+    } else if cols.len() >= 2 && cols[0] == "window" && cols[1] == "f_0" {
+        Kind::Fractions
+    } else if cols == ["window", "red", "green", "blue"] {
+        Kind::Leds
+    } else {
+        return Err(AnalyseError::Format {
+            file: file.into(),
+            message: format!(
+                "header `{header}`: allowed replicate,step,f_0,.. or window,f_0,.. or window,red,green,blue"
+            ),
+        });
+    };
+    let mut by_rep: BTreeMap<u64, Vec<Vec<f64>>> = BTreeMap::new();
+    for (i, line) in lines {
+        let row = |message: String| AnalyseError::Row { file: file.into(), line: i + 1, message };
+        let fields: Vec<f64> = line
+            .split(',')
+            .map(|x| x.trim().parse::<f64>().map_err(|_| row(format!("`{x}` is not a number"))))
+            .collect::<Result<_, _>>()?;
+        if fields.len() != cols.len() {
+            return Err(row(format!("{} fields: allowed {} as in the header", fields.len(), cols.len())));
+        }
+        let (rep, f) = match kind {
+            Kind::Kilobee => (fields[0] as u64, fields[2..].to_vec()),
+            Kind::Fractions => (0, fields[1..].to_vec()),
+            Kind::Leds => {
+                let total = n.map_or(fields[1] + fields[2] + fields[3], |n| n as f64);
+                if total <= 0.0 {
+                    return Err(row("no robots counted and no N given".into()));
+                }
+                (0, fields[1..].iter().map(|c| c / total).collect())
+            }
+        };
+        if f.iter().any(|x| !(0.0..=1.0 + 1e-9).contains(x)) {
+            return Err(row(format!("fractions {f:?}: allowed values in [0, 1]")));
+        }
+        by_rep.entry(rep).or_default().push(f);
+    }
+    if by_rep.is_empty() {
+        return Err(AnalyseError::Format { file: file.into(), message: "no data rows".into() });
+    }
+    Ok(Series { replicates: by_rep.into_values().collect(), n })
+}
+
+/// The analysis of a series.
+#[derive(Debug, Clone, Serialize)]
+pub struct Analysis {
+    pub replicates: usize,
+    pub samples: u64,
+    pub transient: usize,
+    pub stationary: crate::run::Spread<Vec<f64>>,
+    pub consensus: crate::run::Spread<f64>,
+    pub outcomes: BTreeMap<String, f64>,
+    /// Jensen–Shannon divergence between P(f_1) and P(f_2) (two sites), nats.
+    pub jsd_f1_f2: Option<f64>,
+    /// Histogram bin centres and `P(f_j)` per state, from the transient on.
+    #[serde(skip)]
+    pub histograms: (Vec<f64>, Vec<Vec<f64>>),
+}
+
+/// Stationary statistics from time point `transient` on, with `best` the best
+/// site (1-based) and histograms on `N + 1` exact bins when N is known, else
+/// `bins` equal bins.
+pub fn analyse(series: &Series, transient: usize, best: usize, bins: usize) -> Analysis {
+    let k = series.replicates[0][0].len() - 1;
+    let mut stats = StationaryStats::new(k, best.clamp(1, k.max(1)));
+    let new_hist = || match series.n {
+        Some(n) if n > 0 => Histogram::swarm(n),
+        _ => Histogram::uniform(bins.max(1)),
+    };
+    let mut hists: Vec<Histogram> = (0..=k).map(|_| new_hist()).collect();
+    for rep in &series.replicates {
+        let mut one = StationaryStats::new(k, best.clamp(1, k.max(1)));
+        for f in rep.iter().skip(transient) {
+            one.push(f, Outcome::classify(&f[1..]));
+            for (h, &x) in hists.iter_mut().zip(f) {
+                h.add(x);
+            }
+        }
+        if one.samples() > 0 {
+            one.end_replicate();
+            stats.merge(&one);
+        }
+    }
+    let jsd = (k == 2).then(|| jensen_shannon(&hists[1], &hists[2]));
+    Analysis {
+        replicates: series.replicates.len(),
+        samples: stats.samples(),
+        transient,
+        stationary: crate::run::Spread { mean: stats.mean(), std: stats.std(), sem: stats.sem() },
+        consensus: crate::run::Spread {
+            mean: stats.consensus.mean,
+            std: stats.consensus.std(),
+            sem: stats.consensus_sem(),
+        },
+        outcomes: stats.outcome_frequencies().into_iter().map(|(o, f)| (o.to_string(), f)).collect(),
+        jsd_f1_f2: jsd,
+        histograms: (hists[0].centres(), hists.iter().map(Histogram::probabilities).collect()),
+    }
+}
+
+/// `histograms.csv`: `f,p_0,..,p_k`.
+pub fn histograms_csv(a: &Analysis) -> String {
+    let (centres, p) = &a.histograms;
+    let mut s = String::from("f");
+    for j in 0..p.len() {
+        s.push_str(&format!(",p_{j}"));
+    }
+    s.push('\n');
+    for (b, c) in centres.iter().enumerate() {
+        crate::output::push_f64(&mut s, *c);
+        for pj in p {
+            s.push(',');
+            crate::output::push_f64(&mut s, pj[b]);
+        }
+        s.push('\n');
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn led_counts_become_fractions() {
+        let s = read_series("window,red,green,blue\n0,5,15,15\n1,7,10,18\n", "robots.csv", Some(35)).unwrap();
+        assert_eq!(s.replicates[0][1], vec![0.2, 10.0 / 35.0, 18.0 / 35.0]);
+        let a = analyse(&s, 0, 2, 20);
+        assert_eq!(a.samples, 2);
+        assert!(a.jsd_f1_f2.unwrap() > 0.0);
+        // Without N the row total is used.
+        let s = read_series("window,red,green,blue\n0,5,15,10\n", "r.csv", None).unwrap();
+        assert_eq!(s.replicates[0][0][0], 5.0 / 30.0);
+    }
+
+    #[test]
+    fn kilobee_time_series_and_errors() {
+        let s = read_series(
+            "replicate,step,f_0,f_1,f_2\n0,0,1,0,0\n0,1,0.5,0.25,0.25\n1,0,1,0,0\n1,1,0.5,0,0.5\n",
+            "t.csv",
+            None,
+        )
+        .unwrap();
+        assert_eq!(s.replicates.len(), 2);
+        let a = analyse(&s, 1, 2, 10);
+        assert_eq!(a.samples, 2);
+        assert!((a.stationary.mean[2] - 0.375).abs() < 1e-15);
+        let e = read_series("time,a\n1,2\n", "x.csv", None).unwrap_err();
+        assert!(e.to_string().contains("allowed replicate,step"), "{e}");
+        let e = read_series("window,f_0,f_1\n0,0.5,x\n", "x.csv", None).unwrap_err();
+        assert_eq!(e.to_string(), "x.csv:2: `x` is not a number");
+    }
+}

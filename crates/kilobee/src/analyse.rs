@@ -1,0 +1,67 @@
+//! `kilobee analyse`.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use kilobee_run::analyse::{analyse, histograms_csv, read_series};
+use kilobee_run::output::OutputDir;
+
+use crate::bad;
+
+#[derive(Debug, Args)]
+pub struct AnalyseArgs {
+    /// A time series: kilobee's timeseries.csv, `window,f_0,..`, or real robots'
+    /// LED counts `window,red,green,blue`.
+    file: PathBuf,
+    /// Robots per experiment: divides LED counts and gives exact histogram bins k/N.
+    #[arg(long)]
+    n: Option<u64>,
+    /// Time points (windows) left out at the start.
+    #[arg(long, default_value_t = 50)]
+    transient: usize,
+    /// The best site (1-based) for the consensus Q.
+    #[arg(long, default_value_t = 2)]
+    best: usize,
+    /// Equal histogram bins on [0, 1] when N is unknown.
+    #[arg(long, default_value_t = 36)]
+    bins: usize,
+    /// Write analysis.json and histograms.csv here.
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+pub fn run(args: AnalyseArgs) -> Result<()> {
+    let file = args.file.display().to_string();
+    let text = std::fs::read_to_string(&args.file).map_err(|e| bad(format!("cannot read {file}: {e}")))?;
+    if args.n == Some(0) || args.bins == 0 {
+        return Err(bad("--n and --bins: allowed integers >= 1"));
+    }
+    let series = read_series(&text, &file, args.n).map_err(|e| bad(e.to_string()))?;
+    let k = series.replicates[0][0].len() - 1;
+    if !(1..=k.max(1)).contains(&args.best) {
+        return Err(bad(format!("--best = {}: allowed a site in [1, {k}]", args.best)));
+    }
+    let a = analyse(&series, args.transient, args.best, args.bins);
+    if a.samples == 0 {
+        return Err(bad(format!("--transient = {}: allowed fewer than the time points of the series", args.transient)));
+    }
+    let json = serde_json::to_string_pretty(&a)?;
+    if let Some(out) = &args.out {
+        let mut dir = OutputDir::create(out).with_context(|| format!("creating {}", out.display()))?;
+        {
+            let mut w = dir.file("analysis.json")?;
+            writeln!(w, "{json}")?;
+            w.flush()?;
+        }
+        {
+            let mut w = dir.file("histograms.csv")?;
+            w.write_all(histograms_csv(&a).as_bytes())?;
+            w.flush()?;
+        }
+        dir.commit()?;
+    }
+    println!("{json}");
+    Ok(())
+}
