@@ -42,6 +42,7 @@ pub mod percolation;
 pub mod run;
 pub mod scenario;
 pub mod sweep;
+pub mod table;
 
 pub use run::{RunError, Summary};
 pub use scenario::{Level, Overrides, Scenario, ScenarioError};

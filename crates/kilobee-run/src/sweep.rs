@@ -15,10 +15,9 @@
 //! the order tasks run in, the thread count or the sharding. Each finished task
 //! is written atomically to `DIR/tasks/`, so a killed sweep resumes where it
 //! stopped, and shards run in separate directories merge into exactly the
-//! unsharded output.
+//! unsharded output. The tables are written as CSV and Parquet.
 
 use std::collections::BTreeMap;
-use std::fmt::Write as _;
 use std::fs;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
@@ -29,9 +28,10 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::output::{AtomicFile, push_f64};
+use crate::output::AtomicFile;
 use crate::run::{RunError, replicate_stats};
 use crate::scenario::{Overrides, Scenario, ScenarioError, line_column};
+use crate::table::{Column, Table};
 
 /// Most points a sweep may have.
 pub const MAX_POINTS: usize = 1_000_000;
@@ -392,84 +392,100 @@ fn outcome_names(k: usize) -> Vec<String> {
     kilobee_model::Outcome::all(k).iter().map(|o| o.to_string()).collect()
 }
 
-/// Writes `results.csv` (one row per point and replicate) and `points.csv`
-/// (one row per point: mean, std and sem over replicates).
-fn write_tables(sweep: &Sweep, dir: &Path) -> Result<(), SweepError> {
-    let k = sweep.k;
-    let outcomes = outcome_names(k);
-    let axes: String = sweep.axes.iter().map(|a| format!(",{}", a.path)).collect();
-    let mut res = AtomicFile::create(dir.join("results.csv"))?;
-    let mut head = format!("point,replicate{axes}");
-    for j in 0..=k {
-        let _ = write!(head, ",f_{j}_mean");
+/// The swept values of `rows` (point indices) for one axis, typed: integers,
+/// numbers, or text.
+fn axis_column(sweep: &Sweep, axis: usize, rows: &[usize]) -> Column {
+    let vals: Vec<&toml::Value> = rows.iter().map(|&p| &sweep.points[p].values[axis]).collect();
+    if vals.iter().all(|v| v.is_integer()) {
+        Column::Int(vals.iter().map(|v| v.as_integer().unwrap_or(0)).collect())
+    } else if vals.iter().all(|v| v.is_integer() || v.is_float()) {
+        Column::Float(vals.iter().map(|v| v.as_float().unwrap_or_else(|| v.as_integer().unwrap_or(0) as f64)).collect())
+    } else {
+        Column::Text(vals.iter().map(|v| show(v)).collect())
     }
-    for j in 0..=k {
-        let _ = write!(head, ",f_{j}_std");
-    }
-    head.push_str(",consensus_mean,consensus_std");
-    for o in &outcomes {
-        let _ = write!(head, ",{o}");
-    }
-    writeln!(res.writer(), "{head}")?;
-    let mut pts = AtomicFile::create(dir.join("points.csv"))?;
-    let mut phead = format!("point{axes},replicates");
-    for j in 0..=k {
-        let _ = write!(phead, ",f_{j}_mean,f_{j}_std,f_{j}_sem");
-    }
-    phead.push_str(",consensus_mean,consensus_std,consensus_sem");
-    for o in &outcomes {
-        let _ = write!(phead, ",{o}");
-    }
-    writeln!(pts.writer(), "{phead}")?;
-    let tasks = sweep.tasks();
-    let mut by_point: BTreeMap<usize, Vec<TaskResult>> = BTreeMap::new();
-    for &(p, r) in &tasks {
-        by_point.entry(p).or_default().push(read_task(dir, p, r)?);
-    }
-    for (p, results) in &by_point {
-        let values: String = sweep.points[*p].values.iter().map(|v| format!(",{}", csv_value(v))).collect();
-        for t in results {
-            let mut row = format!("{p},{}{values}", t.replicate);
-            for x in t.mean.iter().chain(&t.std).chain([&t.consensus_mean, &t.consensus_std]).chain(&t.outcomes) {
-                row.push(',');
-                push_f64(&mut row, *x);
-            }
-            writeln!(res.writer(), "{row}")?;
-        }
-        let mut row = format!("{p}{values},{}", results.len());
-        let spread = |row: &mut String, xs: &mut dyn Iterator<Item = f64>| {
-            let mut m = Moments::default();
-            xs.for_each(|x| m.push(x));
-            let sem = if m.count > 1 { m.std() / (m.count as f64).sqrt() } else { f64::NAN };
-            for x in [m.mean, m.std(), sem] {
-                row.push(',');
-                push_f64(row, x);
-            }
-        };
-        for j in 0..=k {
-            spread(&mut row, &mut results.iter().map(|t| t.mean[j]));
-        }
-        spread(&mut row, &mut results.iter().map(|t| t.consensus_mean));
-        for o in 0..outcomes.len() {
-            row.push(',');
-            push_f64(&mut row, results.iter().map(|t| t.outcomes[o]).sum::<f64>() / results.len() as f64);
-        }
-        writeln!(pts.writer(), "{row}")?;
-    }
-    res.commit()?;
-    pts.commit()?;
+}
+
+fn write_table(dir: &Path, name: &str, table: &Table) -> Result<(), SweepError> {
+    let mut csv = AtomicFile::create(dir.join(format!("{name}.csv")))?;
+    csv.writer().write_all(table.to_csv().as_bytes())?;
+    let mut pq = AtomicFile::create(dir.join(format!("{name}.parquet")))?;
+    table.write_parquet(pq.writer()).map_err(|e| io::Error::other(e.to_string()))?;
+    csv.commit()?;
+    pq.commit()?;
     Ok(())
 }
 
-fn csv_value(v: &toml::Value) -> String {
-    match v {
-        toml::Value::Float(f) => {
-            let mut s = String::new();
-            push_f64(&mut s, *f);
-            s
-        }
-        other => show(other),
+/// Writes `results` (one row per point and replicate) and `points` (one row
+/// per point: mean, std and sem over replicates), each as CSV and Parquet.
+fn write_tables(sweep: &Sweep, dir: &Path) -> Result<(), SweepError> {
+    let k = sweep.k;
+    let outcomes = outcome_names(k);
+    let mut results: Vec<TaskResult> = Vec::new();
+    for (p, r) in sweep.tasks() {
+        results.push(read_task(dir, p, r)?);
     }
+    // results
+    let rows: Vec<usize> = results.iter().map(|t| t.point).collect();
+    let mut t = Table::default();
+    t.push("point", Column::Int(rows.iter().map(|&p| p as i64).collect()));
+    t.push("replicate", Column::Int(results.iter().map(|r| r.replicate as i64).collect()));
+    for (a, axis) in sweep.axes.iter().enumerate() {
+        t.push(axis.path.clone(), axis_column(sweep, a, &rows));
+    }
+    let float = |f: &dyn Fn(&TaskResult) -> f64| Column::Float(results.iter().map(f).collect());
+    for j in 0..=k {
+        t.push(format!("f_{j}_mean"), float(&|r| r.mean[j]));
+    }
+    for j in 0..=k {
+        t.push(format!("f_{j}_std"), float(&|r| r.std[j]));
+    }
+    t.push("consensus_mean", float(&|r| r.consensus_mean));
+    t.push("consensus_std", float(&|r| r.consensus_std));
+    for (o, name) in outcomes.iter().enumerate() {
+        t.push(name.clone(), float(&|r| r.outcomes[o]));
+    }
+    write_table(dir, "results", &t)?;
+
+    // points
+    let mut by_point: BTreeMap<usize, Vec<&TaskResult>> = BTreeMap::new();
+    for r in &results {
+        by_point.entry(r.point).or_default().push(r);
+    }
+    let points: Vec<usize> = by_point.keys().copied().collect();
+    let mut t = Table::default();
+    t.push("point", Column::Int(points.iter().map(|&p| p as i64).collect()));
+    for (a, axis) in sweep.axes.iter().enumerate() {
+        t.push(axis.path.clone(), axis_column(sweep, a, &points));
+    }
+    t.push("replicates", Column::Int(by_point.values().map(|v| v.len() as i64).collect()));
+    let spread = |f: &dyn Fn(&TaskResult) -> f64| -> [Vec<f64>; 3] {
+        let mut cols = [Vec::new(), Vec::new(), Vec::new()];
+        for rs in by_point.values() {
+            let mut m = Moments::default();
+            rs.iter().for_each(|r| m.push(f(r)));
+            let sem = if m.count > 1 { m.std() / (m.count as f64).sqrt() } else { f64::NAN };
+            cols[0].push(m.mean);
+            cols[1].push(m.std());
+            cols[2].push(sem);
+        }
+        cols
+    };
+    let push_spread = |t: &mut Table, name: String, f: &dyn Fn(&TaskResult) -> f64| {
+        let [mean, std, sem] = spread(f);
+        t.push(format!("{name}_mean"), Column::Float(mean));
+        t.push(format!("{name}_std"), Column::Float(std));
+        t.push(format!("{name}_sem"), Column::Float(sem));
+    };
+    for j in 0..=k {
+        push_spread(&mut t, format!("f_{j}"), &|r| r.mean[j]);
+    }
+    push_spread(&mut t, "consensus".into(), &|r| r.consensus_mean);
+    for (o, name) in outcomes.iter().enumerate() {
+        let mean =
+            by_point.values().map(|rs| rs.iter().map(|r| r.outcomes[o]).sum::<f64>() / rs.len() as f64).collect();
+        t.push(name.clone(), Column::Float(mean));
+    }
+    write_table(dir, "points", &t)
 }
 
 #[cfg(test)]

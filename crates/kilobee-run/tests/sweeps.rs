@@ -34,8 +34,11 @@ fn scratch(name: &str) -> PathBuf {
     p
 }
 
-fn tables(dir: &Path) -> (Vec<u8>, Vec<u8>) {
-    (std::fs::read(dir.join("results.csv")).unwrap(), std::fs::read(dir.join("points.csv")).unwrap())
+fn tables(dir: &Path) -> Vec<Vec<u8>> {
+    ["results.csv", "points.csv", "results.parquet", "points.parquet"]
+        .iter()
+        .map(|f| std::fs::read(dir.join(f)).unwrap())
+        .collect()
 }
 
 fn sweep() -> Sweep {
@@ -55,7 +58,7 @@ fn thread_count_resume_and_shards_do_not_change_results() {
     let one = scratch("one");
     run_with_threads(&one, 1, Shard::ALL);
     let reference = tables(&one);
-    let text = String::from_utf8(reference.0.clone()).unwrap();
+    let text = String::from_utf8(reference[0].clone()).unwrap();
     // Mean field runs one trajectory per point, the others three replicates.
     assert_eq!(text.lines().count(), 1 + 6 * 3 * 2 + 6);
     assert!(text.starts_with("point,replicate,model.lambda,level,model.sites.0.discovery,f_0_mean"));
