@@ -39,6 +39,7 @@ pub mod analyse;
 pub mod kilobots;
 pub mod output;
 pub mod percolation;
+pub mod plot;
 pub mod run;
 pub mod scenario;
 pub mod sweep;

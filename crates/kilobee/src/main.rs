@@ -5,6 +5,7 @@
 mod analyse;
 mod mean_field;
 mod percolation;
+mod plot;
 mod run;
 mod sweep;
 
@@ -35,6 +36,8 @@ enum Command {
     Merge(sweep::MergeArgs),
     /// Stationary statistics, P(f_j), JSD and outcomes of a time series (simulated or real robots).
     Analyse(analyse::AnalyseArgs),
+    /// A figure (SVG and PNG) of a sweep's points.csv: quantities against a swept axis.
+    Plot(plot::PlotArgs),
 }
 
 /// Input the user can fix: exit code 2.
@@ -71,6 +74,7 @@ fn main() -> ExitCode {
         Command::Sweep(args) => sweep::sweep(args),
         Command::Merge(args) => sweep::merge_shards(args),
         Command::Analyse(args) => analyse::run(args),
+        Command::Plot(args) => plot::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -479,3 +479,37 @@ fn analyse_reads_real_robot_led_counts() {
     assert_bad_input(&["analyse", file.to_str().unwrap()], "allowed replicate,step");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn plot_makes_svg_and_png_from_a_sweep_table() {
+    let dir = scratch("plot");
+    std::fs::create_dir_all(&dir).unwrap();
+    let table = dir.join("points.csv");
+    std::fs::write(
+        &table,
+        "point,model.lambda,level,replicates,f_0_mean,f_0_std,f_0_sem,f_1_mean,f_1_std,f_1_sem,f_2_mean,f_2_std,f_2_sem\n\
+         0,0.0,quenched,2,0.2,0.01,0.007,0.3,0.02,0.014,0.5,0.02,0.014\n\
+         1,0.5,quenched,2,0.1,0.01,0.007,0.2,0.02,0.014,0.7,0.02,0.014\n",
+    )
+    .unwrap();
+    let stem = dir.join("fig");
+    let o = kilobee(&[
+        "plot",
+        table.to_str().unwrap(),
+        "--x",
+        "model.lambda",
+        "--where",
+        "level=quenched",
+        "--out",
+        stem.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let svg = std::fs::read_to_string(dir.join("fig.svg")).unwrap();
+    assert!(svg.contains("model.lambda") && svg.contains("site 2"));
+    assert!(std::fs::metadata(dir.join("fig.png")).unwrap().len() > 1000);
+    assert_bad_input(
+        &["plot", table.to_str().unwrap(), "--x", "swarm.n", "--out", stem.to_str().unwrap()],
+        "no column `swarm.n`",
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
