@@ -57,6 +57,18 @@ pub fn bad(msg: impl Into<String>) -> anyhow::Error {
     anyhow::Error::new(BadInput(msg.into()))
 }
 
+/// Applies `--threads` to rayon's global pool (default: all cores).
+pub fn set_threads(threads: Option<usize>) -> anyhow::Result<()> {
+    match threads {
+        None => Ok(()),
+        Some(0) => Err(bad("--threads = 0: allowed an integer >= 1")),
+        Some(n) => {
+            use anyhow::Context;
+            rayon::ThreadPoolBuilder::new().num_threads(n).build_global().context("starting worker threads")
+        }
+    }
+}
+
 fn is_bad_input(e: &anyhow::Error) -> bool {
     e.downcast_ref::<BadInput>().is_some()
         || e.downcast_ref::<kilobee_run::ScenarioError>().is_some()

@@ -82,12 +82,7 @@ fn check_common(args: &PercolationArgs) -> Result<()> {
     if !(args.r_step > 0.0 && (args.r_max - args.r_min) / args.r_step <= 1e6) {
         return Err(bad(format!("--r-step = {}: allowed > 0 with at most 10^6 radii", args.r_step)));
     }
-    if let Some(threads) = args.threads {
-        if threads == 0 {
-            return Err(bad("--threads = 0: allowed an integer >= 1"));
-        }
-        rayon::ThreadPoolBuilder::new().num_threads(threads).build_global().context("starting worker threads")?;
-    }
+    crate::set_threads(args.threads)?;
     Ok(())
 }
 

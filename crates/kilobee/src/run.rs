@@ -60,12 +60,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     let text = std::fs::read_to_string(&args.scenario).map_err(|e| bad(format!("cannot read scenario {file}: {e}")))?;
     let overrides = Overrides { level: args.level.map(Level::from), seed: args.seed, replicates: args.replicates };
     let scenario = Scenario::from_toml(&text, &file, &overrides)?;
-    if let Some(threads) = args.threads {
-        if threads == 0 {
-            return Err(bad("--threads = 0: allowed an integer >= 1"));
-        }
-        rayon::ThreadPoolBuilder::new().num_threads(threads).build_global().context("starting worker threads")?;
-    }
+    crate::set_threads(args.threads)?;
 
     let replicates = scenario.effective_replicates();
     let bar = if args.quiet {

@@ -67,12 +67,7 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
         None => Shard::ALL,
         Some(s) => Shard::parse(s).ok_or_else(|| bad(format!("--shard = {s}: allowed K/M with 1 <= K <= M")))?,
     };
-    if let Some(threads) = args.threads {
-        if threads == 0 {
-            return Err(bad("--threads = 0: allowed an integer >= 1"));
-        }
-        rayon::ThreadPoolBuilder::new().num_threads(threads).build_global().context("starting worker threads")?;
-    }
+    crate::set_threads(args.threads)?;
     write_copy(&args.out, &text)?;
     let tasks = sweep.tasks().len();
     let mine = (0..tasks).filter(|t| t % shard.count == shard.index - 1).count() as u64;
