@@ -73,8 +73,7 @@ fn spatial_order(mut points: Vec<Point>, radius: f64) -> Vec<Point> {
 /// Initial states of `swarm` in a random order (Fisher–Yates on `rng`): with
 /// spatially ordered robots, assigning by rank would cluster the states.
 fn shuffled_states<R: Rng + ?Sized>(swarm: &Swarm, rng: &mut R) -> Vec<u8> {
-    let mut states: Vec<u8> =
-        swarm.initial().iter().enumerate().flat_map(|(s, &c)| std::iter::repeat_n(s as u8, c as usize)).collect();
+    let mut states = swarm.states_by_rank();
     for i in (1..states.len()).rev() {
         let j = rng.random_range(0..=i);
         states.swap(i, j);
@@ -121,11 +120,9 @@ pub fn bees(
     params.validate()?;
     let world = world(swarm.n(), arena, positions, params, seed, replicate)?;
     let settings = BeeSettings::new(model, params);
-    let states: Vec<u8> = match positions {
-        Some(_) => {
-            swarm.initial().iter().enumerate().flat_map(|(s, &c)| std::iter::repeat_n(s as u8, c as usize)).collect()
-        }
-        None => shuffled_states(swarm, &mut stream::rng(seed, replicate, stream::PLACEMENT + stream::ROBOT / 2)),
+    let states = match positions {
+        Some(_) => swarm.states_by_rank(),
+        None => shuffled_states(swarm, &mut stream::rng(seed, replicate, stream::STATES)),
     };
     let controllers = states.into_iter().map(|s| Bee::new(settings.clone(), s)).collect();
     Ok(emulator(world, params, seed, replicate, controllers))

@@ -52,6 +52,16 @@ impl Swarm {
         &self.initial
     }
 
+    /// Each agent's initial state by rank: the first `n_0` agents uncommitted,
+    /// the next `n_1` dancing for site 1, and so on.
+    pub fn states_by_rank(&self) -> Vec<u8> {
+        let mut states = Vec::with_capacity(self.n as usize);
+        for (s, &c) in self.initial.iter().enumerate() {
+            states.extend(std::iter::repeat_n(s as u8, c as usize));
+        }
+        states
+    }
+
     /// Initial fractions per state, `[f_0, .., f_k]`.
     pub fn initial_fractions(&self) -> Vec<f64> {
         self.initial.iter().map(|&c| c as f64 / self.n as f64).collect()
@@ -70,5 +80,6 @@ mod tests {
         assert_eq!(Swarm::new(0, vec![0, 0, 0], 2).unwrap_err().field, "swarm.n");
         assert!(Swarm::new(2, vec![u64::MAX, 3, 0], 2).is_err());
         assert_eq!(Swarm::uncommitted(10, 2).unwrap().initial(), &[10, 0, 0]);
+        assert_eq!(Swarm::new(4, vec![1, 2, 1], 2).unwrap().states_by_rank(), vec![0, 1, 1, 2]);
     }
 }

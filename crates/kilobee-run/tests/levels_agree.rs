@@ -218,4 +218,4 @@ fn value_stability_of_a_kilobots_run() {
     assert_eq!(got, KILOBOTS_PINNED);
 }
 
-const KILOBOTS_PINNED: &str = "4,6,0.2,0.25,0.55 | 3.6014492753623184";
+const KILOBOTS_PINNED: &str = "4,6,0.3,0.1,0.6 | 3.3928571428571423";

@@ -40,10 +40,7 @@ use kilobee_model::{Dance, Model, Swarm};
 /// `swarm.initial()`, and dancers a fresh dance (`q_j` steps left, fixed dances
 /// only; empty for geometric ones).
 pub(crate) fn initial_states(model: &Model, swarm: &Swarm) -> (Vec<u8>, Vec<u32>) {
-    let mut site = Vec::with_capacity(swarm.n() as usize);
-    for (s, &c) in swarm.initial().iter().enumerate() {
-        site.extend(std::iter::repeat_n(s as u8, c as usize));
-    }
+    let site = swarm.states_by_rank();
     let remaining = match model.dance() {
         Dance::Fixed => site.iter().map(|&s| if s == 0 { 0 } else { model.quality(s as usize) as u32 }).collect(),
         Dance::Geometric => Vec::new(),

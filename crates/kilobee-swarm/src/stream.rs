@@ -26,6 +26,8 @@ pub const BOOTSTRAP: u64 = 2;
 pub const BODIES: u64 = 3;
 /// Stream of the infrared medium: phases, receptions, distance noise.
 pub const MEDIUM: u64 = 4;
+/// Stream of the random assignment of initial states to emulated robots.
+pub const STATES: u64 = 5;
 /// Robot `i`'s own stream (its controller's random numbers) is `ROBOT + i`.
 pub const ROBOT: u64 = 1 << 32;
 
