@@ -68,6 +68,18 @@ impl Histogram {
         self.counts[i.min(bins - 1)] += 1;
     }
 
+    /// Adds the counts of `other`.
+    ///
+    /// # Panics
+    ///
+    /// When the binnings differ.
+    pub fn merge(&mut self, other: &Histogram) {
+        assert!(self.swarm == other.swarm && self.counts.len() == other.counts.len(), "histograms with different bins");
+        for (c, &o) in self.counts.iter_mut().zip(&other.counts) {
+            *c += o;
+        }
+    }
+
     pub fn counts(&self) -> &[u64] {
         &self.counts
     }
@@ -172,6 +184,17 @@ mod tests {
         u.add(1.0);
         u.add(0.25);
         assert_eq!(u.counts(), &[0, 1, 0, 1]);
+        let mut v = Histogram::uniform(4);
+        v.add(0.0);
+        v.add(0.3);
+        v.merge(&u);
+        assert_eq!(v.counts(), &[1, 2, 0, 1]);
+    }
+
+    #[test]
+    #[should_panic(expected = "different bins")]
+    fn merging_different_bins_is_refused() {
+        Histogram::swarm(35).merge(&Histogram::uniform(36));
     }
 
     #[test]

@@ -93,7 +93,7 @@ impl<C: Controller> Emulator<C> {
 
     /// One controller loop for every robot.
     pub fn step(&mut self) {
-        if self.reorder_every > 0 && self.ticks > 0 && self.ticks % self.reorder_every == 0 {
+        if self.reorder_every > 0 && self.ticks > 0 && self.ticks.is_multiple_of(self.reorder_every) {
             self.reorder();
         }
         // Zipped slices: one Kilo view per robot without bounds checks.

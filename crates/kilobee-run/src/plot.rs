@@ -1,6 +1,6 @@
 //! Figures from sweep tables: one line per quantity against a swept axis.
 
-use kilobee_plot::{Figure, Series, state_colour};
+use kilobee_plot::{Figure, Series, Style, state_colour};
 use thiserror::Error;
 
 /// Why a figure could not be made from a table.
@@ -59,6 +59,7 @@ pub fn figure_from_table(
                 },
                 colour: state.map_or((0, 0, 0), state_colour),
                 points: Vec::new(),
+                style: Style::LinePoints,
             }
         })
         .collect();

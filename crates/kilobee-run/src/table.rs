@@ -34,8 +34,19 @@ impl Column {
         match self {
             Column::Int(v) => out.push_str(&v[row].to_string()),
             Column::Float(v) => push_f64(out, v[row]),
-            Column::Text(v) => out.push_str(&v[row]),
+            Column::Text(v) => push_text(out, &v[row]),
         }
+    }
+}
+
+/// A CSV field, quoted (RFC 4180) when it holds a comma, quote or line break.
+fn push_text(out: &mut String, s: &str) {
+    if s.contains([',', '"', '\n', '\r']) {
+        out.push('"');
+        out.push_str(&s.replace('"', "\"\""));
+        out.push('"');
+    } else {
+        out.push_str(s);
     }
 }
 
@@ -126,6 +137,17 @@ mod tests {
     use super::*;
     use parquet::file::reader::{FileReader, SerializedFileReader};
     use parquet::record::Field;
+
+    #[test]
+    fn csv_quotes_text_with_commas_and_quotes() {
+        let mut t = Table::default();
+        t.push("title", Column::Text(vec!["a, b".into(), "say \"hi\"".into(), "plain".into()]));
+        assert_eq!(t.to_csv(), "title\n\"a, b\"\n\"say \"\"hi\"\"\"\nplain\n");
+        let text = t.to_csv();
+        let mut r = csv::Reader::from_reader(text.as_bytes());
+        let back: Vec<String> = r.records().map(|x| x.unwrap()[0].to_string()).collect();
+        assert_eq!(back, ["a, b", "say \"hi\"", "plain"]);
+    }
 
     #[test]
     fn parquet_round_trip() {

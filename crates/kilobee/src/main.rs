@@ -6,6 +6,7 @@ mod analyse;
 mod mean_field;
 mod percolation;
 mod plot;
+mod reproduce;
 mod run;
 mod sweep;
 
@@ -38,6 +39,8 @@ enum Command {
     Analyse(analyse::AnalyseArgs),
     /// A figure (SVG and PNG) of a sweep's points.csv: quantities against a swept axis.
     Plot(plot::PlotArgs),
+    /// Every analysis of the study (SPEC section 7): data, figures and DIR/index.html.
+    Reproduce(reproduce::ReproduceArgs),
 }
 
 /// Input the user can fix: exit code 2.
@@ -87,6 +90,7 @@ fn main() -> ExitCode {
         Command::Merge(args) => sweep::merge_shards(args),
         Command::Analyse(args) => analyse::run(args),
         Command::Plot(args) => plot::run(args),
+        Command::Reproduce(args) => reproduce::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

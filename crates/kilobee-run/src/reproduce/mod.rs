@@ -1,0 +1,542 @@
+//! `kilobee reproduce`: every analysis of the study (SPEC section 7) with the
+//! study's parameters, each written as data (CSV) and figures (SVG + PNG), with
+//! an `index.html` that shows them all.
+//!
+//! The parameter sets are the scenario files under `scenarios/study/` (and
+//! `scenarios/symmetric.toml`, `scenarios/asymmetric.toml`), compiled in so the
+//! binary reproduces the study from any directory. Each analysis varies them
+//! along its axes (lambda, N, r_int, ...); every point runs with the seed
+//! `stream::point_seed(file seed, tag)`, `tag` fixed per analysis and point, so
+//! each file is reproducible on its own. `--quick` keeps every analysis and
+//! every file but runs few replicates and short runs (for CI and smoke tests).
+//!
+//! One file per group of analyses:
+//! [`dynamics`] (1, 2), [`levels`] (3 and the JSD and outcome parts of 8),
+//! [`networks`] (4 and the network parts of 8), [`space`] (5, 6, 7),
+//! [`initial`] (the initial-condition part of 8).
+
+mod dynamics;
+mod initial;
+mod levels;
+mod networks;
+mod space;
+
+use std::fmt::Write as _;
+use std::fs;
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use kilobee_plot::{Colour, Figure, Heatmap, PlotError, Series};
+use kilobee_swarm::stream;
+use rayon::prelude::*;
+use thiserror::Error;
+
+use crate::analyse::{Analysis, Series as TimeSeries, analyse, read_series};
+use crate::output::AtomicFile;
+use crate::run::{RunError, Sinks, run};
+use crate::scenario::{Overrides, Scenario, ScenarioError};
+use crate::table::{Column, Table};
+
+/// Why the reproduction stopped.
+#[derive(Debug, Error)]
+pub enum ReproduceError {
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    #[error(transparent)]
+    Run(#[from] RunError),
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+    #[error("{0}")]
+    Io(#[from] io::Error),
+    #[error("{0}")]
+    Other(String),
+}
+
+/// A shipped scenario file: its path in the repository and its text.
+#[derive(Debug, Clone, Copy)]
+pub struct Shipped {
+    pub path: &'static str,
+    pub text: &'static str,
+}
+
+macro_rules! shipped {
+    ($path:literal) => {
+        Shipped { path: $path, text: include_str!(concat!("../../../../", $path)) }
+    };
+}
+
+/// Every scenario file the reproduction uses.
+pub const SHIPPED: [Shipped; 9] = [
+    shipped!("scenarios/symmetric.toml"),
+    shipped!("scenarios/asymmetric.toml"),
+    shipped!("scenarios/study/well-mixed-symmetric.toml"),
+    shipped!("scenarios/study/well-mixed-asymmetric.toml"),
+    shipped!("scenarios/study/quenched-symmetric.toml"),
+    shipped!("scenarios/study/quenched-asymmetric.toml"),
+    shipped!("scenarios/study/kilobots-symmetric.toml"),
+    shipped!("scenarios/study/kilobots-asymmetric.toml"),
+    shipped!("scenarios/study/walk.toml"),
+];
+
+pub(crate) fn shipped(path: &str) -> Shipped {
+    *SHIPPED.iter().find(|s| s.path == path).expect("a shipped scenario")
+}
+
+/// The discovery scenarios of the study.
+pub(crate) const DISCOVERY: [&str; 2] = ["symmetric", "asymmetric"];
+
+/// Full or quick.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Study {
+    pub quick: bool,
+}
+
+impl Study {
+    /// `file` with `edits` (dotted path, value) applied, its seed derived
+    /// from `tag`; in quick mode with few replicates and short runs.
+    pub(crate) fn scenario(
+        &self,
+        file: &str,
+        edits: &[(&str, toml::Value)],
+        tag: u64,
+    ) -> Result<Scenario, ReproduceError> {
+        let s = shipped(file);
+        let mut table: toml::Table =
+            toml::from_str(s.text).map_err(|e| ReproduceError::Other(format!("{}: {e}", s.path)))?;
+        for (path, value) in edits {
+            crate::sweep::set_path(&mut table, path, value.clone())
+                .map_err(|m| ReproduceError::Other(format!("{}: {path}: {m}", s.path)))?;
+        }
+        if self.quick {
+            let level = table.get("level").and_then(|v| v.as_str()).unwrap_or("well-mixed").to_string();
+            let reps = table.get("replicates").and_then(|v| v.as_integer()).unwrap_or(1);
+            let quick_reps = if level == "kilobots" { 2 } else { 8 };
+            table.insert("replicates".into(), toml::Value::Integer(reps.min(quick_reps)));
+            if level == "kilobots" {
+                let time = table.entry("time").or_insert_with(|| toml::Value::Table(toml::Table::new()));
+                if let toml::Value::Table(t) = time {
+                    let transient = t.get("transient").and_then(|v| v.as_integer()).unwrap_or(0);
+                    let steps = t.get("steps").and_then(|v| v.as_integer()).unwrap_or(0);
+                    let transient = transient.min(20);
+                    t.insert("transient".into(), toml::Value::Integer(transient));
+                    t.insert("steps".into(), toml::Value::Integer(steps.min(transient + 40)));
+                }
+            }
+        }
+        let mut scenario = Scenario::from_table(table, s.path, &Overrides::default())?;
+        scenario.seed = stream::point_seed(scenario.seed, tag);
+        Ok(scenario)
+    }
+
+    /// Configurations of a percolation analysis.
+    pub(crate) fn configs(&self, full: u64) -> u64 {
+        if self.quick { full.min(60) } else { full }
+    }
+
+    /// `full` in a full run, `quick` in a quick one.
+    pub(crate) fn pick<T>(&self, full: T, quick: T) -> T {
+        if self.quick { quick } else { full }
+    }
+}
+
+/// A float as a TOML value.
+pub(crate) fn f(x: f64) -> toml::Value {
+    toml::Value::Float(x)
+}
+
+/// An integer as a TOML value.
+pub(crate) fn int(x: u64) -> toml::Value {
+    toml::Value::Integer(x as i64)
+}
+
+/// The edits that make a scenario asymmetric (or keep it symmetric).
+pub(crate) fn discovery_edits(scenario: &str) -> Vec<(&'static str, toml::Value)> {
+    let (a, b) = if scenario == "asymmetric" { (0.4, 0.2) } else { (0.3, 0.3) };
+    vec![("model.sites.0.discovery", f(a)), ("model.sites.1.discovery", f(b))]
+}
+
+/// The study's initial proportions at any N: 3/7 dancing for each site, the
+/// rest uncommitted (15, 15, 5 at N = 35).
+pub(crate) fn study_initial(n: u64) -> toml::Value {
+    let d = n * 3 / 7;
+    toml::Value::Array(vec![int(n - 2 * d), int(d), int(d)])
+}
+
+/// The runs of one scenario: every replicate's series, their analysis and,
+/// at the kilobots level when asked, the detections CSV.
+#[derive(Debug, Clone)]
+pub(crate) struct Sim {
+    pub series: TimeSeries,
+    pub analysis: Analysis,
+    pub detections: Option<String>,
+}
+
+/// Runs every replicate of `scenario`.
+pub(crate) fn simulate(scenario: &Scenario, detections: bool) -> Result<Sim, ReproduceError> {
+    let mut ts = Vec::new();
+    let mut det = Vec::new();
+    {
+        let mut sinks = Sinks::timeseries(&mut ts);
+        if detections {
+            sinks.detections = Some(&mut det);
+        }
+        run(scenario, &mut sinks, &|| {})?;
+    }
+    let text = String::from_utf8(ts).map_err(|e| ReproduceError::Other(e.to_string()))?;
+    let series =
+        read_series(&text, "timeseries", Some(scenario.swarm.n())).map_err(|e| ReproduceError::Other(e.to_string()))?;
+    let analysis = analyse(&series, scenario.transient as usize, scenario.model.best_site(), 20);
+    let detections = detections.then(|| String::from_utf8_lossy(&det).into_owned());
+    Ok(Sim { series, analysis, detections })
+}
+
+/// Runs many scenarios in parallel, results in input order.
+pub(crate) fn simulate_all(scenarios: &[Scenario], detections: bool) -> Result<Vec<Sim>, ReproduceError> {
+    scenarios.par_iter().map(|s| simulate(s, detections)).collect()
+}
+
+/// One cell of a table being built row by row.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Cell {
+    I(i64),
+    F(f64),
+    T(String),
+}
+
+impl From<f64> for Cell {
+    fn from(x: f64) -> Self {
+        Cell::F(x)
+    }
+}
+
+impl From<u64> for Cell {
+    fn from(x: u64) -> Self {
+        Cell::I(x as i64)
+    }
+}
+
+impl From<usize> for Cell {
+    fn from(x: usize) -> Self {
+        Cell::I(x as i64)
+    }
+}
+
+impl From<&str> for Cell {
+    fn from(x: &str) -> Self {
+        Cell::T(x.to_string())
+    }
+}
+
+impl From<String> for Cell {
+    fn from(x: String) -> Self {
+        Cell::T(x)
+    }
+}
+
+/// A table built row by row; each column's type is that of its first cell.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Rows {
+    names: Vec<String>,
+    rows: Vec<Vec<Cell>>,
+}
+
+impl Rows {
+    pub fn new(names: &[&str]) -> Self {
+        Rows { names: names.iter().map(|s| s.to_string()).collect(), rows: Vec::new() }
+    }
+
+    /// # Panics
+    ///
+    /// When the row has the wrong length (a programming error).
+    pub fn push(&mut self, row: Vec<Cell>) {
+        assert_eq!(row.len(), self.names.len(), "row of {:?}", self.names);
+        self.rows.push(row);
+    }
+
+    pub fn table(&self) -> Table {
+        let mut t = Table::default();
+        for (c, name) in self.names.iter().enumerate() {
+            let cells = self.rows.iter().map(|r| &r[c]);
+            let column = match self.rows.first().map(|r| &r[c]) {
+                Some(Cell::I(_)) => Column::Int(cells.map(|x| if let Cell::I(v) = x { *v } else { 0 }).collect()),
+                Some(Cell::T(_)) => Column::Text(
+                    cells
+                        .map(|x| match x {
+                            Cell::T(s) => s.clone(),
+                            Cell::I(v) => v.to_string(),
+                            Cell::F(v) => v.to_string(),
+                        })
+                        .collect(),
+                ),
+                _ => Column::Float(
+                    cells
+                        .map(|x| match x {
+                            Cell::F(v) => *v,
+                            Cell::I(v) => *v as f64,
+                            Cell::T(_) => f64::NAN,
+                        })
+                        .collect(),
+                ),
+            };
+            t.push(name.clone(), column);
+        }
+        t
+    }
+}
+
+/// Appends the stationary columns of an analysis: `f_j_mean, f_j_std,
+/// f_j_sem` for each state, then the same for `q`.
+pub(crate) fn stationary_names(k: usize) -> Vec<String> {
+    let mut v = Vec::new();
+    for j in 0..=k {
+        for s in ["mean", "std", "sem"] {
+            v.push(format!("f_{j}_{s}"));
+        }
+    }
+    for s in ["mean", "std", "sem"] {
+        v.push(format!("q_{s}"));
+    }
+    v
+}
+
+pub(crate) fn stationary_cells(a: &Analysis) -> Vec<Cell> {
+    let mut v = Vec::new();
+    let sem = a.stationary.sem.clone().unwrap_or_else(|| vec![f64::NAN; a.stationary.mean.len()]);
+    for ((&m, &s), &e) in a.stationary.mean.iter().zip(&a.stationary.std).zip(&sem) {
+        v.extend([Cell::F(m), Cell::F(s), Cell::F(e)]);
+    }
+    v.extend([Cell::F(a.consensus.mean), Cell::F(a.consensus.std), Cell::F(a.consensus.sem.unwrap_or(f64::NAN))]);
+    v
+}
+
+/// Column names: fixed ones, then generated ones.
+pub(crate) fn names<'a>(fixed: &[&'a str], more: &'a [String]) -> Vec<&'a str> {
+    fixed.iter().copied().chain(more.iter().map(String::as_str)).collect()
+}
+
+/// A line figure.
+pub(crate) fn figure(title: &str, x: &str, y: &str, series: Vec<Series>) -> Figure {
+    Figure { title: title.into(), x_label: x.into(), y_label: y.into(), series }
+}
+
+/// Colours of the levels in figures that compare them.
+pub(crate) fn level_colour(level: &str) -> Colour {
+    match level {
+        "kilobots" => (20, 20, 20),
+        "well-mixed" => (255, 127, 14),
+        "quenched" => (148, 103, 189),
+        "mean-field" => (120, 120, 120),
+        _ => (140, 86, 75),
+    }
+}
+
+/// Lightening of the `i`-th of `n` shades (darkest first).
+pub(crate) fn shade(i: usize, n: usize) -> f64 {
+    if n <= 1 { 0.0 } else { 0.6 * i as f64 / (n - 1) as f64 }
+}
+
+#[derive(Debug, Clone)]
+struct Item {
+    /// File stem (figure) or file name (CSV).
+    name: String,
+    caption: String,
+    figure: bool,
+}
+
+#[derive(Debug, Clone)]
+struct Section {
+    number: usize,
+    title: String,
+    seconds: f64,
+    items: Vec<Item>,
+}
+
+/// The output directory and what has been written to it.
+pub(crate) struct Out {
+    dir: PathBuf,
+    sections: Vec<Section>,
+}
+
+impl Out {
+    fn section(&mut self, number: usize, title: &str) {
+        self.sections.push(Section { number, title: title.into(), seconds: 0.0, items: Vec::new() });
+    }
+
+    fn current(&mut self) -> &mut Section {
+        self.sections.last_mut().expect("a section is open")
+    }
+
+    /// Writes `name` (with `.csv`) atomically.
+    pub fn csv(&mut self, name: &str, caption: &str, rows: &Rows) -> Result<(), ReproduceError> {
+        let file = format!("{name}.csv");
+        let mut f = AtomicFile::create(self.dir.join(&file))?;
+        f.writer().write_all(rows.table().to_csv().as_bytes())?;
+        f.commit()?;
+        self.current().items.push(Item { name: file, caption: caption.into(), figure: false });
+        Ok(())
+    }
+
+    fn publish(
+        &mut self,
+        name: &str,
+        caption: &str,
+        save: impl FnOnce(&Path) -> Result<(PathBuf, PathBuf), PlotError>,
+    ) -> Result<(), ReproduceError> {
+        let temp = self.dir.join(format!(".{name}.tmp"));
+        let (svg, png) = save(&temp)?;
+        fs::rename(svg, self.dir.join(format!("{name}.svg")))?;
+        fs::rename(png, self.dir.join(format!("{name}.png")))?;
+        self.current().items.push(Item { name: name.into(), caption: caption.into(), figure: true });
+        Ok(())
+    }
+
+    /// Writes `name.svg` and `name.png`.
+    pub fn figure(&mut self, name: &str, caption: &str, fig: &Figure) -> Result<(), ReproduceError> {
+        self.publish(name, caption, |p| fig.save(p))
+    }
+
+    pub fn heatmap(&mut self, name: &str, caption: &str, map: &Heatmap) -> Result<(), ReproduceError> {
+        self.publish(name, caption, |p| map.save(p))
+    }
+
+    /// Every file listed in the index, in order.
+    pub fn files(&self) -> Vec<String> {
+        let mut v = vec!["index.html".to_string(), "timings.csv".to_string()];
+        for s in &self.sections {
+            for i in &s.items {
+                if i.figure {
+                    v.push(format!("{}.svg", i.name));
+                    v.push(format!("{}.png", i.name));
+                } else {
+                    v.push(i.name.clone());
+                }
+            }
+        }
+        v
+    }
+
+    fn write_index(&self, study: Study, total: f64) -> Result<(), ReproduceError> {
+        let esc = |s: &str| s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;");
+        let mut h = String::new();
+        let mode = if study.quick { "quick (few replicates: for checks, not for conclusions)" } else { "full" };
+        let _ = write!(
+            h,
+            "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>kilobee reproduce</title>\n\
+             <style>body{{font-family:sans-serif;max-width:1000px;margin:auto;padding:1em}}\
+             figure{{margin:1.5em 0}}img{{max-width:100%;border:1px solid #ddd}}figcaption{{margin-top:.3em}}</style>\n\
+             </head>\n<body>\n<h1>kilobee reproduce</h1>\n<p>kilobee {} &middot; mode: {} &middot; {:.1} s in total. \
+             The analyses of SPEC section 7; each figure links its SVG, each table its CSV.</p>\n",
+            crate::VERSION,
+            mode,
+            total
+        );
+        for s in &self.sections {
+            let _ = writeln!(h, "<h2>{}. {}</h2>\n<p>{:.1} s</p>", s.number, esc(&s.title), s.seconds);
+            let mut tables = Vec::new();
+            for i in &s.items {
+                if i.figure {
+                    let _ = writeln!(
+                        h,
+                        "<figure><a href=\"{n}.svg\"><img src=\"{n}.png\" alt=\"{c}\"></a><figcaption>{c}</figcaption></figure>",
+                        n = i.name,
+                        c = esc(&i.caption)
+                    );
+                } else {
+                    tables.push(format!("<li><a href=\"{}\">{}</a>: {}</li>", i.name, i.name, esc(&i.caption)));
+                }
+            }
+            if !tables.is_empty() {
+                let _ = writeln!(h, "<p>Data:</p>\n<ul>\n{}\n</ul>", tables.join("\n"));
+            }
+        }
+        h.push_str("</body>\n</html>\n");
+        let mut f = AtomicFile::create(self.dir.join("index.html"))?;
+        f.writer().write_all(h.as_bytes())?;
+        f.commit()?;
+        let mut rows = Rows::new(&["section", "title", "seconds"]);
+        for s in &self.sections {
+            rows.push(vec![s.number.into(), s.title.as_str().into(), s.seconds.into()]);
+        }
+        let mut f = AtomicFile::create(self.dir.join("timings.csv"))?;
+        f.writer().write_all(rows.table().to_csv().as_bytes())?;
+        f.commit()?;
+        Ok(())
+    }
+}
+
+/// What a reproduction wrote.
+#[derive(Debug, Clone)]
+pub struct Report {
+    /// Files relative to the output directory, `index.html` first.
+    pub files: Vec<String>,
+    /// `(section, title, seconds)` per analysis.
+    pub timings: Vec<(usize, String, f64)>,
+    pub seconds: f64,
+}
+
+/// Runs every analysis into `dir`; `progress` is told when each starts and ends.
+///
+/// # Errors
+///
+/// When a run fails or a file cannot be written.
+pub fn reproduce(dir: &Path, study: Study, progress: &dyn Fn(&str)) -> Result<Report, ReproduceError> {
+    fs::create_dir_all(dir)?;
+    let mut out = Out { dir: dir.to_path_buf(), sections: Vec::new() };
+    let start = Instant::now();
+    let step = |out: &mut Out,
+                number: usize,
+                title: &str,
+                body: &mut dyn FnMut(&mut Out) -> Result<(), ReproduceError>|
+     -> Result<(), ReproduceError> {
+        progress(&format!("[{number}] {title} ..."));
+        let t = Instant::now();
+        out.section(number, title);
+        body(out)?;
+        let s = t.elapsed().as_secs_f64();
+        out.current().seconds = s;
+        progress(&format!("[{number}] {title}: {s:.1} s"));
+        Ok(())
+    };
+    let mut thresholds = networks::Thresholds::default();
+    let mut runs = None;
+    // Section 3 runs first: its runs (every level over lambda) also feed
+    // sections 1 and 8, and its time includes them.
+    step(&mut out, 3, "Stationary fractions and consensus against lambda at every level", &mut |out| {
+        runs = Some(levels::run_levels(study)?);
+        levels::levels_vs_lambda(out, runs.as_ref().expect("just run"))
+    })?;
+    step(&mut out, 1, "Emulated robots: fractions over time and stationary distributions", &mut |out| {
+        dynamics::kilobot_dynamics(out, runs.as_ref().expect("run in section 3"))
+    })?;
+    step(&mut out, 2, "Well-mixed runs against the ODE; phase diagrams; lambda* against pi", &mut |out| {
+        dynamics::well_mixed_and_mean_field(out, study)
+    })?;
+    step(&mut out, 4, "Clusters against r_int: quenched and emulated robots", &mut |out| {
+        thresholds = networks::percolation(out, study)?;
+        Ok(())
+    })?;
+    step(&mut out, 5, "Quenched stationary fractions against lambda for r_int from 3 to 12 cm", &mut |out| {
+        space::quenched_radii(out, study)
+    })?;
+    let mut over_n = Vec::new();
+    step(&mut out, 6, "Stationary f_2 and Q against N, r_int and eta / eta*", &mut |out| {
+        over_n = space::density_and_range(out, study, &thresholds)?;
+        Ok(())
+    })?;
+    // Section 7 reads the emulated runs of section 6 (whose time it shares).
+    step(&mut out, 7, "Distinct robots detected per window", &mut |out| space::detections(out, &over_n))?;
+    step(&mut out, 8, "Scaling, degrees, JSD, outcomes, initial conditions", &mut |out| {
+        networks::scaling_and_degrees(out, study, &thresholds)?;
+        levels::divergence_and_outcomes(out, runs.as_ref().expect("run in section 3"))?;
+        initial::initial_conditions(out, study)
+    })?;
+    let total = start.elapsed().as_secs_f64();
+    out.sections.sort_by_key(|s| s.number);
+    out.write_index(study, total)?;
+    Ok(Report {
+        files: out.files(),
+        timings: out.sections.iter().map(|s| (s.number, s.title.clone(), s.seconds)).collect(),
+        seconds: total,
+    })
+}

@@ -1,0 +1,330 @@
+//! Section 4 (clusters against r_int, quenched and emulated) and the network
+//! parts of section 8 (finite-size scaling of the threshold, degrees).
+
+use kilobee_network::percolation::{Percolation, fit_power_law, radius_grid};
+use kilobee_plot::{Series, Style, lighten, state_colour};
+use kilobee_space::Arena;
+use kilobee_swarm::stream;
+use rayon::prelude::*;
+
+use super::{Out, ReproduceError, Rows, Study, f, figure, int, level_colour};
+use crate::percolation::{QuenchedSource, kilobot_sources, run};
+
+/// The study's density: 35 robots in R = 20 cm.
+pub(crate) fn study_density() -> f64 {
+    35.0 / (std::f64::consts::PI * 400.0)
+}
+
+/// Integration windows of the emulated contact networks (loops).
+const DELTA_T: [u64; 3] = [0, 400, 800];
+
+/// The analyses later sections build on.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Thresholds {
+    /// Quenched configurations at the study's density, by N.
+    pub quenched: Vec<(u64, Percolation)>,
+    /// Emulated robots: (N, Delta_t, analysis).
+    pub kilobots: Vec<(u64, u64, Percolation)>,
+}
+
+impl Thresholds {
+    /// r* of quenched configurations of `n` at the study's density.
+    pub fn quenched_r_star(&self, n: u64) -> Option<f64> {
+        self.quenched.iter().find(|(m, _)| *m == n).map(|(_, p)| p.threshold.r_star)
+    }
+}
+
+fn radii(study: Study) -> Vec<f64> {
+    radius_grid(2.0, 12.0, study.pick(0.05, 0.2))
+}
+
+/// Quenched percolation of `n` discs at the study's density.
+pub(crate) fn quenched(study: Study, n: u64, arena: Arena) -> Result<Percolation, ReproduceError> {
+    let seed = stream::point_seed(23, n);
+    let src = QuenchedSource { arena, n, seed };
+    run(&src, study.configs(1000), &radii(study), study.pick(200, 20), seed)
+        .map_err(|e| ReproduceError::Other(e.to_string()))
+}
+
+/// The label of a network in figures.
+fn network_name(delta_t: Option<u64>) -> String {
+    delta_t.map_or("quenched".to_string(), |d| format!("kilobots, dt = {d}"))
+}
+
+/// The `network` column of tables (with `delta_t` beside it).
+fn network_kind(delta_t: Option<u64>) -> &'static str {
+    if delta_t.is_some() { "kilobots" } else { "quenched" }
+}
+
+fn dt_colour(i: usize) -> kilobee_plot::Colour {
+    lighten(state_colour(3), 0.25 * i as f64)
+}
+
+/// Section 4.
+pub(crate) fn percolation(out: &mut Out, study: Study) -> Result<Thresholds, ReproduceError> {
+    let sizes = [35u64, 492];
+    let quenched_runs: Vec<(u64, Percolation)> = sizes
+        .par_iter()
+        .map(|&n| {
+            let arena =
+                Arena::with_density(n, study_density(), 3.3).map_err(|e| ReproduceError::Other(e.to_string()))?;
+            Ok((n, quenched(study, n, arena)?))
+        })
+        .collect::<Result<_, ReproduceError>>()?;
+    let mut kilobots = Vec::new();
+    for (i, &n) in sizes.iter().enumerate() {
+        let radius = (n as f64 / (std::f64::consts::PI * study_density())).sqrt();
+        let mut edits = vec![
+            ("swarm.n", int(n)),
+            ("swarm.initial", toml::Value::Array(vec![int(n), int(0), int(0)])),
+            ("arena.radius", f(radius)),
+        ];
+        if n > 35 {
+            edits.push(("replicates", int(3)));
+        }
+        let scenario = study.scenario("scenarios/study/walk.toml", &edits, 4000 + i as u64)?;
+        let sources = kilobot_sources(&scenario, &DELTA_T)?;
+        let analyses: Vec<(u64, u64, Percolation)> = DELTA_T
+            .par_iter()
+            .zip(sources.par_iter())
+            .map(|(&dt, src)| {
+                let p = run(src, src.networks.len() as u64, &radii(study), study.pick(200, 20), scenario.seed)
+                    .map_err(|e| ReproduceError::Other(e.to_string()))?;
+                Ok((n, dt, p))
+            })
+            .collect::<Result<_, ReproduceError>>()?;
+        kilobots.extend(analyses);
+    }
+    let all: Vec<(Option<u64>, &Percolation)> =
+        quenched_runs.iter().map(|(_, p)| (None, p)).chain(kilobots.iter().map(|(_, dt, p)| (Some(*dt), p))).collect();
+    let mut curves = Rows::new(&[
+        "network",
+        "n",
+        "delta_t",
+        "r_int",
+        "eta",
+        "mean_size",
+        "mean_size_se",
+        "largest_fraction",
+        "largest_fraction_se",
+        "mean_degree",
+        "mean_degree_se",
+    ]);
+    let mut thresholds = Rows::new(&["network", "n", "delta_t", "configs", "r_star", "r_star_err", "eta_star"]);
+    let mut sizes_rows = Rows::new(&["network", "n", "delta_t", "s", "count", "p"]);
+    let dt_cell = |dt: Option<u64>| dt.map_or(f64::NAN, |d| d as f64);
+    for &(dt, p) in &all {
+        for q in &p.points {
+            curves.push(vec![
+                network_kind(dt).into(),
+                p.n.into(),
+                dt_cell(dt).into(),
+                q.r_int.into(),
+                q.eta.into(),
+                q.mean_size.mean.into(),
+                q.mean_size.se.into(),
+                q.largest_fraction.mean.into(),
+                q.largest_fraction.se.into(),
+                q.mean_degree.mean.into(),
+                q.mean_degree.se.into(),
+            ]);
+        }
+        let t = &p.threshold;
+        thresholds.push(vec![
+            network_kind(dt).into(),
+            p.n.into(),
+            dt_cell(dt).into(),
+            p.configs.into(),
+            t.r_star.into(),
+            t.r_star_err.into(),
+            t.eta_star.into(),
+        ]);
+        for &(s, c, prob) in &p.cluster_sizes {
+            sizes_rows.push(vec![
+                network_kind(dt).into(),
+                p.n.into(),
+                dt_cell(dt).into(),
+                s.into(),
+                c.into(),
+                prob.into(),
+            ]);
+        }
+    }
+    out.csv("4_percolation", "mean cluster size <S> (largest excluded), S_max/N and <k> against r_int, mean and standard error over configurations (delta_t NaN: quenched)", &curves)?;
+    out.csv(
+        "4_thresholds",
+        "percolation threshold r* (peak of <S>) with its error (grid and bootstrap) and eta* = N r*^2 / R^2",
+        &thresholds,
+    )?;
+    out.csv("4_cluster_sizes", "cluster-size distribution P(s) at each network's threshold", &sizes_rows)?;
+    for n in sizes {
+        let of_n: Vec<(usize, Option<u64>, &Percolation)> =
+            all.iter().enumerate().filter(|(_, (_, p))| p.n as u64 == n).map(|(i, &(dt, p))| (i, dt, p)).collect();
+        let colour = |dt: Option<u64>| match dt {
+            None => level_colour("quenched"),
+            Some(d) => dt_colour(DELTA_T.iter().position(|&x| x == d).unwrap_or(0)),
+        };
+        let label = |dt: Option<u64>, p: &Percolation| {
+            format!("{} (r* = {:.2} +- {:.2} cm)", network_name(dt), p.threshold.r_star, p.threshold.r_star_err)
+        };
+        let mut s_series = Vec::new();
+        let mut m_series = Vec::new();
+        let mut p_series = Vec::new();
+        for &(_, dt, p) in &of_n {
+            s_series.push(
+                Series::new(
+                    label(dt, p),
+                    colour(dt),
+                    p.points.iter().map(|q| (q.r_int, q.mean_size.mean, q.mean_size.se)).collect(),
+                )
+                .with_style(Style::Line),
+            );
+            m_series.push(
+                Series::new(
+                    network_name(dt),
+                    colour(dt),
+                    p.points.iter().map(|q| (q.r_int, q.largest_fraction.mean, q.largest_fraction.se)).collect(),
+                )
+                .with_style(Style::Line),
+            );
+            let pts = p.cluster_sizes.iter().map(|&(s, _, prob)| ((s as f64).log10(), prob.log10(), 0.0)).collect();
+            p_series.push(Series::new(network_name(dt), colour(dt), pts).with_style(Style::Points));
+        }
+        // The continuum law P(s) ~ s^(-187/91), through the quenched P(1).
+        if let Some(&(_, _, p)) = of_n.iter().find(|(_, dt, _)| dt.is_none()) {
+            let p1 = p.cluster_sizes.iter().find(|c| c.0 == 1).map_or(1.0, |c| c.2);
+            let s_max = p.cluster_sizes.iter().map(|c| c.0).max().unwrap_or(1).max(2) as f64;
+            let law = (0..=20)
+                .map(|i| {
+                    let ls = s_max.log10() * i as f64 / 20.0;
+                    (ls, p1.log10() - 187.0 / 91.0 * ls, 0.0)
+                })
+                .collect();
+            p_series.push(Series::new("s^(-187/91)", (0, 0, 0), law).with_style(Style::Dashed));
+        }
+        let r = (n as f64 / (std::f64::consts::PI * study_density())).sqrt();
+        out.figure(
+            &format!("4_mean_size_n{n}"),
+            &format!("N = {n} in R = {r:.1} cm (n = 0.028 per cm^2): mean cluster size <S> against r_int, quenched and emulated robots integrated over delta_t = 0, 400, 800 loops; bars one standard error; the peak is r*"),
+            &figure(&format!("Mean cluster size, N = {n}"), "interaction radius r_int (cm)", "<S> (largest cluster excluded)", s_series),
+        )?;
+        out.figure(
+            &format!("4_largest_n{n}"),
+            &format!("N = {n}: largest cluster S_max / N against r_int for the same networks"),
+            &figure(&format!("Largest cluster, N = {n}"), "interaction radius r_int (cm)", "S_max / N", m_series),
+        )?;
+        out.figure(
+            &format!("4_cluster_sizes_n{n}"),
+            &format!("N = {n}: cluster-size distribution P(s) at each threshold (log-log) against the 2D percolation law s^(-187/91) (dashed)"),
+            &figure(&format!("Cluster sizes at r*, N = {n}"), "log10 cluster size s", "log10 P(s)", p_series),
+        )?;
+    }
+    Ok(Thresholds { quenched: quenched_runs, kilobots })
+}
+
+/// Section 8: finite-size scaling of the quenched threshold and degrees.
+pub(crate) fn scaling_and_degrees(out: &mut Out, study: Study, t: &Thresholds) -> Result<(), ReproduceError> {
+    let sizes = [35u64, 70, 140, 280, 492];
+    let mut analyses: Vec<(u64, Percolation)> = sizes
+        .par_iter()
+        .filter(|n| t.quenched.iter().all(|(m, _)| m != *n))
+        .map(|&n| {
+            let arena =
+                Arena::with_density(n, study_density(), 3.3).map_err(|e| ReproduceError::Other(e.to_string()))?;
+            Ok((n, quenched(study, n, arena)?))
+        })
+        .collect::<Result<_, ReproduceError>>()?;
+    analyses.extend(t.quenched.iter().cloned());
+    analyses.sort_by_key(|(n, _)| *n);
+    let fit = fit_power_law(&analyses.iter().map(|(n, p)| (*n as f64, p.threshold.r_star.powi(2))).collect::<Vec<_>>());
+    let mut rows = Rows::new(&["n", "radius", "r_star", "r_star_err", "eta_star"]);
+    let mut pts = Vec::new();
+    for (n, p) in &analyses {
+        let th = &p.threshold;
+        rows.push(vec![(*n).into(), p.radius.into(), th.r_star.into(), th.r_star_err.into(), th.eta_star.into()]);
+        let ln10 = std::f64::consts::LN_10;
+        pts.push(((*n as f64).log10(), (th.r_star * th.r_star).log10(), 2.0 * th.r_star_err / (th.r_star * ln10)));
+    }
+    out.csv(
+        "8_scaling",
+        &format!(
+            "quenched threshold r* against N at n = 0.028 per cm^2; fit r*^2 ~ N^b with b = {:.3} +- {:.3}",
+            fit.exponent, fit.exponent_err
+        ),
+        &rows,
+    )?;
+    let line = pts.iter().map(|&(x, _, _)| (x, fit.prefactor.log10() + fit.exponent * x, 0.0)).collect();
+    out.figure(
+        "8_scaling",
+        &format!("finite-size scaling of the quenched threshold: log r*^2 against log N (bars one standard error), fit r*^2 ~ N^{:.3} (+- {:.3})", fit.exponent, fit.exponent_err),
+        &figure(
+            "Finite-size scaling of r*",
+            "log10 N",
+            "log10 r*^2 (cm^2)",
+            vec![
+                Series::new("quenched", level_colour("quenched"), pts).with_style(Style::Points),
+                Series::new(format!("fit, exponent {:.3}", fit.exponent), (0, 0, 0), line).with_style(Style::Line),
+            ],
+        ),
+    )?;
+    let mut rows = Rows::new(&["n", "k", "count", "p"]);
+    let mut series = Vec::new();
+    for (i, (n, p)) in t.quenched.iter().enumerate() {
+        for &(k, c, prob) in &p.degrees {
+            rows.push(vec![(*n).into(), k.into(), c.into(), prob.into()]);
+        }
+        let pts = p.degrees.iter().map(|&(k, _, prob)| (k as f64, prob, 0.0)).collect();
+        series.push(Series::new(
+            format!("N = {n}, r* = {:.2} cm", p.threshold.r_star),
+            lighten(level_colour("quenched"), 0.4 * i as f64),
+            pts,
+        ));
+    }
+    out.csv("8_degrees", "degree distribution P(k) of quenched configurations at the threshold r*", &rows)?;
+    out.figure(
+        "8_degrees",
+        "degree distribution P(k) of quenched configurations at their threshold r*, N = 35 and N = 492",
+        &figure("Degrees at the threshold", "degree k", "P(k)", series),
+    )?;
+    let mut rows = Rows::new(&["network", "n", "delta_t", "r_int", "mean_degree", "mean_degree_se", "bulk_estimate"]);
+    let mut series = Vec::new();
+    let density = study_density();
+    let of35 = t.quenched.iter().filter(|(n, _)| *n == 35).map(|(_, p)| (None, p));
+    let kb35 = t.kilobots.iter().filter(|(n, _, _)| *n == 35).map(|(_, dt, p)| (Some(*dt), p));
+    for (i, (dt, p)) in of35.chain(kb35).enumerate() {
+        for q in &p.points {
+            let bulk = density * std::f64::consts::PI * q.r_int * q.r_int;
+            rows.push(vec![
+                network_kind(dt).into(),
+                p.n.into(),
+                dt.map_or(f64::NAN, |d| d as f64).into(),
+                q.r_int.into(),
+                q.mean_degree.mean.into(),
+                q.mean_degree.se.into(),
+                bulk.into(),
+            ]);
+        }
+        let colour = if dt.is_none() { level_colour("quenched") } else { dt_colour(i - 1) };
+        series.push(
+            Series::new(
+                network_name(dt),
+                colour,
+                p.points.iter().map(|q| (q.r_int, q.mean_degree.mean, q.mean_degree.se)).collect(),
+            )
+            .with_style(Style::Line),
+        );
+    }
+    let bulk = radii(study).iter().map(|&r| (r, density * std::f64::consts::PI * r * r, 0.0)).collect();
+    series.push(Series::new("n pi r_int^2 (no wall, no hard core)", (0, 0, 0), bulk).with_style(Style::Dashed));
+    out.csv(
+        "8_mean_degree",
+        "mean degree <k> against r_int for N = 35 (quenched and emulated), with the bulk estimate n pi r^2",
+        &rows,
+    )?;
+    out.figure(
+        "8_mean_degree",
+        "N = 35: mean degree <k> against r_int, quenched and emulated contact networks; dashed the bulk estimate n pi r_int^2 (the wall lowers <k>, time integration raises it)",
+        &figure("Mean degree, N = 35", "interaction radius r_int (cm)", "<k>", series),
+    )?;
+    Ok(())
+}
