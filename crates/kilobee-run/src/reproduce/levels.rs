@@ -105,10 +105,12 @@ pub(crate) fn levels_vs_lambda(out: &mut Out, runs: &LevelRuns) -> Result<(), Re
                 runs.select(discovery, level)
                     .map(|r| {
                         let a = &r.sim.analysis;
+                        // Levels side by side so their bars do not hide each other.
+                        let x = r.lambda + 0.008 * (l as f64 - 1.0);
                         if j == 3 {
-                            (r.lambda, a.consensus.mean, a.consensus.std)
+                            (x, a.consensus.mean, a.consensus.std)
                         } else {
-                            (r.lambda, a.stationary.mean[j], a.stationary.std[j])
+                            (x, a.stationary.mean[j], a.stationary.std[j])
                         }
                     })
                     .collect()

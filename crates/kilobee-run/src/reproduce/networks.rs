@@ -60,6 +60,33 @@ fn dt_colour(i: usize) -> kilobee_plot::Colour {
     lighten(state_colour(3), 0.25 * i as f64)
 }
 
+/// `P(s)` averaged over logarithmic bins `[2^(i/2), 2^((i+1)/2))` (per unit
+/// of s, at the bins' geometric centres): the tail of single counts becomes
+/// readable on a log-log plot. Empty bins are left out.
+fn log_binned(sizes: &[(usize, u64, f64)]) -> Vec<(f64, f64)> {
+    let edge = |i: usize| 2f64.powf(i as f64 / 2.0);
+    let mut out = Vec::new();
+    let mut i = 0;
+    let mut k = 0;
+    while k < sizes.len() {
+        let (lo, hi) = (edge(i), edge(i + 1));
+        // Whole numbers s with lo <= s < hi.
+        let width = (hi.ceil() - lo.ceil()).max(0.0);
+        let mut sum = 0.0;
+        while k < sizes.len() && (sizes[k].0 as f64) < hi {
+            sum += sizes[k].2;
+            k += 1;
+        }
+        if width > 0.0 && sum > 0.0 {
+            // A bin of one whole number sits on it, a wider one at its geometric centre.
+            let centre = if width == 1.0 { lo.ceil() } else { (lo * hi).sqrt() };
+            out.push((centre, sum / width));
+        }
+        i += 1;
+    }
+    out
+}
+
 /// Section 4.
 pub(crate) fn percolation(out: &mut Out, study: Study) -> Result<Thresholds, ReproduceError> {
     let sizes = [35u64, 492];
@@ -187,7 +214,8 @@ pub(crate) fn percolation(out: &mut Out, study: Study) -> Result<Thresholds, Rep
                 )
                 .with_style(Style::Line),
             );
-            let pts = p.cluster_sizes.iter().map(|&(s, _, prob)| ((s as f64).log10(), prob.log10(), 0.0)).collect();
+            let pts =
+                log_binned(&p.cluster_sizes).into_iter().map(|(s, prob)| (s.log10(), prob.log10(), 0.0)).collect();
             p_series.push(Series::new(network_name(dt), colour(dt), pts).with_style(Style::Points));
         }
         // The continuum law P(s) ~ s^(-187/91), through the quenched P(1).
@@ -215,7 +243,7 @@ pub(crate) fn percolation(out: &mut Out, study: Study) -> Result<Thresholds, Rep
         )?;
         out.figure(
             &format!("4_cluster_sizes_n{n}"),
-            &format!("N = {n}: cluster-size distribution P(s) at each threshold (log-log) against the 2D percolation law s^(-187/91) (dashed)"),
+            &format!("N = {n}: cluster-size distribution P(s) at each threshold (log-log, averaged over bins of width 2^(1/2); raw counts in the CSV) against the 2D percolation law s^(-187/91) (dashed)"),
             &figure(&format!("Cluster sizes at r*, N = {n}"), "log10 cluster size s", "log10 P(s)", p_series),
         )?;
     }
@@ -327,4 +355,24 @@ pub(crate) fn scaling_and_degrees(out: &mut Out, study: Study, t: &Thresholds) -
         &figure("Mean degree, N = 35", "interaction radius r_int (cm)", "<k>", series),
     )?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn log_bins_average_per_unit_size() {
+        // P(s) = 1/11 for s = 1..11, which fills the bins up to 2^(7/2) = 11.3 exactly.
+        let sizes: Vec<(usize, u64, f64)> = (1..=11).map(|s| (s, 1, 1.0 / 11.0)).collect();
+        let bins = log_binned(&sizes);
+        assert!(bins.iter().all(|&(_, p)| (p - 1.0 / 11.0).abs() < 1e-12), "{bins:?}");
+        // [1.41, 2) holds no whole number and is skipped; centres increase.
+        assert_eq!(bins.len(), 6);
+        assert!(bins.windows(2).all(|w| w[0].0 < w[1].0));
+        // A lone count in a wide bin is spread over its width: s = 9 alone in [8, 11.3).
+        let lone = log_binned(&[(9, 1, 1.0)]);
+        assert_eq!(lone.len(), 1);
+        assert!((lone[0].1 - 0.25).abs() < 1e-12, "{lone:?}");
+    }
 }
