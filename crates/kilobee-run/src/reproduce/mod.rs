@@ -506,9 +506,12 @@ pub fn reproduce(dir: &Path, study: Study, progress: &dyn Fn(&str)) -> Result<Re
         runs = Some(levels::run_levels(study)?);
         levels::levels_vs_lambda(out, runs.as_ref().expect("just run"))
     })?;
-    step(&mut out, 1, "Emulated robots: fractions over time and stationary distributions", &mut |out| {
-        dynamics::kilobot_dynamics(out, runs.as_ref().expect("run in section 3"))
-    })?;
+    step(
+        &mut out,
+        1,
+        "Emulated robots: fractions over time and stationary distributions (runs timed in 3)",
+        &mut |out| dynamics::kilobot_dynamics(out, runs.as_ref().expect("run in section 3")),
+    )?;
     step(&mut out, 2, "Well-mixed runs against the ODE; phase diagrams; lambda* against pi", &mut |out| {
         dynamics::well_mixed_and_mean_field(out, study)
     })?;
@@ -525,7 +528,9 @@ pub fn reproduce(dir: &Path, study: Study, progress: &dyn Fn(&str)) -> Result<Re
         Ok(())
     })?;
     // Section 7 reads the emulated runs of section 6 (whose time it shares).
-    step(&mut out, 7, "Distinct robots detected per window", &mut |out| space::detections(out, &over_n))?;
+    step(&mut out, 7, "Distinct robots detected per window (runs timed in 6)", &mut |out| {
+        space::detections(out, &over_n)
+    })?;
     step(&mut out, 8, "Scaling, degrees, JSD, outcomes, initial conditions", &mut |out| {
         networks::scaling_and_degrees(out, study, &thresholds)?;
         levels::divergence_and_outcomes(out, runs.as_ref().expect("run in section 3"))?;
