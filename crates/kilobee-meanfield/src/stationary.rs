@@ -113,8 +113,14 @@ fn generic_point(model: &Model) -> Vec<f64> {
             hi = x;
         }
         let newton = x - h / dh;
-        let next = if newton > lo && newton < hi && newton.is_finite() { newton } else { 0.5 * (lo + hi) };
-        if (next - x).abs() <= 2.0 * f64::EPSILON * x.abs() || hi - lo <= 2.0 * f64::EPSILON * hi {
+        let inside = newton > lo && newton < hi && newton.is_finite();
+        // Next to a pole h ~ 1/den and h' ~ 1/den^2, so Newton's step is tiny
+        // although h is far from 0: a tiny step only means convergence when h
+        // is small too; otherwise bisect away from the pole.
+        let tiny = (newton - x).abs() <= 2.0 * f64::EPSILON * x.abs();
+        let converged = inside && tiny && h.abs() <= 1e-9;
+        let next = if inside && (!tiny || converged) { newton } else { 0.5 * (lo + hi) };
+        if converged || hi - lo <= 2.0 * f64::EPSILON * hi {
             x = next;
             break;
         }
@@ -187,6 +193,43 @@ mod tests {
         assert_eq!(a.len(), b.len());
         for (x, y) in a.iter().zip(b) {
             assert!((x - y).abs() <= tol, "{a:?} vs {b:?}");
+        }
+    }
+
+    /// `max_j |df_j/dt|` at `f`: zero at a stationary point.
+    fn residual(m: &Model, f: &[f64]) -> f64 {
+        let (lambda, f0) = (m.lambda(), f[0]);
+        m.sites()
+            .iter()
+            .enumerate()
+            .map(|(j, s)| (f0 * ((1.0 - lambda) * s.discovery + lambda * f[j + 1]) - f[j + 1] / s.quality).abs())
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn newton_next_to_a_pole_does_not_stop_there() {
+        // Newton's third step lands on the pole r_2 / lambda, where its step is
+        // tiny although h is -6e14; this once returned f_0 = r_2 / lambda.
+        let m = model(&[8.0, 10.0], &[0.16, 0.16], 332.0 / 512.0);
+        let s = stationary(&m);
+        assert!(residual(&m, &s.f) < 1e-12, "{s:?}");
+        assert!((s.f[0] - 0.1362).abs() < 1e-3 && s.consensus > 0.2, "{s:?}");
+    }
+
+    #[test]
+    fn every_point_of_the_study_planes_is_stationary() {
+        // The grids of `kilobee reproduce` (crossover curves and phase planes).
+        for q1 in [2.0, 4.0, 6.0, 7.0, 8.0, 9.0] {
+            for i in 0..=100 {
+                let pi = 0.005 * i as f64;
+                for (a, b) in [(pi, pi), (2.0 * pi / 1.5, pi / 1.5)] {
+                    for l in 0..512 {
+                        let m = model(&[q1, 10.0], &[a, b], l as f64 / 512.0);
+                        let s = stationary(&m);
+                        assert!(residual(&m, &s.f) < 1e-10, "q1 {q1} pi ({a}, {b}) lambda {l}/512: {s:?}");
+                    }
+                }
+            }
         }
     }
 
