@@ -136,6 +136,31 @@ impl Figure {
         Ok(((x0 - pad(x0, x1), x1 + pad(x0, x1)), (y0 - pad(y0, y1), y1 + pad(y0, y1))))
     }
 
+    /// The corner whose box (a third of the width, a legend's height) covers
+    /// the fewest points: the legend goes there (upper left on ties).
+    fn emptiest_corner(&self, ((x0, x1), (y0, y1)): ((f64, f64), (f64, f64))) -> SeriesLabelPosition {
+        let height = (0.06 * (self.series.len() as f64 + 1.0)).min(0.9);
+        let (w, h) = ((x1 - x0) / 3.0, (y1 - y0) * height);
+        let count = |left: bool, upper: bool| {
+            let xs = if left { (x0, x0 + w) } else { (x1 - w, x1) };
+            let ys = if upper { (y1 - h, y1) } else { (y0, y0 + h) };
+            self.series
+                .iter()
+                .flat_map(|s| &s.points)
+                .filter(|p| p.0 >= xs.0 && p.0 <= xs.1 && p.1 >= ys.0 && p.1 <= ys.1)
+                .count()
+        };
+        [
+            (SeriesLabelPosition::UpperLeft, count(true, true)),
+            (SeriesLabelPosition::UpperRight, count(false, true)),
+            (SeriesLabelPosition::LowerRight, count(false, false)),
+            (SeriesLabelPosition::LowerLeft, count(true, false)),
+        ]
+        .into_iter()
+        .min_by_key(|c| c.1)
+        .map_or(SeriesLabelPosition::UpperLeft, |c| c.0)
+    }
+
     fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, plotters::coord::Shift>) -> Result<(), String>
     where
         DB::ErrorType: 'static,
@@ -169,9 +194,10 @@ impl Figure {
                 )
                 .map_err(|e| e.to_string())?;
         }
+        let corner = self.emptiest_corner(((x0, x1), (y0, y1)));
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
+            .position(corner)
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .label_font((FAMILY, 16))
@@ -481,6 +507,22 @@ mod tests {
         if std::env::var_os("KILOBEE_KEEP_PLOT").is_none() {
             std::fs::remove_dir_all(&dir).unwrap();
         }
+    }
+
+    #[test]
+    fn the_legend_avoids_the_data() {
+        let fig = |pts: Vec<(f64, f64, f64)>| Figure {
+            title: String::new(),
+            x_label: String::new(),
+            y_label: String::new(),
+            series: vec![Series::new("a", (0, 0, 0), pts)],
+        };
+        let corner = |f: &Figure| format!("{:?}", f.emptiest_corner(f.bounds().unwrap()));
+        // A falling line fills the upper left and lower right.
+        let falling = fig((0..=20).map(|i| (i as f64, 20.0 - i as f64, 0.0)).collect());
+        assert_eq!(corner(&falling), "UpperRight");
+        let rising = fig((0..=20).map(|i| (i as f64, i as f64, 0.0)).collect());
+        assert_eq!(corner(&rising), "UpperLeft");
     }
 
     #[test]
