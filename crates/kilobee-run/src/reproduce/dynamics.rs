@@ -266,10 +266,8 @@ pub(crate) fn well_mixed_and_mean_field(out: &mut Out, study: Study) -> Result<(
                 (c.s, c.crossover.lambda_star().unwrap_or(f64::NAN), 0.0)
             })
             .collect();
-        series.push(
-            Series::new(format!("q_1 = {q}"), lighten(state_colour(1), shade(i, qualities.len())), pts)
-                .with_style(Style::Line),
-        );
+        let colour = Scale::Sequential.colour(i as f64, 0.0, (qualities.len() - 1) as f64);
+        series.push(Series::new(format!("q_1 = {q}"), colour, pts).with_style(Style::Line));
     }
     out.csv(
         "2_crossover_curves",
@@ -278,7 +276,7 @@ pub(crate) fn well_mixed_and_mean_field(out: &mut Out, study: Study) -> Result<(
     )?;
     out.figure(
         "2_crossover_curves",
-        "mean field: the crossover lambda* against pi_1 = pi_2 for q_1 = 2..9 and q_2 = 10 (darker: smaller q_1); above a curve the swarm reaches strong consensus",
+        "mean field: the crossover lambda* against pi_1 = pi_2 for q_1 = 2..9 and q_2 = 10; above a curve the swarm reaches strong consensus; for q_1 = 2 and 4 it is strong at every lambda once pi > 0 (regime always-strong in the CSV), so only their pi = 0 point lambda* = r_2 = 0.1 is drawn",
         &figure("Crossover lambda* against discovery", "pi_1 = pi_2", "lambda*", series),
     )?;
     Ok(())
