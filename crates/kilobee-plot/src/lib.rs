@@ -1,4 +1,4 @@
-//! Figures of kilobee: line plots with error bars, written as SVG and PNG.
+//! Figures of kilobee: line plots with error bars and heat maps, written as SVG and PNG.
 //!
 //! Text is drawn with DejaVu Sans compiled into the binary (registered with
 //! plotters' `ab_glyph` backend), so figures need no system fonts.
