@@ -3,11 +3,11 @@
 
 use kilobee_meanfield::phase::{Family, crossover_curve, grid, linspace};
 use kilobee_meanfield::{Dopri5, integrate};
-use kilobee_model::Model;
+use kilobee_model::Dance;
 use kilobee_plot::{Heatmap, Scale, Series, Style, lighten, state_colour};
 
 use super::levels::LevelRuns;
-use super::{DISCOVERY, Out, ReproduceError, Rows, Study, figure, shade, simulate_all};
+use super::{DISCOVERY, Out, ReproduceError, Rows, Study, figure, shade, simulate_all, study_model};
 
 /// Lambda values shown over time.
 const SHOWN: [f64; 4] = [0.0, 0.3, 0.6, 0.9];
@@ -111,16 +111,6 @@ pub(crate) fn kilobot_dynamics(out: &mut Out, runs: &LevelRuns) -> Result<(), Re
     Ok(())
 }
 
-fn study_model(discovery: &str, lambda: f64) -> Model {
-    let (a, b) = if discovery == "asymmetric" { (0.4, 0.2) } else { (0.3, 0.3) };
-    Model::new(
-        vec![kilobee_model::Site::new(7.0, a), kilobee_model::Site::new(10.0, b)],
-        lambda,
-        kilobee_model::Dance::Geometric,
-    )
-    .expect("the study's model")
-}
-
 /// Section 2.
 pub(crate) fn well_mixed_and_mean_field(out: &mut Out, study: Study) -> Result<(), ReproduceError> {
     // Well-mixed realisations against the ODE (geometric dances, as in Galla's equations).
@@ -191,7 +181,7 @@ pub(crate) fn well_mixed_and_mean_field(out: &mut Out, study: Study) -> Result<(
             (Family::symmetric(2), 0.5, "pi_1 = pi_2")
         };
         let s = linspace(0.0, s_max, cells);
-        let model = study_model(discovery, 0.6);
+        let model = study_model(discovery, 0.6, Dance::Geometric);
         let points = grid(&model, &family, &s, &lambdas).map_err(|e| ReproduceError::Other(e.to_string()))?;
         let mut rows = Rows::new(&["s", "pi_1", "pi_2", "lambda", "f_0", "f_1", "f_2", "q", "stable"]);
         for p in &points {
@@ -247,7 +237,7 @@ pub(crate) fn well_mixed_and_mean_field(out: &mut Out, study: Study) -> Result<(
     // lambda* against pi for several q_1 (q_2 = 10), symmetric discovery.
     let qualities = [2.0, 4.0, 6.0, 7.0, 8.0, 9.0];
     let s = linspace(0.0, 0.5, study.pick(101, 26));
-    let model = study_model("symmetric", 0.6);
+    let model = study_model("symmetric", 0.6, Dance::Geometric);
     let curve = crossover_curve(&model, 1, &qualities, &Family::symmetric(2), &s)
         .map_err(|e| ReproduceError::Other(e.to_string()))?;
     let mut rows = Rows::new(&["q_1", "pi", "lambda_star", "regime"]);

@@ -68,14 +68,7 @@ pub(crate) fn run_levels(study: Study) -> Result<LevelRuns, ReproduceError> {
 }
 
 fn mean_field(discovery: &str, lambda: f64) -> kilobee_meanfield::stationary::Stationary {
-    let (a, b) = if discovery == "asymmetric" { (0.4, 0.2) } else { (0.3, 0.3) };
-    let model = kilobee_model::Model::new(
-        vec![kilobee_model::Site::new(7.0, a), kilobee_model::Site::new(10.0, b)],
-        lambda,
-        kilobee_model::Dance::Fixed,
-    )
-    .expect("the study's model");
-    stationary(&model)
+    stationary(&super::study_model(discovery, lambda, kilobee_model::Dance::Fixed))
 }
 
 /// Section 3: `3_levels_vs_lambda.csv` and its figures.

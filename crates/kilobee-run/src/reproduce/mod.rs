@@ -150,10 +150,22 @@ pub(crate) fn int(x: u64) -> toml::Value {
     toml::Value::Integer(x as i64)
 }
 
+/// `(pi_1, pi_2)` of a discovery scenario of the study.
+pub(crate) fn discovery(scenario: &str) -> (f64, f64) {
+    if scenario == "asymmetric" { (0.4, 0.2) } else { (0.3, 0.3) }
+}
+
 /// The edits that make a scenario asymmetric (or keep it symmetric).
 pub(crate) fn discovery_edits(scenario: &str) -> Vec<(&'static str, toml::Value)> {
-    let (a, b) = if scenario == "asymmetric" { (0.4, 0.2) } else { (0.3, 0.3) };
+    let (a, b) = discovery(scenario);
     vec![("model.sites.0.discovery", f(a)), ("model.sites.1.discovery", f(b))]
+}
+
+/// The study's model (q_1 = 7, q_2 = 10) for a discovery scenario.
+pub(crate) fn study_model(scenario: &str, lambda: f64, dance: kilobee_model::Dance) -> kilobee_model::Model {
+    let (a, b) = discovery(scenario);
+    let sites = vec![kilobee_model::Site::new(7.0, a), kilobee_model::Site::new(10.0, b)];
+    kilobee_model::Model::new(sites, lambda, dance).expect("the study's model")
 }
 
 /// The study's initial proportions at any N: 3/7 dancing for each site, the

@@ -2,7 +2,7 @@
 //! (f_2 and Q against N, r_int and eta / eta*) and 7 (robots detected).
 
 use kilobee_meanfield::stationary::stationary;
-use kilobee_model::{Dance, Model, Site};
+use kilobee_model::{Dance, Model};
 use kilobee_plot::{Series, Style, lighten, state_colour};
 use kilobee_space::Arena;
 use rayon::prelude::*;
@@ -19,7 +19,7 @@ fn radii(study: Study) -> Vec<f64> {
 }
 
 fn symmetric_model(lambda: f64) -> Model {
-    Model::new(vec![Site::new(7.0, 0.3), Site::new(10.0, 0.3)], lambda, Dance::Fixed).expect("the study's model")
+    super::study_model("symmetric", lambda, Dance::Fixed)
 }
 
 /// Section 5.
