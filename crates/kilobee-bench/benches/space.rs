@@ -2,8 +2,8 @@
 
 use divan::{Bencher, black_box};
 use kilobee_network::{candidate_edges, sweep};
+use kilobee_random::stream;
 use kilobee_space::Arena;
-use kilobee_swarm::stream;
 
 fn main() {
     divan::main();

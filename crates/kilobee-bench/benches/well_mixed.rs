@@ -2,8 +2,9 @@
 
 use divan::{Bencher, black_box};
 use kilobee_model::{Dance, Model, Site, Swarm};
+use kilobee_random::stream;
+use kilobee_swarm::Engine;
 use kilobee_swarm::well_mixed::{Agents, Counts};
-use kilobee_swarm::{Engine, stream};
 
 fn main() {
     divan::main();

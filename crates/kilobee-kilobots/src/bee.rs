@@ -12,7 +12,7 @@
 use std::sync::Arc;
 
 use kilobee_model::{Dance, Model};
-use rand::Rng;
+use kilobee_random::uniform;
 
 use crate::controller::{Controller, Kilo, Led, Message, Motion};
 use crate::params::Params;
@@ -63,12 +63,6 @@ pub struct Bee {
     heard: Vec<(u32, u8)>,
     /// Boxed: read once a window, so the per-loop state stays small.
     last: Option<Box<Detection>>,
-}
-
-const U53: f64 = 1.0 / 9_007_199_254_740_992.0;
-
-fn uniform<R: Rng + ?Sized>(rng: &mut R) -> f64 {
-    (rng.next_u64() >> 11) as f64 * U53
 }
 
 impl Bee {

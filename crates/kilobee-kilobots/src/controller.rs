@@ -2,7 +2,7 @@
 //! its motors and LED, and messages with a distance estimate — never positions
 //! (kilolib's `setup`, `loop`, `message_tx`, `message_rx`).
 
-use kilobee_swarm::stream::StreamRng;
+use kilobee_random::stream::StreamRng;
 
 /// The calibrated motor settings of a Kilobot: both motors, one, or none.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]

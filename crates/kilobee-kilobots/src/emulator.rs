@@ -5,7 +5,7 @@
 //! 3. the medium: due senders' `message_tx`, then every `message_rx`;
 //! 4. the loop counter advances.
 
-use kilobee_swarm::stream::StreamRng;
+use kilobee_random::stream::StreamRng;
 
 use crate::controller::{Controller, Kilo, Led};
 use crate::medium::Medium;

@@ -8,8 +8,8 @@
 //! were sent (senders by id; receivers in the cell list's order, which depends
 //! only on the state).
 
-use kilobee_swarm::stream::StreamRng;
-use rand::{Rng, RngExt};
+use kilobee_random::stream::StreamRng;
+use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
 
 use crate::controller::Message;
@@ -85,7 +85,7 @@ impl Medium {
             }
         });
         for &(j, d2) in &receivers {
-            let u = (self.rng.next_u64() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0);
+            let u = kilobee_random::uniform(&mut self.rng);
             if u >= self.success {
                 continue;
             }

@@ -3,8 +3,8 @@
 //! random stream of `(seed, replicate)`.
 
 use kilobee_model::{Model, ParamError, Swarm};
+use kilobee_random::stream::{self, StreamRng};
 use kilobee_space::{Arena, PlacementError, Point};
-use kilobee_swarm::stream::{self, StreamRng};
 use rand::{Rng, RngExt};
 use rand_distr::{Distribution, StandardNormal};
 use thiserror::Error;

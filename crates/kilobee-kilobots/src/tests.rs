@@ -1,8 +1,8 @@
 //! The emulator against its parameters and against the well-mixed limit.
 
 use kilobee_model::{Dance, Model, Site, Swarm};
+use kilobee_random::stream;
 use kilobee_space::Arena;
-use kilobee_swarm::stream;
 
 use crate::controller::{Controller, Kilo, Message, Motion};
 use crate::emulator::Emulator;
@@ -163,72 +163,6 @@ fn messages_arrive_at_the_success_rate_and_never_beyond_range() {
         e.step();
     }
     assert!(e.controllers().iter().all(|c| (c.max_distance - 6.0).abs() < 1e-12 && c.received == c.sent));
-}
-
-/// Stationary mean of f_2 over windows `transient..windows` of each replicate,
-/// with its standard error over replicates.
-fn stationary_f2(mut window_counts: impl FnMut(u64) -> Vec<f64>, reps: u64) -> (f64, f64) {
-    let means: Vec<f64> = (0..reps)
-        .map(|r| {
-            let v = window_counts(r);
-            v.iter().sum::<f64>() / v.len() as f64
-        })
-        .collect();
-    let m = means.iter().sum::<f64>() / reps as f64;
-    let var = means.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (reps - 1) as f64;
-    (m, (var / reps as f64).sqrt())
-}
-
-#[test]
-fn all_hearing_all_is_the_self_excluded_well_mixed_swarm() {
-    // Range over the whole arena, every message received, no distance filter:
-    // an uncommitted robot hears all N - 1 others each window, so its f_j is
-    // n_j / (N - 1) — exactly the quenched engine on a complete graph (the
-    // well-mixed rule up to self-exclusion). Same law: tolerance 5 combined
-    // standard errors.
-    let model = Model::new(vec![Site::new(7.0, 0.3), Site::new(10.0, 0.3)], 0.6, Dance::Fixed).unwrap();
-    let swarm = Swarm::new(35, vec![5, 15, 15], 2).unwrap();
-    let arena = Arena::new(20.0, 3.3).unwrap();
-    let mut params = Params::default();
-    params.ir.range = 100.0;
-    params.ir.success = 1.0;
-    params.decision.max_distance = 1000.0;
-    params.decision.window = 200; // 4 broadcasts per robot per window suffice with success 1
-    let (windows, transient, reps) = (160u64, 30u64, 40u64);
-    let (bee, se_bee) = stationary_f2(
-        |r| {
-            let mut e = swarm::bees(&model, &swarm, &arena, None, &params, 9, r).unwrap();
-            let mut f2 = Vec::new();
-            for l in 0..=windows * params.decision.window {
-                e.step();
-                if l % params.decision.window == 0 && l / params.decision.window >= transient {
-                    f2.push(e.controllers().iter().filter(|b| b.observed_state() == 2).count() as f64 / 35.0);
-                }
-            }
-            f2
-        },
-        reps,
-    );
-    use kilobee_swarm::Engine;
-    let (quenched, se_q) = stationary_f2(
-        |r| {
-            let all: Vec<(u32, u32)> = (0..35u32).flat_map(|i| (i + 1..35).map(move |j| (i, j))).collect();
-            let mut e =
-                kilobee_swarm::quenched::Quenched::new(&model, &swarm, kilobee_space::Csr::from_edges(35, &all));
-            let mut rng = stream::rng(9, r, 0);
-            let mut f2 = Vec::new();
-            for t in 0..windows {
-                e.step(&mut rng);
-                if t + 1 >= transient {
-                    f2.push(e.counts()[2] as f64 / 35.0);
-                }
-            }
-            f2
-        },
-        200,
-    );
-    let tol = 5.0 * (se_bee * se_bee + se_q * se_q).sqrt();
-    assert!((bee - quenched).abs() < tol, "emulated {bee} vs quenched complete graph {quenched} (tol {tol})");
 }
 
 #[test]

@@ -99,7 +99,7 @@ impl Controller for WalkController {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use kilobee_swarm::stream;
+    use kilobee_random::stream;
 
     #[test]
     fn straight_runs_are_exponential_and_turns_fixed() {

@@ -41,6 +41,19 @@ impl Moments {
     pub fn std(&self) -> f64 {
         if self.count < 2 { 0.0 } else { (self.m2 / (self.count - 1) as f64).sqrt() }
     }
+
+    /// Standard error of the mean, `std / sqrt(count)`; `None` with fewer than
+    /// two samples.
+    pub fn sem(&self) -> Option<f64> {
+        (self.count >= 2).then(|| self.std() / (self.count as f64).sqrt())
+    }
+
+    /// The moments of `values`.
+    pub fn of(values: impl IntoIterator<Item = f64>) -> Self {
+        let mut m = Moments::default();
+        values.into_iter().for_each(|x| m.push(x));
+        m
+    }
 }
 
 /// Stationary statistics of one or more replicates of a `k`-site run.
@@ -135,14 +148,12 @@ impl StationaryStats {
     /// replicate time averages: `std(replicate means) / sqrt(replicates)`.
     /// `None` with fewer than two replicates.
     pub fn sem(&self) -> Option<Vec<f64>> {
-        let r = self.replicates();
-        (r >= 2).then(|| self.replicate_means.iter().map(|m| m.std() / (r as f64).sqrt()).collect())
+        self.replicate_means.iter().map(Moments::sem).collect()
     }
 
     /// Standard error of the stationary mean of `Q` (see [`StationaryStats::sem`]).
     pub fn consensus_sem(&self) -> Option<f64> {
-        let r = self.replicates();
-        (r >= 2).then(|| self.replicate_consensus.std() / (r as f64).sqrt())
+        self.replicate_consensus.sem()
     }
 
     /// Frequency of each outcome class, in the order of [`Outcome::all`].

@@ -7,8 +7,8 @@
 use std::io::{self, Write};
 
 use kilobee_network::percolation::{Distribution, Percolation, PowerLaw, Source, analyse, fit_power_law};
+use kilobee_random::stream;
 use kilobee_space::{Arena, PlacementError};
-use kilobee_swarm::stream;
 use serde::Serialize;
 
 use crate::output::{OutputDir, push_f64};

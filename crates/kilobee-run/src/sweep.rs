@@ -23,7 +23,7 @@ use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
 use kilobee_model::stats::{Moments, StationaryStats};
-use kilobee_swarm::stream;
+use kilobee_random::stream;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;

@@ -1,9 +1,16 @@
 //! Cross-level agreement: the well-mixed swarm against the mean field, and the
 //! run's output against thread count and a pinned seed.
 
+use kilobee_kilobots::controller::Controller;
+use kilobee_kilobots::params::Params;
 use kilobee_meanfield::stationary;
+use kilobee_model::stats::Moments;
+use kilobee_model::{Dance, Model, Site, Swarm};
+use kilobee_random::stream;
 use kilobee_run::run::{Sinks, run};
 use kilobee_run::{Overrides, Scenario};
+use kilobee_space::Arena;
+use kilobee_swarm::Engine;
 
 fn scenario(
     level: &str,
@@ -219,3 +226,66 @@ fn value_stability_of_a_kilobots_run() {
 }
 
 const KILOBOTS_PINNED: &str = "4,6,0.3,0.1,0.6 | 3.3928571428571423";
+
+/// Stationary mean of f_2 over windows `transient..windows` of each replicate,
+/// with its standard error over replicates.
+fn stationary_f2(mut window_counts: impl FnMut(u64) -> Vec<f64>, reps: u64) -> (f64, f64) {
+    let mut means = Moments::default();
+    for r in 0..reps {
+        let mut one = Moments::default();
+        window_counts(r).into_iter().for_each(|x| one.push(x));
+        means.push(one.mean);
+    }
+    (means.mean, means.sem())
+}
+
+#[test]
+fn all_hearing_all_is_the_self_excluded_well_mixed_swarm() {
+    // Range over the whole arena, every message received, no distance filter:
+    // an uncommitted robot hears all N - 1 others each window, so its f_j is
+    // n_j / (N - 1) — exactly the quenched engine on a complete graph (the
+    // well-mixed rule up to self-exclusion). Same law: tolerance 5 combined
+    // standard errors.
+    let model = Model::new(vec![Site::new(7.0, 0.3), Site::new(10.0, 0.3)], 0.6, Dance::Fixed).unwrap();
+    let swarm = Swarm::new(35, vec![5, 15, 15], 2).unwrap();
+    let arena = Arena::new(20.0, 3.3).unwrap();
+    let mut params = Params::default();
+    params.ir.range = 100.0;
+    params.ir.success = 1.0;
+    params.decision.max_distance = 1000.0;
+    params.decision.window = 200; // 4 broadcasts per robot per window suffice with success 1
+    let (windows, transient, reps) = (160u64, 30u64, 40u64);
+    let (bee, se_bee) = stationary_f2(
+        |r| {
+            let mut e = kilobee_kilobots::swarm::bees(&model, &swarm, &arena, None, &params, 9, r).unwrap();
+            let mut f2 = Vec::new();
+            for l in 0..=windows * params.decision.window {
+                e.step();
+                if l % params.decision.window == 0 && l / params.decision.window >= transient {
+                    f2.push(e.controllers().iter().filter(|b| b.observed_state() == 2).count() as f64 / 35.0);
+                }
+            }
+            f2
+        },
+        reps,
+    );
+    let (quenched, se_q) = stationary_f2(
+        |r| {
+            let all: Vec<(u32, u32)> = (0..35u32).flat_map(|i| (i + 1..35).map(move |j| (i, j))).collect();
+            let mut e =
+                kilobee_swarm::quenched::Quenched::new(&model, &swarm, kilobee_space::Csr::from_edges(35, &all));
+            let mut rng = stream::rng(9, r, 0);
+            let mut f2 = Vec::new();
+            for t in 0..windows {
+                e.step(&mut rng);
+                if t + 1 >= transient {
+                    f2.push(e.counts()[2] as f64 / 35.0);
+                }
+            }
+            f2
+        },
+        200,
+    );
+    let tol = 5.0 * (se_bee * se_bee + se_q * se_q).sqrt();
+    assert!((bee - quenched).abs() < tol, "emulated {bee} vs quenched complete graph {quenched} (tol {tol})");
+}

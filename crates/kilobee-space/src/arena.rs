@@ -1,4 +1,5 @@
 use kilobee_model::ParamError;
+use kilobee_random::uniform;
 use rand::Rng;
 use thiserror::Error;
 
@@ -161,10 +162,6 @@ impl Arena {
         }
         Ok(())
     }
-}
-
-fn uniform<R: Rng + ?Sized>(rng: &mut R) -> f64 {
-    (rng.next_u64() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
 }
 
 #[cfg(test)]

@@ -3,8 +3,8 @@
 //!
 //! - [`Engine`]: the interface every stochastic level implements: current counts
 //!   per state, and one step given a random stream.
-//! - [`stream`]: the one place random streams come from, derived from
-//!   `(seed, task, stream)` with a portable generator (xoshiro256++).
+//! - Random numbers come from `kilobee_random::stream` (shared with the
+//!   emulator), derived from `(seed, task, stream)`.
 //! - [`well_mixed`]: every agent sees the global fractions; per-agent
 //!   ([`well_mixed::Agents`], the readable reference) and aggregated on counts
 //!   ([`well_mixed::Counts`], cost per step independent of N).
@@ -14,7 +14,8 @@
 //!
 //! ```
 //! use kilobee_model::{Dance, Model, Site, Swarm};
-//! use kilobee_swarm::{Engine, stream, well_mixed::Counts};
+//! use kilobee_random::stream;
+//! use kilobee_swarm::{Engine, well_mixed::Counts};
 //!
 //! let model = Model::new(vec![Site::new(7.0, 0.3), Site::new(10.0, 0.3)], 0.6, Dance::Geometric)?;
 //! let swarm = Swarm::new(1_000_000_000, vec![0, 500_000_000, 500_000_000], 2)?;
@@ -29,7 +30,6 @@
 
 mod engine;
 pub mod quenched;
-pub mod stream;
 pub mod well_mixed;
 
 pub use engine::Engine;

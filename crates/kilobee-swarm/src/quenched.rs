@@ -9,7 +9,6 @@ use rand::Rng;
 use crate::Engine;
 
 /// 2^53: uniform draws use the top 53 bits of a u64.
-const SCALE: f64 = 9_007_199_254_740_992.0;
 
 /// One state per agent and a fixed neighbour list.
 ///
@@ -80,7 +79,7 @@ impl Engine for Quenched {
                     *f = c as f64 / deg;
                 }
                 self.model.commit_probabilities(&self.dancing, &mut self.p);
-                let u = (rng.next_u64() >> 11) as f64 / SCALE;
+                let u = kilobee_random::uniform(rng);
                 let mut cumulative = 0.0;
                 let mut chosen = 0u8;
                 for (j, &p) in self.p.iter().enumerate() {
@@ -97,7 +96,7 @@ impl Engine for Quenched {
             } else {
                 match self.model.dance() {
                     Dance::Geometric => {
-                        let u = (rng.next_u64() >> 11) as f64 / SCALE;
+                        let u = kilobee_random::uniform(rng);
                         if u < self.model.stop_rate(s as usize) { 0 } else { s }
                     }
                     Dance::Fixed => {
@@ -117,9 +116,9 @@ impl Engine for Quenched {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::stream;
     use crate::well_mixed::Agents;
     use kilobee_model::Site;
+    use kilobee_random::stream;
     use kilobee_space::Arena;
 
     fn mean_f2<E: Engine>(mut make: impl FnMut(u64) -> E, n: f64, reps: u64, steps: u64, transient: u64) -> (f64, f64) {

@@ -6,7 +6,7 @@ use kilobee_analysis::{Histogram, jensen_shannon};
 use kilobee_meanfield::stationary::stationary;
 use kilobee_model::Outcome;
 use kilobee_plot::{Series, Style, lighten, state_colour};
-use kilobee_swarm::stream;
+use kilobee_random::stream;
 use rand::RngExt;
 
 use super::{

@@ -28,7 +28,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use kilobee_plot::{Colour, Figure, Heatmap, PlotError, Series};
-use kilobee_swarm::stream;
+use kilobee_random::stream;
 use rayon::prelude::*;
 use thiserror::Error;
 

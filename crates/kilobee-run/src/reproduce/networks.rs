@@ -3,8 +3,8 @@
 
 use kilobee_network::percolation::{Percolation, fit_power_law, radius_grid};
 use kilobee_plot::{Series, Style, lighten, state_colour};
+use kilobee_random::stream;
 use kilobee_space::Arena;
-use kilobee_swarm::stream;
 use rayon::prelude::*;
 
 use super::{Out, ReproduceError, Rows, Study, f, figure, int, level_colour};

@@ -10,7 +10,7 @@ use crate::Engine;
 /// [`Dance::Fixed`]); use [`Counts`](super::Counts) beyond.
 pub const MAX_AGENTS: u64 = 1_000_000_000;
 
-/// 2^53: uniform draws use the top 53 bits of a u64, like `random::<f64>()`.
+/// 2^53: draws are `kilobee_random::bits53`, the top 53 bits of a u64.
 const SCALE: f64 = 9_007_199_254_740_992.0;
 
 /// `u < threshold(p)` for a 53-bit `u` has probability `p` (to 2^-53).
@@ -99,7 +99,7 @@ impl Engine for Agents {
         match self.model.dance() {
             Dance::Geometric => {
                 for s in self.site.iter_mut() {
-                    let u = rng.next_u64() >> 11;
+                    let u = kilobee_random::bits53(rng);
                     if *s == 0 {
                         *s = choose(commit, u);
                     } else if u < self.stop[*s as usize] {
@@ -112,7 +112,7 @@ impl Engine for Agents {
                 let quality: Vec<u32> = (1..=self.model.k()).map(|j| self.model.quality(j) as u32).collect();
                 for (s, left) in self.site.iter_mut().zip(self.remaining.iter_mut()) {
                     if *s == 0 {
-                        *s = choose(commit, rng.next_u64() >> 11);
+                        *s = choose(commit, kilobee_random::bits53(rng));
                         if *s != 0 {
                             *left = quality[*s as usize - 1];
                         }

@@ -3,7 +3,8 @@
 use kilobee_model::{Dance, Model, Site, Swarm};
 
 use super::{EngineKind, WellMixed};
-use crate::{Engine, stream};
+use crate::Engine;
+use kilobee_random::stream;
 
 fn model(q: &[f64], pi: &[f64], lambda: f64, dance: Dance) -> Model {
     Model::new(q.iter().zip(pi).map(|(&q, &p)| Site::new(q, p)).collect(), lambda, dance).unwrap()
