@@ -5,7 +5,9 @@
 //!   `B` equal bins of [0, 1] ([`Histogram::uniform`]).
 //! - [`jensen_shannon`]: divergence between two histograms, in nats (0 for
 //!   identical, ln 2 for disjoint).
-//! - [`bootstrap_mean`]: percentile-bootstrap confidence interval of a mean.
+//! - [`bootstrap`] and [`percentile`]: resampling with replacement of any
+//!   statistic, and nearest-rank percentiles of the result ([`bootstrap_mean`]
+//!   puts them together for a mean).
 //!
 //! # Example
 //!
@@ -121,6 +123,44 @@ pub fn jensen_shannon(p: &Histogram, q: &Histogram) -> f64 {
     (0.5 * kl(&p, &m) + 0.5 * kl(&q, &m)).max(0.0)
 }
 
+/// The bootstrap distribution of a statistic of `n` items, sorted: each of
+/// `resamples` resamples draws `n` indices with replacement
+/// (`rng.random_range(0..n)`, in order) and `statistic` maps them to a value.
+/// Empty when `n` is 0.
+///
+/// # Complexity
+///
+/// O(resamples x (n + cost of `statistic`) + resamples log resamples).
+pub fn bootstrap<R, F>(n: usize, resamples: usize, rng: &mut R, mut statistic: F) -> Vec<f64>
+where
+    R: Rng + ?Sized,
+    F: FnMut(&[usize]) -> f64,
+{
+    if n == 0 {
+        return Vec::new();
+    }
+    let mut pick = vec![0; n];
+    let mut values: Vec<f64> = (0..resamples)
+        .map(|_| {
+            pick.iter_mut().for_each(|i| *i = rng.random_range(0..n));
+            statistic(&pick)
+        })
+        .collect();
+    values.sort_by(f64::total_cmp);
+    values
+}
+
+/// The nearest-rank percentile of sorted values: the smallest value with at
+/// least a fraction `q` of the values at or below it (index `ceil(q n) - 1`).
+/// NaN when empty.
+pub fn percentile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let rank = (q.clamp(0.0, 1.0) * sorted.len() as f64).ceil() as usize;
+    sorted[rank.saturating_sub(1).min(sorted.len() - 1)]
+}
+
 /// Percentile-bootstrap confidence interval of the mean of `values` at
 /// `level` (e.g. 0.95) from `resamples` resamples drawn with `rng`. Returns
 /// `(low, high)`; `None` when `values` is empty.
@@ -138,12 +178,9 @@ pub fn bootstrap_mean<R: Rng + ?Sized>(
         return None;
     }
     let n = values.len();
-    let mut means: Vec<f64> =
-        (0..resamples).map(|_| (0..n).map(|_| values[rng.random_range(0..n)]).sum::<f64>() / n as f64).collect();
-    means.sort_by(f64::total_cmp);
+    let means = bootstrap(n, resamples, rng, |pick| pick.iter().map(|&i| values[i]).sum::<f64>() / n as f64);
     let alpha = (1.0 - level.clamp(0.0, 1.0)) / 2.0;
-    let at = |q: f64| means[((q * (resamples - 1) as f64).round() as usize).min(resamples - 1)];
-    Some((at(alpha), at(1.0 - alpha)))
+    Some((percentile(&means, alpha), percentile(&means, 1.0 - alpha)))
 }
 
 #[cfg(test)]
@@ -205,5 +242,28 @@ mod tests {
         // Mean 4.5, standard error 2.87 / sqrt(200) = 0.203: the 95% interval is about +-0.4.
         assert!(lo < 4.5 && hi > 4.5 && hi - lo > 0.6 && hi - lo < 1.0, "({lo}, {hi})");
         assert_eq!(bootstrap_mean(&[], 10, 0.95, &mut rng), None);
+    }
+
+    #[test]
+    fn percentiles_are_nearest_rank() {
+        let v: Vec<f64> = (1..=200).map(f64::from).collect();
+        assert_eq!((percentile(&v, 0.025), percentile(&v, 0.975)), (5.0, 195.0));
+        assert_eq!((percentile(&v, 0.0), percentile(&v, 1.0)), (1.0, 200.0));
+        assert_eq!(percentile(&[3.0], 0.5), 3.0);
+        assert!(percentile(&[], 0.5).is_nan());
+    }
+
+    #[test]
+    fn bootstrap_of_a_constant_is_the_constant_and_draws_in_order() {
+        let mut a = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(4);
+        let mut b = a.clone();
+        let mut seen = Vec::new();
+        let out = bootstrap(3, 2, &mut a, |p| {
+            seen.extend_from_slice(p);
+            7.0
+        });
+        assert_eq!(out, [7.0, 7.0]);
+        let expect: Vec<usize> = (0..6).map(|_| b.random_range(0..3)).collect();
+        assert_eq!(seen, expect);
     }
 }

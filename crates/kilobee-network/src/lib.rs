@@ -110,12 +110,6 @@ impl Growing {
             .map(|i| (i, self.size[i] as usize))
             .collect()
     }
-
-    /// Size of the cluster holding `node`.
-    pub fn cluster_size(&mut self, node: u32) -> usize {
-        let root = self.sets.find_mut(node);
-        self.size[root as usize] as usize
-    }
 }
 
 /// Cluster observables at every radius of `radii` (ascending), where an edge

@@ -6,7 +6,8 @@
 //! time-integrated contact networks of emulated robots all go through the same
 //! analysis.
 
-use rand::{Rng, RngExt};
+use kilobee_model::stats::Moments;
+use rand::Rng;
 use rayon::prelude::*;
 
 use crate::{Growing, sweep};
@@ -37,11 +38,9 @@ pub struct Estimate {
     pub se: f64,
 }
 
-fn estimate(values: impl Iterator<Item = f64> + Clone) -> Estimate {
-    let n = values.clone().count() as f64;
-    let mean = values.clone().sum::<f64>() / n;
-    let var = if n > 1.0 { values.map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
-    Estimate { mean, se: (var / n).sqrt() }
+fn estimate(values: impl Iterator<Item = f64>) -> Estimate {
+    let m = Moments::of(values);
+    Estimate { mean: m.mean, se: m.sem().unwrap_or(0.0) }
 }
 
 /// Averaged observables at one radius.
@@ -155,20 +154,18 @@ pub fn analyse<S: Source, R: Rng + ?Sized>(
         let right = if i + 1 < radii.len() { radii[i + 1] - radii[i] } else { 0.0 };
         0.5 * left.max(right)
     };
-    let mut peaks = Vec::with_capacity(bootstrap);
+    // The spread of the peak's radius over resampled configurations.
     let mut sums = vec![0.0; radii.len()];
-    for _ in 0..bootstrap {
+    let peaks = kilobee_analysis::bootstrap(configs as usize, bootstrap, rng, |pick| {
         sums.fill(0.0);
-        for _ in 0..configs {
-            let c = &per_config[rng.random_range(0..configs as usize)];
-            for (s, cl) in sums.iter_mut().zip(c) {
+        for &c in pick {
+            for (s, cl) in sums.iter_mut().zip(&per_config[c]) {
                 *s += cl.mean_size();
             }
         }
-        peaks.push(radii[argmax(&sums)]);
-    }
-    let bootstrap_err =
-        if peaks.len() > 1 { estimate(peaks.iter().copied()).se * (peaks.len() as f64).sqrt() } else { 0.0 };
+        radii[argmax(&sums)]
+    });
+    let bootstrap_err = Moments::of(peaks.iter().copied()).std();
     let r_star = radii[peak];
     let grid_err = spacing(peak);
     let threshold = Threshold {
@@ -260,7 +257,7 @@ pub fn radius_grid(lo: f64, hi: f64, step: f64) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::SeedableRng;
+    use rand::{RngExt, SeedableRng};
     use rand_xoshiro::Xoshiro256PlusPlus;
 
     #[test]

@@ -461,9 +461,8 @@ fn write_tables(sweep: &Sweep, dir: &Path) -> Result<(), SweepError> {
     let spread = |f: &dyn Fn(&TaskResult) -> f64| -> [Vec<f64>; 3] {
         let mut cols = [Vec::new(), Vec::new(), Vec::new()];
         for rs in by_point.values() {
-            let mut m = Moments::default();
-            rs.iter().for_each(|r| m.push(f(r)));
-            let sem = if m.count > 1 { m.std() / (m.count as f64).sqrt() } else { f64::NAN };
+            let m = Moments::of(rs.iter().map(|r| f(r)));
+            let sem = m.sem().unwrap_or(f64::NAN);
             cols[0].push(m.mean);
             cols[1].push(m.std());
             cols[2].push(sem);

@@ -236,7 +236,7 @@ fn stationary_f2(mut window_counts: impl FnMut(u64) -> Vec<f64>, reps: u64) -> (
         window_counts(r).into_iter().for_each(|x| one.push(x));
         means.push(one.mean);
     }
-    (means.mean, means.sem())
+    (means.mean, means.sem().unwrap_or(f64::INFINITY))
 }
 
 #[test]

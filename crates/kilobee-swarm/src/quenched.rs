@@ -135,9 +135,8 @@ mod tests {
             }
             means.push(sum / (steps - transient) as f64);
         }
-        let m = means.iter().sum::<f64>() / reps as f64;
-        let var = means.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (reps - 1) as f64;
-        (m, (var / reps as f64).sqrt())
+        let m = kilobee_model::stats::Moments::of(means);
+        (m.mean, m.sem().unwrap_or(f64::INFINITY))
     }
 
     fn config(n: u64, r_int: f64, rep: u64) -> Csr {

@@ -4,6 +4,7 @@
 use kilobee_meanfield::phase::{Family, crossover_curve, grid, linspace};
 use kilobee_meanfield::{Dopri5, integrate};
 use kilobee_model::Dance;
+use kilobee_model::stats::Moments;
 use kilobee_plot::{Heatmap, Scale, Series, Style, lighten, state_colour};
 
 use super::levels::LevelRuns;
@@ -18,11 +19,8 @@ fn is_shown(lambda: f64) -> bool {
 
 /// Mean and standard deviation over replicates at each time point.
 fn mean_std(reps: &[Vec<Vec<f64>>], t: usize, j: usize) -> (f64, f64) {
-    let xs: Vec<f64> = reps.iter().filter_map(|r| r.get(t).map(|f| f[j])).collect();
-    let n = xs.len() as f64;
-    let mean = xs.iter().sum::<f64>() / n;
-    let var = if xs.len() > 1 { xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
-    (mean, var.sqrt())
+    let m = Moments::of(reps.iter().filter_map(|r| r.get(t).map(|f| f[j])));
+    (m.mean, m.std())
 }
 
 /// Section 1 from the kilobots runs of the level comparison.

@@ -2,12 +2,11 @@
 //! and outcome parts of section 8, from one set of runs that section 1 also
 //! reads.
 
-use kilobee_analysis::{Histogram, jensen_shannon};
+use kilobee_analysis::{Histogram, bootstrap, jensen_shannon, percentile};
 use kilobee_meanfield::stationary::stationary;
 use kilobee_model::Outcome;
 use kilobee_plot::{Series, Style, lighten, state_colour};
 use kilobee_random::stream;
-use rand::RngExt;
 
 use super::{
     DISCOVERY, Out, ReproduceError, Rows, Sim, Study, discovery_edits, f, figure, level_colour, names, simulate_all,
@@ -47,12 +46,11 @@ pub(crate) fn run_levels(study: Study) -> Result<LevelRuns, ReproduceError> {
     let mut scenarios = Vec::new();
     for (d, &discovery) in DISCOVERY.iter().enumerate() {
         for (l, &level) in LEVELS.iter().enumerate() {
-            for (i, &lambda) in lambdas(study).iter().enumerate() {
+            for &lambda in &lambdas(study) {
                 let mut edits = discovery_edits(discovery);
                 edits.push(("model.lambda", f(lambda)));
                 let file = format!("scenarios/study/{level}-{discovery}.toml");
                 let tag = 3000 + 100 * (3 * d + l) as u64 + (lambda * 10.0).round() as u64;
-                let _ = i;
                 scenarios.push(study.scenario(&file, &edits, tag)?);
                 keys.push((discovery, level, lambda));
             }
@@ -169,15 +167,11 @@ fn jsd_with_interval(sim: &Sim, n: u64, transient: usize, seed: u64) -> (f64, f6
         return (jsd, f64::NAN, f64::NAN);
     }
     let mut rng = stream::rng(seed, 0, stream::BOOTSTRAP);
-    let mut boot: Vec<f64> = (0..200)
-        .map(|_| {
-            let pick: Vec<usize> = (0..hists.len()).map(|_| rng.random_range(0..hists.len())).collect();
-            let [p, q] = pooled(&hists, &pick, n);
-            jensen_shannon(&p, &q)
-        })
-        .collect();
-    boot.sort_by(f64::total_cmp);
-    (jsd, boot[4], boot[194])
+    let boot = bootstrap(hists.len(), 200, &mut rng, |pick| {
+        let [p, q] = pooled(&hists, pick, n);
+        jensen_shannon(&p, &q)
+    });
+    (jsd, percentile(&boot, 0.025), percentile(&boot, 0.975))
 }
 
 /// Section 8: JSD between P(f_1) and P(f_2), and outcome frequencies, against lambda.

@@ -1,5 +1,6 @@
 //! Both well-mixed engines against exact results and against each other.
 
+use kilobee_model::stats::Moments;
 use kilobee_model::{Dance, Model, Site, Swarm};
 
 use super::{EngineKind, WellMixed};
@@ -182,9 +183,8 @@ fn lambda_zero_stationary_mean_is_exact_at_small_n() {
                 }
                 means.push(sum / 500.0);
             }
-            let mean = means.iter().sum::<f64>() / reps as f64;
-            let var = means.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (reps - 1) as f64;
-            let se = (var / reps as f64).sqrt();
+            let m = Moments::of(means);
+            let (mean, se) = (m.mean, m.sem().unwrap_or(f64::INFINITY));
             assert!((mean - exact[2]).abs() < 5.0 * se, "{dance:?} {kind:?}: {mean} vs {} (se {se})", exact[2]);
         }
     }
