@@ -6,6 +6,7 @@
 //! - [`run`](mod@run): replicates in parallel, each with its own random stream from
 //!   `(seed, replicate)`, streamed to `timeseries.csv` in replicate order, and
 //!   the stationary [`Summary`].
+//! - [`fingerprint`]: what a directory of results was made from.
 //! - [`output`]: files written under a temporary name and renamed when complete.
 //! - [`percolation`](mod@percolation): network analyses of quenched configurations and their files.
 //! - [`analyse`]: the same statistics for a time series file, including real robots' LED counts.
@@ -37,6 +38,7 @@
 //! ```
 
 pub mod analyse;
+pub mod fingerprint;
 pub mod kilobots;
 pub mod output;
 pub mod percolation;

@@ -395,6 +395,11 @@ impl Scenario {
                 return Err(ParamError::new("swarm.n", n, "at most 2^31 agents at the quenched level"));
             }
         }
+        let seed = overrides.seed.or(raw.seed).unwrap_or(1);
+        if seed > i64::MAX as u64 {
+            // TOML integers are i64: a larger seed could not be written back.
+            return Err(ParamError::new("seed", seed, format!("[0, {}]", i64::MAX)));
+        }
         Ok(Scenario {
             level,
             arena,
@@ -402,7 +407,7 @@ impl Scenario {
             positions,
             kilobots,
             record,
-            seed: overrides.seed.or(raw.seed).unwrap_or(1),
+            seed,
             replicates,
             model,
             swarm,
@@ -513,6 +518,10 @@ transient = 50
         let o = Overrides { replicates: Some(0), ..Overrides::default() };
         let e = Scenario::from_toml(STUDY, "s.toml", &o).unwrap_err();
         assert_eq!(e.to_string(), "s.toml: replicates = 0: allowed [1, 10000000]");
+        // Seeds stay within what scenario.toml can hold.
+        let o = Overrides { seed: Some(u64::MAX), ..Overrides::default() };
+        let e = Scenario::from_toml(STUDY, "s.toml", &o).unwrap_err();
+        assert_eq!(e.to_string(), "s.toml: seed = 18446744073709551615: allowed [0, 9223372036854775807]");
     }
 
     #[test]

@@ -16,6 +16,12 @@
 //! is written atomically to `DIR/tasks/`, so a killed sweep resumes where it
 //! stopped, and shards run in separate directories merge into exactly the
 //! unsharded output. The tables are written as CSV and Parquet.
+//!
+//! A directory holds one sweep only: `DIR/sweep.json` records the resolved
+//! sweep (its axes, its first point's resolved scenario, the kilobee version)
+//! and its fingerprint, and every task file carries the fingerprint too. A
+//! rerun or merge into a directory of another scenario is refused with the
+//! first field that differs, before anything is written.
 
 use std::collections::BTreeMap;
 use std::fs;
@@ -28,6 +34,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::fingerprint::{canonical, first_difference, sha256_hex};
 use crate::output::AtomicFile;
 use crate::run::{RunError, replicate_stats};
 use crate::scenario::{Overrides, Scenario, ScenarioError, line_column};
@@ -51,6 +58,11 @@ pub enum SweepError {
     Io(#[from] io::Error),
     #[error("{0}")]
     Merge(String),
+    /// A directory holds results of another scenario (or of an unknown one).
+    #[error(
+        "{dir}: holds results of another scenario ({difference}); nothing was changed: use another output directory or remove this one"
+    )]
+    Stale { dir: String, difference: String },
 }
 
 impl SweepError {
@@ -84,6 +96,137 @@ pub struct Sweep {
     pub replicates: u64,
     /// Sites of every point (all points must have the same number).
     pub k: usize,
+    manifest: Manifest,
+}
+
+/// Version of the task file and manifest layout; part of the fingerprint.
+const FORMAT: u32 = 1;
+
+/// `DIR/sweep.json`: what the directory's results were made from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct Manifest {
+    format: u32,
+    kilobee_version: String,
+    fingerprint: String,
+    points: usize,
+    /// Each axis as its path and its values in TOML notation.
+    axes: Vec<(String, Vec<String>)>,
+    /// The resolved scenario of point 0 (every other point differs from it
+    /// only in the axes).
+    point_0: String,
+}
+
+impl Manifest {
+    /// Made before the points get their derived seeds: point 0 then carries
+    /// the file's seed, which TOML can hold (a derived one may exceed i64).
+    fn new(axes: &[Axis], points: &[Point]) -> Self {
+        let axes: Vec<(String, Vec<String>)> =
+            axes.iter().map(|a| (a.path.clone(), a.values.iter().map(|v| v.to_string()).collect())).collect();
+        let point_0 = points[0].scenario.to_toml();
+        let mut text = format!("kilobee sweep format {FORMAT}\nkilobee {}\npoints {}\n", crate::VERSION, points.len());
+        for (path, values) in &axes {
+            text.push_str(&format!("axis {path} = [{}]\n", values.join(", ")));
+        }
+        text.push_str(&canonical(&points[0].scenario));
+        // Positions files are read per point: their contents count too.
+        let mut seen = std::collections::BTreeSet::new();
+        for p in points {
+            if let Some(pos) = &p.scenario.positions
+                && seen.insert(pos.path.clone())
+            {
+                text.push_str(&canonical(&p.scenario));
+            }
+        }
+        Manifest {
+            format: FORMAT,
+            kilobee_version: crate::VERSION.to_string(),
+            fingerprint: sha256_hex(&text),
+            points: points.len(),
+            axes,
+            point_0,
+        }
+    }
+
+    /// What differs between the manifest found (`self`) and `now`.
+    fn difference(&self, now: &Manifest) -> String {
+        if self.format != now.format || self.kilobee_version != now.kilobee_version {
+            return format!(
+                "written by kilobee {} (sweep format {}), this is kilobee {} (format {})",
+                self.kilobee_version, self.format, now.kilobee_version, now.format
+            );
+        }
+        for i in 0..self.axes.len().max(now.axes.len()) {
+            let show = |a: Option<&(String, Vec<String>)>| {
+                a.map_or("no axis".to_string(), |(p, v)| format!("\"{p}\" = [{}]", v.join(", ")))
+            };
+            let (old, new) = (self.axes.get(i), now.axes.get(i));
+            if old != new {
+                return format!("sweep axis {}: {} there, {} now", i + 1, show(old), show(new));
+            }
+        }
+        match first_difference(&self.point_0, &now.point_0) {
+            Some((field, old, new)) => format!("{field} = {old} there, {new} now"),
+            None => "the contents of a positions file differ".to_string(),
+        }
+    }
+}
+
+/// The manifest of `dir`: `Ok(None)` when the directory has no sweep output yet.
+fn read_manifest(dir: &Path) -> Result<Option<Manifest>, SweepError> {
+    let stale = |difference: String| SweepError::Stale { dir: dir.display().to_string(), difference };
+    let path = dir.join("sweep.json");
+    if !path.exists() {
+        let has_tasks = fs::read_dir(dir.join("tasks")).is_ok_and(|mut d| d.next().is_some());
+        if has_tasks || dir.join("points.csv").exists() {
+            return Err(stale("sweep output without sweep.json, from an older kilobee or another program".into()));
+        }
+        return Ok(None);
+    }
+    let text = fs::read_to_string(&path)?;
+    serde_json::from_str(&text).map(Some).map_err(|e| stale(format!("sweep.json unreadable: {e}")))
+}
+
+/// Checks that `dir` is new or holds this sweep, and records the sweep there
+/// (`DIR/sweep.json`); [`run`] and [`merge`] call it first.
+///
+/// # Errors
+///
+/// [`SweepError::Stale`], writing nothing, when `dir` holds another sweep's
+/// output; [`SweepError::Io`] when the directory cannot be written.
+pub fn claim(sweep: &Sweep, dir: &Path) -> Result<(), SweepError> {
+    match read_manifest(dir)? {
+        Some(found) if found.fingerprint == sweep.manifest.fingerprint => {
+            // Half-written task files of a killed run.
+            for e in fs::read_dir(dir.join("tasks"))?.flatten() {
+                let name = e.file_name().to_string_lossy().into_owned();
+                if name.starts_with('.') && name.ends_with(".tmp") {
+                    fs::remove_file(e.path())?;
+                }
+            }
+            Ok(())
+        }
+        Some(found) => {
+            Err(SweepError::Stale { dir: dir.display().to_string(), difference: found.difference(&sweep.manifest) })
+        }
+        None => {
+            fs::create_dir_all(dir.join("tasks"))?;
+            let mut f = AtomicFile::create(dir.join("sweep.json"))?;
+            serde_json::to_writer_pretty(f.writer(), &sweep.manifest).map_err(io::Error::other)?;
+            f.writer().write_all(b"\n")?;
+            f.commit()?;
+            Ok(())
+        }
+    }
+}
+
+/// Checks, writing nothing, that a shard directory holds this sweep.
+fn check_shard(sweep: &Sweep, dir: &Path) -> Result<(), SweepError> {
+    let stale = |difference: String| SweepError::Stale { dir: dir.display().to_string(), difference };
+    match read_manifest(dir)? {
+        Some(found) if found.fingerprint == sweep.manifest.fingerprint => Ok(()),
+        Some(found) => Err(stale(found.difference(&sweep.manifest))),
+        None => Err(stale("no sweep.json: not the output of `kilobee sweep`".into())),
+    }
 }
 
 fn show(v: &toml::Value) -> String {
@@ -199,10 +342,7 @@ impl Sweep {
                 });
             }
         }
-        // toml keeps keys sorted; order axes as written in the file instead.
-        axes.sort_by_key(|a| {
-            text.find(&format!("\"{}\"", a.path)).or_else(|| text.find(&a.path)).unwrap_or(usize::MAX)
-        });
+        // Axes keep the file's key order (toml's `preserve_order`).
         let total = axes.iter().try_fold(1usize, |acc, a| acc.checked_mul(a.values.len()));
         if !total.is_some_and(|t| t <= MAX_POINTS) {
             return Err(SweepError::Axis {
@@ -250,10 +390,16 @@ impl Sweep {
                 points[p].scenario.model.k()
             )));
         }
+        let manifest = Manifest::new(&axes, &points);
         for (i, p) in points.iter_mut().enumerate() {
             p.scenario.seed = stream::point_seed(seed, i as u64);
         }
-        Ok(Sweep { axes, points, seed, replicates, k })
+        Ok(Sweep { axes, points, seed, replicates, k, manifest })
+    }
+
+    /// The fingerprint every output of this sweep carries.
+    pub fn fingerprint(&self) -> &str {
+        &self.manifest.fingerprint
     }
 
     /// Tasks in order: point-major, then replicate.
@@ -267,6 +413,8 @@ impl Sweep {
 /// The result of one task, as stored in `DIR/tasks/`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TaskResult {
+    /// The sweep's fingerprint ([`Sweep::fingerprint`]).
+    pub fingerprint: String,
     pub point: usize,
     pub replicate: u64,
     pub mean: Vec<f64>,
@@ -279,8 +427,9 @@ pub struct TaskResult {
 }
 
 impl TaskResult {
-    fn new(point: usize, replicate: u64, s: &StationaryStats) -> Self {
+    fn new(fingerprint: &str, point: usize, replicate: u64, s: &StationaryStats) -> Self {
         TaskResult {
+            fingerprint: fingerprint.to_string(),
             point,
             replicate,
             mean: s.mean(),
@@ -330,9 +479,11 @@ pub struct Progress {
 ///
 /// # Errors
 ///
-/// When a task fails or files cannot be written.
+/// [`SweepError::Stale`] (before anything is written) when `dir` holds
+/// another sweep's output; otherwise when a task fails or files cannot be
+/// written.
 pub fn run(sweep: &Sweep, dir: &Path, shard: Shard, progress: &(dyn Fn() + Sync)) -> Result<Progress, SweepError> {
-    fs::create_dir_all(dir.join("tasks"))?;
+    claim(sweep, dir)?;
     let mine: Vec<(usize, u64)> = sweep
         .tasks()
         .into_iter()
@@ -344,7 +495,7 @@ pub fn run(sweep: &Sweep, dir: &Path, shard: Shard, progress: &(dyn Fn() + Sync)
     let done_before = mine.len() - todo.len();
     todo.par_iter().try_for_each(|&(p, r)| -> Result<(), SweepError> {
         let stats = replicate_stats(&sweep.points[p].scenario, r)?;
-        let result = TaskResult::new(p, r, &stats);
+        let result = TaskResult::new(sweep.fingerprint(), p, r, &stats);
         let mut f = AtomicFile::create(task_path(dir, p, r))?;
         serde_json::to_writer(f.writer(), &result).map_err(io::Error::other)?;
         f.commit()?;
@@ -362,19 +513,26 @@ pub fn run(sweep: &Sweep, dir: &Path, shard: Shard, progress: &(dyn Fn() + Sync)
 ///
 /// # Errors
 ///
-/// When a task is missing from every directory, or files cannot be read or written.
+/// [`SweepError::Stale`] (before anything is written) when a shard or `dir`
+/// holds another sweep's output; otherwise when a task is missing from every
+/// directory, or files cannot be read or written.
 pub fn merge(sweep: &Sweep, dir: &Path, shards: &[PathBuf]) -> Result<(), SweepError> {
-    fs::create_dir_all(dir.join("tasks"))?;
+    for s in shards {
+        check_shard(sweep, s)?;
+    }
+    claim(sweep, dir)?;
     for (p, r) in sweep.tasks() {
         let target = task_path(dir, p, r);
         if target.exists() {
             continue;
         }
-        let source = shards.iter().map(|s| task_path(s, p, r)).find(|s| s.exists()).ok_or_else(|| {
+        let shard = shards.iter().find(|s| task_path(s, p, r).exists()).ok_or_else(|| {
             SweepError::Merge(format!(
                 "task point {p} replicate {r} is in none of the shard directories: run the missing shard first"
             ))
         })?;
+        read_task(sweep, shard, p, r)?;
+        let source = task_path(shard, p, r);
         let mut f = AtomicFile::create(&target)?;
         f.writer().write_all(&fs::read(&source)?)?;
         f.commit()?;
@@ -382,10 +540,18 @@ pub fn merge(sweep: &Sweep, dir: &Path, shards: &[PathBuf]) -> Result<(), SweepE
     write_tables(sweep, dir)
 }
 
-fn read_task(dir: &Path, p: usize, r: u64) -> Result<TaskResult, SweepError> {
+fn read_task(sweep: &Sweep, dir: &Path, p: usize, r: u64) -> Result<TaskResult, SweepError> {
     let path = task_path(dir, p, r);
     let text = fs::read_to_string(&path)?;
-    serde_json::from_str(&text).map_err(|e| SweepError::Merge(format!("{}: {e}", path.display())))
+    let task: TaskResult =
+        serde_json::from_str(&text).map_err(|e| SweepError::Merge(format!("{}: {e}", path.display())))?;
+    if task.fingerprint != sweep.fingerprint() || (task.point, task.replicate) != (p, r) {
+        return Err(SweepError::Stale {
+            dir: dir.display().to_string(),
+            difference: format!("{} is a task of another sweep", path.display()),
+        });
+    }
+    Ok(task)
 }
 
 fn outcome_names(k: usize) -> Vec<String> {
@@ -422,7 +588,7 @@ fn write_tables(sweep: &Sweep, dir: &Path) -> Result<(), SweepError> {
     let outcomes = outcome_names(k);
     let mut results: Vec<TaskResult> = Vec::new();
     for (p, r) in sweep.tasks() {
-        results.push(read_task(dir, p, r)?);
+        results.push(read_task(sweep, dir, p, r)?);
     }
     // results
     let rows: Vec<usize> = results.iter().map(|t| t.point).collect();

@@ -98,3 +98,87 @@ fn thread_count_resume_and_shards_do_not_change_results() {
         let _ = std::fs::remove_dir_all(d);
     }
 }
+
+fn all_files(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                let bytes = std::fs::read(&p).unwrap();
+                out.push((p, bytes));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+#[test]
+fn a_changed_scenario_never_reuses_old_results() {
+    let dir = scratch("stale");
+    let s = sweep();
+    run(&s, &dir, Shard::ALL, &|| {}).unwrap();
+    let before = all_files(&dir);
+    let changed =
+        Sweep::from_toml(&SCENARIO.replace("quality = 10", "quality = 2"), "sweep.toml", &Overrides::default())
+            .unwrap();
+    assert_ne!(changed.fingerprint(), s.fingerprint());
+    let e = run(&changed, &dir, Shard::ALL, &|| {}).unwrap_err();
+    let msg = e.to_string();
+    assert!(e.is_input(), "{msg}");
+    assert!(
+        msg.contains(&dir.display().to_string()) && msg.contains("model.sites.1.quality = 10.0 there, 2.0 now"),
+        "{msg}"
+    );
+    assert!(all_files(&dir) == before, "a refused sweep changed the directory");
+    // A changed axis is named as such.
+    let axis =
+        Sweep::from_toml(&SCENARIO.replace("[0.0, 0.45, 0.9]", "[0.0, 0.5, 0.9]"), "sweep.toml", &Overrides::default())
+            .unwrap();
+    let msg = run(&axis, &dir, Shard::ALL, &|| {}).unwrap_err().to_string();
+    assert!(msg.contains("sweep axis 1: \"model.lambda\" = [0.0, 0.45, 0.9] there"), "{msg}");
+    // The same scenario resumes (nothing left to run).
+    let p = run(&s, &dir, Shard::ALL, &|| {}).unwrap();
+    assert_eq!((p.ran, p.complete), (0, true));
+
+    // merge refuses shards of another scenario, and writes nothing.
+    let shard = scratch("stale-shard");
+    run(&changed, &shard, Shard { index: 1, count: 2 }, &|| {}).unwrap();
+    let merged = scratch("stale-merged");
+    let msg = merge(&s, &merged, std::slice::from_ref(&shard)).unwrap_err().to_string();
+    assert!(msg.contains(&shard.display().to_string()) && msg.contains("model.sites.1.quality"), "{msg}");
+    assert!(!merged.exists());
+    // A task file of another sweep copied into a directory is found too.
+    let t = std::fs::read_dir(shard.join("tasks")).unwrap().next().unwrap().unwrap().path();
+    let target = dir.join("tasks").join(t.file_name().unwrap());
+    std::fs::copy(&t, &target).unwrap();
+    std::fs::remove_file(dir.join("points.csv")).unwrap();
+    let msg = run(&s, &dir, Shard::ALL, &|| {}).unwrap_err().to_string();
+    assert!(msg.contains("is a task of another sweep"), "{msg}");
+    for d in [dir, shard] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+#[test]
+fn axes_follow_the_key_order_of_the_file_not_its_comments() {
+    // A comment naming the second axis before the table once moved it first.
+    let text = format!("# level is swept below, after model.lambda\n{SCENARIO}");
+    let s = Sweep::from_toml(&text, "sweep.toml", &Overrides::default()).unwrap();
+    let paths: Vec<&str> = s.axes.iter().map(|a| a.path.as_str()).collect();
+    assert_eq!(paths, ["model.lambda", "level", "model.sites.0.discovery"]);
+    assert_eq!(s.fingerprint(), sweep().fingerprint());
+    // Written in another order, the axes (and so the points) follow it.
+    let swapped = SCENARIO.replace(
+        "\"model.lambda\" = [0.0, 0.45, 0.9]\n\"level\" = [\"well-mixed\", \"quenched\", \"mean-field\"]\n",
+        "\"level\" = [\"well-mixed\", \"quenched\", \"mean-field\"]\n\"model.lambda\" = [0.0, 0.45, 0.9]\n",
+    );
+    let s = Sweep::from_toml(&swapped, "sweep.toml", &Overrides::default()).unwrap();
+    assert_eq!(s.axes[0].path, "level");
+    assert_eq!(s.points[1].scenario.model.lambda(), 0.0);
+    assert_eq!(s.points[1].scenario.level.name(), "well-mixed");
+}

@@ -7,7 +7,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use kilobee_run::Overrides;
 use kilobee_run::output::AtomicFile;
-use kilobee_run::sweep::{Shard, Sweep, SweepError, merge, run};
+use kilobee_run::sweep::{Shard, Sweep, SweepError, claim, merge, run};
 
 use crate::bad;
 
@@ -15,7 +15,7 @@ use crate::bad;
 pub struct SweepArgs {
     /// Scenario file with a [sweep] table.
     scenario: PathBuf,
-    /// Output directory: tasks/, results.csv, points.csv, sweep.toml.
+    /// Output directory: sweep.json (what it holds), tasks/, results and points as CSV and Parquet, sweep.toml.
     #[arg(long)]
     out: PathBuf,
     /// Run only shard K of M (tasks t with t mod M = K - 1), e.g. for a Slurm array.
@@ -68,6 +68,7 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
         Some(s) => Shard::parse(s).ok_or_else(|| bad(format!("--shard = {s}: allowed K/M with 1 <= K <= M")))?,
     };
     crate::set_threads(args.threads)?;
+    claim(&sweep, &args.out).map_err(input)?;
     write_copy(&args.out, &text)?;
     let tasks = sweep.tasks().len();
     let mine = (0..tasks).filter(|t| t % shard.count == shard.index - 1).count() as u64;
@@ -99,8 +100,8 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
 
 pub fn merge_shards(args: MergeArgs) -> Result<()> {
     let (text, sweep) = load(&args.scenario)?;
-    write_copy(&args.out, &text)?;
     merge(&sweep, &args.out, &args.shards).map_err(input)?;
+    write_copy(&args.out, &text)?;
     println!("wrote {}/results.csv and points.csv", args.out.display());
     Ok(())
 }

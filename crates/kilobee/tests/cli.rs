@@ -455,6 +455,83 @@ fn sweep_and_merge_from_the_command_line() {
     assert_bad_input(&["sweep", f, "--out", whole.to_str().unwrap(), "--shard", "3/2"], "--shard = 3/2");
     std::fs::write(&file, text.replace("[0.0, 0.6]", "[0.0, 1.6]")).unwrap();
     assert_bad_input(&["sweep", f, "--out", dir.join("bad").to_str().unwrap()], "model.lambda = 1.6");
+
+    // Rerun into the same directory after a site's quality changed: refused,
+    // naming the field, and the old tables stay as they were.
+    let files = |d: &Path| -> Vec<(String, Vec<u8>)> {
+        let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.is_file())
+            .map(|p| (p.display().to_string(), std::fs::read(&p).unwrap()))
+            .collect();
+        v.sort();
+        v
+    };
+    let before = files(&whole);
+    assert!(text.contains("quality = 10"));
+    std::fs::write(&file, text.replace("quality = 10", "quality = 2")).unwrap();
+    let o = kilobee(&["sweep", f, "--out", whole.to_str().unwrap(), "-q"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains(whole.to_str().unwrap()) && e.contains("model.sites.1.quality = 10.0 there, 2.0 now"), "{e}");
+    assert_eq!(e.trim().lines().count(), 1, "{e}");
+    assert!(files(&whole) == before, "the refused sweep changed {}", whole.display());
+    let o =
+        kilobee(&["merge", f, "--out", dir.join("m2").to_str().unwrap(), s1.to_str().unwrap(), s2.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("model.sites.1.quality"), "{}", stderr(&o));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_killed_sweep_resumes_byte_identically() {
+    let dir = scratch("kill");
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(scenarios().join("quenched.toml")).unwrap();
+    let text = format!(
+        "{text}\n[sweep]\n\"model.lambda\" = {{ from = 0.0, to = 0.9, step = 0.1 }}\n\"seed\" = [1, 2, 3, 4]\n"
+    );
+    let file = dir.join("sweep.toml");
+    std::fs::write(&file, &text).unwrap();
+    let f = file.to_str().unwrap();
+    let (whole, killed) = (dir.join("whole"), dir.join("killed"));
+    let o = kilobee(&["sweep", f, "--out", whole.to_str().unwrap(), "-q", "--threads", "2"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let tasks = std::fs::read_dir(whole.join("tasks")).unwrap().count();
+    // SIGKILL once a few tasks are on disk, well before the end.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_kilobee"))
+        .args(["sweep", f, "--out", killed.to_str().unwrap(), "-q", "--threads", "1"])
+        .spawn()
+        .unwrap();
+    let done = |d: &Path| {
+        std::fs::read_dir(d.join("tasks")).map_or(0, |r| {
+            r.filter(|e| e.as_ref().is_ok_and(|e| !e.file_name().to_string_lossy().starts_with('.'))).count()
+        })
+    };
+    let start = std::time::Instant::now();
+    while done(&killed) < 3 && start.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let after_kill = done(&killed);
+    assert!(after_kill >= 3 && after_kill < tasks, "{after_kill} of {tasks} tasks at the kill");
+    assert!(!killed.join("points.csv").exists());
+    let o = kilobee(&["sweep", f, "--out", killed.to_str().unwrap(), "-q", "--threads", "2"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("already done"));
+    for t in ["results.csv", "points.csv", "results.parquet", "points.parquet", "sweep.json"] {
+        assert!(std::fs::read(whole.join(t)).unwrap() == std::fs::read(killed.join(t)).unwrap(), "{t}");
+    }
+    // No temporary task file survives the resume.
+    assert!(
+        std::fs::read_dir(killed.join("tasks")).unwrap().all(|e| !e
+            .unwrap()
+            .file_name()
+            .to_string_lossy()
+            .ends_with(".tmp"))
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
