@@ -24,13 +24,38 @@ impl Crossover {
         }
     }
 
-    /// `crossover`, `always-strong` or `never-strong`.
-    pub fn regime(self) -> &'static str {
+    /// Which of the three cases this is.
+    pub fn regime(self) -> Regime {
         match self {
-            Crossover::At(_) => "crossover",
-            Crossover::AlwaysStrong => "always-strong",
-            Crossover::NeverStrong => "never-strong",
+            Crossover::At(_) => Regime::Crossover,
+            Crossover::AlwaysStrong => Regime::AlwaysStrong,
+            Crossover::NeverStrong => Regime::NeverStrong,
         }
+    }
+}
+
+/// The case of a [`Crossover`] without its lambda, for tables and output.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Regime {
+    Crossover,
+    AlwaysStrong,
+    NeverStrong,
+}
+
+impl Regime {
+    /// `crossover`, `always-strong` or `never-strong`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Regime::Crossover => "crossover",
+            Regime::AlwaysStrong => "always-strong",
+            Regime::NeverStrong => "never-strong",
+        }
+    }
+}
+
+impl std::fmt::Display for Regime {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 

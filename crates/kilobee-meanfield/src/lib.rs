@@ -37,7 +37,7 @@ pub mod phase;
 pub mod stability;
 pub mod stationary;
 
-pub use crossover::{Crossover, crossover};
+pub use crossover::{Crossover, Regime, crossover};
 pub use dopri5::{Dopri5, OdeError};
 pub use ode::{IntegrateError, integrate};
 pub use stationary::{Stationary, stationary};

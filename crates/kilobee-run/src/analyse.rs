@@ -62,6 +62,17 @@ pub fn read_series(text: &str, file: &str, n: Option<u64>) -> Result<Series, Ana
             ),
         });
     };
+    let states = match kind {
+        Kind::Kilobee => cols.len() - 2,
+        Kind::Fractions => cols.len() - 1,
+        Kind::Leds => 3,
+    };
+    if states < 2 {
+        return Err(AnalyseError::Format {
+            file: file.into(),
+            message: format!("header `{header}`: allowed f_0 and at least one site column (f_1, ..)"),
+        });
+    }
     let mut by_rep: BTreeMap<u64, Vec<Vec<f64>>> = BTreeMap::new();
     for (i, line) in lines {
         let row = |message: String| AnalyseError::Row { file: file.into(), line: i + 1, message };
@@ -202,5 +213,10 @@ mod tests {
         assert!(e.to_string().contains("allowed replicate,step"), "{e}");
         let e = read_series("window,f_0,f_1\n0,0.5,x\n", "x.csv", None).unwrap_err();
         assert_eq!(e.to_string(), "x.csv:2: `x` is not a number");
+        // No site column: an error, not an index panic.
+        for text in ["window,f_0\n0,1\n", "replicate,step,f_0\n0,0,1\n"] {
+            let e = read_series(text, "x.csv", None).unwrap_err();
+            assert!(e.to_string().contains("at least one site column"), "{e}");
+        }
     }
 }

@@ -3,7 +3,8 @@
 //! Each file is written as `.NAME.tmp` beside its final name and renamed when
 //! every file of the output is complete. Dropping an [`OutputDir`] or
 //! [`AtomicFile`] without committing removes the temporary files (and the
-//! directory, if this run created it and left it empty).
+//! directory, if this run created it and left it empty). A commit that fails
+//! part way puts back what was there before: all the new files or none.
 
 use std::fs::{self, File};
 use std::io::{self, BufWriter, Write};
@@ -53,14 +54,51 @@ impl OutputDir {
         Ok(BufWriter::new(file))
     }
 
-    /// Renames every file to its final name.
+    /// Renames every file to its final name, all or none: files of an earlier
+    /// output are first moved aside (`.NAME.old`), and restored if a rename
+    /// fails.
     ///
     /// # Errors
     ///
-    /// When a rename fails; files not yet renamed are removed.
+    /// When a rename fails; the directory then holds what it held before
+    /// (and the temporary files are removed).
     pub fn commit(mut self) -> io::Result<()> {
-        for (temp, target) in std::mem::take(&mut self.pending) {
-            fs::rename(&temp, &target)?;
+        let pending = std::mem::take(&mut self.pending);
+        let old = |target: &Path| {
+            let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+            target.with_file_name(format!(".{name}.old"))
+        };
+        // Moved aside: (target, its old copy); renamed: targets now new.
+        let mut aside: Vec<(PathBuf, PathBuf)> = Vec::new();
+        let mut renamed: Vec<PathBuf> = Vec::new();
+        let mut result = Ok(());
+        for (temp, target) in &pending {
+            if target.exists() {
+                let o = old(target);
+                if let Err(e) = fs::rename(target, &o) {
+                    result = Err(e);
+                    break;
+                }
+                aside.push((target.clone(), o));
+            }
+            if let Err(e) = fs::rename(temp, target) {
+                result = Err(e);
+                break;
+            }
+            renamed.push(target.clone());
+        }
+        if result.is_err() {
+            for target in &renamed {
+                let _ = fs::remove_file(target);
+            }
+            for (target, o) in &aside {
+                let _ = fs::rename(o, target);
+            }
+            self.pending = pending;
+            return result;
+        }
+        for (_, o) in &aside {
+            let _ = fs::remove_file(o);
         }
         self.committed = true;
         Ok(())
@@ -122,12 +160,17 @@ impl Drop for AtomicFile {
     }
 }
 
-/// Appends `x` in the shortest form that reads back to the same f64.
+/// Appends `x` in the shortest form that reads back to the same f64;
+/// `inf`, `-inf` and `NaN` otherwise (as pandas, polars and Rust read them).
 pub fn push_f64(buf: &mut String, x: f64) {
     if x.is_finite() {
         buf.push_str(ryu::Buffer::new().format_finite(x));
-    } else {
+    } else if x.is_nan() {
         buf.push_str("NaN");
+    } else if x > 0.0 {
+        buf.push_str("inf");
+    } else {
+        buf.push_str("-inf");
     }
 }
 
@@ -187,10 +230,47 @@ mod tests {
     #[test]
     fn floats_round_trip() {
         let mut s = String::new();
-        for x in [0.1, 1.0 / 3.0, 1e-20, 0.0, 1.0] {
+        for x in [0.1, 1.0 / 3.0, 1e-20, 0.0, 1.0, -2.5, f64::INFINITY, f64::NEG_INFINITY] {
             s.clear();
             push_f64(&mut s, x);
-            assert_eq!(s.parse::<f64>().unwrap(), x);
+            assert_eq!(s.parse::<f64>().unwrap(), x, "{s}");
         }
+        s.clear();
+        push_f64(&mut s, f64::NAN);
+        assert!(s.parse::<f64>().unwrap().is_nan());
+    }
+
+    #[test]
+    fn a_failed_commit_leaves_all_old_files_or_all_new_ones() {
+        let dir = scratch("half");
+        fs::create_dir_all(&dir).unwrap();
+        fs::write(dir.join("a.csv"), "old a\n").unwrap();
+        fs::write(dir.join("b.csv"), "old b\n").unwrap();
+        let mut out = OutputDir::create(&dir).unwrap();
+        for name in ["a.csv", "b.csv", "c.csv"] {
+            let mut w = out.file(name).unwrap();
+            writeln!(w, "new").unwrap();
+            w.flush().unwrap();
+        }
+        // The second rename fails: its temporary file is gone.
+        fs::remove_file(dir.join(".b.csv.tmp")).unwrap();
+        assert!(out.commit().is_err());
+        let mut names: Vec<String> =
+            fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+        names.sort();
+        assert_eq!(names, ["a.csv", "b.csv"]);
+        assert_eq!(fs::read_to_string(dir.join("a.csv")).unwrap(), "old a\n");
+        assert_eq!(fs::read_to_string(dir.join("b.csv")).unwrap(), "old b\n");
+        // A whole commit replaces every file.
+        let mut out = OutputDir::create(&dir).unwrap();
+        for name in ["a.csv", "b.csv"] {
+            let mut w = out.file(name).unwrap();
+            writeln!(w, "new").unwrap();
+            w.flush().unwrap();
+        }
+        out.commit().unwrap();
+        assert_eq!(fs::read_to_string(dir.join("b.csv")).unwrap(), "new\n");
+        assert_eq!(fs::read_dir(&dir).unwrap().count(), 2);
+        fs::remove_dir_all(&dir).unwrap();
     }
 }

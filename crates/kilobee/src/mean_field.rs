@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::{Args, Subcommand, ValueEnum};
 use kilobee_meanfield::phase::{self, Family, linspace};
-use kilobee_meanfield::{Dopri5, crossover, integrate, stability, stationary};
+use kilobee_meanfield::{Dopri5, Regime, crossover, integrate, stability, stationary};
 use kilobee_model::{Dance, Model, ParamError, Site};
 use kilobee_run::output::{AtomicFile, push_f64};
 
@@ -270,11 +270,13 @@ pub fn run(cmd: MeanFieldCommand) -> Result<()> {
             let c = crossover(&m);
             match format {
                 Format::Json => {
-                    println!("{}", serde_json::json!({"lambda_star": c.lambda_star(), "regime": c.regime()}))
+                    println!("{}", serde_json::json!({"lambda_star": c.lambda_star(), "regime": c.regime().name()}))
                 }
                 Format::Text => match c.lambda_star() {
                     Some(l) => println!("lambda* = {l:.10}"),
-                    None if c.regime() == "always-strong" => println!("no crossover: Q > 0 for every lambda in [0, 1)"),
+                    None if c.regime() == Regime::AlwaysStrong => {
+                        println!("no crossover: Q > 0 for every lambda in [0, 1)")
+                    }
                     None => println!("no crossover: Q <= 0 for every lambda in [0, 1)"),
                 },
             }
@@ -346,7 +348,7 @@ pub fn run(cmd: MeanFieldCommand) -> Result<()> {
                     push_f64(&mut text, l);
                 }
                 text.push(',');
-                text.push_str(p.crossover.regime());
+                text.push_str(p.crossover.regime().name());
                 text.push('\n');
             }
             emit(&out, &text)?;

@@ -249,7 +249,7 @@ pub(crate) fn well_mixed_and_mean_field(out: &mut Out, study: Study) -> Result<(
                     q.into(),
                     c.s.into(),
                     c.crossover.lambda_star().unwrap_or(f64::NAN).into(),
-                    c.crossover.regime().into(),
+                    c.crossover.regime().name().into(),
                 ]);
                 (c.s, c.crossover.lambda_star().unwrap_or(f64::NAN), 0.0)
             })
