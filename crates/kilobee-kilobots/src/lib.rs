@@ -12,7 +12,9 @@
 //!   own random stream, motors, LED, messages) — never positions;
 //! - [`walk`] and [`bee`]: the persistent random walk and the honeybee decision
 //!   controller;
-//! - [`params`]: every parameter with its default.
+//! - [`params`]: every parameter with its default;
+//! - [`record`]: a run window by window (states, detections, poses, contact
+//!   networks) handed to an observer as it happens.
 //!
 //! # Example
 //!
@@ -40,6 +42,7 @@ pub mod controller;
 pub mod emulator;
 pub mod medium;
 pub mod params;
+pub mod record;
 pub mod swarm;
 pub mod walk;
 pub mod world;

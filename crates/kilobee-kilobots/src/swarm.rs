@@ -141,8 +141,26 @@ pub fn walkers(
     seed: u64,
     replicate: u64,
 ) -> Result<Emulator<WalkController>, BuildError> {
+    programs(n, arena, positions, params, seed, replicate, |_| WalkController::new(params))
+}
+
+/// A swarm in which robot `i` runs `program(i)`: any controller, with the
+/// bodies, medium and random streams every swarm of this seed gets.
+///
+/// # Errors
+///
+/// Invalid parameters, or positions that cannot be placed.
+pub fn programs<C: Controller>(
+    n: u64,
+    arena: &Arena,
+    positions: Option<&[Point]>,
+    params: &Params,
+    seed: u64,
+    replicate: u64,
+    program: impl FnMut(u64) -> C,
+) -> Result<Emulator<C>, BuildError> {
     params.validate()?;
     let world = world(n, arena, positions, params, seed, replicate)?;
-    let controllers = (0..n).map(|_| WalkController::new(params)).collect();
+    let controllers = (0..n).map(program).collect();
     Ok(emulator(world, params, seed, replicate, controllers))
 }

@@ -68,10 +68,11 @@ impl Dopri5 {
     /// # Complexity
     ///
     /// Six evaluations of `rhs` per step attempt, O(dim) memory.
-    pub fn solve<F, O>(&self, mut rhs: F, t0: f64, y0: &[f64], times: &[f64], mut out: O) -> Result<OdeStats, OdeError>
+    pub fn solve<F, O, T>(&self, mut rhs: F, t0: f64, y0: &[f64], times: T, mut out: O) -> Result<OdeStats, OdeError>
     where
         F: FnMut(f64, &[f64], &mut [f64]),
         O: FnMut(f64, &[f64]),
+        T: IntoIterator<Item = f64>,
     {
         let dim = y0.len();
         let mut stats = OdeStats::default();
@@ -83,7 +84,7 @@ impl Dopri5 {
         rhs(t, &y, &mut k[0]);
         let mut h = self.initial_step(&mut rhs, t, &y, &k[0], &mut ytmp, &mut ynew);
         let mut last = t0;
-        for &target in times {
+        for target in times {
             if !(target.is_finite() && target >= last) {
                 return Err(OdeError::Times(target, last));
             }
@@ -172,7 +173,7 @@ mod tests {
 
     fn run(rhs: impl FnMut(f64, &[f64], &mut [f64]), y0: &[f64], times: &[f64], solver: Dopri5) -> Vec<Vec<f64>> {
         let mut v = Vec::new();
-        solver.solve(rhs, 0.0, y0, times, |_, y| v.push(y.to_vec())).unwrap();
+        solver.solve(rhs, 0.0, y0, times.iter().copied(), |_, y| v.push(y.to_vec())).unwrap();
         v
     }
 
@@ -230,13 +231,13 @@ mod tests {
         let v = run(|_, y, dy| dy[0] = -y[0], &[1.0], &[0.0, 0.0, 1.0], Dopri5::default());
         assert_eq!(v[0], vec![1.0]);
         assert_eq!(v[1], vec![1.0]);
-        let e = Dopri5::default().solve(|_, y, dy| dy[0] = -y[0], 0.0, &[1.0], &[1.0, 0.5], |_, _| {});
+        let e = Dopri5::default().solve(|_, y, dy| dy[0] = -y[0], 0.0, &[1.0], [1.0, 0.5], |_, _| {});
         assert!(matches!(e, Err(OdeError::Times(..))));
         let e = Dopri5 { max_steps: 3, ..Dopri5::default() }.solve(
             |_, y, dy| dy[0] = -y[0],
             0.0,
             &[1.0],
-            &[100.0],
+            [100.0],
             |_, _| {},
         );
         assert!(matches!(e, Err(OdeError::MaxSteps { .. })));

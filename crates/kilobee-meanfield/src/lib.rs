@@ -39,5 +39,5 @@ pub mod stationary;
 
 pub use crossover::{Crossover, Regime, crossover};
 pub use dopri5::{Dopri5, OdeError};
-pub use ode::{IntegrateError, integrate};
+pub use ode::{IntegrateError, integrate, integrate_with};
 pub use stationary::{Stationary, stationary};

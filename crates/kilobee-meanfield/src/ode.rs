@@ -47,21 +47,38 @@ pub fn integrate(
     times: &[f64],
     solver: &Dopri5,
 ) -> Result<Vec<Vec<f64>>, IntegrateError> {
-    check_initial(initial, model.k())?;
     let mut out = Vec::with_capacity(times.len());
+    integrate_with(model, initial, times.iter().copied(), solver, |_, f| out.push(f.to_vec()))?;
+    Ok(out)
+}
+
+/// As [`integrate`], but hands `[f_0..f_k]` at each time to `out` instead of
+/// collecting them, so a long trajectory needs O(k) memory.
+///
+/// # Errors
+///
+/// As [`integrate`].
+pub fn integrate_with(
+    model: &Model,
+    initial: &[f64],
+    times: impl IntoIterator<Item = f64>,
+    solver: &Dopri5,
+    mut out: impl FnMut(f64, &[f64]),
+) -> Result<(), IntegrateError> {
+    check_initial(initial, model.k())?;
+    let mut f = vec![0.0; initial.len()];
     solver.solve(
         |_, y, dy| rhs(model, y, dy),
         0.0,
         &initial[1..],
         times,
-        |_, y| {
-            let mut f = Vec::with_capacity(y.len() + 1);
-            f.push(1.0 - y.iter().sum::<f64>());
-            f.extend_from_slice(y);
-            out.push(f);
+        |t, y| {
+            f[0] = 1.0 - y.iter().sum::<f64>();
+            f[1..].copy_from_slice(y);
+            out(t, &f);
         },
     )?;
-    Ok(out)
+    Ok(())
 }
 
 fn check_initial(initial: &[f64], k: usize) -> Result<(), ParamError> {

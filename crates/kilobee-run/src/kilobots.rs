@@ -1,122 +1,29 @@
-//! Runs of the kilobots level: one emulated swarm per replicate, with the
-//! per-window fractions and, optionally streamed, the detections of uncommitted
-//! robots, trajectories and time-integrated contact networks.
+//! The kilobots level: builds each replicate's emulated swarm from the
+//! scenario and runs it through the emulator's recording
+//! (`kilobee_kilobots::record`), turning robots per state into fractions and
+//! statistics and passing detections, poses and contacts to a [`Recorder`].
 
-use std::fmt::Write as _;
-use std::fs::{self, File};
-use std::io::{self, BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::io;
 
-use kilobee_kilobots::bee::{Bee, Detection};
-use kilobee_kilobots::contacts::{ContactRecorder, Network};
-use kilobee_kilobots::controller::Controller;
+use kilobee_kilobots::bee::Detection;
+use kilobee_kilobots::contacts::Network;
 use kilobee_kilobots::emulator::Emulator;
 use kilobee_kilobots::params::ControllerKind;
+use kilobee_kilobots::record::{self, Contact, ContactPlan, Observer, Plan, Pose, RecordError, Recorded};
 use kilobee_kilobots::swarm::{self, BuildError};
-use kilobee_kilobots::walk::WalkController;
 use kilobee_model::Outcome;
 use kilobee_model::stats::{Moments, StationaryStats};
 
-use crate::output::push_f64;
-use crate::run::{Replicate, RunError, push_row};
+use crate::error::RunError;
+use crate::record::{Recorder, ReplicateStats, Wants};
 use crate::scenario::Scenario;
 
-/// A per-replicate recording: in memory, or in a spool file when a spool
-/// directory is given, so a long run never holds its recordings in memory.
-pub(crate) enum Buffer {
-    Memory(Vec<u8>),
-    File(PathBuf, BufWriter<File>),
-}
-
-impl Buffer {
-    fn new(spool: Option<&Path>, name: &str, replicate: u64) -> io::Result<Self> {
-        Ok(match spool {
-            None => Buffer::Memory(Vec::new()),
-            Some(dir) => {
-                let path = dir.join(format!(".{name}.{replicate}.tmp"));
-                Buffer::File(path.clone(), BufWriter::new(File::create(path)?))
-            }
-        })
-    }
-
-    /// Appends the recording to `sink`; the spool file goes when `self` drops.
-    pub(crate) fn drain_into(mut self, sink: &mut dyn Write) -> io::Result<()> {
-        match &mut self {
-            Buffer::Memory(v) => sink.write_all(v),
-            Buffer::File(path, w) => {
-                w.flush()?;
-                let mut f = File::open(&*path)?;
-                io::copy(&mut f, sink).map(|_| ())
-            }
+impl From<BuildError> for RunError {
+    fn from(e: BuildError) -> Self {
+        match e {
+            BuildError::Param(p) => RunError::Param(p),
+            BuildError::Placement(p) => RunError::Placement(p),
         }
-    }
-}
-
-impl Drop for Buffer {
-    fn drop(&mut self) {
-        if let Buffer::File(path, _) = self {
-            let _ = fs::remove_file(path);
-        }
-    }
-}
-
-impl Write for Buffer {
-    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
-        match self {
-            Buffer::Memory(v) => v.write(buf),
-            Buffer::File(_, w) => w.write(buf),
-        }
-    }
-
-    fn flush(&mut self) -> io::Result<()> {
-        match self {
-            Buffer::Memory(_) => Ok(()),
-            Buffer::File(_, w) => w.flush(),
-        }
-    }
-}
-
-/// Which optional files a run writes.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct Wants {
-    pub detections: bool,
-    pub trajectory: bool,
-    pub contacts: bool,
-}
-
-/// Robot programs whose per-window detections can be read out.
-trait Recorded: Controller {
-    fn detection(&mut self) -> Option<Detection>;
-}
-
-impl Recorded for Bee {
-    fn detection(&mut self) -> Option<Detection> {
-        self.take_detection()
-    }
-}
-
-impl Recorded for WalkController {
-    fn detection(&mut self) -> Option<Detection> {
-        None
-    }
-}
-
-/// Header of `detections.csv`.
-pub fn detections_header(k: usize) -> String {
-    let mut h = String::from("replicate,window,robot,detected");
-    for j in 1..=k {
-        let _ = write!(h, ",site_{j}");
-    }
-    h
-}
-
-pub const TRAJECTORY_HEADER: &str = "replicate,loop,robot,x,y,heading,led";
-pub const CONTACTS_HEADER: &str = "replicate,window,delta_t,i,j,distance";
-
-fn build_error(e: BuildError) -> RunError {
-    match e {
-        BuildError::Param(p) => RunError::Param(p),
-        BuildError::Placement(p) => RunError::Placement(p),
     }
 }
 
@@ -131,149 +38,122 @@ fn with_swarm<J: WithSwarm>(scenario: &Scenario, replicate: u64, job: J) -> Resu
     let positions = scenario.positions.as_ref().map(|p| p.points.as_slice());
     let p = &scenario.kilobots;
     match p.decision.controller {
-        ControllerKind::Bee => job.with(
-            swarm::bees(&scenario.model, &scenario.swarm, &scenario.arena, positions, p, scenario.seed, replicate)
-                .map_err(build_error)?,
-        ),
-        ControllerKind::Walk => job.with(
-            swarm::walkers(scenario.swarm.n(), &scenario.arena, positions, p, scenario.seed, replicate)
-                .map_err(build_error)?,
-        ),
+        ControllerKind::Bee => job.with(swarm::bees(
+            &scenario.model,
+            &scenario.swarm,
+            &scenario.arena,
+            positions,
+            p,
+            scenario.seed,
+            replicate,
+        )?),
+        ControllerKind::Walk => {
+            job.with(swarm::walkers(scenario.swarm.n(), &scenario.arena, positions, p, scenario.seed, replicate)?)
+        }
     }
 }
 
-pub(crate) fn replicate(
+fn contact_plan(scenario: &Scenario, delta_t: &[u64]) -> ContactPlan {
+    ContactPlan {
+        delta_t: delta_t.to_vec(),
+        r_max: scenario.record.contacts_r_max,
+        skin: scenario.kilobots.collision.skin,
+    }
+}
+
+/// Counts to fractions and statistics; everything else to the recorder.
+struct Adapter<'a, R> {
+    recorder: &'a mut R,
+    wants: Wants,
+    n: f64,
+    transient: u64,
+    f: Vec<f64>,
+    stats: StationaryStats,
+    detected: Moments,
+}
+
+impl<R: Recorder> Observer for Adapter<'_, R> {
+    type Error = io::Error;
+
+    fn window(&mut self, w: u64, counts: &[u64]) -> io::Result<()> {
+        for (x, &c) in self.f.iter_mut().zip(counts) {
+            *x = c as f64 / self.n;
+        }
+        self.recorder.fractions(w, &self.f)?;
+        if w >= self.transient {
+            self.stats.push(&self.f, Outcome::classify(&counts[1..]));
+        }
+        Ok(())
+    }
+
+    fn detection(&mut self, robot: u32, d: &Detection) -> io::Result<()> {
+        if d.window >= self.transient {
+            self.detected.push(d.detected as f64);
+        }
+        if self.wants.detections { self.recorder.detection(robot, d) } else { Ok(()) }
+    }
+
+    fn pose(&mut self, pose: &Pose) -> io::Result<()> {
+        self.recorder.pose(pose)
+    }
+
+    fn contact(&mut self, contact: &Contact) -> io::Result<()> {
+        self.recorder.contact(contact)
+    }
+}
+
+/// Runs replicate `replicate` of a kilobots scenario into `recorder`.
+///
+/// # Errors
+///
+/// When the swarm cannot be built, a program reports a state beyond the
+/// sites, or the recorder fails.
+pub(crate) fn replicate<R: Recorder>(
     scenario: &Scenario,
     replicate: u64,
     wants: Wants,
-    spool: Option<&Path>,
-) -> Result<Replicate, RunError> {
-    struct Run<'a> {
+    recorder: &mut R,
+) -> Result<ReplicateStats, RunError> {
+    struct Run<'a, R> {
         scenario: &'a Scenario,
         replicate: u64,
         wants: Wants,
-        spool: Option<&'a Path>,
+        recorder: &'a mut R,
     }
-    impl WithSwarm for Run<'_> {
-        type Out = Replicate;
-        fn with<C: Recorded>(self, e: Emulator<C>) -> Result<Replicate, RunError> {
-            simulate(self.scenario, self.replicate, e, self.wants, self.spool)
-        }
-    }
-    with_swarm(scenario, replicate, Run { scenario, replicate, wants, spool })
-}
-
-fn simulate<C: Recorded>(
-    scenario: &Scenario,
-    replicate: u64,
-    mut e: Emulator<C>,
-    wants: Wants,
-    spool: Option<&Path>,
-) -> Result<Replicate, RunError> {
-    let model = &scenario.model;
-    let k = model.k();
-    let window = scenario.kilobots.decision.window;
-    let every = scenario.record.trajectory_every;
-    let mut detections = if wants.detections { Some(Buffer::new(spool, "detections", replicate)?) } else { None };
-    let mut trajectory =
-        if wants.trajectory && every > 0 { Some(Buffer::new(spool, "trajectory", replicate)?) } else { None };
-    let mut contacts = if wants.contacts && !scenario.record.contacts_delta_t.is_empty() {
-        Some(Buffer::new(spool, "contacts", replicate)?)
-    } else {
-        None
-    };
-    let mut recorder = contacts.as_ref().map(|_| {
-        ContactRecorder::new(
-            window,
-            &scenario.record.contacts_delta_t,
-            scenario.record.contacts_r_max,
-            scenario.kilobots.collision.skin,
-        )
-    });
-    let mut stats = StationaryStats::new(k, model.best_site());
-    let mut detected = Moments::default();
-    let mut csv = String::new();
-    let mut line = String::new();
-    let n = scenario.swarm.n();
-    let mut counts = vec![0u64; k + 1];
-    let mut f = vec![0.0; k + 1];
-    let loops = scenario.steps * window;
-    for l in 0..=loops {
-        e.step();
-        if let Some(out) = trajectory.as_mut()
-            && l % every == 0
-        {
-            let slots = e.slots();
-            let b = &e.world.bodies;
-            for (id, &slot) in slots.iter().enumerate() {
-                let k = slot as usize;
-                line.clear();
-                let _ = write!(line, "{replicate},{l},{id},");
-                push_f64(&mut line, b.pos[k][0]);
-                line.push(',');
-                push_f64(&mut line, b.pos[k][1]);
-                line.push(',');
-                push_f64(&mut line, b.heading(k));
-                let _ = writeln!(line, ",{}", e.leds()[k].name());
-                out.write_all(line.as_bytes())?;
-            }
-        }
-        if let (Some(rec), Some(out)) = (recorder.as_mut(), contacts.as_mut())
-            && let Some((w, nets)) = rec.observe(l, &e.world)
-        {
-            for (net, dt) in nets.iter().zip(&scenario.record.contacts_delta_t) {
-                for &(i, j, d) in net {
-                    line.clear();
-                    let _ = write!(line, "{replicate},{w},{dt},{i},{j},");
-                    push_f64(&mut line, d);
-                    line.push('\n');
-                    out.write_all(line.as_bytes())?;
+    impl<R: Recorder> WithSwarm for Run<'_, R> {
+        type Out = ReplicateStats;
+        fn with<C: Recorded>(self, mut e: Emulator<C>) -> Result<ReplicateStats, RunError> {
+            let s = self.scenario;
+            let k = s.model.k();
+            let record = &s.record;
+            let plan = Plan {
+                sites: k,
+                window: s.kilobots.decision.window,
+                windows: s.steps,
+                trajectory_every: if self.wants.trajectory { record.trajectory_every } else { 0 },
+                contacts: self.wants.contacts.then(|| contact_plan(s, &record.contacts_delta_t)),
+                detections: true,
+            };
+            let mut adapter = Adapter {
+                recorder: self.recorder,
+                wants: self.wants,
+                n: s.swarm.n() as f64,
+                transient: s.transient,
+                f: vec![0.0; k + 1],
+                stats: StationaryStats::new(k, s.model.best_site()),
+                detected: Moments::default(),
+            };
+            record::record(&mut e, &plan, &mut adapter).map_err(|e| match e {
+                RecordError::State { robot, state, sites } => {
+                    RunError::State { replicate: self.replicate, robot, state, sites }
                 }
-            }
-        }
-        if l % window != 0 {
-            continue;
-        }
-        let w = l / window;
-        counts.fill(0);
-        for c in e.controllers() {
-            counts[(c.observed_state() as usize).min(k)] += 1;
-        }
-        for (x, &c) in f.iter_mut().zip(&counts) {
-            *x = c as f64 / n as f64;
-        }
-        push_row(&mut csv, replicate, w, &f);
-        if w >= scenario.transient {
-            stats.push(&f, Outcome::classify(&counts[1..]));
-        }
-        if w == 0 {
-            continue;
-        }
-        let ids = e.world.bodies.ids.clone();
-        let mut found: Vec<(u32, Detection)> = Vec::new();
-        for (k, c) in e.controllers_mut().iter_mut().enumerate() {
-            if let Some(d) = c.detection() {
-                found.push((ids[k], d));
-            }
-        }
-        found.sort_unstable_by_key(|f| f.0);
-        for (robot, d) in found {
-            if d.window >= scenario.transient {
-                detected.push(d.detected as f64);
-            }
-            if let Some(out) = detections.as_mut() {
-                line.clear();
-                let _ = write!(line, "{replicate},{},{robot},{}", d.window, d.detected);
-                for s in &d.per_site {
-                    let _ = write!(line, ",{s}");
-                }
-                line.push('\n');
-                out.write_all(line.as_bytes())?;
-            }
+                RecordError::Observer(io) => RunError::Io(io),
+            })?;
+            adapter.stats.end_replicate();
+            Ok(ReplicateStats { stationary: adapter.stats, detected: adapter.detected })
         }
     }
-    stats.end_replicate();
-    Ok(Replicate { csv, stats, detected, detections, trajectory, contacts })
+    with_swarm(scenario, replicate, Run { scenario, replicate, wants, recorder })
 }
 
 /// The time-integrated contact networks of replicate `replicate` for each
@@ -289,27 +169,11 @@ pub fn contact_networks(scenario: &Scenario, replicate: u64, delta_t: &[u64]) ->
     }
     impl WithSwarm for Networks<'_> {
         type Out = Vec<Vec<Network>>;
-        fn with<C: Recorded>(self, e: Emulator<C>) -> Result<Self::Out, RunError> {
-            Ok(networks_of(self.scenario, e, self.delta_t))
+        fn with<C: Recorded>(self, mut e: Emulator<C>) -> Result<Self::Out, RunError> {
+            let s = self.scenario;
+            let plan = contact_plan(s, self.delta_t);
+            Ok(record::contact_networks(&mut e, s.kilobots.decision.window, s.steps, &plan, s.transient))
         }
     }
     with_swarm(scenario, replicate, Networks { scenario, delta_t })
-}
-
-fn networks_of<C: Controller>(scenario: &Scenario, mut e: Emulator<C>, delta_t: &[u64]) -> Vec<Vec<Network>> {
-    let window = scenario.kilobots.decision.window;
-    let mut rec =
-        ContactRecorder::new(window, delta_t, scenario.record.contacts_r_max, scenario.kilobots.collision.skin);
-    let mut out = vec![Vec::new(); delta_t.len()];
-    for l in 0..=scenario.steps * window {
-        e.step();
-        if let Some((w, nets)) = rec.observe(l, &e.world)
-            && w >= scenario.transient
-        {
-            for (o, net) in out.iter_mut().zip(nets) {
-                o.push(net);
-            }
-        }
-    }
-    out
 }

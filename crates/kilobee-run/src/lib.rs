@@ -4,8 +4,10 @@
 //! - [`scenario`]: the TOML scenario format, validated into a typed [`Scenario`]
 //!   (unknown keys are errors; every default is filled in and written back).
 //! - [`run`](mod@run): replicates in parallel, each with its own random stream from
-//!   `(seed, replicate)`, streamed to `timeseries.csv` in replicate order, and
-//!   the stationary [`Summary`].
+//!   `(seed, replicate)`, recorded as typed values ([`record`]) and handed
+//!   back in replicate order, with the stationary [`Summary`].
+//! - [`files`]: the records as CSV files, streamed to disk in bounded memory.
+//! - [`kilobots`]: the emulated swarm of each replicate.
 //! - [`fingerprint`]: what a directory of results was made from.
 //! - [`output`]: files written under a temporary name and renamed when complete.
 //! - [`percolation`](mod@percolation): network analyses of quenched configurations and their files.
@@ -16,7 +18,7 @@
 //! # Example
 //!
 //! ```
-//! use kilobee_run::{Overrides, Scenario, run::run};
+//! use kilobee_run::{Overrides, Scenario, Wants, files, run::run};
 //!
 //! let text = r#"
 //!     level = "well-mixed"
@@ -30,26 +32,36 @@
 //!     transient = 50
 //! "#;
 //! let scenario = Scenario::from_toml(text, "example.toml", &Overrides::default())?;
+//! // Typed, in memory:
+//! let result = run(&scenario, Wants::default(), &|| {})?;
+//! assert_eq!(result.replicates.len(), 4);
+//! assert_eq!(result.replicates[0].series.len(), 101); // steps 0..=100
+//! assert_eq!(result.summary.stationary.mean.len(), 3);
+//! // Or as CSV:
 //! let mut csv = Vec::new();
-//! let summary = run(&scenario, &mut kilobee_run::run::Sinks::timeseries(&mut csv), &|| {})?;
-//! assert_eq!(summary.replicates, 4);
-//! assert_eq!(summary.stationary.mean.len(), 3);
+//! let summary = files::write(&scenario, &mut files::Sinks::timeseries(&mut csv), &|| {})?;
+//! assert_eq!(summary, result.summary);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
 pub mod analyse;
+mod error;
+pub mod files;
 pub mod fingerprint;
 pub mod kilobots;
 pub mod output;
 pub mod percolation;
 pub mod plot;
+pub mod record;
 pub mod reproduce;
 pub mod run;
 pub mod scenario;
 pub mod sweep;
 pub mod table;
 
-pub use run::{RunError, Summary};
+pub use error::RunError;
+pub use record::{Recorder, Replicate, Wants};
+pub use run::{Run, Summary};
 pub use scenario::{Level, Overrides, Scenario, ScenarioError};
 
 /// The kilobee version written into every output.

@@ -160,6 +160,76 @@ impl Drop for AtomicFile {
     }
 }
 
+/// One CSV line built field by field: the one row writer of every table
+/// kilobee writes. Floats take their shortest round-trip form ([`push_f64`]),
+/// text is quoted when it holds a comma, quote or line break (RFC 4180).
+#[derive(Debug, Clone, Default)]
+pub struct Row {
+    line: String,
+    empty: bool,
+}
+
+impl Row {
+    pub fn new() -> Self {
+        Row { line: String::new(), empty: true }
+    }
+
+    fn sep(&mut self) -> &mut String {
+        if !self.empty {
+            self.line.push(',');
+        }
+        self.empty = false;
+        &mut self.line
+    }
+
+    pub fn int(&mut self, v: impl std::fmt::Display) -> &mut Self {
+        use std::fmt::Write as _;
+        let _ = write!(self.sep(), "{v}");
+        self
+    }
+
+    pub fn float(&mut self, v: f64) -> &mut Self {
+        push_f64(self.sep(), v);
+        self
+    }
+
+    pub fn text(&mut self, s: &str) -> &mut Self {
+        let line = self.sep();
+        if s.contains([',', '"', '\n', '\r']) {
+            line.push('"');
+            line.push_str(&s.replace('"', "\"\""));
+            line.push('"');
+        } else {
+            line.push_str(s);
+        }
+        self
+    }
+
+    /// The line with its line break; the row is empty again afterwards.
+    pub fn finish(&mut self) -> &str {
+        self.line.push('\n');
+        self.empty = true;
+        &self.line
+    }
+
+    /// Writes the finished line to `w` and starts a new one.
+    ///
+    /// # Errors
+    ///
+    /// When writing fails.
+    pub fn write_to(&mut self, w: &mut (impl Write + ?Sized)) -> io::Result<()> {
+        w.write_all(self.finish().as_bytes())?;
+        self.line.clear();
+        Ok(())
+    }
+
+    /// Appends the finished line to `out` and starts a new one.
+    pub fn append_to(&mut self, out: &mut String) {
+        out.push_str(self.finish());
+        self.line.clear();
+    }
+}
+
 /// Appends `x` in the shortest form that reads back to the same f64;
 /// `inf`, `-inf` and `NaN` otherwise (as pandas, polars and Rust read them).
 pub fn push_f64(buf: &mut String, x: f64) {
@@ -225,6 +295,17 @@ mod tests {
         f.commit().unwrap();
         assert_eq!(fs::read_to_string(&path).unwrap(), "whole\n");
         fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn rows_separate_and_quote() {
+        let mut r = Row::new();
+        r.int(3u64).float(0.5).text("a, b").text("plain").float(f64::NEG_INFINITY);
+        let mut out = String::new();
+        r.append_to(&mut out);
+        r.int(-1i64);
+        r.append_to(&mut out);
+        assert_eq!(out, "3,0.5,\"a, b\",plain,-inf\n-1\n");
     }
 
     #[test]

@@ -1,46 +1,33 @@
-//! One run of a scenario: every replicate, its time series and the stationary
-//! statistics.
+//! One run of a scenario: every replicate, recorded as it runs, and the
+//! stationary statistics.
 //!
-//! Replicates run in parallel in chunks; each chunk's results are written and
-//! merged in replicate order, so the bytes of `timeseries.csv` and the summary
-//! are the same for any thread count, and memory stays bounded by one chunk.
+//! [`run_with`] is the one driver: replicates run in parallel in chunks of
+//! [`CHUNK`], each into its own [`Recorder`], and are handed back in
+//! replicate order, so what is written or kept is the same for any thread
+//! count. [`run`] keeps every replicate in memory as typed [`Replicate`]s;
+//! [`crate::files::write`] streams them to CSV files in bounded memory.
 
 use std::collections::BTreeMap;
-use std::fmt::Write as _;
-use std::io::{self, Write};
-use std::path::Path;
 
-use kilobee_meanfield::{Dopri5, integrate};
+use kilobee_meanfield::{Dopri5, integrate_with};
+use kilobee_model::Outcome;
 use kilobee_model::stats::{Moments, StationaryStats};
-use kilobee_model::{Model, Outcome};
 use kilobee_random::stream;
-use kilobee_space::{Csr, PlacementError};
+use kilobee_space::Csr;
 use kilobee_swarm::Engine;
 use kilobee_swarm::quenched::Quenched;
 use kilobee_swarm::well_mixed::WellMixed;
 use rayon::prelude::*;
 use serde::Serialize;
-use thiserror::Error;
 
-use crate::kilobots::{self, Buffer, Wants};
-use crate::output::push_f64;
+pub use crate::error::RunError;
+use crate::kilobots;
+use crate::record::{Discard, Recorder, Replicate, ReplicateStats, Wants};
 use crate::scenario::{Level, Scenario};
 
-/// Replicates simulated between two writes; bounds memory to this many time series.
+/// Replicates simulated between two hand-overs; bounds the replicates in
+/// flight (and so memory) whatever the thread count.
 pub const CHUNK: usize = 64;
-
-/// Why a run failed after its scenario was accepted.
-#[derive(Debug, Error)]
-pub enum RunError {
-    #[error("writing output: {0}")]
-    Io(#[from] io::Error),
-    #[error("mean-field integration failed: {0}")]
-    MeanField(#[from] kilobee_meanfield::IntegrateError),
-    #[error(transparent)]
-    Param(#[from] kilobee_model::ParamError),
-    #[error(transparent)]
-    Placement(#[from] PlacementError),
-}
 
 /// Mean, standard deviation and standard error of a set of quantities.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -50,6 +37,25 @@ pub struct Spread<T> {
     /// Standard error of the mean from the spread of replicate time averages;
     /// `null` with a single replicate.
     pub sem: Option<T>,
+}
+
+impl Spread<Vec<f64>> {
+    /// The stationary fractions of `stats`.
+    pub fn fractions(stats: &StationaryStats) -> Self {
+        Spread { mean: stats.mean(), std: stats.std(), sem: stats.sem() }
+    }
+}
+
+impl Spread<f64> {
+    /// The stationary consensus of `stats`.
+    pub fn consensus(stats: &StationaryStats) -> Self {
+        Spread { mean: stats.consensus.mean, std: stats.consensus.std(), sem: stats.consensus_sem() }
+    }
+}
+
+/// Frequency of each outcome class, by name.
+pub fn outcome_frequencies(stats: &StationaryStats) -> BTreeMap<String, f64> {
+    stats.outcome_frequencies().into_iter().map(|(o, f)| (o.to_string(), f)).collect()
 }
 
 /// `summary.json`.
@@ -86,7 +92,7 @@ pub struct Detected {
 }
 
 impl Summary {
-    fn new(scenario: &Scenario, stats: &StationaryStats) -> Self {
+    fn new(scenario: &Scenario, stats: &StationaryStats, detected: &Moments) -> Self {
         Summary {
             level: scenario.level.name(),
             kilobee_version: crate::VERSION,
@@ -96,79 +102,28 @@ impl Summary {
             steps: scenario.steps,
             transient: scenario.transient,
             samples: stats.samples(),
-            stationary: Spread { mean: stats.mean(), std: stats.std(), sem: stats.sem() },
-            consensus: Spread { mean: stats.consensus.mean, std: stats.consensus.std(), sem: stats.consensus_sem() },
-            outcomes: stats.outcome_frequencies().into_iter().map(|(o, f)| (o.to_string(), f)).collect(),
-            detected: None,
+            stationary: Spread::fractions(stats),
+            consensus: Spread::consensus(stats),
+            outcomes: outcome_frequencies(stats),
+            detected: (scenario.level == Level::Kilobots).then(|| Detected {
+                mean: detected.mean,
+                std: detected.std(),
+                count: detected.count,
+            }),
         }
     }
 }
 
-/// Header of `timeseries.csv`: `replicate,step,f_0,..,f_k`.
-pub fn timeseries_header(k: usize) -> String {
-    let mut h = String::from("replicate,step");
-    for s in 0..=k {
-        h.push_str(&format!(",f_{s}"));
-    }
-    h
-}
-
-/// One replicate's CSV rows, stationary statistics and recordings.
-pub(crate) struct Replicate {
-    pub(crate) csv: String,
-    pub(crate) stats: StationaryStats,
-    /// Distinct robots detected per uncommitted robot and window (kilobots).
-    pub(crate) detected: Moments,
-    pub(crate) detections: Option<Buffer>,
-    pub(crate) trajectory: Option<Buffer>,
-    pub(crate) contacts: Option<Buffer>,
-}
-
-impl Replicate {
-    fn plain(csv: String, stats: StationaryStats) -> Self {
-        Replicate { csv, stats, detected: Moments::default(), detections: None, trajectory: None, contacts: None }
-    }
-}
-
-/// Where a run's files go. Every level writes `timeseries`; the kilobots
-/// level also writes the others that are given.
-pub struct Sinks<'a> {
-    pub timeseries: &'a mut dyn Write,
-    pub detections: Option<&'a mut dyn Write>,
-    pub trajectory: Option<&'a mut dyn Write>,
-    pub contacts: Option<&'a mut dyn Write>,
-    /// Directory for per-replicate temporary files, so recordings are streamed
-    /// to disk instead of held in memory; `None` keeps them in memory.
-    pub spool: Option<&'a Path>,
-}
-
-impl<'a> Sinks<'a> {
-    /// Only a time series.
-    pub fn timeseries(timeseries: &'a mut dyn Write) -> Self {
-        Sinks { timeseries, detections: None, trajectory: None, contacts: None, spool: None }
-    }
-}
-
-pub(crate) fn push_row(csv: &mut String, replicate: u64, step: u64, f: &[f64]) {
-    let _ = write!(csv, "{replicate},{step}");
-    for &x in f {
-        csv.push(',');
-        push_f64(csv, x);
-    }
-    csv.push('\n');
-}
-
-fn well_mixed_replicate(scenario: &Scenario, replicate: u64) -> Result<Replicate, RunError> {
-    let engine = WellMixed::new(scenario.engine, &scenario.model, &scenario.swarm)?;
-    stochastic_replicate(scenario, replicate, engine)
-}
-
-/// Steps any stochastic engine, recording every step and the stationary statistics.
-fn stochastic_replicate<E: Engine>(scenario: &Scenario, replicate: u64, mut engine: E) -> Result<Replicate, RunError> {
+/// Steps any stochastic engine, recording every step.
+fn stochastic<E: Engine, R: Recorder>(
+    scenario: &Scenario,
+    replicate: u64,
+    mut engine: E,
+    recorder: &mut R,
+) -> Result<ReplicateStats, RunError> {
     let model = &scenario.model;
     let mut rng = stream::rng(scenario.seed, replicate, stream::DYNAMICS);
     let mut stats = StationaryStats::new(model.k(), model.best_site());
-    let mut csv = String::new();
     let n = scenario.swarm.n() as f64;
     let mut f = vec![0.0; model.k() + 1];
     for step in 0..=scenario.steps {
@@ -176,7 +131,7 @@ fn stochastic_replicate<E: Engine>(scenario: &Scenario, replicate: u64, mut engi
         for (x, &c) in f.iter_mut().zip(counts) {
             *x = c as f64 / n;
         }
-        push_row(&mut csv, replicate, step, &f);
+        recorder.fractions(step, &f)?;
         if step >= scenario.transient {
             stats.push(&f, Outcome::classify(&counts[1..]));
         }
@@ -185,136 +140,156 @@ fn stochastic_replicate<E: Engine>(scenario: &Scenario, replicate: u64, mut engi
         }
     }
     stats.end_replicate();
-    Ok(Replicate::plain(csv, stats))
+    Ok(ReplicateStats { stationary: stats, detected: Moments::default() })
 }
 
-fn quenched_replicate(scenario: &Scenario, replicate: u64) -> Result<Replicate, RunError> {
-    let neighbours = match &scenario.positions {
-        Some(given) => Csr::within(&given.points, scenario.r_int),
-        None => {
-            let mut placement = stream::rng(scenario.seed, replicate, stream::PLACEMENT);
-            Csr::within(&scenario.arena.place(scenario.swarm.n(), &mut placement)?, scenario.r_int)
-        }
-    };
-    let engine = Quenched::new(&scenario.model, &scenario.swarm, neighbours);
-    stochastic_replicate(scenario, replicate, engine)
-}
-
-fn mean_field_trajectory(scenario: &Scenario) -> Result<Replicate, RunError> {
-    let model: &Model = &scenario.model;
-    let times: Vec<f64> = (0..=scenario.steps).map(|t| t as f64).collect();
-    let traj = integrate(model, &scenario.swarm.initial_fractions(), &times, &Dopri5::default())?;
+/// The one mean-field trajectory, at every whole step.
+fn mean_field<R: Recorder>(scenario: &Scenario, recorder: &mut R) -> Result<ReplicateStats, RunError> {
+    let model = &scenario.model;
     let mut stats = StationaryStats::new(model.k(), model.best_site());
-    let mut csv = String::new();
-    for (step, f) in traj.iter().enumerate() {
-        push_row(&mut csv, 0, step as u64, f);
-        if step as u64 >= scenario.transient {
+    let mut failed = None;
+    let times = (0..=scenario.steps).map(|t| t as f64);
+    integrate_with(model, &scenario.swarm.initial_fractions(), times, &Dopri5::default(), |t, f| {
+        let step = t as u64;
+        if failed.is_none()
+            && let Err(e) = recorder.fractions(step, f)
+        {
+            failed = Some(e);
+        }
+        if step >= scenario.transient {
             stats.push(f, Outcome::classify(&f[1..]));
         }
+    })?;
+    if let Some(e) = failed {
+        return Err(e.into());
     }
     stats.end_replicate();
-    Ok(Replicate::plain(csv, stats))
+    Ok(ReplicateStats { stationary: stats, detected: Moments::default() })
 }
 
-/// One replicate of a stochastic level.
-fn stochastic(scenario: &Scenario, replicate: u64, wants: Wants, spool: Option<&Path>) -> Result<Replicate, RunError> {
+/// Runs replicate `replicate` of `scenario` into `recorder` (the mean field's
+/// single trajectory for any replicate).
+///
+/// # Errors
+///
+/// As [`run_with`].
+pub fn replicate<R: Recorder>(
+    scenario: &Scenario,
+    replicate: u64,
+    wants: Wants,
+    recorder: &mut R,
+) -> Result<ReplicateStats, RunError> {
     match scenario.level {
-        Level::Quenched => quenched_replicate(scenario, replicate),
-        Level::Kilobots => kilobots::replicate(scenario, replicate, wants, spool),
-        Level::WellMixed | Level::MeanField => well_mixed_replicate(scenario, replicate),
+        Level::MeanField => mean_field(scenario, recorder),
+        Level::WellMixed => {
+            let engine = WellMixed::new(scenario.engine, &scenario.model, &scenario.swarm)?;
+            stochastic(scenario, replicate, engine, recorder)
+        }
+        Level::Quenched => {
+            let neighbours = match &scenario.positions {
+                Some(given) => Csr::within(&given.points, scenario.r_int),
+                None => {
+                    let mut placement = stream::rng(scenario.seed, replicate, stream::PLACEMENT);
+                    Csr::within(&scenario.arena.place(scenario.swarm.n(), &mut placement)?, scenario.r_int)
+                }
+            };
+            let engine = Quenched::new(&scenario.model, &scenario.swarm, neighbours);
+            stochastic(scenario, replicate, engine, recorder)
+        }
+        Level::Kilobots => kilobots::replicate(scenario, replicate, wants, recorder),
     }
 }
 
-/// The stationary statistics of replicate `replicate` alone (the mean field's
-/// single trajectory for any replicate), without writing anything.
+/// The stationary statistics of replicate `replicate` alone, recording nothing.
 ///
 /// # Errors
 ///
-/// As [`run`].
+/// As [`run_with`].
 pub fn replicate_stats(scenario: &Scenario, replicate: u64) -> Result<StationaryStats, RunError> {
-    let r = match scenario.level {
-        Level::MeanField => mean_field_trajectory(scenario)?,
-        _ => stochastic(scenario, replicate, Wants::default(), None)?,
-    };
-    Ok(r.stats)
+    Ok(self::replicate(scenario, replicate, Wants::default(), &mut Discard)?.stationary)
 }
 
-/// Runs every replicate of `scenario`, writes the time series (header first)
-/// and, at the kilobots level, the other given sinks; calls `progress` after
-/// each replicate and returns the summary.
+/// Runs every replicate of `scenario`: replicate `r` records into `make(r)`;
+/// `finish(r, recorder, stats)` receives them in replicate order, and
+/// `progress` is called after each replicate. Returns the summary.
 ///
 /// # Errors
 ///
-/// [`RunError`] when writing fails, the mean-field integration fails, or a
-/// configuration cannot be placed.
+/// [`RunError`] when a recorder or `finish` fails, the mean-field integration
+/// fails, a configuration cannot be placed or a program misbehaves.
 ///
 /// # Complexity
 ///
-/// Replicates x steps x (engine cost per step); memory O([`CHUNK`] x steps)
-/// plus, without a spool directory, the recordings of a chunk.
-pub fn run(scenario: &Scenario, sinks: &mut Sinks, progress: &(dyn Fn() + Sync)) -> Result<Summary, RunError> {
+/// Replicates x steps x (engine cost per step); at most [`CHUNK`] recorders
+/// alive at once.
+pub fn run_with<R, M, F>(
+    scenario: &Scenario,
+    wants: Wants,
+    make: M,
+    mut finish: F,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Summary, RunError>
+where
+    R: Recorder + Send,
+    M: Fn(u64) -> Result<R, RunError> + Sync,
+    F: FnMut(u64, R, &ReplicateStats) -> Result<(), RunError>,
+{
     let k = scenario.model.k();
-    writeln!(sinks.timeseries, "{}", timeseries_header(k))?;
-    let wants = Wants {
-        detections: sinks.detections.is_some(),
-        trajectory: sinks.trajectory.is_some(),
-        contacts: sinks.contacts.is_some(),
-    };
-    if let Some(w) = sinks.detections.as_mut() {
-        writeln!(w, "{}", kilobots::detections_header(k))?;
-    }
-    if let Some(w) = sinks.trajectory.as_mut() {
-        writeln!(w, "{}", kilobots::TRAJECTORY_HEADER)?;
-    }
-    if let Some(w) = sinks.contacts.as_mut() {
-        writeln!(w, "{}", kilobots::CONTACTS_HEADER)?;
-    }
     let mut total = StationaryStats::new(k, scenario.model.best_site());
     let mut detected = Moments::default();
-    if scenario.level == Level::MeanField {
-        let r = mean_field_trajectory(scenario)?;
-        sinks.timeseries.write_all(r.csv.as_bytes())?;
-        total.merge(&r.stats);
-        progress();
-    } else {
-        let spool = sinks.spool;
-        let simulate = |r: u64| stochastic(scenario, r, wants, spool);
-        let ids: Vec<u64> = (0..scenario.replicates).collect();
-        for chunk in ids.chunks(CHUNK) {
-            let results: Vec<Result<Replicate, RunError>> = chunk
-                .par_iter()
-                .map(|&r| {
-                    let out = simulate(r);
-                    progress();
-                    out
-                })
-                .collect();
-            for r in results {
-                let r = r?;
-                sinks.timeseries.write_all(r.csv.as_bytes())?;
-                total.merge(&r.stats);
-                detected.merge(&r.detected);
-                for (buffer, sink) in [
-                    (r.detections, &mut sinks.detections),
-                    (r.trajectory, &mut sinks.trajectory),
-                    (r.contacts, &mut sinks.contacts),
-                ] {
-                    if let (Some(b), Some(s)) = (buffer, sink.as_mut()) {
-                        b.drain_into(*s)?;
-                    }
-                }
-            }
+    let ids: Vec<u64> = (0..scenario.effective_replicates()).collect();
+    for chunk in ids.chunks(CHUNK) {
+        let results: Vec<Result<(R, ReplicateStats), RunError>> = chunk
+            .par_iter()
+            .map(|&r| {
+                let mut recorder = make(r)?;
+                let stats = replicate(scenario, r, wants, &mut recorder)?;
+                progress();
+                Ok((recorder, stats))
+            })
+            .collect();
+        for (&r, result) in chunk.iter().zip(results) {
+            let (recorder, stats) = result?;
+            total.merge(&stats.stationary);
+            detected.merge(&stats.detected);
+            finish(r, recorder, &stats)?;
         }
     }
-    sinks.timeseries.flush()?;
-    for s in [&mut sinks.detections, &mut sinks.trajectory, &mut sinks.contacts].into_iter().flatten() {
-        s.flush()?;
-    }
-    let mut summary = Summary::new(scenario, &total);
-    if scenario.level == Level::Kilobots {
-        summary.detected = Some(Detected { mean: detected.mean, std: detected.std(), count: detected.count });
-    }
-    Ok(summary)
+    Ok(Summary::new(scenario, &total, &detected))
+}
+
+/// A whole run held in memory.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
+    pub summary: Summary,
+    /// Every replicate in order (one for the mean field).
+    pub replicates: Vec<Replicate>,
+}
+
+/// Runs every replicate of `scenario` and keeps them in memory.
+///
+/// # Errors
+///
+/// As [`run_with`].
+///
+/// # Complexity
+///
+/// Memory O(replicates x time points x k), plus the recordings asked for.
+pub fn run(scenario: &Scenario, wants: Wants, progress: &(dyn Fn() + Sync)) -> Result<Run, RunError> {
+    let (k, best) = (scenario.model.k(), scenario.model.best_site());
+    let mut replicates = Vec::new();
+    let summary = run_with(
+        scenario,
+        wants,
+        |r| Ok(Replicate::new(r, k, best)),
+        |_, mut rep, stats| {
+            rep.stats = stats.clone();
+            replicates.push(rep);
+            Ok(())
+        },
+        progress,
+    )?;
+    Ok(Run { summary, replicates })
 }
 
 #[cfg(test)]
@@ -330,30 +305,34 @@ mod tests {
     }
 
     #[test]
-    fn timeseries_shape() {
-        let mut buf = Vec::new();
-        let s = run(&scenario(""), &mut Sinks::timeseries(&mut buf), &|| {}).unwrap();
-        let text = String::from_utf8(buf).unwrap();
-        let lines: Vec<&str> = text.lines().collect();
-        assert_eq!(lines[0], "replicate,step,f_0,f_1,f_2");
-        assert_eq!(lines.len(), 1 + 5 * 21);
-        assert!(lines[1].starts_with("0,0,0.14285714285714285,0.42857142857142855,"));
-        assert!(lines.last().unwrap().starts_with("4,20,"));
-        for line in &lines[1..] {
-            let f: f64 = line.split(',').skip(2).map(|x| x.parse::<f64>().unwrap()).sum();
-            assert!((f - 1.0).abs() < 1e-12, "{line}");
+    fn replicates_in_memory() {
+        let r = run(&scenario(""), Wants::default(), &|| {}).unwrap();
+        assert_eq!(r.replicates.len(), 5);
+        let first = &r.replicates[0];
+        assert_eq!(first.series.len(), 21);
+        assert_eq!(first.series[0], vec![5.0 / 35.0, 15.0 / 35.0, 15.0 / 35.0]);
+        for rep in &r.replicates {
+            for f in &rep.series {
+                assert!((f.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+            }
+            assert_eq!(rep.stats.stationary.samples(), 16);
         }
-        assert_eq!(s.samples, 5 * 16);
-        assert_eq!(s.replicates, 5);
+        let s = &r.summary;
+        assert_eq!((s.samples, s.replicates), (5 * 16, 5));
         assert!((s.outcomes.values().sum::<f64>() - 1.0).abs() < 1e-12);
+        // The summary is the replicates' statistics merged in order.
+        let mut merged = StationaryStats::new(2, 2);
+        r.replicates.iter().for_each(|x| merged.merge(&x.stats.stationary));
+        assert_eq!(s.stationary, Spread::fractions(&merged));
+        assert_eq!(replicate_stats(&scenario(""), 3).unwrap(), r.replicates[3].stats.stationary);
     }
 
     #[test]
     fn mean_field_runs_once() {
-        let mut buf = Vec::new();
-        let s = run(&scenario("level = \"mean-field\""), &mut Sinks::timeseries(&mut buf), &|| {}).unwrap();
-        assert_eq!(s.replicates, 1);
-        assert_eq!(s.stationary.sem, None);
-        assert_eq!(String::from_utf8(buf).unwrap().lines().count(), 22);
+        let r = run(&scenario("level = \"mean-field\""), Wants::default(), &|| {}).unwrap();
+        assert_eq!(r.summary.replicates, 1);
+        assert_eq!(r.summary.stationary.sem, None);
+        assert_eq!(r.replicates.len(), 1);
+        assert_eq!(r.replicates[0].series.len(), 21);
     }
 }

@@ -11,7 +11,7 @@ use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::types::Type;
 
-use crate::output::push_f64;
+use crate::output::Row;
 
 /// One column of a table.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,23 +30,12 @@ impl Column {
         }
     }
 
-    fn push_cell(&self, row: usize, out: &mut String) {
+    fn push_cell(&self, row: usize, out: &mut Row) {
         match self {
-            Column::Int(v) => out.push_str(&v[row].to_string()),
-            Column::Float(v) => push_f64(out, v[row]),
-            Column::Text(v) => push_text(out, &v[row]),
-        }
-    }
-}
-
-/// A CSV field, quoted (RFC 4180) when it holds a comma, quote or line break.
-fn push_text(out: &mut String, s: &str) {
-    if s.contains([',', '"', '\n', '\r']) {
-        out.push('"');
-        out.push_str(&s.replace('"', "\"\""));
-        out.push('"');
-    } else {
-        out.push_str(s);
+            Column::Int(v) => out.int(v[row]),
+            Column::Float(v) => out.float(v[row]),
+            Column::Text(v) => out.text(&v[row]),
+        };
     }
 }
 
@@ -69,16 +58,17 @@ impl Table {
 
     /// CSV with a header row; floats in their shortest round-trip form.
     pub fn to_csv(&self) -> String {
-        let mut s = self.names.join(",");
-        s.push('\n');
+        let mut s = String::new();
+        let mut row = Row::new();
+        for name in &self.names {
+            row.text(name);
+        }
+        row.append_to(&mut s);
         for r in 0..self.rows() {
-            for (i, c) in self.columns.iter().enumerate() {
-                if i > 0 {
-                    s.push(',');
-                }
-                c.push_cell(r, &mut s);
+            for c in &self.columns {
+                c.push_cell(r, &mut row);
             }
-            s.push('\n');
+            row.append_to(&mut s);
         }
         s
     }

@@ -7,7 +7,9 @@ use kilobee_meanfield::stationary;
 use kilobee_model::stats::Moments;
 use kilobee_model::{Dance, Model, Site, Swarm};
 use kilobee_random::stream;
-use kilobee_run::run::{Sinks, run};
+use kilobee_run::Wants;
+use kilobee_run::files::{Sinks, write};
+use kilobee_run::run::run;
 use kilobee_run::{Overrides, Scenario};
 use kilobee_space::Arena;
 use kilobee_swarm::Engine;
@@ -58,7 +60,7 @@ fn large_well_mixed_swarm_matches_the_mean_field() {
             for lambda in [0.0, 0.3, 0.6, 0.9] {
                 let (steps, transient) = if dance == "fixed" { (2500, 1500) } else { (600, 200) };
                 let s = scenario("well-mixed", dance, pi, lambda, 1_000_000, 8, steps, transient);
-                let summary = run(&s, &mut Sinks::timeseries(&mut std::io::sink()), &|| {}).unwrap();
+                let summary = run(&s, Wants::default(), &|| {}).unwrap().summary;
                 let exact = stationary(&s.model);
                 let sem = summary.stationary.sem.clone().unwrap();
                 for j in 0..3 {
@@ -82,7 +84,7 @@ fn large_well_mixed_swarm_matches_the_mean_field() {
 #[test]
 fn mean_field_level_is_the_ode_stationary_point() {
     let s = scenario("mean-field", "geometric", [0.3, 0.3], 0.6, 35, 1, 3000, 2500);
-    let summary = run(&s, &mut Sinks::timeseries(&mut std::io::sink()), &|| {}).unwrap();
+    let summary = run(&s, Wants::default(), &|| {}).unwrap().summary;
     let exact = stationary(&s.model);
     for j in 0..3 {
         assert!((summary.stationary.mean[j] - exact.f[j]).abs() < 1e-8);
@@ -94,7 +96,7 @@ fn output_with_threads(s: &Scenario, threads: usize) -> (Vec<u8>, String) {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     pool.install(|| {
         let mut buf = Vec::new();
-        let summary = run(s, &mut Sinks::timeseries(&mut buf), &|| {}).unwrap();
+        let summary = write(s, &mut Sinks::timeseries(&mut buf), &|| {}).unwrap();
         (buf, serde_json::to_string(&summary).unwrap())
     })
 }
@@ -181,7 +183,7 @@ fn kilobots_outputs(s: &Scenario, threads: usize, spool: Option<&std::path::Path
                 contacts: Some(&mut cont),
                 spool,
             };
-            run(s, &mut sinks, &|| {}).unwrap()
+            write(s, &mut sinks, &|| {}).unwrap()
         };
         vec![ts, det, traj, cont, serde_json::to_vec(&summary).unwrap()]
     })

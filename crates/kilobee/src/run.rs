@@ -1,13 +1,11 @@
 //! `kilobee run`.
 
-use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use kilobee_run::output::OutputDir;
-use kilobee_run::run::Sinks;
 use kilobee_run::{Level, Overrides, Scenario};
 
 use crate::bad;
@@ -74,37 +72,8 @@ pub fn run(args: RunArgs) -> Result<()> {
     );
 
     let mut out = OutputDir::create(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
-    let kilobots = scenario.level == Level::Kilobots;
-    let mut ts = out.file("timeseries.csv")?;
-    let mut det = if kilobots { Some(out.file("detections.csv")?) } else { None };
-    let mut traj =
-        if kilobots && scenario.record.trajectory_every > 0 { Some(out.file("trajectory.csv")?) } else { None };
-    let mut cont =
-        if kilobots && !scenario.record.contacts_delta_t.is_empty() { Some(out.file("contacts.csv")?) } else { None };
-    let spool = out.path().to_path_buf();
-    let summary = {
-        let mut sinks = Sinks {
-            timeseries: &mut ts,
-            detections: det.as_mut().map(|w| w as &mut dyn Write),
-            trajectory: traj.as_mut().map(|w| w as &mut dyn Write),
-            contacts: cont.as_mut().map(|w| w as &mut dyn Write),
-            spool: Some(&spool),
-        };
-        kilobee_run::run::run(&scenario, &mut sinks, &|| bar.inc(1))?
-    };
-    drop((ts, det, traj, cont));
+    let summary = kilobee_run::files::write_run(&scenario, &mut out, &|| bar.inc(1))?;
     bar.finish_and_clear();
-    {
-        let mut w = out.file("summary.json")?;
-        serde_json::to_writer_pretty(&mut w, &summary)?;
-        writeln!(w)?;
-        w.flush()?;
-    }
-    {
-        let mut w = out.file("scenario.toml")?;
-        w.write_all(scenario.to_toml().as_bytes())?;
-        w.flush()?;
-    }
     out.commit().with_context(|| format!("writing {}", args.out.display()))?;
 
     let fmt = |v: &[f64]| v.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>().join(", ");

@@ -134,8 +134,7 @@ pub(crate) fn well_mixed_and_mean_field(out: &mut Out, study: Study) -> Result<(
     for ((discovery, scenario), sim) in DISCOVERY.iter().zip(&scenarios).zip(&sims) {
         let reps = &sim.series.replicates;
         let times: Vec<f64> = (0..reps[0].len()).map(|t| t as f64).collect();
-        let ode = integrate(&scenario.model, &scenario.swarm.initial_fractions(), &times, &Dopri5::default())
-            .map_err(|e| ReproduceError::Other(e.to_string()))?;
+        let ode = integrate(&scenario.model, &scenario.swarm.initial_fractions(), &times, &Dopri5::default())?;
         let mut series = Vec::new();
         let mut stoch = vec![Vec::new(); 3];
         for (t, y) in ode.iter().enumerate() {
@@ -180,7 +179,7 @@ pub(crate) fn well_mixed_and_mean_field(out: &mut Out, study: Study) -> Result<(
         };
         let s = linspace(0.0, s_max, cells);
         let model = study_model(discovery, 0.6, Dance::Geometric);
-        let points = grid(&model, &family, &s, &lambdas).map_err(|e| ReproduceError::Other(e.to_string()))?;
+        let points = grid(&model, &family, &s, &lambdas)?;
         let mut rows = Rows::new(&["s", "pi_1", "pi_2", "lambda", "f_0", "f_1", "f_2", "q", "stable"]);
         for p in &points {
             let st = &p.stationary;
@@ -201,8 +200,7 @@ pub(crate) fn well_mixed_and_mean_field(out: &mut Out, study: Study) -> Result<(
             &format!("mean-field stationary state over the {discovery} plane (q_1 = 7, q_2 = 10)"),
             &rows,
         )?;
-        let curve =
-            crossover_curve(&model, 1, &[7.0], &family, &s).map_err(|e| ReproduceError::Other(e.to_string()))?;
+        let curve = crossover_curve(&model, 1, &[7.0], &family, &s)?;
         let star: Vec<(f64, f64, f64)> =
             curve.iter().filter_map(|c| c.crossover.lambda_star().map(|l| (c.s, l, 0.0))).collect();
         // `grid` is s-major: point (ix, iy) is ix * lambdas + iy.
@@ -236,8 +234,7 @@ pub(crate) fn well_mixed_and_mean_field(out: &mut Out, study: Study) -> Result<(
     let qualities = [2.0, 4.0, 6.0, 7.0, 8.0, 9.0];
     let s = linspace(0.0, 0.5, study.pick(101, 26));
     let model = study_model("symmetric", 0.6, Dance::Geometric);
-    let curve = crossover_curve(&model, 1, &qualities, &Family::symmetric(2), &s)
-        .map_err(|e| ReproduceError::Other(e.to_string()))?;
+    let curve = crossover_curve(&model, 1, &qualities, &Family::symmetric(2), &s)?;
     let mut rows = Rows::new(&["q_1", "pi", "lambda_star", "regime"]);
     let mut series = Vec::new();
     for (i, &q) in qualities.iter().enumerate() {

@@ -32,9 +32,10 @@ use kilobee_random::stream;
 use rayon::prelude::*;
 use thiserror::Error;
 
-use crate::analyse::{Analysis, Series as TimeSeries, analyse, read_series};
+use crate::analyse::{Analysis, Series as TimeSeries, analyse};
 use crate::output::AtomicFile;
-use crate::run::{RunError, Sinks, run};
+use crate::record::{Detection, Wants};
+use crate::run::{RunError, run};
 use crate::scenario::{Overrides, Scenario, ScenarioError};
 use crate::table::{Column, Table};
 
@@ -49,8 +50,21 @@ pub enum ReproduceError {
     Plot(#[from] PlotError),
     #[error("{0}")]
     Io(#[from] io::Error),
-    #[error("{0}")]
-    Other(String),
+    #[error(transparent)]
+    MeanField(#[from] kilobee_meanfield::IntegrateError),
+    #[error(transparent)]
+    Param(#[from] kilobee_model::ParamError),
+    #[error(transparent)]
+    Placement(#[from] kilobee_space::PlacementError),
+    /// A shipped scenario file that does not parse, or an edit that does not apply.
+    #[error("{file}: {message}")]
+    Shipped { file: &'static str, message: String },
+    /// The quenched percolation found no threshold for this swarm size.
+    #[error("no quenched percolation threshold at N = {0}")]
+    NoThreshold(u64),
+    /// Runs that an analysis reads were made without the recording it needs.
+    #[error("{0} were not recorded")]
+    Missing(&'static str),
 }
 
 /// A shipped scenario file: its path in the repository and its text.
@@ -103,10 +117,10 @@ impl Study {
     ) -> Result<Scenario, ReproduceError> {
         let s = shipped(file);
         let mut table: toml::Table =
-            toml::from_str(s.text).map_err(|e| ReproduceError::Other(format!("{}: {e}", s.path)))?;
+            toml::from_str(s.text).map_err(|e| ReproduceError::Shipped { file: s.path, message: e.to_string() })?;
         for (path, value) in edits {
             crate::sweep::set_path(&mut table, path, value.clone())
-                .map_err(|m| ReproduceError::Other(format!("{}: {path}: {m}", s.path)))?;
+                .map_err(|m| ReproduceError::Shipped { file: s.path, message: format!("{path}: {m}") })?;
         }
         if self.quick {
             let level = table.get("level").and_then(|v| v.as_str()).unwrap_or("well-mixed").to_string();
@@ -176,31 +190,30 @@ pub(crate) fn study_initial(n: u64) -> toml::Value {
 }
 
 /// The runs of one scenario: every replicate's series, their analysis and,
-/// at the kilobots level when asked, the detections CSV.
+/// at the kilobots level when asked, every detection `(replicate, robot,
+/// detection)`.
 #[derive(Debug, Clone)]
 pub(crate) struct Sim {
     pub series: TimeSeries,
     pub analysis: Analysis,
-    pub detections: Option<String>,
+    pub detections: Option<Vec<(u64, u32, Detection)>>,
 }
 
-/// Runs every replicate of `scenario`.
+/// Runs every replicate of `scenario` in memory.
 pub(crate) fn simulate(scenario: &Scenario, detections: bool) -> Result<Sim, ReproduceError> {
-    let mut ts = Vec::new();
-    let mut det = Vec::new();
-    {
-        let mut sinks = Sinks::timeseries(&mut ts);
-        if detections {
-            sinks.detections = Some(&mut det);
+    let wants = Wants { detections, ..Wants::default() };
+    let result = run(scenario, wants, &|| {})?;
+    let mut series = Vec::with_capacity(result.replicates.len());
+    let mut found = detections.then(Vec::new);
+    for rep in result.replicates {
+        if let Some(f) = found.as_mut() {
+            f.extend(rep.detections.into_iter().map(|(robot, d)| (rep.replicate, robot, d)));
         }
-        run(scenario, &mut sinks, &|| {})?;
+        series.push(rep.series);
     }
-    let text = String::from_utf8(ts).map_err(|e| ReproduceError::Other(e.to_string()))?;
-    let series =
-        read_series(&text, "timeseries", Some(scenario.swarm.n())).map_err(|e| ReproduceError::Other(e.to_string()))?;
+    let series = TimeSeries { replicates: series, n: Some(scenario.swarm.n()) };
     let analysis = analyse(&series, scenario.transient as usize, scenario.model.best_site(), 20);
-    let detections = detections.then(|| String::from_utf8_lossy(&det).into_owned());
-    Ok(Sim { series, analysis, detections })
+    Ok(Sim { series, analysis, detections: found })
 }
 
 /// Runs many scenarios in parallel, results in input order.

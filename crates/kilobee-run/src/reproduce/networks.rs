@@ -42,8 +42,7 @@ fn radii(study: Study) -> Vec<f64> {
 pub(crate) fn quenched(study: Study, n: u64, arena: Arena) -> Result<Percolation, ReproduceError> {
     let seed = stream::point_seed(23, n);
     let src = QuenchedSource { arena, n, seed };
-    run(&src, study.configs(1000), &radii(study), study.pick(200, 20), seed)
-        .map_err(|e| ReproduceError::Other(e.to_string()))
+    Ok(run(&src, study.configs(1000), &radii(study), study.pick(200, 20), seed)?)
 }
 
 /// The label of a network in figures.
@@ -93,8 +92,7 @@ pub(crate) fn percolation(out: &mut Out, study: Study) -> Result<Thresholds, Rep
     let quenched_runs: Vec<(u64, Percolation)> = sizes
         .par_iter()
         .map(|&n| {
-            let arena =
-                Arena::with_density(n, study_density(), 3.3).map_err(|e| ReproduceError::Other(e.to_string()))?;
+            let arena = Arena::with_density(n, study_density(), 3.3)?;
             Ok((n, quenched(study, n, arena)?))
         })
         .collect::<Result<_, ReproduceError>>()?;
@@ -115,8 +113,7 @@ pub(crate) fn percolation(out: &mut Out, study: Study) -> Result<Thresholds, Rep
             .par_iter()
             .zip(sources.par_iter())
             .map(|(&dt, src)| {
-                let p = run(src, src.networks.len() as u64, &radii(study), study.pick(200, 20), scenario.seed)
-                    .map_err(|e| ReproduceError::Other(e.to_string()))?;
+                let Ok(p) = run(src, src.networks.len() as u64, &radii(study), study.pick(200, 20), scenario.seed);
                 Ok((n, dt, p))
             })
             .collect::<Result<_, ReproduceError>>()?;
@@ -257,8 +254,7 @@ pub(crate) fn scaling_and_degrees(out: &mut Out, study: Study, t: &Thresholds) -
         .par_iter()
         .filter(|n| t.quenched.iter().all(|(m, _)| m != *n))
         .map(|&n| {
-            let arena =
-                Arena::with_density(n, study_density(), 3.3).map_err(|e| ReproduceError::Other(e.to_string()))?;
+            let arena = Arena::with_density(n, study_density(), 3.3)?;
             Ok((n, quenched(study, n, arena)?))
         })
         .collect::<Result<_, ReproduceError>>()?;

@@ -2,6 +2,7 @@
 //! (f_2 and Q against N, r_int and eta / eta*) and 7 (robots detected).
 
 use kilobee_meanfield::stationary::stationary;
+use kilobee_model::stats::Moments;
 use kilobee_model::{Dance, Model};
 use kilobee_plot::{Series, Style, lighten, state_colour};
 use kilobee_space::Arena;
@@ -119,12 +120,11 @@ pub(crate) fn density_and_range(
     let fixed_r: Vec<(u64, f64)> = sizes(study)
         .par_iter()
         .map(|&n| {
-            let arena = Arena::new(20.0, 3.3).map_err(|e| ReproduceError::Other(e.to_string()))?;
+            let arena = Arena::new(20.0, 3.3)?;
             Ok((n, quenched(study, n, arena)?.threshold.r_star))
         })
         .collect::<Result<_, ReproduceError>>()?;
-    let r_star_35 =
-        t.quenched_r_star(35).ok_or_else(|| ReproduceError::Other("no quenched threshold at N = 35".into()))?;
+    let r_star_35 = t.quenched_r_star(35).ok_or(ReproduceError::NoThreshold(35))?;
     // Against N.
     let mut keys = Vec::new();
     let mut scenarios = Vec::new();
@@ -268,31 +268,23 @@ pub(crate) fn detections(out: &mut Out, runs: &[(u64, Sim)]) -> Result<(), Repro
     let (mut d_series, mut mean_pts, mut frac_pts, mut f_pts) =
         (Vec::new(), Vec::new(), [Vec::new(), Vec::new()], [Vec::new(), Vec::new()]);
     for (i, (n, sim)) in runs.iter().enumerate() {
-        let text =
-            sim.detections.as_deref().ok_or_else(|| ReproduceError::Other("detections were not recorded".into()))?;
+        let found = sim.detections.as_deref().ok_or(ReproduceError::Missing("detections"))?;
         let transient = sim.analysis.transient as u64;
         let mut counts: Vec<u64> = Vec::new();
-        let (mut sum, mut sum2, mut total, mut per_site) = (0.0, 0.0, 0u64, [0u64; 2]);
-        for line in text.lines().skip(1) {
-            let v: Vec<u64> = line.split(',').map(|x| x.parse().unwrap_or(0)).collect();
-            if v.len() < 6 || v[1] < transient {
-                continue;
+        let (mut moments, mut heard, mut per_site) = (Moments::default(), 0u64, [0u64; 2]);
+        for (_, _, d) in found.iter().filter(|(_, _, d)| d.window >= transient) {
+            let k = d.detected as usize;
+            if counts.len() <= k {
+                counts.resize(k + 1, 0);
             }
-            let d = v[3] as usize;
-            if counts.len() <= d {
-                counts.resize(d + 1, 0);
-            }
-            counts[d] += 1;
-            total += 1;
-            sum += d as f64;
-            sum2 += (d * d) as f64;
-            per_site[0] += v[4];
-            per_site[1] += v[5];
+            counts[k] += 1;
+            moments.push(d.detected as f64);
+            heard += u64::from(d.detected);
+            per_site[0] += u64::from(d.per_site[0]);
+            per_site[1] += u64::from(d.per_site[1]);
         }
-        let mean = sum / total.max(1) as f64;
-        let std =
-            if total > 1 { ((sum2 - total as f64 * mean * mean) / (total - 1) as f64).max(0.0).sqrt() } else { 0.0 };
-        let heard = sum.max(1.0);
+        let (total, mean, std) = (moments.count, moments.mean, moments.std());
+        let heard = (heard as f64).max(1.0);
         let frac = [per_site[0] as f64 / heard, per_site[1] as f64 / heard];
         let fm = &sim.analysis.stationary.mean;
         summary.push(vec![

@@ -1,0 +1,361 @@
+//! What an emulated run records, window by window, handed to an
+//! [`Observer`] as it happens (nothing is kept here, so a run of any length
+//! records in bounded memory).
+//!
+//! [`record`] steps an [`Emulator`] through `windows` decision windows and
+//! reports, in this order for each loop `l` (0 is the state after the first
+//! loop, as the camera sees it):
+//! 1. [`Pose`]s of every robot, by id, when `l` is a multiple of
+//!    [`Plan::trajectory_every`];
+//! 2. [`Contact`]s of each time-integrated network whose window ends at `l`;
+//! 3. at a window boundary `l = w * window`: the robots per observed state
+//!    ([`Observer::window`]), then, from window 1 on, each uncommitted robot's
+//!    [`Detection`] of the window that ended, by robot id.
+//!
+//! # Example
+//!
+//! ```
+//! use kilobee_kilobots::params::Params;
+//! use kilobee_kilobots::record::{Collect, Plan, record};
+//! use kilobee_kilobots::swarm;
+//! use kilobee_model::{Dance, Model, Site, Swarm};
+//! use kilobee_space::Arena;
+//!
+//! let model = Model::new(vec![Site::new(7.0, 0.3), Site::new(10.0, 0.3)], 0.6, Dance::Fixed)?;
+//! let swarm = Swarm::new(35, vec![5, 15, 15], 2)?;
+//! let params = Params::default();
+//! let mut e = swarm::bees(&model, &swarm, &Arena::new(20.0, 3.3)?, None, &params, 7, 0)?;
+//! let mut seen = Collect::default();
+//! record(&mut e, &Plan::windows(2, params.decision.window, 3), &mut seen)?;
+//! assert_eq!(seen.windows.len(), 4); // windows 0..=3
+//! assert!(seen.windows.iter().all(|c| c.iter().sum::<u64>() == 35));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+use std::convert::Infallible;
+
+use thiserror::Error;
+
+use crate::bee::{Bee, Detection};
+use crate::contacts::ContactRecorder;
+use crate::controller::{Controller, Led};
+use crate::emulator::Emulator;
+use crate::walk::WalkController;
+
+/// Robot programs whose per-window detections can be read out.
+pub trait Recorded: Controller {
+    /// The detection of the window that just ended, if the robot was listening.
+    fn detection(&mut self) -> Option<Detection>;
+}
+
+impl Recorded for Bee {
+    fn detection(&mut self) -> Option<Detection> {
+        self.take_detection()
+    }
+}
+
+impl Recorded for WalkController {
+    fn detection(&mut self) -> Option<Detection> {
+        None
+    }
+}
+
+/// One robot's position, heading and LED at one loop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pose {
+    /// The loop (0-based).
+    pub loop_index: u64,
+    pub robot: u32,
+    /// Centre, cm from the arena centre.
+    pub x: f64,
+    pub y: f64,
+    /// Heading, radians.
+    pub heading: f64,
+    pub led: Led,
+}
+
+/// One link of a time-integrated contact network.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contact {
+    pub window: u64,
+    /// Loops integrated (0 = the snapshot at the window's end).
+    pub delta_t: u64,
+    /// Robot ids, `i < j`.
+    pub i: u32,
+    pub j: u32,
+    /// Smallest centre distance reached, cm.
+    pub distance: f64,
+}
+
+/// The time-integrated networks to record.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactPlan {
+    /// Loops integrated per network, each at most the window.
+    pub delta_t: Vec<u64>,
+    /// Links up to this distance, cm.
+    pub r_max: f64,
+    /// Verlet skin of the cached pair lists, cm (the collision skin).
+    pub skin: f64,
+}
+
+/// What to record and for how long.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// Sites of the decision rule: observed states are `0..=sites`.
+    pub sites: usize,
+    /// Loops per decision window.
+    pub window: u64,
+    /// Windows after the initial state: loops `0..=windows * window` run.
+    pub windows: u64,
+    /// Poses every this many loops; 0 = none.
+    pub trajectory_every: u64,
+    /// Contact networks, if any.
+    pub contacts: Option<ContactPlan>,
+    /// Whether detections are read out.
+    pub detections: bool,
+}
+
+impl Plan {
+    /// States per window and detections only.
+    pub fn windows(sites: usize, window: u64, windows: u64) -> Self {
+        Plan { sites, window, windows, trajectory_every: 0, contacts: None, detections: true }
+    }
+}
+
+/// Receives what a run records, in time order.
+pub trait Observer {
+    type Error;
+
+    /// Robots per observed state `0..=sites` at the boundary of window `w`.
+    fn window(&mut self, w: u64, counts: &[u64]) -> Result<(), Self::Error>;
+
+    /// An uncommitted robot's detections over the window `d.window`.
+    fn detection(&mut self, _robot: u32, _d: &Detection) -> Result<(), Self::Error> {
+        Ok(())
+    }
+
+    fn pose(&mut self, _pose: &Pose) -> Result<(), Self::Error> {
+        Ok(())
+    }
+
+    fn contact(&mut self, _contact: &Contact) -> Result<(), Self::Error> {
+        Ok(())
+    }
+}
+
+/// Why a recording stopped.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum RecordError<E> {
+    /// A program reported a state outside `0..=sites`.
+    #[error("robot {robot} reports state {state}: allowed 0..={sites} (a program bug)")]
+    State { robot: u32, state: u8, sites: usize },
+    #[error(transparent)]
+    Observer(E),
+}
+
+/// Runs `e` for `plan.windows` windows and reports what it records to `obs`.
+///
+/// # Errors
+///
+/// [`RecordError::State`] when a program reports a state beyond the sites;
+/// [`RecordError::Observer`] when the observer fails.
+///
+/// # Complexity
+///
+/// The emulator's cost per loop, plus O(N) per pose frame and per window.
+pub fn record<C: Recorded, O: Observer>(
+    e: &mut Emulator<C>,
+    plan: &Plan,
+    obs: &mut O,
+) -> Result<(), RecordError<O::Error>> {
+    let window = plan.window;
+    let mut contacts = plan
+        .contacts
+        .as_ref()
+        .filter(|c| !c.delta_t.is_empty())
+        .map(|c| (ContactRecorder::new(window, &c.delta_t, c.r_max, c.skin), c.delta_t.clone()));
+    let mut counts = vec![0u64; plan.sites + 1];
+    let mut found: Vec<(u32, Detection)> = Vec::new();
+    for l in 0..=plan.windows * window {
+        e.step();
+        if plan.trajectory_every > 0 && l % plan.trajectory_every == 0 {
+            let b = &e.world.bodies;
+            for (id, &slot) in e.slots().iter().enumerate() {
+                let k = slot as usize;
+                let pose = Pose {
+                    loop_index: l,
+                    robot: id as u32,
+                    x: b.pos[k][0],
+                    y: b.pos[k][1],
+                    heading: b.heading(k),
+                    led: e.leds()[k],
+                };
+                obs.pose(&pose).map_err(RecordError::Observer)?;
+            }
+        }
+        if let Some((rec, delta_t)) = contacts.as_mut()
+            && let Some((w, nets)) = rec.observe(l, &e.world)
+        {
+            for (net, &dt) in nets.iter().zip(delta_t.iter()) {
+                for &(i, j, distance) in net {
+                    obs.contact(&Contact { window: w, delta_t: dt, i, j, distance }).map_err(RecordError::Observer)?;
+                }
+            }
+        }
+        if l % window != 0 {
+            continue;
+        }
+        let w = l / window;
+        counts.fill(0);
+        for (k, c) in e.controllers().iter().enumerate() {
+            let state = c.observed_state();
+            match counts.get_mut(state as usize) {
+                Some(n) => *n += 1,
+                None => return Err(RecordError::State { robot: e.world.bodies.ids[k], state, sites: plan.sites }),
+            }
+        }
+        obs.window(w, &counts).map_err(RecordError::Observer)?;
+        if w == 0 || !plan.detections {
+            continue;
+        }
+        found.clear();
+        // Controllers are in storage order; report by robot id.
+        let ids = e.world.bodies.ids.clone();
+        for (k, c) in e.controllers_mut().iter_mut().enumerate() {
+            if let Some(d) = c.detection() {
+                found.push((ids[k], d));
+            }
+        }
+        found.sort_unstable_by_key(|f| f.0);
+        for (robot, d) in &found {
+            obs.detection(*robot, d).map_err(RecordError::Observer)?;
+        }
+    }
+    Ok(())
+}
+
+/// An observer that keeps everything in memory (for tests and small runs).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Collect {
+    /// Robots per state, per window.
+    pub windows: Vec<Vec<u64>>,
+    pub detections: Vec<(u32, Detection)>,
+    pub poses: Vec<Pose>,
+    pub contacts: Vec<Contact>,
+}
+
+impl Observer for Collect {
+    type Error = Infallible;
+
+    fn window(&mut self, _w: u64, counts: &[u64]) -> Result<(), Infallible> {
+        self.windows.push(counts.to_vec());
+        Ok(())
+    }
+
+    fn detection(&mut self, robot: u32, d: &Detection) -> Result<(), Infallible> {
+        self.detections.push((robot, d.clone()));
+        Ok(())
+    }
+
+    fn pose(&mut self, pose: &Pose) -> Result<(), Infallible> {
+        self.poses.push(*pose);
+        Ok(())
+    }
+
+    fn contact(&mut self, contact: &Contact) -> Result<(), Infallible> {
+        self.contacts.push(*contact);
+        Ok(())
+    }
+}
+
+/// The time-integrated contact networks of every window from `from_window`
+/// on, for each `delta_t`: `result[d][w - from_window]`, each network sorted
+/// by `(i, j)`.
+///
+/// # Complexity
+///
+/// As [`record`] with contacts only; memory O(windows x links).
+pub fn contact_networks<C: Controller>(
+    e: &mut Emulator<C>,
+    window: u64,
+    windows: u64,
+    plan: &ContactPlan,
+    from_window: u64,
+) -> Vec<Vec<crate::contacts::Network>> {
+    let mut rec = ContactRecorder::new(window, &plan.delta_t, plan.r_max, plan.skin);
+    let mut out = vec![Vec::new(); plan.delta_t.len()];
+    for l in 0..=windows * window {
+        e.step();
+        if let Some((w, nets)) = rec.observe(l, &e.world)
+            && w >= from_window
+        {
+            for (o, net) in out.iter_mut().zip(nets) {
+                o.push(net);
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controller::{Kilo, Message};
+    use crate::params::Params;
+    use crate::swarm;
+    use kilobee_space::Arena;
+
+    /// A program that reports a state no site has.
+    #[derive(Debug, Default)]
+    struct Broken;
+
+    impl Controller for Broken {
+        fn setup(&mut self, _: &mut Kilo) {}
+        fn tick(&mut self, _: &mut Kilo) {}
+        fn message_tx(&mut self, _: &mut Kilo) -> Option<Message> {
+            None
+        }
+        fn message_rx(&mut self, _: &mut Kilo, _: &Message, _: f64) {}
+        fn observed_state(&self) -> u8 {
+            3
+        }
+    }
+
+    impl Recorded for Broken {
+        fn detection(&mut self) -> Option<Detection> {
+            None
+        }
+    }
+
+    #[test]
+    fn a_state_beyond_the_sites_is_an_error_not_a_clamp() {
+        let params = Params::default();
+        let mut e = swarm::programs(4, &Arena::new(20.0, 3.3).unwrap(), None, &params, 1, 0, |_| Broken).unwrap();
+        let e = record(&mut e, &Plan::windows(2, 10, 1), &mut Collect::default()).unwrap_err();
+        assert!(matches!(e, RecordError::State { state: 3, sites: 2, .. }), "{e}");
+        assert!(e.to_string().contains("state 3: allowed 0..=2"), "{e}");
+    }
+
+    #[test]
+    fn poses_contacts_and_windows_arrive_in_order() {
+        let params = Params::default();
+        let mut e = swarm::walkers(6, &Arena::new(10.0, 3.3).unwrap(), None, &params, 3, 0).unwrap();
+        let plan = Plan {
+            sites: 1,
+            window: 20,
+            windows: 2,
+            trajectory_every: 10,
+            contacts: Some(ContactPlan { delta_t: vec![0, 20], r_max: 8.0, skin: 1.0 }),
+            detections: true,
+        };
+        let mut c = Collect::default();
+        record(&mut e, &plan, &mut c).unwrap();
+        assert_eq!(c.windows, vec![vec![6, 0]; 3]);
+        // Loops 0, 10, .., 40: five frames of six robots, by id.
+        assert_eq!(c.poses.len(), 5 * 6);
+        assert!(c.poses.chunks(6).all(|f| f.iter().enumerate().all(|(i, p)| p.robot == i as u32)));
+        assert!(c.contacts.iter().all(|k| k.i < k.j && k.distance < 8.0 && k.window < 2));
+        assert!(c.contacts.windows(2).all(|p| (p[0].window, p[0].delta_t) <= (p[1].window, p[1].delta_t)));
+        assert!(c.detections.is_empty());
+    }
+}

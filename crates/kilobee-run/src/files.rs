@@ -1,0 +1,349 @@
+//! The files of a run: each record type serialised as CSV, streamed to disk
+//! while replicates run.
+//!
+//! | file | columns | when |
+//! |---|---|---|
+//! | `timeseries.csv` | `replicate,step,f_0..f_k` | always |
+//! | `detections.csv` | `replicate,window,robot,detected,site_1..site_k` | kilobots |
+//! | `trajectory.csv` | `replicate,loop,robot,x,y,heading,led` | kilobots, `record.trajectory_every > 0` |
+//! | `contacts.csv` | `replicate,window,delta_t,i,j,distance` | kilobots, `record.contacts_delta_t` |
+//!
+//! Each replicate in flight writes into its own [`Spool`]: memory up to
+//! [`SPILL`] bytes, then a temporary file beside the output. Spools are
+//! copied to the files in replicate order, so the bytes do not depend on the
+//! thread count and memory stays bounded however long a replicate runs.
+
+use std::fs::{self, File};
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use crate::error::RunError;
+use crate::output::{OutputDir, Row};
+use crate::record::{Contact, Detection, Pose, Recorder, Wants};
+use crate::run::{Summary, run_with};
+use crate::scenario::{Level, Scenario};
+
+/// Bytes a spool keeps in memory before it moves to a file.
+pub const SPILL: usize = 256 * 1024;
+
+/// Header of `timeseries.csv`: `replicate,step,f_0,..,f_k`.
+pub fn timeseries_header(k: usize) -> String {
+    let mut h = String::from("replicate,step");
+    for s in 0..=k {
+        h.push_str(&format!(",f_{s}"));
+    }
+    h
+}
+
+/// Header of `detections.csv`.
+pub fn detections_header(k: usize) -> String {
+    let mut h = String::from("replicate,window,robot,detected");
+    for j in 1..=k {
+        h.push_str(&format!(",site_{j}"));
+    }
+    h
+}
+
+pub const TRAJECTORY_HEADER: &str = "replicate,loop,robot,x,y,heading,led";
+pub const CONTACTS_HEADER: &str = "replicate,window,delta_t,i,j,distance";
+
+/// One replicate's bytes for one file: in memory up to [`SPILL`] bytes, then
+/// in a temporary file of the spool directory (removed when dropped).
+#[derive(Debug)]
+pub struct Spool {
+    memory: Vec<u8>,
+    file: Option<(PathBuf, BufWriter<File>)>,
+    dir: Option<PathBuf>,
+    name: String,
+}
+
+impl Spool {
+    /// A spool named `name` (unique among spools alive at once) that spills
+    /// into `dir`; without a directory it stays in memory.
+    pub fn new(dir: Option<&Path>, name: String) -> Self {
+        Spool { memory: Vec::new(), file: None, dir: dir.map(Path::to_path_buf), name }
+    }
+
+    /// Appends the spooled bytes to `sink`.
+    ///
+    /// # Errors
+    ///
+    /// When reading the spill file or writing fails.
+    pub fn drain_into(mut self, sink: &mut dyn Write) -> io::Result<()> {
+        if let Some((path, w)) = self.file.as_mut() {
+            w.flush()?;
+            io::copy(&mut File::open(&*path)?, sink)?;
+        }
+        sink.write_all(&self.memory)
+    }
+}
+
+impl Write for Spool {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        if let Some((_, w)) = self.file.as_mut() {
+            return w.write(buf);
+        }
+        self.memory.extend_from_slice(buf);
+        if self.memory.len() > SPILL
+            && let Some(dir) = &self.dir
+        {
+            let path = dir.join(format!(".{}.tmp", self.name));
+            let mut w = BufWriter::new(File::create(&path)?);
+            w.write_all(&self.memory)?;
+            self.memory = Vec::new();
+            self.file = Some((path, w));
+        }
+        Ok(buf.len())
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        match self.file.as_mut() {
+            Some((_, w)) => w.flush(),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Drop for Spool {
+    fn drop(&mut self) {
+        if let Some((path, _)) = self.file.take() {
+            let _ = fs::remove_file(path);
+        }
+    }
+}
+
+/// Serialises one replicate's records as CSV rows into spools.
+#[derive(Debug)]
+pub struct CsvRecorder {
+    replicate: u64,
+    row: Row,
+    pub timeseries: Spool,
+    pub detections: Option<Spool>,
+    pub trajectory: Option<Spool>,
+    pub contacts: Option<Spool>,
+}
+
+impl CsvRecorder {
+    /// Spools for the files `wants` asks for (the time series always).
+    pub fn new(replicate: u64, wants: Wants, dir: Option<&Path>) -> Self {
+        let spool = |name: &str| Spool::new(dir, format!("{name}.{replicate}"));
+        CsvRecorder {
+            replicate,
+            row: Row::new(),
+            timeseries: spool("timeseries"),
+            detections: wants.detections.then(|| spool("detections")),
+            trajectory: wants.trajectory.then(|| spool("trajectory")),
+            contacts: wants.contacts.then(|| spool("contacts")),
+        }
+    }
+}
+
+impl Recorder for CsvRecorder {
+    fn fractions(&mut self, step: u64, f: &[f64]) -> io::Result<()> {
+        self.row.int(self.replicate).int(step);
+        f.iter().for_each(|&x| {
+            self.row.float(x);
+        });
+        self.row.write_to(&mut self.timeseries)
+    }
+
+    fn detection(&mut self, robot: u32, d: &Detection) -> io::Result<()> {
+        let Some(out) = self.detections.as_mut() else { return Ok(()) };
+        self.row.int(self.replicate).int(d.window).int(robot).int(d.detected);
+        d.per_site.iter().for_each(|&s| {
+            self.row.int(s);
+        });
+        self.row.write_to(out)
+    }
+
+    fn pose(&mut self, p: &Pose) -> io::Result<()> {
+        let Some(out) = self.trajectory.as_mut() else { return Ok(()) };
+        self.row.int(self.replicate).int(p.loop_index).int(p.robot).float(p.x).float(p.y).float(p.heading);
+        self.row.text(p.led.name());
+        self.row.write_to(out)
+    }
+
+    fn contact(&mut self, c: &Contact) -> io::Result<()> {
+        let Some(out) = self.contacts.as_mut() else { return Ok(()) };
+        self.row.int(self.replicate).int(c.window).int(c.delta_t).int(c.i).int(c.j).float(c.distance);
+        self.row.write_to(out)
+    }
+}
+
+/// Where a run's files go. Every level writes `timeseries`; the kilobots
+/// level also writes the others that are given.
+pub struct Sinks<'a> {
+    pub timeseries: &'a mut dyn Write,
+    pub detections: Option<&'a mut dyn Write>,
+    pub trajectory: Option<&'a mut dyn Write>,
+    pub contacts: Option<&'a mut dyn Write>,
+    /// Directory for spill files, so long replicates are streamed to disk
+    /// instead of held in memory; `None` keeps them in memory.
+    pub spool: Option<&'a Path>,
+}
+
+impl<'a> Sinks<'a> {
+    /// Only a time series.
+    pub fn timeseries(timeseries: &'a mut dyn Write) -> Self {
+        Sinks { timeseries, detections: None, trajectory: None, contacts: None, spool: None }
+    }
+}
+
+/// Runs every replicate of `scenario` and writes its CSV files (headers
+/// first) to `sinks`, in replicate order; returns the summary.
+///
+/// # Errors
+///
+/// As [`run_with`].
+///
+/// # Complexity
+///
+/// As [`run_with`]; memory at most [`crate::run::CHUNK`] x 4 x [`SPILL`]
+/// bytes of spools with a spool directory, whatever the number of steps.
+pub fn write(scenario: &Scenario, sinks: &mut Sinks, progress: &(dyn Fn() + Sync)) -> Result<Summary, RunError> {
+    let k = scenario.model.k();
+    let kilobots = scenario.level == Level::Kilobots;
+    let wants = Wants {
+        detections: kilobots && sinks.detections.is_some(),
+        trajectory: kilobots && sinks.trajectory.is_some() && scenario.record.trajectory_every > 0,
+        contacts: kilobots && sinks.contacts.is_some() && !scenario.record.contacts_delta_t.is_empty(),
+    };
+    writeln!(sinks.timeseries, "{}", timeseries_header(k))?;
+    if let Some(w) = sinks.detections.as_mut() {
+        writeln!(w, "{}", detections_header(k))?;
+    }
+    if let Some(w) = sinks.trajectory.as_mut() {
+        writeln!(w, "{TRAJECTORY_HEADER}")?;
+    }
+    if let Some(w) = sinks.contacts.as_mut() {
+        writeln!(w, "{CONTACTS_HEADER}")?;
+    }
+    let spool = sinks.spool;
+    let summary = run_with(
+        scenario,
+        wants,
+        |r| Ok(CsvRecorder::new(r, wants, spool)),
+        |_, rec, _| {
+            rec.timeseries.drain_into(sinks.timeseries)?;
+            for (spool, sink) in [
+                (rec.detections, &mut sinks.detections),
+                (rec.trajectory, &mut sinks.trajectory),
+                (rec.contacts, &mut sinks.contacts),
+            ] {
+                if let (Some(b), Some(s)) = (spool, sink.as_mut()) {
+                    b.drain_into(*s)?;
+                }
+            }
+            Ok(())
+        },
+        progress,
+    )?;
+    sinks.timeseries.flush()?;
+    for s in [&mut sinks.detections, &mut sinks.trajectory, &mut sinks.contacts].into_iter().flatten() {
+        s.flush()?;
+    }
+    Ok(summary)
+}
+
+/// The files a scenario's run writes, by name.
+pub fn file_names(scenario: &Scenario) -> Vec<&'static str> {
+    let mut v = vec!["timeseries.csv"];
+    if scenario.level == Level::Kilobots {
+        v.push("detections.csv");
+        if scenario.record.trajectory_every > 0 {
+            v.push("trajectory.csv");
+        }
+        if !scenario.record.contacts_delta_t.is_empty() {
+            v.push("contacts.csv");
+        }
+    }
+    v
+}
+
+/// Runs `scenario` into `out`: the CSV files of [`file_names`], spooled in
+/// `out`'s directory, then `summary.json` and the resolved `scenario.toml`.
+/// Nothing is final until the caller commits `out`.
+///
+/// # Errors
+///
+/// As [`run_with`], and when a file cannot be written.
+pub fn write_run(scenario: &Scenario, out: &mut OutputDir, progress: &(dyn Fn() + Sync)) -> Result<Summary, RunError> {
+    let names = file_names(scenario);
+    let mut files: Vec<BufWriter<File>> = names.iter().map(|n| out.file(n)).collect::<io::Result<_>>()?;
+    let spool = out.path().to_path_buf();
+    let summary = {
+        let mut it = files.iter_mut();
+        let timeseries = it.next().expect("a time series");
+        let mut take = |name: &str| -> Option<&mut dyn Write> {
+            names.contains(&name).then(|| it.next().map(|w| w as &mut dyn Write)).flatten()
+        };
+        let (detections, trajectory, contacts) = (take("detections.csv"), take("trajectory.csv"), take("contacts.csv"));
+        let mut sinks = Sinks { timeseries, detections, trajectory, contacts, spool: Some(&spool) };
+        write(scenario, &mut sinks, progress)?
+    };
+    for mut f in files {
+        f.flush()?;
+    }
+    let mut w = out.file("summary.json")?;
+    serde_json::to_writer_pretty(&mut w, &summary).map_err(io::Error::other)?;
+    writeln!(w)?;
+    w.flush()?;
+    let mut w = out.file("scenario.toml")?;
+    w.write_all(scenario.to_toml().as_bytes())?;
+    w.flush()?;
+    Ok(summary)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Overrides;
+
+    fn scenario(extra: &str) -> Scenario {
+        let text = format!(
+            "seed = 3\nreplicates = 5\n{extra}\n[model]\nlambda = 0.6\nsites = [{{ quality = 7, discovery = 0.3 }}, {{ quality = 10, discovery = 0.3 }}]\n[swarm]\ninitial = [5, 15, 15]\n[time]\nsteps = 20\ntransient = 5\n"
+        );
+        Scenario::from_toml(&text, "t.toml", &Overrides::default()).unwrap()
+    }
+
+    #[test]
+    fn timeseries_shape() {
+        let mut buf = Vec::new();
+        let s = write(&scenario(""), &mut Sinks::timeseries(&mut buf), &|| {}).unwrap();
+        let text = String::from_utf8(buf).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines[0], "replicate,step,f_0,f_1,f_2");
+        assert_eq!(lines.len(), 1 + 5 * 21);
+        assert!(lines[1].starts_with("0,0,0.14285714285714285,0.42857142857142855,"));
+        assert!(lines.last().unwrap().starts_with("4,20,"));
+        assert_eq!(s.samples, 5 * 16);
+        // The same values as the run kept in memory.
+        let mem = crate::run::run(&scenario(""), Wants::default(), &|| {}).unwrap();
+        assert_eq!(mem.summary, s);
+        for (line, f) in lines[1..].iter().zip(mem.replicates.iter().flat_map(|r| &r.series)) {
+            let got: Vec<f64> = line.split(',').skip(2).map(|x| x.parse().unwrap()).collect();
+            assert_eq!(&got, f);
+        }
+    }
+
+    #[test]
+    fn spools_spill_to_disk_and_drain_in_order() {
+        let dir = std::env::temp_dir().join(format!("kilobee-spool-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        let mut s = Spool::new(Some(&dir), "t.0".into());
+        let chunk = vec![b'x'; 1000];
+        let mut expect = Vec::new();
+        for i in 0..(SPILL / 1000 + 5) {
+            let line = [&chunk[..], format!("{i}\n").as_bytes()].concat();
+            s.write_all(&line).unwrap();
+            expect.extend_from_slice(&line);
+        }
+        assert!(dir.join(".t.0.tmp").exists(), "spilled");
+        assert!(s.memory.is_empty());
+        let mut out = Vec::new();
+        s.drain_into(&mut out).unwrap();
+        assert!(out == expect);
+        assert!(!dir.join(".t.0.tmp").exists(), "removed");
+        fs::remove_dir_all(&dir).unwrap();
+    }
+}
