@@ -149,7 +149,10 @@ fn mean_field<R: Recorder>(scenario: &Scenario, recorder: &mut R) -> Result<Repl
     let mut stats = StationaryStats::new(model.k(), model.best_site());
     let mut failed = None;
     let times = (0..=scenario.steps).map(|t| t as f64);
-    integrate_with(model, &scenario.swarm.initial_fractions(), times, &Dopri5::default(), |t, f| {
+    // Every output time costs at least one step: the budget grows with them.
+    let default = Dopri5::default();
+    let solver = Dopri5 { max_steps: default.max_steps.max(4 * scenario.steps as usize), ..default };
+    integrate_with(model, &scenario.swarm.initial_fractions(), times, &solver, |t, f| {
         let step = t as u64;
         if failed.is_none()
             && let Err(e) = recorder.fractions(step, f)

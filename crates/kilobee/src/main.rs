@@ -96,7 +96,13 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             // One line: the chain joined, most specific last.
-            let msg: Vec<String> = e.chain().map(|c| c.to_string()).collect();
+            // A cause already quoted by the message before it is left out.
+            let mut msg: Vec<String> = Vec::new();
+            for c in e.chain().map(|c| c.to_string()) {
+                if !msg.last().is_some_and(|m| m.ends_with(&c)) {
+                    msg.push(c);
+                }
+            }
             eprintln!("error: {}", msg.join(": "));
             ExitCode::from(if is_bad_input(&e) { 2 } else { 1 })
         }
