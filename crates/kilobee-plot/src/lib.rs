@@ -18,6 +18,10 @@
 //! # Ok::<(), kilobee_plot::PlotError>(())
 //! ```
 
+mod table;
+
+pub use table::{TableError, figure_from_table};
+
 use std::path::{Path, PathBuf};
 use std::sync::Once;
 

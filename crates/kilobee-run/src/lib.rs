@@ -12,7 +12,6 @@
 //! - [`output`]: files written under a temporary name and renamed when complete.
 //! - [`percolation`](mod@percolation): network analyses of quenched configurations and their files.
 //! - [`analyse`]: the same statistics for a time series file, including real robots' LED counts.
-//! - [`reproduce`]: every analysis of the study, data, figures and an index page.
 //! - [`sweep`]: axes over any parameter, point x replicate tasks persisted one by one, shards and merging.
 //!
 //! # Example
@@ -51,9 +50,7 @@ pub mod fingerprint;
 pub mod kilobots;
 pub mod output;
 pub mod percolation;
-pub mod plot;
 pub mod record;
-pub mod reproduce;
 pub mod run;
 pub mod scenario;
 pub mod sweep;

@@ -278,7 +278,7 @@ fn axis_values(file: &str, path: &str, spec: &toml::Value) -> Result<Vec<toml::V
 
 /// Sets the value at a dotted path (`model.sites.0.discovery`) in `table`,
 /// creating missing tables.
-pub(crate) fn set_path(table: &mut toml::Table, path: &str, value: toml::Value) -> Result<(), String> {
+pub fn set_path(table: &mut toml::Table, path: &str, value: toml::Value) -> Result<(), String> {
     let parts: Vec<&str> = path.split('.').collect();
     let (first, rest) = parts.split_first().ok_or("an empty path")?;
     if rest.is_empty() {

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::{Args, ValueEnum};
-use kilobee_run::plot::figure_from_table;
+use kilobee_plot::figure_from_table;
 
 use crate::bad;
 

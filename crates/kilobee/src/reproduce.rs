@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use kilobee_run::reproduce::{Study, reproduce};
+use kilobee_study::{Study, reproduce};
 
 #[derive(Debug, Args)]
 pub struct ReproduceArgs {

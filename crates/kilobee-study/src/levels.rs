@@ -49,7 +49,7 @@ pub(crate) fn run_levels(study: Study) -> Result<LevelRuns, ReproduceError> {
             for &lambda in &lambdas(study) {
                 let mut edits = discovery_edits(discovery);
                 edits.push(("model.lambda", f(lambda)));
-                let file = format!("scenarios/study/{level}-{discovery}.toml");
+                let file = format!("scenarios/{level}-{discovery}.toml");
                 let tag = 3000 + 100 * (3 * d + l) as u64 + (lambda * 10.0).round() as u64;
                 scenarios.push(study.scenario(&file, &edits, tag)?);
                 keys.push((discovery, level, lambda));

@@ -1,12 +1,12 @@
 //! Figures from sweep tables: one line per quantity against a swept axis.
 
-use kilobee_plot::{Figure, Series, Style, state_colour};
+use crate::{Figure, Series, Style, state_colour};
 use thiserror::Error;
 
 /// Why a figure could not be made from a table.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[error("{0}")]
-pub struct PlotInputError(pub String);
+pub struct TableError(pub String);
 
 /// A figure of `points.csv`-style text: `x` against each column of `ys`
 /// (`f_0`, `f_1`, .. or `consensus`, using `{y}_mean` and `{y}_{err}` when the
@@ -22,16 +22,13 @@ pub fn figure_from_table(
     ys: &[String],
     err: &str,
     filters: &[(String, String)],
-) -> Result<Figure, PlotInputError> {
+) -> Result<Figure, TableError> {
     let mut reader = csv::Reader::from_reader(text.as_bytes());
-    let headers = reader.headers().map_err(|e| PlotInputError(e.to_string()))?.clone();
+    let headers = reader.headers().map_err(|e| TableError(e.to_string()))?.clone();
     let col = |name: &str| headers.iter().position(|h| h == name);
     let need = |name: &str| {
         col(name).ok_or_else(|| {
-            PlotInputError(format!(
-                "no column `{name}`: the table has {}",
-                headers.iter().collect::<Vec<_>>().join(", ")
-            ))
+            TableError(format!("no column `{name}`: the table has {}", headers.iter().collect::<Vec<_>>().join(", ")))
         })
     };
     let xi = need(x)?;
@@ -39,13 +36,13 @@ pub fn figure_from_table(
     for y in ys {
         let mean = col(&format!("{y}_mean"))
             .or_else(|| col(y))
-            .ok_or_else(|| PlotInputError(format!("no column `{y}_mean` or `{y}`")))?;
+            .ok_or_else(|| TableError(format!("no column `{y}_mean` or `{y}`")))?;
         ycols.push((y.clone(), mean, col(&format!("{y}_{err}"))));
     }
     let filt: Vec<(usize, &str)> =
         filters.iter().map(|(c, v)| need(c).map(|i| (i, v.as_str()))).collect::<Result<_, _>>()?;
     let num = |s: &str, what: &str| {
-        s.parse::<f64>().map_err(|_| PlotInputError(format!("`{s}` in column `{what}` is not a number")))
+        s.parse::<f64>().map_err(|_| TableError(format!("`{s}` in column `{what}` is not a number")))
     };
     let mut series: Vec<Series> = ycols
         .iter()
@@ -64,7 +61,7 @@ pub fn figure_from_table(
         })
         .collect();
     for rec in reader.records() {
-        let rec = rec.map_err(|e| PlotInputError(e.to_string()))?;
+        let rec = rec.map_err(|e| TableError(e.to_string()))?;
         if filt.iter().any(|&(i, v)| rec.get(i) != Some(v)) {
             continue;
         }
@@ -79,7 +76,7 @@ pub fn figure_from_table(
         }
     }
     if series.iter().all(|s| s.points.is_empty()) {
-        return Err(PlotInputError("no rows match the filters".into()));
+        return Err(TableError("no rows match the filters".into()));
     }
     for s in &mut series {
         s.points.sort_by(|a, b| a.0.total_cmp(&b.0));

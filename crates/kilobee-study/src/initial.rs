@@ -19,7 +19,7 @@ pub(crate) fn initial_conditions(out: &mut Out, study: Study) -> Result<(), Repr
             let value = toml::Value::Array(init.iter().map(|&c| int(c)).collect());
             let tag = 8100 + 10 * l as u64 + i as u64;
             scenarios.push(study.scenario(
-                &format!("scenarios/study/{level}-symmetric.toml"),
+                &format!("scenarios/{level}-symmetric.toml"),
                 &[("swarm.initial", value)],
                 tag,
             )?);

@@ -31,7 +31,7 @@ pub(crate) fn quenched_radii(out: &mut Out, study: Study) -> Result<(), Reproduc
         for &lambda in &lambdas(study) {
             let tag = 5000 + 100 * r as u64 + (lambda * 10.0).round() as u64;
             scenarios.push(study.scenario(
-                "scenarios/study/quenched-symmetric.toml",
+                "scenarios/quenched-symmetric.toml",
                 &[("network.r_int", f(r)), ("model.lambda", f(lambda))],
                 tag,
             )?);
@@ -133,7 +133,7 @@ pub(crate) fn density_and_range(
             for &(n, r_star) in &fixed_r {
                 let edits = [("model.lambda", f(lambda)), ("swarm.n", int(n)), ("swarm.initial", study_initial(n))];
                 let tag = 6000 + 1000 * l as u64 + 100 * (lambda * 10.0).round() as u64 + n;
-                scenarios.push(study.scenario(&format!("scenarios/study/{level}-symmetric.toml"), &edits, tag)?);
+                scenarios.push(study.scenario(&format!("scenarios/{level}-symmetric.toml"), &edits, tag)?);
                 keys.push((level, lambda, n as f64, (7.0 / r_star).powi(2)));
             }
         }
@@ -160,7 +160,7 @@ pub(crate) fn density_and_range(
                     edits.push(("network.r_int", f(r)));
                 }
                 let tag = 6500 + 1000 * l as u64 + 100 * (lambda * 10.0).round() as u64 + r as u64;
-                scenarios.push(study.scenario(&format!("scenarios/study/{level}-symmetric.toml"), &edits, tag)?);
+                scenarios.push(study.scenario(&format!("scenarios/{level}-symmetric.toml"), &edits, tag)?);
                 keys.push((level, lambda, r, (r / r_star_35).powi(2)));
             }
         }

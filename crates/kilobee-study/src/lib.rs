@@ -1,43 +1,70 @@
-//! `kilobee reproduce`: every analysis of the study (SPEC section 7) with the
-//! study's parameters, each written as data (CSV) and figures (SVG + PNG), with
-//! an `index.html` that shows them all.
+//! The study: every analysis of the honeybee-rule Kilobot study (SPEC
+//! section 7) with the study's own parameters, written as data (CSV) and
+//! figures (SVG + PNG) with an `index.html` that shows them all. This is
+//! `kilobee reproduce`.
 //!
-//! The parameter sets are the scenario files under `scenarios/study/` (and
-//! `scenarios/symmetric.toml`, `scenarios/asymmetric.toml`), compiled in so the
-//! binary reproduces the study from any directory. Each analysis varies them
-//! along its axes (lambda, N, r_int, ...); every point runs with the seed
-//! `stream::point_seed(file seed, tag)`, `tag` fixed per analysis and point, so
-//! each file is reproducible on its own. `--quick` keeps every analysis and
-//! every file but runs few replicates and short runs (for CI and smoke tests).
+//! The parameter sets are this crate's `scenarios/` files, compiled in
+//! ([`SHIPPED`]) so the binary reproduces the study from any directory. Each
+//! analysis varies them along its axes (lambda, N, r_int, ...) and runs them
+//! through `kilobee-run`'s public API, in memory; every point runs with the
+//! seed `stream::point_seed(file seed, tag)`, `tag` fixed per analysis and
+//! point, so each file is reproducible on its own. [`Study::quick`] keeps every
+//! analysis and every file but runs few replicates and short runs (for CI and
+//! smoke tests).
 //!
-//! One file per group of analyses:
-//! [`dynamics`] (1, 2), [`levels`] (3 and the JSD and outcome parts of 8),
-//! [`networks`] (4 and the network parts of 8), [`space`] (5, 6, 7),
-//! [`initial`] (the initial-condition part of 8).
+//! One file per group of analyses: `dynamics` (1, 2), `levels` (3 and the
+//! JSD and outcome parts of 8), `networks` (4 and the network parts of 8),
+//! `space` (5, 6, 7), `initial` (the initial-condition part of 8); `out`
+//! writes the files and the index.
+//!
+//! # Example
+//!
+//! ```
+//! use kilobee_run::{Overrides, Scenario, Wants, run::run};
+//! use kilobee_study::SHIPPED;
+//!
+//! // The study's well-mixed swarm, as shipped: 35 agents, 100 replicates.
+//! let file = SHIPPED.iter().find(|s| s.path == "scenarios/well-mixed-symmetric.toml").unwrap();
+//! let scenario = Scenario::from_toml(file.text, file.path, &Overrides { replicates: Some(4), ..Overrides::default() })?;
+//! assert_eq!(scenario.swarm.n(), 35);
+//! let result = run(&scenario, Wants::default(), &|| {})?;
+//! assert_eq!(result.replicates.len(), 4);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! The whole study (`no_run`: minutes on two cores):
+//!
+//! ```no_run
+//! use kilobee_study::{Study, reproduce};
+//!
+//! let report = reproduce("study".as_ref(), Study { quick: false }, &|line| eprintln!("{line}"))?;
+//! println!("{} files in {:.0} s", report.files.len(), report.seconds);
+//! # Ok::<(), kilobee_study::ReproduceError>(())
+//! ```
 
 mod dynamics;
 mod initial;
 mod levels;
 mod networks;
+mod out;
 mod space;
 
-use std::fmt::Write as _;
+pub(crate) use out::{Cell, Out, Rows};
+
 use std::fs;
-use std::io::{self, Write};
-use std::path::{Path, PathBuf};
+use std::io;
+use std::path::Path;
 use std::time::Instant;
 
-use kilobee_plot::{Colour, Figure, Heatmap, PlotError, Series};
+use kilobee_plot::{Colour, Figure, PlotError, Series};
 use kilobee_random::stream;
 use rayon::prelude::*;
 use thiserror::Error;
 
-use crate::analyse::{Analysis, Series as TimeSeries, analyse};
-use crate::output::AtomicFile;
-use crate::record::{Detection, Wants};
-use crate::run::{RunError, run};
-use crate::scenario::{Overrides, Scenario, ScenarioError};
-use crate::table::{Column, Table};
+use kilobee_run::analyse::{Analysis, Series as TimeSeries, analyse};
+use kilobee_run::record::{Detection, Wants};
+use kilobee_run::run::{RunError, run};
+use kilobee_run::scenario::{Overrides, Scenario, ScenarioError};
 
 /// Why the reproduction stopped.
 #[derive(Debug, Error)]
@@ -76,7 +103,7 @@ pub struct Shipped {
 
 macro_rules! shipped {
     ($path:literal) => {
-        Shipped { path: $path, text: include_str!(concat!("../../../../", $path)) }
+        Shipped { path: $path, text: include_str!(concat!("../", $path)) }
     };
 }
 
@@ -84,13 +111,13 @@ macro_rules! shipped {
 pub const SHIPPED: [Shipped; 9] = [
     shipped!("scenarios/symmetric.toml"),
     shipped!("scenarios/asymmetric.toml"),
-    shipped!("scenarios/study/well-mixed-symmetric.toml"),
-    shipped!("scenarios/study/well-mixed-asymmetric.toml"),
-    shipped!("scenarios/study/quenched-symmetric.toml"),
-    shipped!("scenarios/study/quenched-asymmetric.toml"),
-    shipped!("scenarios/study/kilobots-symmetric.toml"),
-    shipped!("scenarios/study/kilobots-asymmetric.toml"),
-    shipped!("scenarios/study/walk.toml"),
+    shipped!("scenarios/well-mixed-symmetric.toml"),
+    shipped!("scenarios/well-mixed-asymmetric.toml"),
+    shipped!("scenarios/quenched-symmetric.toml"),
+    shipped!("scenarios/quenched-asymmetric.toml"),
+    shipped!("scenarios/kilobots-symmetric.toml"),
+    shipped!("scenarios/kilobots-asymmetric.toml"),
+    shipped!("scenarios/walk.toml"),
 ];
 
 pub(crate) fn shipped(path: &str) -> Shipped {
@@ -119,7 +146,7 @@ impl Study {
         let mut table: toml::Table =
             toml::from_str(s.text).map_err(|e| ReproduceError::Shipped { file: s.path, message: e.to_string() })?;
         for (path, value) in edits {
-            crate::sweep::set_path(&mut table, path, value.clone())
+            kilobee_run::sweep::set_path(&mut table, path, value.clone())
                 .map_err(|m| ReproduceError::Shipped { file: s.path, message: format!("{path}: {m}") })?;
         }
         if self.quick {
@@ -221,95 +248,6 @@ pub(crate) fn simulate_all(scenarios: &[Scenario], detections: bool) -> Result<V
     scenarios.par_iter().map(|s| simulate(s, detections)).collect()
 }
 
-/// One cell of a table being built row by row.
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) enum Cell {
-    I(i64),
-    F(f64),
-    T(String),
-}
-
-impl From<f64> for Cell {
-    fn from(x: f64) -> Self {
-        Cell::F(x)
-    }
-}
-
-impl From<u64> for Cell {
-    fn from(x: u64) -> Self {
-        Cell::I(x as i64)
-    }
-}
-
-impl From<usize> for Cell {
-    fn from(x: usize) -> Self {
-        Cell::I(x as i64)
-    }
-}
-
-impl From<&str> for Cell {
-    fn from(x: &str) -> Self {
-        Cell::T(x.to_string())
-    }
-}
-
-impl From<String> for Cell {
-    fn from(x: String) -> Self {
-        Cell::T(x)
-    }
-}
-
-/// A table built row by row; each column's type is that of its first cell.
-#[derive(Debug, Clone, Default)]
-pub(crate) struct Rows {
-    names: Vec<String>,
-    rows: Vec<Vec<Cell>>,
-}
-
-impl Rows {
-    pub fn new(names: &[&str]) -> Self {
-        Rows { names: names.iter().map(|s| s.to_string()).collect(), rows: Vec::new() }
-    }
-
-    /// # Panics
-    ///
-    /// When the row has the wrong length (a programming error).
-    pub fn push(&mut self, row: Vec<Cell>) {
-        assert_eq!(row.len(), self.names.len(), "row of {:?}", self.names);
-        self.rows.push(row);
-    }
-
-    pub fn table(&self) -> Table {
-        let mut t = Table::default();
-        for (c, name) in self.names.iter().enumerate() {
-            let cells = self.rows.iter().map(|r| &r[c]);
-            let column = match self.rows.first().map(|r| &r[c]) {
-                Some(Cell::I(_)) => Column::Int(cells.map(|x| if let Cell::I(v) = x { *v } else { 0 }).collect()),
-                Some(Cell::T(_)) => Column::Text(
-                    cells
-                        .map(|x| match x {
-                            Cell::T(s) => s.clone(),
-                            Cell::I(v) => v.to_string(),
-                            Cell::F(v) => v.to_string(),
-                        })
-                        .collect(),
-                ),
-                _ => Column::Float(
-                    cells
-                        .map(|x| match x {
-                            Cell::F(v) => *v,
-                            Cell::I(v) => *v as f64,
-                            Cell::T(_) => f64::NAN,
-                        })
-                        .collect(),
-                ),
-            };
-            t.push(name.clone(), column);
-        }
-        t
-    }
-}
-
 /// Appends the stationary columns of an analysis: `f_j_mean, f_j_std,
 /// f_j_sem` for each state, then the same for `q`.
 pub(crate) fn stationary_names(k: usize) -> Vec<String> {
@@ -359,135 +297,6 @@ pub(crate) fn level_colour(level: &str) -> Colour {
 /// Lightening of the `i`-th of `n` shades (darkest first).
 pub(crate) fn shade(i: usize, n: usize) -> f64 {
     if n <= 1 { 0.0 } else { 0.6 * i as f64 / (n - 1) as f64 }
-}
-
-#[derive(Debug, Clone)]
-struct Item {
-    /// File stem (figure) or file name (CSV).
-    name: String,
-    caption: String,
-    figure: bool,
-}
-
-#[derive(Debug, Clone)]
-struct Section {
-    number: usize,
-    title: String,
-    seconds: f64,
-    items: Vec<Item>,
-}
-
-/// The output directory and what has been written to it.
-pub(crate) struct Out {
-    dir: PathBuf,
-    sections: Vec<Section>,
-}
-
-impl Out {
-    fn section(&mut self, number: usize, title: &str) {
-        self.sections.push(Section { number, title: title.into(), seconds: 0.0, items: Vec::new() });
-    }
-
-    fn current(&mut self) -> &mut Section {
-        self.sections.last_mut().expect("a section is open")
-    }
-
-    /// Writes `name` (with `.csv`) atomically.
-    pub fn csv(&mut self, name: &str, caption: &str, rows: &Rows) -> Result<(), ReproduceError> {
-        let file = format!("{name}.csv");
-        let mut f = AtomicFile::create(self.dir.join(&file))?;
-        f.writer().write_all(rows.table().to_csv().as_bytes())?;
-        f.commit()?;
-        self.current().items.push(Item { name: file, caption: caption.into(), figure: false });
-        Ok(())
-    }
-
-    fn publish(
-        &mut self,
-        name: &str,
-        caption: &str,
-        save: impl FnOnce(&Path) -> Result<(PathBuf, PathBuf), PlotError>,
-    ) -> Result<(), ReproduceError> {
-        let temp = self.dir.join(format!(".{name}.tmp"));
-        let (svg, png) = save(&temp)?;
-        fs::rename(svg, self.dir.join(format!("{name}.svg")))?;
-        fs::rename(png, self.dir.join(format!("{name}.png")))?;
-        self.current().items.push(Item { name: name.into(), caption: caption.into(), figure: true });
-        Ok(())
-    }
-
-    /// Writes `name.svg` and `name.png`.
-    pub fn figure(&mut self, name: &str, caption: &str, fig: &Figure) -> Result<(), ReproduceError> {
-        self.publish(name, caption, |p| fig.save(p))
-    }
-
-    pub fn heatmap(&mut self, name: &str, caption: &str, map: &Heatmap) -> Result<(), ReproduceError> {
-        self.publish(name, caption, |p| map.save(p))
-    }
-
-    /// Every file listed in the index, in order.
-    pub fn files(&self) -> Vec<String> {
-        let mut v = vec!["index.html".to_string(), "timings.csv".to_string()];
-        for s in &self.sections {
-            for i in &s.items {
-                if i.figure {
-                    v.push(format!("{}.svg", i.name));
-                    v.push(format!("{}.png", i.name));
-                } else {
-                    v.push(i.name.clone());
-                }
-            }
-        }
-        v
-    }
-
-    fn write_index(&self, study: Study, total: f64) -> Result<(), ReproduceError> {
-        let esc = |s: &str| s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;");
-        let mut h = String::new();
-        let mode = if study.quick { "quick (few replicates: for checks, not for conclusions)" } else { "full" };
-        let _ = write!(
-            h,
-            "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>kilobee reproduce</title>\n\
-             <style>body{{font-family:sans-serif;max-width:1000px;margin:auto;padding:1em}}\
-             figure{{margin:1.5em 0}}img{{max-width:100%;border:1px solid #ddd}}figcaption{{margin-top:.3em}}</style>\n\
-             </head>\n<body>\n<h1>kilobee reproduce</h1>\n<p>kilobee {} &middot; mode: {} &middot; {:.1} s in total. \
-             The analyses of SPEC section 7; each figure links its SVG, each table its CSV.</p>\n",
-            crate::VERSION,
-            mode,
-            total
-        );
-        for s in &self.sections {
-            let _ = writeln!(h, "<h2>{}. {}</h2>\n<p>{:.1} s</p>", s.number, esc(&s.title), s.seconds);
-            let mut tables = Vec::new();
-            for i in &s.items {
-                if i.figure {
-                    let _ = writeln!(
-                        h,
-                        "<figure><a href=\"{n}.svg\"><img src=\"{n}.png\" alt=\"{c}\"></a><figcaption>{c}</figcaption></figure>",
-                        n = i.name,
-                        c = esc(&i.caption)
-                    );
-                } else {
-                    tables.push(format!("<li><a href=\"{}\">{}</a>: {}</li>", i.name, i.name, esc(&i.caption)));
-                }
-            }
-            if !tables.is_empty() {
-                let _ = writeln!(h, "<p>Data:</p>\n<ul>\n{}\n</ul>", tables.join("\n"));
-            }
-        }
-        h.push_str("</body>\n</html>\n");
-        let mut f = AtomicFile::create(self.dir.join("index.html"))?;
-        f.writer().write_all(h.as_bytes())?;
-        f.commit()?;
-        let mut rows = Rows::new(&["section", "title", "seconds"]);
-        for s in &self.sections {
-            rows.push(vec![s.number.into(), s.title.as_str().into(), s.seconds.into()]);
-        }
-        let mut f = AtomicFile::create(self.dir.join("timings.csv"))?;
-        f.writer().write_all(rows.table().to_csv().as_bytes())?;
-        f.commit()?;
-        Ok(())
-    }
 }
 
 /// What a reproduction wrote.

@@ -8,7 +8,7 @@ use kilobee_space::Arena;
 use rayon::prelude::*;
 
 use super::{Out, ReproduceError, Rows, Study, f, figure, int, level_colour};
-use crate::percolation::{QuenchedSource, kilobot_sources, run};
+use kilobee_run::percolation::{QuenchedSource, kilobot_sources, run};
 
 /// The study's density: 35 robots in R = 20 cm.
 pub(crate) fn study_density() -> f64 {
@@ -107,7 +107,7 @@ pub(crate) fn percolation(out: &mut Out, study: Study) -> Result<Thresholds, Rep
         if n > 35 {
             edits.push(("replicates", int(3)));
         }
-        let scenario = study.scenario("scenarios/study/walk.toml", &edits, 4000 + i as u64)?;
+        let scenario = study.scenario("scenarios/walk.toml", &edits, 4000 + i as u64)?;
         let sources = kilobot_sources(&scenario, &DELTA_T)?;
         let analyses: Vec<(u64, u64, Percolation)> = DELTA_T
             .par_iter()
