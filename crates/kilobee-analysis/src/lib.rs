@@ -5,6 +5,8 @@
 //!   `B` equal bins of [0, 1] ([`Histogram::uniform`]).
 //! - [`jensen_shannon`]: divergence between two histograms, in nats (0 for
 //!   identical, ln 2 for disjoint).
+//! - [`kolmogorov_smirnov`] and [`ks_critical`]: how far a sample's
+//!   distribution is from a model's, for statistical tests.
 //! - [`bootstrap`] and [`percentile`]: resampling with replacement of any
 //!   statistic, and nearest-rank percentiles of the result ([`bootstrap_mean`]
 //!   puts them together for a mean).
@@ -121,6 +123,29 @@ pub fn jensen_shannon(p: &Histogram, q: &Histogram) -> f64 {
     };
     let m: Vec<f64> = p.iter().zip(&q).map(|(a, b)| 0.5 * (a + b)).collect();
     (0.5 * kl(&p, &m) + 0.5 * kl(&q, &m)).max(0.0)
+}
+
+/// The Kolmogorov–Smirnov statistic of `sample` against a continuous model
+/// CDF: `sup_x |F_n(x) - F(x)|`, the largest distance between the empirical
+/// distribution function and `cdf`. Sorts `sample`.
+///
+/// # Complexity
+///
+/// O(n log n).
+pub fn kolmogorov_smirnov(sample: &mut [f64], cdf: impl Fn(f64) -> f64) -> f64 {
+    sample.sort_by(f64::total_cmp);
+    let n = sample.len() as f64;
+    sample.iter().enumerate().fold(0.0, |d, (i, &x)| {
+        let f = cdf(x);
+        d.max((i + 1) as f64 / n - f).max(f - i as f64 / n)
+    })
+}
+
+/// The asymptotic critical value of the Kolmogorov–Smirnov statistic for `n`
+/// samples at level `alpha`: `sqrt(-ln(alpha / 2) / 2) / sqrt(n)` (1.63 /
+/// sqrt(n) at alpha = 0.01). Conservative for a discrete model.
+pub fn ks_critical(n: usize, alpha: f64) -> f64 {
+    (-(alpha / 2.0).ln() / 2.0).sqrt() / (n as f64).sqrt()
 }
 
 /// The bootstrap distribution of a statistic of `n` items, sorted: each of
@@ -242,6 +267,17 @@ mod tests {
         // Mean 4.5, standard error 2.87 / sqrt(200) = 0.203: the 95% interval is about +-0.4.
         assert!(lo < 4.5 && hi > 4.5 && hi - lo > 0.6 && hi - lo < 1.0, "({lo}, {hi})");
         assert_eq!(bootstrap_mean(&[], 10, 0.95, &mut rng), None);
+    }
+
+    #[test]
+    fn kolmogorov_smirnov_of_uniform_samples() {
+        // Evenly spread points are as close as n points can be: D = 1 / (2n).
+        let mut even: Vec<f64> = (0..100).map(|i| (i as f64 + 0.5) / 100.0).collect();
+        assert!((kolmogorov_smirnov(&mut even, |x| x) - 0.005).abs() < 1e-12);
+        // All mass at one point against a uniform model: D = 1 - 0.3.
+        let mut lump = vec![0.3; 10];
+        assert!((kolmogorov_smirnov(&mut lump, |x| x) - 0.7).abs() < 1e-12);
+        assert!((ks_critical(10_000, 0.01) - 0.016276).abs() < 1e-5);
     }
 
     #[test]

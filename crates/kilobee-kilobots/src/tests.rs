@@ -95,6 +95,7 @@ struct Counter {
     sent: u64,
     received: u64,
     max_distance: f64,
+    distances: Vec<f64>,
 }
 
 impl Controller for Counter {
@@ -109,6 +110,7 @@ impl Controller for Counter {
     fn message_rx(&mut self, _: &mut Kilo, _: &Message, distance: f64) {
         self.received += 1;
         self.max_distance = self.max_distance.max(distance);
+        self.distances.push(distance);
     }
     fn observed_state(&self) -> u8 {
         0
@@ -133,6 +135,42 @@ fn pair(distance: f64, params: &Params) -> Emulator<Counter> {
         vec![stream::rng(3, 0, 5), stream::rng(3, 0, 6)],
         0,
     )
+}
+
+/// The standard normal distribution function (Abramowitz and Stegun 7.1.26,
+/// error below 1.5e-7: far below the Kolmogorov-Smirnov tolerances here).
+fn normal_cdf(z: f64) -> f64 {
+    let x = z.abs() / std::f64::consts::SQRT_2;
+    let t = 1.0 / (1.0 + 0.327_591_1 * x);
+    let poly =
+        t * (0.254_829_592 + t * (-0.284_496_736 + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
+    let erf = 1.0 - poly * (-x * x).exp();
+    if z >= 0.0 { 0.5 * (1.0 + erf) } else { 0.5 * (1.0 - erf) }
+}
+
+#[test]
+fn distance_estimates_are_normal_around_the_true_distance() {
+    // Two still robots 5 cm apart: every estimate is 5 + noise * Z (clipped at
+    // 0, ten standard deviations away). Kolmogorov-Smirnov against N(5, 0.5^2)
+    // at the 0.1% level, and the sample mean within 4 standard errors.
+    let mut params = Params::default();
+    params.ir.success = 1.0;
+    let noise = params.ir.distance_noise;
+    let mut e = pair(5.0, &params);
+    for _ in 0..100_000 {
+        e.step();
+    }
+    let mut all: Vec<f64> = e.controllers().iter().flat_map(|c| c.distances.iter().copied()).collect();
+    let n = all.len();
+    assert!(n > 3000, "{n} messages");
+    let mean = all.iter().sum::<f64>() / n as f64;
+    assert!((mean - 5.0).abs() < 4.0 * noise / (n as f64).sqrt(), "mean {mean}");
+    let d = kilobee_analysis::kolmogorov_smirnov(&mut all, |x| normal_cdf((x - 5.0) / noise));
+    let critical = kilobee_analysis::ks_critical(n, 0.001);
+    assert!(d < critical, "KS distance {d} >= {critical} over {n} estimates");
+    // A wrong noise level is detected by the same test.
+    let d_wrong = kilobee_analysis::kolmogorov_smirnov(&mut all, |x| normal_cdf((x - 5.0) / (0.8 * noise)));
+    assert!(d_wrong > critical, "{d_wrong}");
 }
 
 #[test]
@@ -247,4 +285,67 @@ fn squeeze_against_the_wall_regression() {
 fn controller_state_stays_small() {
     // The bee's per-loop state is read by every tick: keep it within a cache line.
     assert!(std::mem::size_of::<crate::bee::Bee>() <= 64, "{}", std::mem::size_of::<crate::bee::Bee>());
+}
+
+/// Robots per state at each window of `reps` replicates of a bee swarm.
+fn bee_windows(model: &Model, swarm: &Swarm, window: u64, windows: u64, reps: u64) -> Vec<Vec<Vec<u64>>> {
+    let mut params = Params::default();
+    params.decision.window = window;
+    let arena = Arena::new(20.0, 3.3).unwrap();
+    (0..reps)
+        .map(|r| {
+            let mut e = swarm::bees(model, swarm, &arena, None, &params, 17, r).unwrap();
+            let mut c = crate::record::Collect::default();
+            crate::record::record(&mut e, &crate::record::Plan::windows(model.k(), window, windows), &mut c).unwrap();
+            c.windows
+        })
+        .collect()
+}
+
+#[test]
+fn geometric_dances_end_with_probability_one_over_quality_each_window() {
+    // Nobody commits (lambda = 0, no discovery): every robot starts dancing for
+    // site 1 and stops at each window's end with probability 1/q, so the
+    // expected dancers at window w are N (1 - 1/q)^w. 300 replicates of 35
+    // robots; each window's mean within 4.5 standard errors (binomial).
+    let q = 4.0;
+    let model = Model::new(vec![Site::new(q, 0.0)], 0.0, Dance::Geometric).unwrap();
+    let swarm = Swarm::new(35, vec![0, 35], 1).unwrap();
+    let reps = 300;
+    let runs = bee_windows(&model, &swarm, 40, 6, reps);
+    for w in 0..=6usize {
+        let p = (1.0 - 1.0 / q).powi(w as i32);
+        let total: u64 = runs.iter().map(|r| r[w][1]).sum();
+        let n = (reps * 35) as f64;
+        let sd = (n * p * (1.0 - p)).sqrt().max(1e-9);
+        assert!((total as f64 - n * p).abs() <= 4.5 * sd, "window {w}: {total} dancing, expected {}", n * p);
+    }
+    // Fixed dances of the same length end exactly at window q.
+    let fixed = Model::new(vec![Site::new(q, 0.0)], 0.0, Dance::Fixed).unwrap();
+    for r in bee_windows(&fixed, &swarm, 40, 6, 2) {
+        let dancing: Vec<u64> = r.iter().map(|c| c[1]).collect();
+        assert_eq!(dancing, [35, 35, 35, 35, 0, 0, 0]);
+    }
+}
+
+#[test]
+fn three_sites_without_imitation_reach_the_isolated_stationary_state() {
+    // lambda = 0: robots decide alone, and the stationary fractions of three
+    // sites are f_0 = 1 / (1 + sum pi_m q_m), f_j = pi_j q_j f_0 for either
+    // dance. Mean over windows 40..400 and 16 replicates, within 5 standard
+    // errors of the replicate means.
+    for dance in [Dance::Fixed, Dance::Geometric] {
+        let sites = vec![Site::new(3.0, 0.1), Site::new(5.0, 0.2), Site::new(2.0, 0.3)];
+        let model = Model::new(sites, 0.0, dance).unwrap();
+        let swarm = Swarm::new(35, vec![8, 9, 9, 9], 3).unwrap();
+        let exact = model.isolated_stationary();
+        let runs = bee_windows(&model, &swarm, 20, 400, 16);
+        for (j, &f) in exact.iter().enumerate() {
+            let means: Vec<f64> =
+                runs.iter().map(|r| r[40..].iter().map(|c| c[j] as f64 / 35.0).sum::<f64>() / 361.0).collect();
+            let m = kilobee_model::stats::Moments::of(means.iter().copied());
+            let se = m.sem().unwrap();
+            assert!((m.mean - f).abs() < 5.0 * se, "{dance:?} f_{j}: {} vs {f} (se {se})", m.mean);
+        }
+    }
 }

@@ -102,6 +102,68 @@ mod tests {
     use kilobee_random::stream;
 
     #[test]
+    fn straight_runs_follow_the_rounded_exponential_and_turns_are_fair() {
+        // A run lasts max(1, round(t)) loops with t exponential of mean m, so
+        // P(L <= k) = 1 - exp(-(k + 1/2) / m) for k >= 1. Both distribution
+        // functions are steps at the integers: the sup over integers is the
+        // Kolmogorov-Smirnov distance, compared with its 0.1% critical value.
+        let loops = WalkLoops::new(&Params::default());
+        let m = loops.straight_mean;
+        let mut w = Walk::default();
+        w.restart();
+        let mut rng = stream::rng(2, 0, 0);
+        let mut runs: Vec<u64> = Vec::new();
+        // (left, right) x (short, long)
+        let mut turns = [[0u64; 2]; 2];
+        let mut current = (Motion::Stop, 0u64);
+        while runs.len() < 20_000 {
+            let motion = w.tick(&loops, &mut rng);
+            if motion == current.0 {
+                current.1 += 1;
+                continue;
+            }
+            match current.0 {
+                Motion::Straight => runs.push(current.1),
+                Motion::Left | Motion::Right => {
+                    let side = (current.0 == Motion::Right) as usize;
+                    turns[side][(current.1 == loops.long_turn) as usize] += 1;
+                }
+                _ => {}
+            }
+            current = (motion, 1);
+        }
+        runs.sort_unstable();
+        let n = runs.len() as f64;
+        let cdf = |k: u64| 1.0 - (-(k as f64 + 0.5) / m).exp();
+        let mut d: f64 = 0.0;
+        let mut below = 0usize;
+        for k in 1..=runs[runs.len() - 1] {
+            while below < runs.len() && runs[below] <= k {
+                below += 1;
+            }
+            d = d.max((below as f64 / n - cdf(k)).abs());
+        }
+        let critical = kilobee_analysis::ks_critical(runs.len(), 0.001);
+        assert!(d < critical, "KS distance {d} >= {critical} over {} runs", runs.len());
+        // Each of left/right x short/long has probability 1/4: binomial, 4.5 sd.
+        let total: u64 = turns.iter().flatten().sum();
+        for (side, row) in turns.iter().enumerate() {
+            for (length, &c) in row.iter().enumerate() {
+                let sd = (total as f64 * 0.25 * 0.75).sqrt();
+                assert!(
+                    (c as f64 - 0.25 * total as f64).abs() < 4.5 * sd,
+                    "side {side} length {length}: {c} of {total}"
+                );
+            }
+        }
+        let left = turns[0][0] + turns[0][1];
+        assert!(
+            (left as f64 - 0.5 * total as f64).abs() < 4.5 * (0.25 * total as f64).sqrt(),
+            "left {left} of {total}"
+        );
+    }
+
+    #[test]
     fn straight_runs_are_exponential_and_turns_fixed() {
         let loops = WalkLoops::new(&Params::default());
         let mut w = Walk::default();
