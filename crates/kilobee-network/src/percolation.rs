@@ -276,8 +276,8 @@ mod tests {
         assert!((g[200] - 12.0).abs() < 1e-12);
     }
 
-    /// Uniform points in a square, edges by brute force: a source independent of
-    /// the cell list.
+    /// Uniform points in a square, edges by a double loop over all pairs: a
+    /// source independent of the cell list.
     struct Square {
         n: usize,
         side: f64,
@@ -295,7 +295,17 @@ mod tests {
             let mut rng = Xoshiro256PlusPlus::seed_from_u64(index);
             let pts: Vec<[f64; 2]> =
                 (0..self.n).map(|_| [rng.random::<f64>() * self.side, rng.random::<f64>() * self.side]).collect();
-            Ok(crate::candidate_edges(&pts, r_max))
+            let mut edges = Vec::new();
+            for i in 0..pts.len() {
+                for j in i + 1..pts.len() {
+                    let (dx, dy) = (pts[i][0] - pts[j][0], pts[i][1] - pts[j][1]);
+                    let d2 = dx * dx + dy * dy;
+                    if d2 < r_max * r_max {
+                        edges.push((i as u32, j as u32, d2.sqrt()));
+                    }
+                }
+            }
+            Ok(edges)
         }
     }
 

@@ -192,6 +192,60 @@ mod tests {
     use super::*;
     use kilobee_network::percolation::radius_grid;
 
+    /// `<S>` of the network of `points` at radius `r`, from scratch: every pair
+    /// tested, clusters by a plain union-find (no cell list, no sweep).
+    fn mean_size_brute_force(points: &[[f64; 2]], r: f64) -> f64 {
+        let n = points.len();
+        let mut parent: Vec<usize> = (0..n).collect();
+        fn root(parent: &mut [usize], mut i: usize) -> usize {
+            while parent[i] != i {
+                i = parent[i];
+            }
+            i
+        }
+        for i in 0..n {
+            for j in i + 1..n {
+                if (points[i][0] - points[j][0]).hypot(points[i][1] - points[j][1]) < r {
+                    let (a, b) = (root(&mut parent, i), root(&mut parent, j));
+                    parent[a] = b;
+                }
+            }
+        }
+        let mut size = vec![0usize; n];
+        for i in 0..n {
+            size[root(&mut parent, i)] += 1;
+        }
+        let mut sizes: Vec<usize> = size.into_iter().filter(|&s| s > 0).collect();
+        sizes.sort_unstable();
+        sizes.pop();
+        let (s2, s1) = sizes.iter().fold((0.0, 0.0), |(a, b), &s| (a + (s * s) as f64, b + s as f64));
+        if s1 == 0.0 { 0.0 } else { s2 / s1 }
+    }
+
+    #[test]
+    fn study_arena_threshold_matches_a_brute_force_recomputation() {
+        // The same 200 configurations (same placement streams), <S> recomputed
+        // at every radius of the grid by brute force and averaged: the curve
+        // agrees to rounding and its peak is the threshold the one-pass sweep
+        // reports.
+        let src = QuenchedSource { arena: Arena::new(20.0, 3.3).unwrap(), n: 35, seed: 1 };
+        let radii = radius_grid(2.0, 12.0, 0.1);
+        let configs = 200;
+        let a = run(&src, configs, &radii, 50, 1).unwrap();
+        let placed: Vec<Vec<[f64; 2]>> = (0..configs)
+            .map(|c| src.arena.place(35, &mut stream::rng(src.seed, c, stream::PLACEMENT)).unwrap())
+            .collect();
+        let mut best = (f64::NEG_INFINITY, 0.0);
+        for (point, &r) in a.points.iter().zip(&radii) {
+            let mean = placed.iter().map(|p| mean_size_brute_force(p, r)).sum::<f64>() / configs as f64;
+            assert!((point.mean_size.mean - mean).abs() < 1e-9 * mean.max(1.0), "r = {r}: {} vs {mean}", point.mean_size.mean);
+            if mean > best.0 + 1e-9 {
+                best = (mean, r);
+            }
+        }
+        assert_eq!(a.threshold.r_star, best.1);
+    }
+
     #[test]
     fn study_arena_threshold_is_deterministic_and_plausible() {
         let src = QuenchedSource { arena: Arena::new(20.0, 3.3).unwrap(), n: 35, seed: 1 };
