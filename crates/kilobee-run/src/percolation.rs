@@ -238,7 +238,11 @@ mod tests {
         let mut best = (f64::NEG_INFINITY, 0.0);
         for (point, &r) in a.points.iter().zip(&radii) {
             let mean = placed.iter().map(|p| mean_size_brute_force(p, r)).sum::<f64>() / configs as f64;
-            assert!((point.mean_size.mean - mean).abs() < 1e-9 * mean.max(1.0), "r = {r}: {} vs {mean}", point.mean_size.mean);
+            assert!(
+                (point.mean_size.mean - mean).abs() < 1e-9 * mean.max(1.0),
+                "r = {r}: {} vs {mean}",
+                point.mean_size.mean
+            );
             if mean > best.0 + 1e-9 {
                 best = (mean, r);
             }

@@ -69,10 +69,14 @@ pub(crate) fn kilobot_dynamics(out: &mut Out, runs: &LevelRuns) -> Result<(), Re
                         .with_style(Style::Line),
                 );
             }
+            let s = &r.sim.scenario;
+            let window = s.kilobots.decision.window;
+            let x_label =
+                format!("decision window ({window} loops = {:.2} s)", window as f64 * s.kilobots.robot.loop_s);
             out.figure(
                 &format!("1_timeseries_{discovery}_lambda{}", r.lambda),
-                &format!("emulated robots, N = 35, {discovery} discovery, lambda = {}: fractions uncommitted (red), site 1 (green), site 2 (blue) per decision window; dots one run, lines the mean", r.lambda),
-                &figure(&format!("Emulated robots, {discovery}, lambda = {}", r.lambda), "decision window (800 loops = 8.24 s)", "fraction of robots", series),
+                &format!("emulated robots, N = {}, {discovery} discovery, lambda = {}: fractions uncommitted (red), site 1 (green), site 2 (blue) per decision window; dots one run, lines the mean of {}", s.swarm.n(), r.lambda, reps.len()),
+                &figure(&format!("Emulated robots, {discovery}, lambda = {}", r.lambda), &x_label, "fraction of robots", series),
             )?;
             let (centres, p) = &r.sim.analysis.histograms;
             for (b, &c) in centres.iter().enumerate() {
@@ -94,9 +98,10 @@ pub(crate) fn kilobot_dynamics(out: &mut Out, runs: &LevelRuns) -> Result<(), Re
                 ));
             }
         }
+        let transient = shown.first().map_or(0, |r| r.sim.analysis.transient);
         out.figure(
             &format!("1_distribution_{discovery}"),
-            &format!("emulated robots, {discovery} discovery: stationary P(f_1) (greens) and P(f_2) (blues) after a transient of 50 windows, lighter for larger lambda"),
+            &format!("emulated robots, {discovery} discovery: stationary P(f_1) (greens) and P(f_2) (blues) after a transient of {transient} windows, lighter for larger lambda"),
             &figure(&format!("Stationary distributions, emulated robots, {discovery}"), "fraction f_j", "probability P(f_j)", hist_series),
         )?;
     }
@@ -105,7 +110,8 @@ pub(crate) fn kilobot_dynamics(out: &mut Out, runs: &LevelRuns) -> Result<(), Re
         "per window: mean and standard deviation over runs of f_0, f_1, f_2, and run 0 itself",
         &ts,
     )?;
-    out.csv("1_kilobots_distributions", "stationary P(f_j) on the bins k/35, after the transient", &dist)?;
+    let n = runs.select("symmetric", "kilobots").next().map_or(0, |r| r.sim.scenario.swarm.n());
+    out.csv("1_kilobots_distributions", &format!("stationary P(f_j) on the bins k/{n}, after the transient"), &dist)?;
     Ok(())
 }
 
@@ -130,6 +136,7 @@ pub(crate) fn well_mixed_and_mean_field(out: &mut Out, study: Study) -> Result<(
         "ode_f_0",
         "ode_f_1",
         "ode_f_2",
+        "replicates",
     ]);
     for ((discovery, scenario), sim) in DISCOVERY.iter().zip(&scenarios).zip(&sims) {
         let reps = &sim.series.replicates;
@@ -145,6 +152,7 @@ pub(crate) fn well_mixed_and_mean_field(out: &mut Out, study: Study) -> Result<(
                 line.push((t as f64, m, if t % 10 == 0 { s } else { 0.0 }));
             }
             row.extend(y.iter().map(|&v| v.into()));
+            row.push(reps.len().into());
             rows.push(row);
         }
         for (j, line) in stoch.into_iter().enumerate() {
@@ -157,7 +165,7 @@ pub(crate) fn well_mixed_and_mean_field(out: &mut Out, study: Study) -> Result<(
         }
         out.figure(
             &format!("2_well_mixed_vs_ode_{discovery}"),
-            &format!("well-mixed swarm of 35, lambda = 0.6, {discovery} discovery (geometric dances): mean of {} realisations (dots; bars one standard deviation every 10 steps) against the integrated mean-field ODE (lines)", reps.len()),
+            &format!("well-mixed swarm of {}, lambda = {}, {discovery} discovery (geometric dances): mean of {} realisations (dots; bars one standard deviation every 10 steps) against the integrated mean-field ODE (lines)", scenario.swarm.n(), scenario.model.lambda(), reps.len()),
             &figure(&format!("Well mixed against the ODE, {discovery}"), "time step", "fraction of agents", series),
         )?;
     }

@@ -29,8 +29,12 @@ pub(crate) fn initial_conditions(out: &mut Out, study: Study) -> Result<(), Repr
     let more = stationary_names(2);
     let mut rows = Rows::new(&names(&["level", "initial", "index", "replicates"], &more));
     let mut series = Vec::new();
-    let mut caption = String::from(
-        "stationary <f_1> (green) and <f_2> (blue) at lambda = 0.6, symmetric discovery, from four initial conditions (1: all uncommitted, 2: 5/15/15, 3: 5/30/0, 4: 5/0/30), bars one standard error; largest difference in combined standard errors:",
+    let lambda = sims[0].scenario.model.lambda();
+    let shown: Vec<String> =
+        INITIAL.iter().enumerate().map(|(i, c)| format!("{}: {}/{}/{}", i + 1, c[0], c[1], c[2])).collect();
+    let mut caption = format!(
+        "stationary <f_1> (green) and <f_2> (blue) at lambda = {lambda}, symmetric discovery, from four initial conditions ({}), bars one standard error; largest difference in combined standard errors:",
+        shown.join(", ")
     );
     for (l, level) in LEVELS.iter().enumerate() {
         let mut pts = [Vec::new(), Vec::new()];
@@ -65,7 +69,9 @@ pub(crate) fn initial_conditions(out: &mut Out, study: Study) -> Result<(), Repr
     caption.push_str(" (about 3 or less is what chance gives)");
     out.csv(
         "8_initial_conditions",
-        "stationary state from four initial conditions, well mixed and emulated, lambda = 0.6, symmetric",
+        &format!(
+            "stationary state from four initial conditions, well mixed and emulated, lambda = {lambda}, symmetric"
+        ),
         &rows,
     )?;
     out.figure(

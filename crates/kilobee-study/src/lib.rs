@@ -221,6 +221,8 @@ pub(crate) fn study_initial(n: u64) -> toml::Value {
 /// detection)`.
 #[derive(Debug, Clone)]
 pub(crate) struct Sim {
+    /// The scenario run: captions read their numbers from it.
+    pub scenario: Scenario,
     pub series: TimeSeries,
     pub analysis: Analysis,
     pub detections: Option<Vec<(u64, u32, Detection)>>,
@@ -240,7 +242,7 @@ pub(crate) fn simulate(scenario: &Scenario, detections: bool) -> Result<Sim, Rep
     }
     let series = TimeSeries { replicates: series, n: Some(scenario.swarm.n()) };
     let analysis = analyse(&series, scenario.transient as usize, scenario.model.best_site(), 20);
-    Ok(Sim { series, analysis, detections: found })
+    Ok(Sim { scenario: scenario.clone(), series, analysis, detections: found })
 }
 
 /// Runs many scenarios in parallel, results in input order.
@@ -292,6 +294,11 @@ pub(crate) fn level_colour(level: &str) -> Colour {
         "mean-field" => (120, 120, 120),
         _ => (140, 86, 75),
     }
+}
+
+/// Numbers as a caption lists them: `0, 400, 800`.
+pub(crate) fn list<T: std::fmt::Display>(values: &[T]) -> String {
+    values.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", ")
 }
 
 /// Lightening of the `i`-th of `n` shades (darkest first).

@@ -230,7 +230,7 @@ pub(crate) fn percolation(out: &mut Out, study: Study) -> Result<Thresholds, Rep
         let r = (n as f64 / (std::f64::consts::PI * study_density())).sqrt();
         out.figure(
             &format!("4_mean_size_n{n}"),
-            &format!("N = {n} in R = {r:.1} cm (n = 0.028 per cm^2): mean cluster size <S> against r_int, quenched and emulated robots integrated over delta_t = 0, 400, 800 loops; bars one standard error; the peak is r*"),
+            &format!("N = {n} in R = {r:.1} cm (n = {:.3} per cm^2): mean cluster size <S> against r_int, quenched and emulated robots integrated over delta_t = {} loops; bars one standard error; the peak is r*", study_density(), super::list(&DELTA_T)),
             &figure(&format!("Mean cluster size, N = {n}"), "interaction radius r_int (cm)", "<S> (largest cluster excluded)", s_series),
         )?;
         out.figure(
@@ -272,8 +272,10 @@ pub(crate) fn scaling_and_degrees(out: &mut Out, study: Study, t: &Thresholds) -
     out.csv(
         "8_scaling",
         &format!(
-            "quenched threshold r* against N at n = 0.028 per cm^2; fit r*^2 ~ N^b with b = {:.3} +- {:.3}",
-            fit.exponent, fit.exponent_err
+            "quenched threshold r* against N at n = {:.3} per cm^2; fit r*^2 ~ N^b with b = {:.3} +- {:.3}",
+            study_density(),
+            fit.exponent,
+            fit.exponent_err
         ),
         &rows,
     )?;

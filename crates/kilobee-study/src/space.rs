@@ -51,7 +51,8 @@ pub(crate) fn quenched_radii(out: &mut Out, study: Study) -> Result<(), Reproduc
         row.extend([mf.f[1].into(), mf.f[2].into(), iso[1].into(), iso[2].into()]);
         rows.push(row);
     }
-    out.csv("5_quenched_vs_lambda", "quenched configurations (N = 35, R = 20 cm, symmetric discovery): stationary fractions and Q per r_int and lambda, with the mean-field and isolated-agent values", &rows)?;
+    let (n, big_r) = (sims[0].scenario.swarm.n(), sims[0].scenario.arena.radius());
+    out.csv("5_quenched_vs_lambda", &format!("quenched configurations (N = {n}, R = {big_r} cm, symmetric discovery): stationary fractions and Q per r_int and lambda, with the mean-field and isolated-agent values"), &rows)?;
     let grid: Vec<f64> = (0..=90).map(|i| i as f64 / 100.0).collect();
     let rs = radii(study);
     for j in [1usize, 2] {
@@ -85,16 +86,28 @@ pub(crate) fn quenched_radii(out: &mut Out, study: Study) -> Result<(), Reproduc
         );
         out.figure(
             &format!("5_f{j}_vs_lambda"),
-            &format!("quenched, N = 35, symmetric discovery: stationary <f_{j}> against lambda for r_int = 3..12 cm (lighter: larger r_int; bars one standard error), between the isolated-agent (grey) and mean-field (black) limits"),
+            &format!("quenched, N = {n}, symmetric discovery: stationary <f_{j}> against lambda for r_int = {} cm (lighter: larger r_int; bars one standard error), between the isolated-agent (grey) and mean-field (black) limits", super::list(&rs)),
             &figure(&format!("Quenched <f_{j}> against lambda"), "interdependence lambda", &format!("stationary f_{j}"), series),
         )?;
     }
     Ok(())
 }
 
+/// The radius within which an agent hears others: the quenched level's
+/// r_int, the robots' acceptance distance.
+fn interaction_radius(s: &kilobee_run::Scenario) -> f64 {
+    match s.level {
+        kilobee_run::Level::Kilobots => s.kilobots.decision.max_distance,
+        _ => s.r_int,
+    }
+}
+
 /// Levels and lambdas of section 6.
 const LEVELS6: [&str; 2] = ["quenched", "kilobots"];
 const LAMBDAS6: [f64; 3] = [0.3, 0.6, 0.9];
+/// The IR range of section 6's emulated runs over r_int: beyond every radius, so
+/// the channel never cuts one off.
+const IR_RANGE6: f64 = 13.0;
 
 fn sizes(study: Study) -> Vec<u64> {
     (5..=35).step_by(study.pick(5, 15)).collect()
@@ -133,8 +146,9 @@ pub(crate) fn density_and_range(
             for &(n, r_star) in &fixed_r {
                 let edits = [("model.lambda", f(lambda)), ("swarm.n", int(n)), ("swarm.initial", study_initial(n))];
                 let tag = 6000 + 1000 * l as u64 + 100 * (lambda * 10.0).round() as u64 + n;
-                scenarios.push(study.scenario(&format!("scenarios/{level}-symmetric.toml"), &edits, tag)?);
-                keys.push((level, lambda, n as f64, (7.0 / r_star).powi(2)));
+                let s = study.scenario(&format!("scenarios/{level}-symmetric.toml"), &edits, tag)?;
+                keys.push((level, lambda, n as f64, (interaction_radius(&s) / r_star).powi(2)));
+                scenarios.push(s);
             }
         }
     }
@@ -155,7 +169,7 @@ pub(crate) fn density_and_range(
             for &r in &radii(study) {
                 let mut edits = vec![("model.lambda", f(lambda))];
                 if level == "kilobots" {
-                    edits.extend([("decision.max_distance", f(r)), ("ir.range", f(13.0))]);
+                    edits.extend([("decision.max_distance", f(r)), ("ir.range", f(IR_RANGE6))]);
                 } else {
                     edits.push(("network.r_int", f(r)));
                 }
@@ -171,19 +185,26 @@ pub(crate) fn density_and_range(
         .zip(sims)
         .map(|((level, lambda, x, eta_ratio), sim)| Point6 { level, lambda, x, eta_ratio, sim })
         .collect();
+    let q6 = by_n.iter().find(|p| p.level == "quenched").map(|p| &p.sim.scenario);
+    let (big_r, r_int) = q6.map_or((f64::NAN, f64::NAN), |s| (s.arena.radius(), s.r_int));
+    let n_r = by_r.first().map_or(0, |p| p.sim.scenario.swarm.n());
     let more = stationary_names(2);
     for (name, x_name, points, caption) in [
         (
             "6_vs_n",
             "n",
             &by_n,
-            "stationary state against N in a fixed arena (R = 20 cm, r_int = 7 cm), symmetric discovery; eta_over_eta_star = (7 / r*(N))^2 with r*(N) of quenched configurations in the same arena",
+            format!(
+                "stationary state against N in a fixed arena (R = {big_r} cm, r_int = {r_int} cm), symmetric discovery; eta_over_eta_star = ({r_int} / r*(N))^2 with r*(N) of quenched configurations in the same arena"
+            ),
         ),
         (
             "6_vs_r_int",
             "r_int",
             &by_r,
-            "stationary state against r_int at N = 35 (quenched: network radius; emulated: acceptance distance, IR range 13 cm), symmetric discovery; eta_over_eta_star = (r_int / r*)^2",
+            format!(
+                "stationary state against r_int at N = {n_r} (quenched: network radius; emulated: acceptance distance, IR range {IR_RANGE6} cm), symmetric discovery; eta_over_eta_star = (r_int / r*)^2"
+            ),
         ),
     ] {
         let mut rows = Rows::new(&names(&["level", "lambda", x_name, "eta_over_eta_star", "replicates"], &more));
@@ -193,7 +214,7 @@ pub(crate) fn density_and_range(
             row.extend(stationary_cells(&p.sim.analysis));
             rows.push(row);
         }
-        out.csv(name, caption, &rows)?;
+        out.csv(name, &caption, &rows)?;
     }
     let value = |p: &Point6, what: &str| -> (f64, f64) {
         let a = &p.sim.analysis;
@@ -230,8 +251,8 @@ pub(crate) fn density_and_range(
     for (what, y_label) in [("f2", "stationary f_2"), ("q", "stationary Q = f_2 - 2 f_1")] {
         out.figure(
             &format!("6_{what}_vs_n"),
-            &format!("{y_label} against N in a fixed arena of R = 20 cm, quenched (purple, r_int = 7 cm) and emulated robots (black), lambda = 0.3, 0.6, 0.9 (darker: larger); bars one standard error"),
-            &figure(&format!("{y_label} against N"), "robots N (R = 20 cm)", y_label, series_of(&by_n, what, false, Style::LinePoints, "")),
+            &format!("{y_label} against N in a fixed arena of R = {big_r} cm, quenched (purple, r_int = {r_int} cm) and emulated robots (black), lambda = {} (darker: larger); bars one standard error", super::list(&LAMBDAS6)),
+            &figure(&format!("{y_label} against N"), &format!("robots N (R = {big_r} cm)"), y_label, series_of(&by_n, what, false, Style::LinePoints, "")),
         )?;
         out.figure(
             &format!("6_{what}_vs_r_int"),
@@ -249,7 +270,7 @@ pub(crate) fn density_and_range(
         s.extend(series_of(&by_n, what, true, Style::Points, ", vary N"));
         out.figure(
             &format!("6_{what}_vs_eta"),
-            &format!("{y_label} against the coverage eta / eta* (from varying r_int at N = 35: lines; from varying N at R = 20 cm: dots); eta* from quenched percolation"),
+            &format!("{y_label} against the coverage eta / eta* (from varying r_int at N = {n_r}: lines; from varying N at R = {big_r} cm: dots); eta* from quenched percolation"),
             &figure(&format!("{y_label} against eta / eta*"), "eta / eta*", y_label, s),
         )?;
     }
@@ -314,11 +335,13 @@ pub(crate) fn detections(out: &mut Out, runs: &[(u64, Sim)]) -> Result<(), Repro
             f_pts[j].push((*n as f64, fm[j + 1], 0.0));
         }
     }
-    out.csv("7_detected_distribution", "distinct robots detected per window by uncommitted robots (after the transient), emulated robots at R = 20 cm, lambda = 0.6", &dist)?;
+    let s7 = runs.first().map(|(_, sim)| &sim.scenario);
+    let (big_r, lambda) = s7.map_or((f64::NAN, f64::NAN), |s| (s.arena.radius(), s.model.lambda()));
+    out.csv("7_detected_distribution", &format!("distinct robots detected per window by uncommitted robots (after the transient), emulated robots at R = {big_r} cm, lambda = {lambda}"), &dist)?;
     out.csv("7_detected_vs_n", "per N: detections counted, mean and standard deviation of distinct robots detected, the fraction of them dancing for each site, and the stationary f_j of the swarm", &summary)?;
     out.figure(
         "7_detected_distribution",
-        "distribution of the distinct robots an uncommitted robot detects in one window, N = 5..35 in R = 20 cm (darker: larger N), lambda = 0.6",
+        &format!("distribution of the distinct robots an uncommitted robot detects in one window, N = {} in R = {big_r} cm (darker: larger N), lambda = {lambda}", super::list(&runs.iter().map(|r| r.0).collect::<Vec<_>>())),
         &figure("Robots detected per window", "distinct robots detected", "probability", d_series),
     )?;
     out.figure(
@@ -326,7 +349,7 @@ pub(crate) fn detections(out: &mut Out, runs: &[(u64, Sim)]) -> Result<(), Repro
         "mean distinct robots detected per window against N (bars one standard deviation)",
         &figure(
             "Robots detected against N",
-            "robots N (R = 20 cm)",
+            &format!("robots N (R = {big_r} cm)"),
             "distinct robots detected per window",
             vec![Series::new("emulated robots", level_colour("kilobots"), mean_pts)],
         ),
@@ -342,7 +365,7 @@ pub(crate) fn detections(out: &mut Out, runs: &[(u64, Sim)]) -> Result<(), Repro
     out.figure(
         "7_detected_fraction_vs_n",
         "fraction of the robots detected that danced for site 1 (green) and site 2 (blue) against N, with the swarm's stationary f_j (dashed)",
-        &figure("Detected fraction per site", "robots N (R = 20 cm)", "fraction", s),
+        &figure("Detected fraction per site", &format!("robots N (R = {big_r} cm)"), "fraction", s),
     )?;
     Ok(())
 }

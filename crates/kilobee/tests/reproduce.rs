@@ -7,6 +7,10 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use kilobee_meanfield::stationary;
+use kilobee_model::stats::Moments;
+use kilobee_model::{Dance, Model, Site};
+
 fn scratch(name: &str) -> PathBuf {
     let p = std::env::temp_dir().join(format!("kilobee-reproduce-{name}-{}", std::process::id()));
     let _ = fs::remove_dir_all(&p);
@@ -108,6 +112,7 @@ fn quick_reproduction_writes_every_listed_file_for_every_section() {
         }
         assert!(rows > 0, "{name} has no rows");
     }
+    numbers_agree_with_the_mean_field(&tables);
     let timings = fs::read_to_string(one.join("timings.csv")).unwrap();
     assert_eq!(timings.lines().count(), 9, "{timings}");
     // Same data with two threads.
@@ -116,4 +121,60 @@ fn quick_reproduction_writes_every_listed_file_for_every_section() {
     assert_eq!(tables, data(&two), "data differ between 1 and 2 threads");
     fs::remove_dir_all(&one).unwrap();
     fs::remove_dir_all(&two).unwrap();
+}
+
+/// Rows of a CSV table as maps from column name to text.
+fn rows(tables: &BTreeMap<String, Vec<u8>>, name: &str) -> Vec<BTreeMap<String, String>> {
+    let text = std::str::from_utf8(&tables[name]).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    lines.map(|l| header.iter().map(|h| h.to_string()).zip(l.split(',').map(String::from)).collect()).collect()
+}
+
+fn num(row: &BTreeMap<String, String>, col: &str) -> f64 {
+    row[col].parse().unwrap_or_else(|_| panic!("{col} = {}", row[col]))
+}
+
+/// The study's model (q_1 = 7, q_2 = 10) for a discovery scenario.
+fn study_model(discovery: &str, lambda: f64, dance: Dance) -> Model {
+    let (a, b) = if discovery == "asymmetric" { (0.4, 0.2) } else { (0.3, 0.3) };
+    Model::new(vec![Site::new(7.0, a), Site::new(10.0, b)], lambda, dance).unwrap()
+}
+
+fn numbers_agree_with_the_mean_field(tables: &BTreeMap<String, Vec<u8>>) {
+    // Section 3's mean-field columns are the stationary point itself, to the bit.
+    let levels = rows(tables, "3_levels_vs_lambda.csv");
+    assert_eq!(levels.len(), 2 * 3 * 4, "two scenarios x three levels x four lambdas in quick mode");
+    for r in &levels {
+        let s = stationary(&study_model(&r["discovery"], num(r, "lambda"), Dance::Fixed));
+        assert_eq!(num(r, "mean_field_f_1"), s.f[1], "{r:?}");
+        assert_eq!(num(r, "mean_field_f_2"), s.f[2], "{r:?}");
+        assert_eq!(num(r, "mean_field_q"), s.consensus, "{r:?}");
+    }
+    // Section 2: the well-mixed mean over replicates follows the ODE. From
+    // step 50 on, the difference mean - ODE averaged over time lies within 4
+    // standard errors of that average, estimated by batch means (blocks of 25
+    // steps, longer than the correlation time), plus 0.01 for the O(1/N)
+    // finite-size bias at N = 35 (about +0.005 in f_0 here).
+    let ode = rows(tables, "2_well_mixed_vs_ode.csv");
+    for discovery in ["symmetric", "asymmetric"] {
+        let steps: Vec<&BTreeMap<String, String>> =
+            ode.iter().filter(|r| r["discovery"] == discovery && num(r, "step") >= 50.0).collect();
+        assert!(steps.len() >= 250, "{discovery}: {} steps", steps.len());
+        for j in 0..3 {
+            let diff: Vec<f64> =
+                steps.iter().map(|r| num(r, &format!("f_{j}_mean")) - num(r, &format!("ode_f_{j}"))).collect();
+            let blocks: Vec<f64> = diff.chunks_exact(25).map(|b| b.iter().sum::<f64>() / 25.0).collect();
+            let m = Moments::of(blocks.iter().copied());
+            let se = m.sem().unwrap();
+            assert!(m.mean.abs() < 4.0 * se + 0.01, "{discovery} f_{j}: mean - ODE = {}, se {se}", m.mean);
+        }
+        // The ODE starts at the initial fractions and conserves them.
+        let first = ode.iter().find(|r| r["discovery"] == discovery).unwrap();
+        assert_eq!((num(first, "ode_f_1"), num(first, "f_1_mean")), (15.0 / 35.0, 15.0 / 35.0));
+        for r in ode.iter().filter(|r| r["discovery"] == discovery) {
+            let total: f64 = (0..3).map(|j| num(r, &format!("ode_f_{j}"))).sum();
+            assert!((total - 1.0).abs() < 1e-12, "{r:?}");
+        }
+    }
 }
