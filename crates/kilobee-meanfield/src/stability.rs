@@ -138,10 +138,12 @@ mod tests {
                 d = -d;
             }
             d *= m[c][c];
-            for r in c + 1..n {
-                let factor = m[r][c] / m[c][c];
-                for cc in c..n {
-                    m[r][cc] -= factor * m[c][cc];
+            let (top, rest) = m.split_at_mut(c + 1);
+            let pivot = &top[c];
+            for row in rest {
+                let factor = row[c] / pivot[c];
+                for (x, &p) in row[c..].iter_mut().zip(&pivot[c..]) {
+                    *x -= factor * p;
                 }
             }
         }

@@ -121,8 +121,11 @@ fn register() {
 const WIDTH: u32 = 960;
 const HEIGHT: u32 = 640;
 
+/// A closed interval `(low, high)` of an axis.
+type Range = (f64, f64);
+
 impl Figure {
-    fn bounds(&self) -> Result<((f64, f64), (f64, f64)), PlotError> {
+    fn bounds(&self) -> Result<(Range, Range), PlotError> {
         let pts: Vec<&(f64, f64, f64)> =
             self.series.iter().flat_map(|s| &s.points).filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
         if pts.is_empty() {

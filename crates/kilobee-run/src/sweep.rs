@@ -51,7 +51,7 @@ pub enum SweepError {
     #[error("{file}: sweep axis \"{path}\": {message}")]
     Axis { file: String, path: String, message: String },
     #[error("sweep point {point} ({values}): {error}")]
-    Point { point: usize, values: String, error: ScenarioError },
+    Point { point: usize, values: String, error: Box<ScenarioError> },
     #[error(transparent)]
     Run(#[from] RunError),
     #[error("{0}")]
@@ -344,7 +344,7 @@ impl Sweep {
         }
         // Axes keep the file's key order (toml's `preserve_order`).
         let total = axes.iter().try_fold(1usize, |acc, a| acc.checked_mul(a.values.len()));
-        if !total.is_some_and(|t| t <= MAX_POINTS) {
+        if total.is_none_or(|t| t > MAX_POINTS) {
             return Err(SweepError::Axis {
                 file: file.into(),
                 path: "sweep".into(),
@@ -378,7 +378,7 @@ impl Sweep {
             let scenario = Scenario::from_table(table, file, overrides).map_err(|error| SweepError::Point {
                 point: p,
                 values: shown(),
-                error,
+                error: Box::new(error),
             })?;
             points.push(Point { values, scenario });
         }

@@ -21,8 +21,7 @@ fn scenario(
     lambda: f64,
     n: u64,
     replicates: u64,
-    steps: u64,
-    transient: u64,
+    (steps, transient): (u64, u64),
 ) -> Scenario {
     let third = n / 3;
     let text = format!(
@@ -59,19 +58,15 @@ fn large_well_mixed_swarm_matches_the_mean_field() {
         for pi in [[0.3, 0.3], [0.4, 0.2]] {
             for lambda in [0.0, 0.3, 0.6, 0.9] {
                 let (steps, transient) = if dance == "fixed" { (2500, 1500) } else { (600, 200) };
-                let s = scenario("well-mixed", dance, pi, lambda, 1_000_000, 8, steps, transient);
+                let s = scenario("well-mixed", dance, pi, lambda, 1_000_000, 8, (steps, transient));
                 let summary = run(&s, Wants::default(), &|| {}).unwrap().summary;
                 let exact = stationary(&s.model);
                 let sem = summary.stationary.sem.clone().unwrap();
-                for j in 0..3 {
-                    let diff = (summary.stationary.mean[j] - exact.f[j]).abs();
-                    let tol = 5.0 * sem[j] + 1e-5;
+                for (j, ((mean, exact), sem)) in summary.stationary.mean.iter().zip(&exact.f).zip(&sem).enumerate() {
+                    let tol = 5.0 * sem + 1e-5;
                     assert!(
-                        diff < tol,
-                        "{dance} {pi:?} lambda {lambda} f_{j}: {} vs {} (sem {})",
-                        summary.stationary.mean[j],
-                        exact.f[j],
-                        sem[j]
+                        (mean - exact).abs() < tol,
+                        "{dance} {pi:?} lambda {lambda} f_{j}: {mean} vs {exact} (sem {sem})"
                     );
                 }
                 let q = (summary.consensus.mean - exact.consensus).abs();
@@ -83,7 +78,7 @@ fn large_well_mixed_swarm_matches_the_mean_field() {
 
 #[test]
 fn mean_field_level_is_the_ode_stationary_point() {
-    let s = scenario("mean-field", "geometric", [0.3, 0.3], 0.6, 35, 1, 3000, 2500);
+    let s = scenario("mean-field", "geometric", [0.3, 0.3], 0.6, 35, 1, (3000, 2500));
     let summary = run(&s, Wants::default(), &|| {}).unwrap().summary;
     let exact = stationary(&s.model);
     for j in 0..3 {
@@ -104,7 +99,7 @@ fn output_with_threads(s: &Scenario, threads: usize) -> (Vec<u8>, String) {
 #[test]
 fn output_is_identical_for_any_thread_count() {
     for engine_dance in [("counts", "fixed"), ("agents", "geometric")] {
-        let mut s = scenario("well-mixed", engine_dance.1, [0.3, 0.3], 0.6, 35, 150, 200, 50);
+        let mut s = scenario("well-mixed", engine_dance.1, [0.3, 0.3], 0.6, 35, 150, (200, 50));
         s.engine = if engine_dance.0 == "agents" {
             kilobee_swarm::well_mixed::EngineKind::Agents
         } else {
@@ -118,7 +113,7 @@ fn output_is_identical_for_any_thread_count() {
 
 #[test]
 fn quenched_output_is_identical_for_any_thread_count() {
-    let mut s = scenario("quenched", "fixed", [0.3, 0.3], 0.6, 35, 100, 200, 50);
+    let mut s = scenario("quenched", "fixed", [0.3, 0.3], 0.6, 35, 100, (200, 50));
     s.r_int = 6.5;
     let one = output_with_threads(&s, 1);
     let three = output_with_threads(&s, 3);
@@ -132,7 +127,7 @@ fn quenched_output_is_identical_for_any_thread_count() {
 fn value_stability_of_a_run() {
     // Pinned: the stationary summary of a small fixed-seed run. Any change to
     // the random streams, the engines or the statistics shows up here.
-    let s = scenario("well-mixed", "geometric", [0.3, 0.3], 0.6, 35, 4, 100, 50);
+    let s = scenario("well-mixed", "geometric", [0.3, 0.3], 0.6, 35, 4, (100, 50));
     let (csv, json) = output_with_threads(&s, 2);
     let text = String::from_utf8(csv).unwrap();
     let last = text.lines().last().unwrap().to_string();
@@ -207,7 +202,7 @@ fn kilobots_outputs_are_identical_for_any_thread_count_and_spooling() {
     for row in text(3).lines().skip(1) {
         let cols: Vec<&str> = row.split(',').collect();
         let d: f64 = cols[5].parse().unwrap();
-        assert!(d < 12.0 && d >= 3.3 - 0.01, "{row}");
+        assert!((3.3 - 0.01..12.0).contains(&d), "{row}");
     }
     // Detections per site never exceed the robots detected.
     for row in text(1).lines().skip(1) {

@@ -8,8 +8,6 @@ use rand::Rng;
 
 use crate::Engine;
 
-/// 2^53: uniform draws use the top 53 bits of a u64.
-
 /// One state per agent and a fixed neighbour list.
 ///
 /// Agent `i` starts in the state given by its rank in `swarm.initial()` (the

@@ -66,7 +66,7 @@ fn quick_reproduction_writes_every_listed_file_for_every_section() {
         let name = e.unwrap().file_name().to_string_lossy().into_owned();
         assert!(!name.ends_with(".tmp") && !name.starts_with('.'), "left behind: {name}");
         if name != "index.html" && name != "timings.csv" {
-            assert!(files.iter().any(|f| *f == name), "{name} is written but not in the index");
+            assert!(files.contains(&name), "{name} is written but not in the index");
         }
     }
     // Each of the eight analyses has at least one figure (SVG + PNG) and one CSV.
