@@ -297,14 +297,7 @@ pub fn write_run(scenario: &Scenario, out: &mut OutputDir, progress: &(dyn Fn() 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scenario::Overrides;
-
-    fn scenario(extra: &str) -> Scenario {
-        let text = format!(
-            "seed = 3\nreplicates = 5\n{extra}\n[model]\nlambda = 0.6\nsites = [{{ quality = 7, discovery = 0.3 }}, {{ quality = 10, discovery = 0.3 }}]\n[swarm]\ninitial = [5, 15, 15]\n[time]\nsteps = 20\ntransient = 5\n"
-        );
-        Scenario::from_toml(&text, "t.toml", &Overrides::default()).unwrap()
-    }
+    use crate::run::tests::scenario;
 
     #[test]
     fn timeseries_shape() {

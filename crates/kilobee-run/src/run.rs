@@ -296,11 +296,12 @@ pub fn run(scenario: &Scenario, wants: Wants, progress: &(dyn Fn() + Sync)) -> R
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::scenario::Overrides;
 
-    fn scenario(extra: &str) -> Scenario {
+    /// A small well-mixed scenario (5 replicates of 20 steps) with `extra` keys.
+    pub(crate) fn scenario(extra: &str) -> Scenario {
         let text = format!(
             "seed = 3\nreplicates = 5\n{extra}\n[model]\nlambda = 0.6\nsites = [{{ quality = 7, discovery = 0.3 }}, {{ quality = 10, discovery = 0.3 }}]\n[swarm]\ninitial = [5, 15, 15]\n[time]\nsteps = 20\ntransient = 5\n"
         );
