@@ -170,13 +170,13 @@ pub fn histograms_csv(a: &Analysis) -> String {
         s.push_str(&format!(",p_{j}"));
     }
     s.push('\n');
+    let mut row = crate::output::Row::new();
     for (b, c) in centres.iter().enumerate() {
-        crate::output::push_f64(&mut s, *c);
+        row.float(*c);
         for pj in p {
-            s.push(',');
-            crate::output::push_f64(&mut s, pj[b]);
+            row.float(pj[b]);
         }
-        s.push('\n');
+        row.append_to(&mut s);
     }
     s
 }

@@ -193,6 +193,14 @@ impl Row {
         self
     }
 
+    /// Each of `values` as a float field.
+    pub fn floats(&mut self, values: &[f64]) -> &mut Self {
+        values.iter().for_each(|&v| {
+            self.float(v);
+        });
+        self
+    }
+
     pub fn text(&mut self, s: &str) -> &mut Self {
         let line = self.sep();
         if s.contains([',', '"', '\n', '\r']) {

@@ -11,7 +11,7 @@ use kilobee_random::stream;
 use kilobee_space::{Arena, PlacementError};
 use serde::Serialize;
 
-use crate::output::{OutputDir, push_f64};
+use crate::output::{OutputDir, Row};
 
 /// Random non-overlapping configurations of `n` discs in `arena`.
 #[derive(Debug, Clone)]
@@ -101,13 +101,7 @@ fn table(p: &Percolation) -> String {
             q.mean_degree.mean,
             q.mean_degree.se,
         ];
-        for (i, v) in values.iter().enumerate() {
-            if i > 0 {
-                s.push(',');
-            }
-            push_f64(&mut s, *v);
-        }
-        s.push('\n');
+        Row::new().floats(&values).append_to(&mut s);
     }
     s
 }
@@ -115,9 +109,7 @@ fn table(p: &Percolation) -> String {
 fn distribution_csv(name: &str, d: &Distribution) -> String {
     let mut s = format!("{name},count,p\n");
     for &(v, c, p) in d {
-        s.push_str(&format!("{v},{c},"));
-        push_f64(&mut s, p);
-        s.push('\n');
+        Row::new().int(v).int(c).float(p).append_to(&mut s);
     }
     s
 }
@@ -167,14 +159,8 @@ pub fn write_scaling(out: &mut OutputDir, analyses: &[Percolation]) -> io::Resul
         fit_power_law(&analyses.iter().map(|p| (p.n as f64, p.threshold.r_star.powi(2))).collect::<Vec<_>>());
     let mut csv = String::from("n,radius,r_star,r_star_err,eta_star\n");
     for p in analyses {
-        csv.push_str(&format!("{},", p.n));
-        for (i, v) in [p.radius, p.threshold.r_star, p.threshold.r_star_err, p.threshold.eta_star].iter().enumerate() {
-            if i > 0 {
-                csv.push(',');
-            }
-            push_f64(&mut csv, *v);
-        }
-        csv.push('\n');
+        let t = &p.threshold;
+        Row::new().int(p.n).floats(&[p.radius, t.r_star, t.r_star_err, t.eta_star]).append_to(&mut csv);
     }
     write(out, "scaling.csv", &csv)?;
     let json = ScalingJson {

@@ -8,7 +8,7 @@ use clap::{Args, Subcommand, ValueEnum};
 use kilobee_meanfield::phase::{self, Family, linspace};
 use kilobee_meanfield::{Dopri5, Regime, crossover, integrate, stability, stationary};
 use kilobee_model::{Dance, Model, ParamError, Site};
-use kilobee_run::output::{AtomicFile, push_f64};
+use kilobee_run::output::{AtomicFile, Row};
 
 use crate::bad;
 
@@ -230,15 +230,6 @@ fn cols(name: &str, from: usize, k: usize) -> String {
     (from..=k).map(|j| format!(",{name}_{j}")).collect()
 }
 
-fn push_row(buf: &mut String, values: &[f64]) {
-    for (i, &v) in values.iter().enumerate() {
-        if i > 0 {
-            buf.push(',');
-        }
-        push_f64(buf, v);
-    }
-}
-
 pub fn run(cmd: MeanFieldCommand) -> Result<()> {
     match cmd {
         MeanFieldCommand::Stationary { model, lambda, format } => {
@@ -303,10 +294,7 @@ pub fn run(cmd: MeanFieldCommand) -> Result<()> {
             })?;
             let mut text = format!("t{}\n", cols("f", 0, m.k()));
             for (t, f) in times.iter().zip(&traj) {
-                push_f64(&mut text, *t);
-                text.push(',');
-                push_row(&mut text, f);
-                text.push('\n');
+                Row::new().float(*t).floats(f).append_to(&mut text);
             }
             emit(&out, &text)?;
         }
@@ -323,14 +311,9 @@ pub fn run(cmd: MeanFieldCommand) -> Result<()> {
             let k = base.k();
             let mut text = format!("s,lambda{}{},consensus,stable\n", cols("pi", 1, k), cols("f", 0, k));
             for p in grid {
-                push_row(&mut text, &[p.s, p.lambda]);
-                text.push(',');
-                push_row(&mut text, &p.discovery);
-                text.push(',');
-                push_row(&mut text, &p.stationary.f);
-                text.push(',');
-                push_f64(&mut text, p.stationary.consensus);
-                text.push_str(if p.stationary.stable { ",true\n" } else { ",false\n" });
+                let mut row = Row::new();
+                row.floats(&[p.s, p.lambda]).floats(&p.discovery).floats(&p.stationary.f);
+                row.float(p.stationary.consensus).int(p.stationary.stable).append_to(&mut text);
             }
             emit(&out, &text)?;
         }
@@ -340,16 +323,13 @@ pub fn run(cmd: MeanFieldCommand) -> Result<()> {
                 .map_err(|e| if e.field == "site" { bad(e.with_field("--site").to_string()) } else { flag_error(e) })?;
             let mut text = format!("quality,s{},lambda_star,regime\n", cols("pi", 1, base.k()));
             for p in curve {
-                push_row(&mut text, &[p.quality, p.s]);
-                text.push(',');
-                push_row(&mut text, &p.discovery);
-                text.push(',');
-                if let Some(l) = p.crossover.lambda_star() {
-                    push_f64(&mut text, l);
-                }
-                text.push(',');
-                text.push_str(p.crossover.regime().name());
-                text.push('\n');
+                let mut row = Row::new();
+                row.floats(&[p.quality, p.s]).floats(&p.discovery);
+                match p.crossover.lambda_star() {
+                    Some(l) => row.float(l),
+                    None => row.text(""),
+                };
+                row.text(p.crossover.regime().name()).append_to(&mut text);
             }
             emit(&out, &text)?;
         }
