@@ -1,0 +1,55 @@
+//! Kilobot programs written in C against the kilolib API (and Kilombo's
+//! additions) run in kilobee's emulator, unchanged.
+//!
+//! - `c/include/`: `kilolib.h`, `message.h`, `kilombo.h`, written for kilobee
+//!   from the public kilolib and Kilombo documentation; the same headers
+//!   compile a program for the robot's ATmega328P.
+//! - [`compile`]: the program's files, these headers and the host runtime
+//!   (`c/host.c`) built by the system C compiler into a shared library,
+//!   cached by a hash of sources, defines, headers and compiler.
+//! - [`program`]: the library loaded once for every robot; writable globals
+//!   other than the user data are refused (robots would share them). Each
+//!   [`program::CRobot`] holds its robot's state and user data, switched in
+//!   before every call (per thread, so replicates run in parallel).
+//!
+//! Mapping onto the emulator: both motors on = straight, only the left = turn
+//! left (pivoting on the left rear leg), only the right = turn right, none =
+//! stop; motor values other than 0 all mean on. `set_color` sets the LED
+//! ([`program::led_of`]). `kilo_ticks` is the loop counter times `loop_s`
+//! times 31. Messages go through the emulator's IR medium;
+//! `estimate_distance` returns the noisy distance in mm (at most 255), and
+//! `kilo_message_tx_success` follows every broadcast.
+//!
+//! # Example
+//!
+//! ```no_run
+//! use kilobee_kilolib::compile::{Source, build};
+//! use kilobee_kilolib::program::{CRobot, Program};
+//!
+//! let lib = build(&Source { files: vec!["robots/walk.c".into()], defines: vec![] })?;
+//! let program = Program::load(&lib)?;
+//! let robot = CRobot::new(program, 0.0103, [0, 1, 2]);
+//! # Ok::<(), kilobee_kilolib::KilolibError>(())
+//! ```
+
+pub mod compile;
+pub mod program;
+
+use thiserror::Error;
+
+/// Why a C program could not run.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+pub enum KilolibError {
+    #[error("cannot read {file}: {message}")]
+    Read { file: String, message: String },
+    #[error("cannot run the C compiler `{compiler}` ({message}): install gcc or set CC")]
+    Compiler { compiler: String, message: String },
+    #[error("{files} does not compile:\n{message}")]
+    Compile { files: String, message: String },
+    #[error(
+        "the program has a writable global `{symbol}`, which every robot would share: keep per-robot state in REGISTER_USERDATA (mydata), or make it const"
+    )]
+    SharedGlobal { symbol: String },
+    #[error("cannot load the compiled program: {message}")]
+    Load { message: String },
+}

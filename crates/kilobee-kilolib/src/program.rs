@@ -1,0 +1,267 @@
+//! A compiled program loaded once and shared by every robot, and the
+//! controller that runs it for one robot.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use kilobee_kilobots::controller::{Controller, Kilo, Led, Message, Motion};
+use object::{Object, ObjectSection, ObjectSymbol, SectionKind, SymbolKind};
+use rand::Rng;
+
+use crate::KilolibError;
+
+/// One robot's state on the C side (`kilobee_robot` in `c/host.c`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default)]
+struct RobotState {
+    left: u8,
+    right: u8,
+    color: u8,
+    obstacles: u8,
+    soft: u32,
+    hard: u32,
+}
+
+/// `kilolib`'s `message_t`.
+#[repr(C, packed)]
+#[derive(Debug, Clone, Copy, Default)]
+struct CMessage {
+    data: [u8; 9],
+    kind: u8,
+    crc: u16,
+}
+
+type Enter = unsafe extern "C" fn(*mut RobotState, *mut u8, u16, u32);
+type Call = unsafe extern "C" fn();
+type Tx = unsafe extern "C" fn() -> *mut CMessage;
+type Rx = unsafe extern "C" fn(*mut CMessage, u16);
+
+/// Symbols in writable memory that robots may share: kilobee's own, the user
+/// data pointer and what the C runtime adds to every shared library.
+fn allowed(name: &str) -> bool {
+    name.starts_with("kilo_")
+        || name.starts_with("kilobee_")
+        || name == "mydata"
+        || name.starts_with("__")
+        || name.starts_with('_')
+        || name.starts_with("completed.")
+        || name.is_empty()
+}
+
+/// Refuses writable globals (and statics) that all robots would share.
+fn check_globals(path: &Path) -> Result<(), KilolibError> {
+    let bytes = std::fs::read(path).map_err(|e| KilolibError::Load { message: e.to_string() })?;
+    let file = object::File::parse(&*bytes).map_err(|e| KilolibError::Load { message: e.to_string() })?;
+    for sym in file.symbols() {
+        if !matches!(sym.kind(), SymbolKind::Data | SymbolKind::Tls | SymbolKind::Unknown) || sym.is_undefined() {
+            continue;
+        }
+        let Some(index) = sym.section_index() else { continue };
+        let Ok(section) = file.section_by_index(index) else { continue };
+        let writable = matches!(
+            section.kind(),
+            SectionKind::Data | SectionKind::UninitializedData | SectionKind::Tls | SectionKind::UninitializedTls
+        );
+        let name = sym.name().unwrap_or("");
+        if writable && !allowed(name) {
+            return Err(KilolibError::SharedGlobal { symbol: name.to_string() });
+        }
+    }
+    Ok(())
+}
+
+/// A program loaded from its shared library.
+pub struct Program {
+    // Kept alive as long as the function pointers are used.
+    _library: libloading::Library,
+    enter: Enter,
+    setup: Call,
+    loop_: Call,
+    tx: Tx,
+    tx_success: Call,
+    rx: Rx,
+    userdata_size: usize,
+}
+
+impl std::fmt::Debug for Program {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Program").field("userdata_size", &self.userdata_size).finish_non_exhaustive()
+    }
+}
+
+impl Program {
+    /// Loads a library built by [`crate::compile::build`].
+    ///
+    /// # Errors
+    ///
+    /// [`KilolibError::SharedGlobal`] for a writable global other than the
+    /// user data; [`KilolibError::Load`] when the library cannot be loaded.
+    pub fn load(path: &Path) -> Result<Arc<Program>, KilolibError> {
+        check_globals(path)?;
+        let load = |e: libloading::Error| KilolibError::Load { message: e.to_string() };
+        // SAFETY: the library was built by kilobee from the program and host.c,
+        // whose exported functions have exactly these signatures.
+        unsafe {
+            let library = libloading::Library::new(path).map_err(load)?;
+            let enter: Enter = *library.get::<Enter>(b"kilobee_enter\0").map_err(load)?;
+            let setup: Call = *library.get::<Call>(b"kilobee_setup\0").map_err(load)?;
+            let loop_: Call = *library.get::<Call>(b"kilobee_loop\0").map_err(load)?;
+            let tx: Tx = *library.get::<Tx>(b"kilobee_tx\0").map_err(load)?;
+            let tx_success: Call = *library.get::<Call>(b"kilobee_tx_success\0").map_err(load)?;
+            let rx: Rx = *library.get::<Rx>(b"kilobee_rx\0").map_err(load)?;
+            let size = **library.get::<*const u32>(b"kilobee_userdata_size\0").map_err(load)?;
+            Ok(Arc::new(Program {
+                _library: library,
+                enter,
+                setup,
+                loop_,
+                tx,
+                tx_success,
+                rx,
+                userdata_size: size as usize,
+            }))
+        }
+    }
+}
+/// One robot running a C program.
+pub struct CRobot {
+    program: Arc<Program>,
+    state: RobotState,
+    /// The program's user data (8-byte aligned).
+    userdata: Vec<u64>,
+    /// Seconds per loop, for the 31 Hz `kilo_ticks`.
+    loop_s: f64,
+    /// Observed state of each LED colour: red, green, blue (others: 255).
+    led_states: [u8; 3],
+    led: Led,
+    uid: u32,
+    outbox: CMessage,
+}
+
+// SAFETY: the robot owns its state; the program's functions are called only
+// from the thread that runs the robot, and host.c keeps per-thread state.
+unsafe impl Send for CRobot {}
+
+impl CRobot {
+    /// A robot of `program` whose `kilo_ticks` follow loops of `loop_s` s and
+    /// whose camera state is `led_states` for a red, green or blue LED.
+    pub fn new(program: Arc<Program>, loop_s: f64, led_states: [u8; 3]) -> Self {
+        let words = program.userdata_size.div_ceil(8).max(1);
+        CRobot {
+            program,
+            state: RobotState::default(),
+            userdata: vec![0; words],
+            loop_s,
+            led_states,
+            led: Led::Off,
+            uid: 0,
+            outbox: CMessage::default(),
+        }
+    }
+
+    /// The robot's user data (`*mydata`) as bytes, for inspection.
+    pub fn userdata(&self) -> &[u8] {
+        // SAFETY: a u64 slice viewed as its bytes.
+        let bytes = unsafe { std::slice::from_raw_parts(self.userdata.as_ptr().cast::<u8>(), self.userdata.len() * 8) };
+        &bytes[..self.program.userdata_size]
+    }
+
+    /// Whether the program set Kilombo's `obstacles` callback (kilobee's arena
+    /// wall replaces it); known after `setup`.
+    pub fn obstacles_callback(&self) -> bool {
+        self.state.obstacles != 0
+    }
+
+    fn enter(&mut self, loops: u64) {
+        let ticks = (loops as f64 * self.loop_s * 31.0) as u32;
+        // SAFETY: the pointers are to this robot's own state and user data,
+        // which outlive the call.
+        unsafe {
+            (self.program.enter)(&mut self.state, self.userdata.as_mut_ptr().cast(), self.uid as u16, ticks);
+        }
+    }
+
+    /// Motors and LED as the program left them.
+    fn leave(&mut self, kilo: &mut Kilo) {
+        let motion = match (self.state.left > 0, self.state.right > 0) {
+            (true, true) => Motion::Straight,
+            (true, false) => Motion::Left,
+            (false, true) => Motion::Right,
+            (false, false) => Motion::Stop,
+        };
+        kilo.set_motion(motion);
+        self.led = led_of(self.state.color);
+        kilo.set_led(self.led);
+    }
+}
+
+/// The LED shown for an `RGB(r, g, b)` colour: off, white when all three
+/// channels are on, else the brightest channel (red before green before blue
+/// on a tie).
+pub fn led_of(color: u8) -> Led {
+    let (r, g, b) = (color & 3, (color >> 2) & 3, (color >> 4) & 3);
+    if r == 0 && g == 0 && b == 0 {
+        Led::Off
+    } else if r > 0 && g > 0 && b > 0 {
+        Led::White
+    } else if r >= g && r >= b {
+        Led::Red
+    } else if g >= b {
+        Led::Green
+    } else {
+        Led::Blue
+    }
+}
+
+impl Controller for CRobot {
+    fn setup(&mut self, kilo: &mut Kilo) {
+        self.uid = kilo.uid();
+        let seed = kilo.rng().next_u64();
+        self.state.soft = (seed as u32) | 1;
+        self.state.hard = ((seed >> 32) as u32) | 1;
+        self.enter(kilo.ticks());
+        // SAFETY: entered above.
+        unsafe { (self.program.setup)() };
+        self.leave(kilo);
+    }
+
+    fn tick(&mut self, kilo: &mut Kilo) {
+        self.enter(kilo.ticks());
+        // SAFETY: entered above.
+        unsafe { (self.program.loop_)() };
+        self.leave(kilo);
+    }
+
+    fn message_tx(&mut self, kilo: &mut Kilo) -> Option<Message> {
+        self.enter(kilo.ticks());
+        // SAFETY: entered above; a non-null result points to a message_t.
+        let m = unsafe { (self.program.tx)() };
+        if m.is_null() {
+            return None;
+        }
+        // SAFETY: checked non-null; message_t is 12 packed bytes.
+        self.outbox = unsafe { std::ptr::read_unaligned(m) };
+        // The medium sends every message it is given.
+        unsafe { (self.program.tx_success)() };
+        self.leave(kilo);
+        Some(Message { data: self.outbox.data })
+    }
+
+    fn message_rx(&mut self, kilo: &mut Kilo, message: &Message, distance: f64) {
+        self.enter(kilo.ticks());
+        let mut m = CMessage { data: message.data, kind: 0, crc: 0 };
+        let mm = (distance * 10.0).round().clamp(0.0, u16::MAX as f64) as u16;
+        // SAFETY: entered above; `m` lives through the call.
+        unsafe { (self.program.rx)(&mut m, mm) };
+        self.leave(kilo);
+    }
+
+    fn observed_state(&self) -> u8 {
+        match self.led {
+            Led::Red => self.led_states[0],
+            Led::Green => self.led_states[1],
+            Led::Blue => self.led_states[2],
+            Led::Off | Led::White => u8::MAX,
+        }
+    }
+}

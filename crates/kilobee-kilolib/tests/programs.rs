@@ -1,0 +1,184 @@
+//! C programs in the emulator: building, refusing what robots cannot share,
+//! and exact results of deterministic programs.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use kilobee_kilobots::controller::{Controller, Motion};
+use kilobee_kilobots::emulator::Emulator;
+use kilobee_kilobots::params::Params;
+use kilobee_kilobots::swarm;
+use kilobee_kilolib::KilolibError;
+use kilobee_kilolib::compile::{Source, build};
+use kilobee_kilolib::program::{CRobot, Program};
+use kilobee_space::Arena;
+
+fn programs() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/programs")
+}
+
+fn scratch(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("kilobee-kilolib-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join(format!("{name}.c"));
+    std::fs::write(&file, text).unwrap();
+    file
+}
+
+fn load(file: PathBuf) -> Result<Arc<Program>, KilolibError> {
+    Program::load(&build(&Source { files: vec![file], defines: vec![] })?)
+}
+
+/// Robots of `program` at fixed positions, every message received, no noise.
+fn still_swarm(program: &Arc<Program>, points: &[[f64; 2]], seed: u64) -> Emulator<CRobot> {
+    let mut params = Params::default();
+    params.ir.success = 1.0;
+    params.ir.distance_noise = 0.0;
+    let arena = Arena::new(40.0, 3.3).unwrap();
+    let loop_s = params.robot.loop_s;
+    swarm::programs(points.len() as u64, &arena, Some(points), &params, seed, 0, |_| {
+        CRobot::new(program.clone(), loop_s, [0, 1, 2])
+    })
+    .unwrap()
+}
+
+fn gradient() -> Arc<Program> {
+    load(programs().join("gradient.c")).unwrap()
+}
+
+/// Robot `id`'s user data.
+fn userdata(e: &Emulator<CRobot>, id: u32) -> Vec<u8> {
+    let k = e.world.bodies.ids.iter().position(|&i| i == id).unwrap();
+    e.controllers()[k].userdata().to_vec()
+}
+
+#[test]
+fn a_hop_count_gradient_reaches_exactly_the_hop_distances() {
+    // Ten still robots 6 cm apart on a line, IR range 10 cm: each hears only
+    // its neighbours, so robot i ends i hops from robot 0.
+    let points: Vec<[f64; 2]> = (0..10).map(|i| [-27.0 + 6.0 * i as f64, 0.0]).collect();
+    let mut e = still_swarm(&gradient(), &points, 1);
+    for _ in 0..3000 {
+        e.step();
+    }
+    for id in 0..10u32 {
+        let d = userdata(&e, id);
+        assert_eq!((d[0], d[5]), (id as u8, 1), "robot {id}: {d:?}");
+    }
+    // The LED shows the parity of the hop count: red at the source.
+    let states: Vec<u8> = (0..10)
+        .map(|id| e.controllers()[e.world.bodies.ids.iter().position(|&i| i == id).unwrap()].observed_state())
+        .collect();
+    assert_eq!(states, [0, 1, 2, 1, 2, 1, 2, 1, 2, 1]);
+}
+
+#[test]
+fn message_crc_is_crc_ccitt_of_data_and_type() {
+    // Reference: the bitwise reflected CRC (polynomial 0x8408, initial 0xffff)
+    // of "123456789" followed by the type byte 0.
+    let mut crc: u16 = 0xffff;
+    for &b in b"123456789\0" {
+        crc ^= u16::from(b);
+        for _ in 0..8 {
+            crc = if crc & 1 == 1 { (crc >> 1) ^ 0x8408 } else { crc >> 1 };
+        }
+    }
+    let e = still_swarm(&gradient(), &[[0.0, 0.0]], 1);
+    let d = userdata(&e, 0);
+    assert_eq!(u16::from_le_bytes([d[6], d[7]]), crc);
+}
+
+#[test]
+fn rand_soft_is_pinned_and_differs_between_robots() {
+    // Pinned: changing the host's generator or its seeding changes these.
+    let e = still_swarm(&gradient(), &[[0.0, 0.0], [10.0, 0.0]], 5);
+    let (a, b) = (userdata(&e, 0), userdata(&e, 1));
+    assert_eq!(&a[1..5], PINNED);
+    assert_ne!(&a[1..5], &b[1..5]);
+}
+
+const PINNED: &[u8] = &[241, 142, 114, 137];
+
+#[test]
+fn two_threads_running_the_same_program_do_not_disturb_each_other() {
+    let points: Vec<[f64; 2]> = (0..10).map(|i| [-27.0 + 6.0 * i as f64, 0.0]).collect();
+    let program = gradient();
+    let run = |loops: usize| {
+        let mut e = still_swarm(&program, &points, 3);
+        let mut trace = Vec::new();
+        for l in 0..loops {
+            e.step();
+            if l % 50 == 0 {
+                trace.push((0..10).map(|id| userdata(&e, id)[0]).collect::<Vec<u8>>());
+            }
+        }
+        trace
+    };
+    let alone = run(800);
+    let (a, b) = std::thread::scope(|s| {
+        let a = s.spawn(|| run(800));
+        let b = s.spawn(|| run(800));
+        (a.join().unwrap(), b.join().unwrap())
+    });
+    assert_eq!(a, alone);
+    assert_eq!(b, alone);
+}
+
+#[test]
+fn the_walk_moves_every_robot_and_keeps_them_apart() {
+    let program = load(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/walk.c")).unwrap();
+    let params = Params::default();
+    let arena = Arena::new(20.0, 3.3).unwrap();
+    let mut e =
+        swarm::programs(20, &arena, None, &params, 2, 0, |_| CRobot::new(program.clone(), 0.0103, [0, 1, 2])).unwrap();
+    // Path length per robot over 31 s: at 0.9 cm/s a robot that walks covers
+    // centimetres even if it ends near where it started.
+    let by_id = |e: &Emulator<CRobot>| {
+        let mut p = vec![[0.0; 2]; 20];
+        for (k, &id) in e.world.bodies.ids.iter().enumerate() {
+            p[id as usize] = e.world.bodies.pos[k];
+        }
+        p
+    };
+    let mut last = by_id(&e);
+    let mut path = [0.0f64; 20];
+    let mut turned = [false; 20];
+    for _ in 0..3000 {
+        e.step();
+        let now = by_id(&e);
+        for i in 0..20 {
+            path[i] += (now[i][0] - last[i][0]).hypot(now[i][1] - last[i][1]);
+        }
+        for (k, &id) in e.world.bodies.ids.iter().enumerate() {
+            turned[id as usize] |= matches!(e.world.bodies.motion[k], Motion::Left | Motion::Right);
+        }
+        last = now;
+    }
+    for id in 0..20 {
+        assert!(path[id] > 5.0 && turned[id], "robot {id}: path {} cm, turned {}", path[id], turned[id]);
+        assert!(last[id][0].hypot(last[id][1]) <= 20.0 - 1.65 + 0.01);
+    }
+}
+
+#[test]
+fn shared_globals_and_compile_errors_are_refused_with_the_reason() {
+    let global = scratch(
+        "global",
+        "#include <kilolib.h>\nint counter;\nstatic void loop(void) { counter++; }\nint main(void) { kilo_start(0, loop); return 0; }\n",
+    );
+    assert_eq!(load(global).unwrap_err(), KilolibError::SharedGlobal { symbol: "counter".into() });
+    let local = scratch(
+        "static",
+        "#include <kilolib.h>\nstatic void loop(void) { static uint8_t n; n++; set_color(n); }\nint main(void) { kilo_start(0, loop); return 0; }\n",
+    );
+    let e = load(local).unwrap_err();
+    assert!(matches!(&e, KilolibError::SharedGlobal { symbol } if symbol.starts_with('n')), "{e}");
+    let consts = scratch(
+        "consts",
+        "#include <kilolib.h>\nstatic const uint8_t table[3] = {1, 2, 3};\nstatic void loop(void) { set_color(table[kilo_ticks % 3]); }\nint main(void) { kilo_start(0, loop); return 0; }\n",
+    );
+    assert!(load(consts).is_ok(), "read-only data is fine");
+    let broken = scratch("broken", "#include <kilolib.h>\nint main(void) { return missing; }\n");
+    let e = load(broken).unwrap_err();
+    assert!(matches!(&e, KilolibError::Compile { message, .. } if message.contains("missing")), "{e}");
+}
