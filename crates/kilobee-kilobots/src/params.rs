@@ -88,23 +88,114 @@ pub enum ControllerKind {
     Bee,
     /// The persistent random walk alone: every robot moves (network studies).
     Walk,
+    /// A C program on the kilolib API (`decision.program`), run by
+    /// `kilobee-kilolib`.
+    C,
+}
+
+/// `decision.program`: one C file or a list of them (paths relative to the
+/// scenario file).
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum ProgramFiles {
+    #[default]
+    None,
+    One(String),
+    Many(Vec<String>),
+}
+
+impl ProgramFiles {
+    pub fn files(&self) -> Vec<String> {
+        match self {
+            ProgramFiles::None => Vec::new(),
+            ProgramFiles::One(f) => vec![f.clone()],
+            ProgramFiles::Many(v) => v.clone(),
+        }
+    }
+
+    fn is_none(&self) -> bool {
+        self.files().is_empty()
+    }
+}
+
+/// `-D` value of a C define: a number, a boolean (1 or 0) or text.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Define {
+    Int(i64),
+    Float(f64),
+    Bool(bool),
+    Text(String),
+}
+
+impl Define {
+    /// The value as the compiler sees it.
+    pub fn render(&self) -> String {
+        match self {
+            Define::Int(i) => i.to_string(),
+            Define::Float(x) => format!("{x:?}"),
+            Define::Bool(b) => u8::from(*b).to_string(),
+            Define::Text(t) => t.clone(),
+        }
+    }
+}
+
+/// The state a camera counts for each LED colour of a C program (the
+/// study's colours: red uncommitted, green site 1, blue site 2; an LED off or
+/// white counts as uncommitted).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LedStates {
+    pub off: u8,
+    pub red: u8,
+    pub green: u8,
+    pub blue: u8,
+    pub white: u8,
+}
+
+impl LedStates {
+    /// In the order off, red, green, blue, white.
+    pub fn to_array(self) -> [u8; 5] {
+        [self.off, self.red, self.green, self.blue, self.white]
+    }
+}
+
+impl Default for LedStates {
+    fn default() -> Self {
+        LedStates { off: 0, red: 0, green: 1, blue: 2, white: 0 }
+    }
 }
 
 /// The decision controller.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DecisionParams {
     /// Decision window, loops. Default 800.
     pub window: u64,
-    /// Controller. Default bee.
+    /// Controller: bee, walk or c. Default bee.
     pub controller: ControllerKind,
     /// Messages with an estimated distance above this are ignored, cm. Default 7.
     pub max_distance: f64,
+    /// The C program's files (controller = "c"). Default none.
+    #[serde(skip_serializing_if = "ProgramFiles::is_none")]
+    pub program: ProgramFiles,
+    /// `-D` defines of the C program, by name. Default none.
+    #[serde(skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub defines: std::collections::BTreeMap<String, Define>,
+    /// Camera state of each LED colour of a C program. Default red 0, green 1, blue 2.
+    pub led_states: LedStates,
 }
 
 impl Default for DecisionParams {
     fn default() -> Self {
-        DecisionParams { window: 800, controller: ControllerKind::Bee, max_distance: 7.0 }
+        DecisionParams {
+            window: 800,
+            controller: ControllerKind::Bee,
+            max_distance: 7.0,
+            program: ProgramFiles::None,
+            defines: Default::default(),
+            led_states: LedStates::default(),
+        }
     }
 }
 
@@ -134,7 +225,7 @@ impl Default for CollisionParams {
 }
 
 /// Every emulator parameter.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct Params {
     pub robot: RobotParams,
     pub ir: IrParams,
@@ -184,6 +275,31 @@ impl Params {
             return Err(ParamError::new("decision.window", d.window, "[1, 10^8] loops"));
         }
         non_negative("decision.max_distance", d.max_distance)?;
+        let files = d.program.files();
+        match d.controller {
+            ControllerKind::C if files.is_empty() => {
+                return Err(ParamError::new(
+                    "decision.program",
+                    "(unset)",
+                    "a C file or a list of files with decision.controller = \"c\"",
+                ));
+            }
+            ControllerKind::Bee | ControllerKind::Walk if !files.is_empty() => {
+                return Err(ParamError::new(
+                    "decision.program",
+                    files.join(", "),
+                    "unset unless decision.controller = \"c\"",
+                ));
+            }
+            _ => {}
+        }
+        if let Some(name) = d.defines.keys().find(|k| {
+            k.is_empty()
+                || k.starts_with(|c: char| c.is_ascii_digit())
+                || !k.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+        }) {
+            return Err(ParamError::new("decision.defines", name, "C identifiers (letters, digits, _)"));
+        }
         let c = &self.collision;
         positive("collision.tolerance", c.tolerance)?;
         if !(1..=1000).contains(&c.max_passes) {

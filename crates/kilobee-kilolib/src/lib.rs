@@ -28,7 +28,7 @@
 //!
 //! let lib = build(&Source { files: vec!["robots/walk.c".into()], defines: vec![] })?;
 //! let program = Program::load(&lib)?;
-//! let robot = CRobot::new(program, 0.0103, [0, 1, 2]);
+//! let robot = CRobot::new(program, 0.0103, [0, 0, 1, 2, 0]);
 //! # Ok::<(), kilobee_kilolib::KilolibError>(())
 //! ```
 

@@ -4,7 +4,9 @@
 use std::path::Path;
 use std::sync::Arc;
 
+use kilobee_kilobots::bee::Detection;
 use kilobee_kilobots::controller::{Controller, Kilo, Led, Message, Motion};
+use kilobee_kilobots::record::Recorded;
 use object::{Object, ObjectSection, ObjectSymbol, SectionKind, SymbolKind};
 use rand::Rng;
 
@@ -131,8 +133,8 @@ pub struct CRobot {
     userdata: Vec<u64>,
     /// Seconds per loop, for the 31 Hz `kilo_ticks`.
     loop_s: f64,
-    /// Observed state of each LED colour: red, green, blue (others: 255).
-    led_states: [u8; 3],
+    /// Observed state of each LED colour: off, red, green, blue, white.
+    led_states: [u8; 5],
     led: Led,
     uid: u32,
     outbox: CMessage,
@@ -144,8 +146,9 @@ unsafe impl Send for CRobot {}
 
 impl CRobot {
     /// A robot of `program` whose `kilo_ticks` follow loops of `loop_s` s and
-    /// whose camera state is `led_states` for a red, green or blue LED.
-    pub fn new(program: Arc<Program>, loop_s: f64, led_states: [u8; 3]) -> Self {
+    /// whose camera state is `led_states` for an LED off, red, green, blue or
+    /// white.
+    pub fn new(program: Arc<Program>, loop_s: f64, led_states: [u8; 5]) -> Self {
         let words = program.userdata_size.div_ceil(8).max(1);
         CRobot {
             program,
@@ -192,6 +195,14 @@ impl CRobot {
         kilo.set_motion(motion);
         self.led = led_of(self.state.color);
         kilo.set_led(self.led);
+    }
+}
+
+impl Recorded for CRobot {
+    /// C programs report no detections to the recorder (their LEDs carry what
+    /// they show).
+    fn detection(&mut self) -> Option<Detection> {
+        None
     }
 }
 
@@ -257,11 +268,13 @@ impl Controller for CRobot {
     }
 
     fn observed_state(&self) -> u8 {
-        match self.led {
-            Led::Red => self.led_states[0],
-            Led::Green => self.led_states[1],
-            Led::Blue => self.led_states[2],
-            Led::Off | Led::White => u8::MAX,
-        }
+        let i = match self.led {
+            Led::Off => 0,
+            Led::Red => 1,
+            Led::Green => 2,
+            Led::Blue => 3,
+            Led::White => 4,
+        };
+        self.led_states[i]
     }
 }

@@ -37,7 +37,7 @@ fn still_swarm(program: &Arc<Program>, points: &[[f64; 2]], seed: u64) -> Emulat
     let arena = Arena::new(40.0, 3.3).unwrap();
     let loop_s = params.robot.loop_s;
     swarm::programs(points.len() as u64, &arena, Some(points), &params, seed, 0, |_| {
-        CRobot::new(program.clone(), loop_s, [0, 1, 2])
+        CRobot::new(program.clone(), loop_s, [0, 0, 1, 2, 0])
     })
     .unwrap()
 }
@@ -130,7 +130,8 @@ fn the_walk_moves_every_robot_and_keeps_them_apart() {
     let params = Params::default();
     let arena = Arena::new(20.0, 3.3).unwrap();
     let mut e =
-        swarm::programs(20, &arena, None, &params, 2, 0, |_| CRobot::new(program.clone(), 0.0103, [0, 1, 2])).unwrap();
+        swarm::programs(20, &arena, None, &params, 2, 0, |_| CRobot::new(program.clone(), 0.0103, [0, 0, 1, 2, 0]))
+            .unwrap();
     // Path length per robot over 31 s: at 0.9 cm/s a robot that walks covers
     // centimetres even if it ends near where it started.
     let by_id = |e: &Emulator<CRobot>| {

@@ -28,6 +28,15 @@ pub fn sha256_hex(text: &str) -> String {
 /// per given position.
 pub fn canonical(scenario: &Scenario) -> String {
     let mut text = scenario.to_toml();
+    // A C program's bytes depend on its files' contents, not their names.
+    for f in scenario.kilobots.decision.program.files() {
+        text.push_str(&format!("# program {f}\n"));
+        match std::fs::read_to_string(&f) {
+            Ok(source) => text.push_str(&source),
+            Err(e) => text.push_str(&format!("(unreadable: {e})")),
+        }
+        text.push('\n');
+    }
     if let Some(p) = &scenario.positions {
         text.push_str("# positions\n");
         for [x, y] in &p.points {

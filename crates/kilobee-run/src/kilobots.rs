@@ -11,6 +11,7 @@ use kilobee_kilobots::emulator::Emulator;
 use kilobee_kilobots::params::ControllerKind;
 use kilobee_kilobots::record::{self, Contact, ContactPlan, Observer, Plan, Pose, RecordError, Recorded};
 use kilobee_kilobots::swarm::{self, BuildError};
+use kilobee_kilolib::program::CRobot;
 use kilobee_model::Outcome;
 use kilobee_model::stats::{Moments, StationaryStats};
 
@@ -49,6 +50,19 @@ fn with_swarm<J: WithSwarm>(scenario: &Scenario, replicate: u64, job: J) -> Resu
         )?),
         ControllerKind::Walk => {
             job.with(swarm::walkers(scenario.swarm.n(), &scenario.arena, positions, p, scenario.seed, replicate)?)
+        }
+        ControllerKind::C => {
+            let program = scenario.program.as_ref().expect("a C program is built with its scenario");
+            let states = p.decision.led_states.to_array();
+            job.with(swarm::programs(
+                scenario.swarm.n(),
+                &scenario.arena,
+                positions,
+                p,
+                scenario.seed,
+                replicate,
+                |_| CRobot::new(program.program.clone(), p.robot.loop_s, states),
+            )?)
         }
     }
 }

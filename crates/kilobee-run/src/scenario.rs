@@ -81,6 +81,9 @@ pub enum ScenarioError {
     /// A value outside its allowed range.
     #[error("{file}: {error}")]
     Param { file: String, error: ParamError },
+    /// A C program (`decision.program`) that cannot be built or loaded.
+    #[error("{file}: decision.program: {error}")]
+    Program { file: String, error: kilobee_kilolib::KilolibError },
     /// A key or value problem found without a position in the file (for
     /// example in a sweep point).
     #[error("{file}: {message}")]
@@ -218,6 +221,28 @@ pub struct Scenario {
     pub kilobots: Params,
     /// Optional recordings of the kilobots level.
     pub record: Record,
+    /// The compiled C program of `decision.controller = "c"` at the kilobots level.
+    pub program: Option<CProgram>,
+}
+
+/// A C program built and loaded for the robots.
+#[derive(Clone)]
+pub struct CProgram {
+    /// Its files, as absolute paths.
+    pub files: Vec<std::path::PathBuf>,
+    pub program: std::sync::Arc<kilobee_kilolib::program::Program>,
+}
+
+impl PartialEq for CProgram {
+    fn eq(&self, other: &Self) -> bool {
+        self.files == other.files
+    }
+}
+
+impl std::fmt::Debug for CProgram {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CProgram").field("files", &self.files).finish_non_exhaustive()
+    }
 }
 
 /// Agent positions read from a CSV file with columns `x,y` (cm from the arena
@@ -271,7 +296,39 @@ impl Scenario {
             ScenarioError::Syntax { file: file.to_string(), line, column, message: e.message().trim().to_string() }
         })?;
         let dir = Path::new(file).parent().unwrap_or(Path::new("."));
-        Self::resolve(raw, overrides, dir).map_err(|error| ScenarioError::Param { file: file.to_string(), error })
+        Self::resolve(raw, overrides, dir)
+            .map_err(|error| ScenarioError::Param { file: file.to_string(), error })?
+            .with_program(file, dir)
+    }
+
+    /// Makes `decision.program`'s paths absolute and, at the kilobots level
+    /// with `controller = "c"`, builds and loads the program.
+    fn with_program(mut self, file: &str, dir: &Path) -> Result<Self, ScenarioError> {
+        use kilobee_kilobots::params::{ControllerKind, ProgramFiles};
+        let files: Vec<std::path::PathBuf> = self
+            .kilobots
+            .decision
+            .program
+            .files()
+            .iter()
+            .map(|f| {
+                let p = dir.join(f);
+                std::fs::canonicalize(&p).unwrap_or(p)
+            })
+            .collect();
+        if !files.is_empty() {
+            let shown: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
+            self.kilobots.decision.program = ProgramFiles::Many(shown);
+        }
+        if self.level == Level::Kilobots && self.kilobots.decision.controller == ControllerKind::C {
+            let defines = self.kilobots.decision.defines.iter().map(|(k, v)| (k.clone(), v.render())).collect();
+            let source = kilobee_kilolib::compile::Source { files: files.clone(), defines };
+            let program = kilobee_kilolib::compile::build(&source)
+                .and_then(|lib| kilobee_kilolib::program::Program::load(&lib))
+                .map_err(|error| ScenarioError::Program { file: file.to_string(), error })?;
+            self.program = Some(CProgram { files, program });
+        }
+        Ok(self)
     }
 
     /// Parses and validates a scenario given as a TOML table (a sweep point);
@@ -286,7 +343,9 @@ impl Scenario {
             ScenarioError::Invalid { file: file.to_string(), message: e.message().trim().to_string() }
         })?;
         let dir = Path::new(file).parent().unwrap_or(Path::new("."));
-        Self::resolve(raw, overrides, dir).map_err(|error| ScenarioError::Param { file: file.to_string(), error })
+        Self::resolve(raw, overrides, dir)
+            .map_err(|error| ScenarioError::Param { file: file.to_string(), error })?
+            .with_program(file, dir)
     }
 
     fn resolve(raw: FileScenario, overrides: &Overrides, dir: &Path) -> Result<Self, ParamError> {
@@ -407,6 +466,7 @@ impl Scenario {
             positions,
             kilobots,
             record,
+            program: None,
             seed,
             replicates,
             model,
@@ -458,7 +518,7 @@ impl Scenario {
             robot: self.kilobots.robot,
             ir: self.kilobots.ir,
             walk: self.kilobots.walk,
-            decision: self.kilobots.decision,
+            decision: self.kilobots.decision.clone(),
             collision: self.kilobots.collision,
             record: self.record.clone(),
         };

@@ -590,3 +590,33 @@ fn plot_makes_svg_and_png_from_a_sweep_table() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_c_program_that_does_not_compile_is_bad_input_and_writes_nothing() {
+    let dir = scratch("c-program");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("bad.c"), "#include <kilolib.h>\nint main(void) { return not_declared; }\n").unwrap();
+    let text = std::fs::read_to_string(scenarios().join("kilobots.toml"))
+        .unwrap()
+        .replace("controller = \"bee\"", "controller = \"c\"\nprogram = \"bad.c\"");
+    assert!(text.contains("program = \"bad.c\""), "the shipped scenario names its controller");
+    let file = dir.join("s.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.join("out");
+    let o = kilobee(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("not_declared") && stderr(&o).contains("decision.program"), "{}", stderr(&o));
+    assert!(!out.exists());
+    // The shipped walk runs from the command line.
+    let walk = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/walk.c").canonicalize().unwrap();
+    let text = std::fs::read_to_string(&file)
+        .unwrap()
+        .replace("\"bad.c\"", &format!("\"{}\"", walk.display()))
+        .replace("replicates = 50", "replicates = 2")
+        .replace("steps = 200", "steps = 60");
+    std::fs::write(&file, text).unwrap();
+    let o = kilobee(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(std::fs::read_to_string(out.join("scenario.toml")).unwrap().contains("walk.c"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

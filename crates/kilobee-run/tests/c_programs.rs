@@ -1,0 +1,91 @@
+//! Scenarios whose robots run a C program (`decision.controller = "c"`).
+
+use std::path::{Path, PathBuf};
+
+use kilobee_run::files::{Sinks, write};
+use kilobee_run::{Overrides, Scenario, ScenarioError};
+
+fn walk_c() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/walk.c").canonicalize().unwrap()
+}
+
+fn scenario_text(program: &Path, extra: &str) -> String {
+    format!(
+        r#"
+level = "kilobots"
+seed = 5
+replicates = 4
+[model]
+lambda = 0.6
+dance = "fixed"
+sites = [ {{ quality = 7, discovery = 0.3 }}, {{ quality = 10, discovery = 0.3 }} ]
+[swarm]
+n = 12
+[time]
+steps = 3
+transient = 1
+[decision]
+window = 200
+controller = "c"
+program = "{}"
+{extra}
+[record]
+trajectory_every = 100
+"#,
+        program.display()
+    )
+}
+
+fn parse(text: &str) -> Result<Scenario, ScenarioError> {
+    Scenario::from_toml(text, "c.toml", &Overrides::default())
+}
+
+fn outputs(s: &Scenario, threads: usize) -> (Vec<u8>, Vec<u8>) {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    pool.install(|| {
+        let (mut ts, mut traj) = (Vec::new(), Vec::new());
+        let mut sinks = Sinks::timeseries(&mut ts);
+        sinks.trajectory = Some(&mut traj);
+        write(s, &mut sinks, &|| {}).unwrap();
+        (ts, traj)
+    })
+}
+
+#[test]
+fn a_c_program_runs_in_parallel_replicates_with_identical_bytes() {
+    let s = parse(&scenario_text(&walk_c(), "defines = { STRAIGHT_MEAN_TICKS = 60 }")).unwrap();
+    assert!(s.program.is_some());
+    let one = outputs(&s, 1);
+    assert!(one == outputs(&s, 3), "output depends on the thread count");
+    // White LEDs count as uncommitted: f_0 = 1 at every window.
+    let ts = String::from_utf8(one.0).unwrap();
+    assert_eq!(ts.lines().count(), 1 + 4 * 4);
+    assert!(ts.lines().skip(1).all(|l| l.split(',').nth(2) == Some("1.0")), "{ts}");
+    let traj = String::from_utf8(one.1).unwrap();
+    assert!(traj.lines().skip(1).all(|l| l.ends_with(",white")));
+    // The resolved scenario names the program by its absolute path and reads back.
+    let again = Scenario::from_toml(&s.to_toml(), "/elsewhere/c.toml", &Overrides::default()).unwrap();
+    assert_eq!(again.kilobots.decision.program, s.kilobots.decision.program);
+    assert!(s.to_toml().contains("STRAIGHT_MEAN_TICKS = 60"));
+}
+
+#[test]
+fn bad_programs_are_input_errors_naming_the_problem() {
+    let dir = std::env::temp_dir().join(format!("kilobee-c-scenarios-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let broken = dir.join("broken.c");
+    std::fs::write(&broken, "#include <kilolib.h>\nint main(void) { return undefined_name; }\n").unwrap();
+    let e = parse(&scenario_text(&broken, "")).unwrap_err();
+    assert!(matches!(e, ScenarioError::Program { .. }) && e.to_string().contains("undefined_name"), "{e}");
+    let shared = dir.join("shared.c");
+    std::fs::write(&shared, "#include <kilolib.h>\nuint8_t count;\nstatic void loop(void) { count++; }\nint main(void) { kilo_start(0, loop); return 0; }\n").unwrap();
+    let e = parse(&scenario_text(&shared, "")).unwrap_err().to_string();
+    assert!(e.contains("writable global `count`"), "{e}");
+    let e = parse(&scenario_text(&walk_c(), "").replace("controller = \"c\"", "controller = \"bee\"")).unwrap_err();
+    assert!(e.to_string().contains("decision.program") && e.to_string().contains("unset unless"), "{e}");
+    let e = parse(&scenario_text(&walk_c(), "defines = { \"2BAD\" = 1 }")).unwrap_err();
+    assert!(e.to_string().contains("decision.defines = 2BAD"), "{e}");
+    let e = parse(&scenario_text(&dir.join("missing.c"), "")).unwrap_err();
+    assert!(e.to_string().contains("missing.c"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
