@@ -70,6 +70,16 @@ fn spatial_order(mut points: Vec<Point>, radius: f64) -> Vec<Point> {
     points
 }
 
+/// Robot `i`'s initial state in replicate `replicate`, as [`bees`] assigns
+/// them: random order with random positions, rank order with given ones.
+pub fn initial_states(swarm: &Swarm, given_positions: bool, seed: u64, replicate: u64) -> Vec<u8> {
+    if given_positions {
+        swarm.states_by_rank()
+    } else {
+        shuffled_states(swarm, &mut stream::rng(seed, replicate, stream::STATES))
+    }
+}
+
 /// Initial states of `swarm` in a random order (Fisher–Yates on `rng`): with
 /// spatially ordered robots, assigning by rank would cluster the states.
 fn shuffled_states<R: Rng + ?Sized>(swarm: &Swarm, rng: &mut R) -> Vec<u8> {
@@ -120,10 +130,7 @@ pub fn bees(
     params.validate()?;
     let world = world(swarm.n(), arena, positions, params, seed, replicate)?;
     let settings = BeeSettings::new(model, params);
-    let states = match positions {
-        Some(_) => swarm.states_by_rank(),
-        None => shuffled_states(swarm, &mut stream::rng(seed, replicate, stream::STATES)),
-    };
+    let states = initial_states(swarm, positions.is_some(), seed, replicate);
     let controllers = states.into_iter().map(|s| Bee::new(settings.clone(), s)).collect();
     Ok(emulator(world, params, seed, replicate, controllers))
 }

@@ -14,6 +14,8 @@ typedef struct {
     uint8_t right;
     uint8_t color;
     uint8_t obstacles;
+    uint8_t initial;
+    uint8_t reserved[3];
     uint32_t soft;
     uint32_t hard;
 } kilobee_robot;
@@ -123,6 +125,8 @@ void delay(uint16_t ms) { (void)ms; }
 int16_t get_voltage(void) { return 420; }
 int16_t get_ambientlight(void) { return 500; }
 int16_t get_temperature(void) { return 250; }
+
+uint8_t kilobee_initial_state(void) { return kilobee_current->initial; }
 
 uint8_t estimate_distance(const distance_measurement_t *d) {
     int16_t mm = d->low_gain;

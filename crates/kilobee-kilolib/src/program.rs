@@ -20,6 +20,8 @@ struct RobotState {
     right: u8,
     color: u8,
     obstacles: u8,
+    initial: u8,
+    reserved: [u8; 3],
     soft: u32,
     hard: u32,
 }
@@ -167,6 +169,12 @@ impl CRobot {
         // SAFETY: a u64 slice viewed as its bytes.
         let bytes = unsafe { std::slice::from_raw_parts(self.userdata.as_ptr().cast::<u8>(), self.userdata.len() * 8) };
         &bytes[..self.program.userdata_size]
+    }
+
+    /// Starts the robot in `state` (what `kilobee_initial_state()` returns).
+    pub fn with_initial_state(mut self, state: u8) -> Self {
+        self.state.initial = state;
+        self
     }
 
     /// Whether the program set Kilombo's `obstacles` callback (kilobee's arena

@@ -54,6 +54,7 @@ fn with_swarm<J: WithSwarm>(scenario: &Scenario, replicate: u64, job: J) -> Resu
         ControllerKind::C => {
             let program = scenario.program.as_ref().expect("a C program is built with its scenario");
             let states = p.decision.led_states.to_array();
+            let initial = swarm::initial_states(&scenario.swarm, positions.is_some(), scenario.seed, replicate);
             job.with(swarm::programs(
                 scenario.swarm.n(),
                 &scenario.arena,
@@ -61,7 +62,9 @@ fn with_swarm<J: WithSwarm>(scenario: &Scenario, replicate: u64, job: J) -> Resu
                 p,
                 scenario.seed,
                 replicate,
-                |_| CRobot::new(program.program.clone(), p.robot.loop_s, states),
+                |i| {
+                    CRobot::new(program.program.clone(), p.robot.loop_s, states).with_initial_state(initial[i as usize])
+                },
             )?)
         }
     }

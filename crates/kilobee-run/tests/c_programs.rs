@@ -89,3 +89,59 @@ fn bad_programs_are_input_errors_naming_the_problem() {
     assert!(e.to_string().contains("missing.c"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+fn bee(controller: &str, lambda: f64) -> kilobee_run::Summary {
+    let bee_c = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/bee.c").canonicalize().unwrap();
+    let program = if controller == "c" {
+        format!("program = \"{}\"\ndefines = {{ LAMBDA = {} }}", bee_c.display(), (lambda * 100.0).round())
+    } else {
+        String::new()
+    };
+    let text = format!(
+        r#"
+level = "kilobots"
+seed = 21
+replicates = 12
+[model]
+lambda = {lambda}
+dance = "fixed"
+sites = [ {{ quality = 7, discovery = 0.3 }}, {{ quality = 10, discovery = 0.3 }} ]
+[swarm]
+n = 35
+initial = [5, 15, 15]
+[time]
+steps = 150
+transient = 50
+[decision]
+controller = "{controller}"
+{program}
+"#
+    );
+    let s = parse(&text).unwrap();
+    kilobee_run::run::run(&s, kilobee_run::Wants::default(), &|| {}).unwrap().summary
+}
+
+#[test]
+fn the_c_bee_and_the_rust_bee_reach_the_same_stationary_state() {
+    // The same rule, two programs: the C one rounds f_j down to whole percent
+    // (p_j lower by at most lambda / 100 per decision) and closes windows up to
+    // one tick (3 loops) early. Stationary f_1, f_2 and Q agree within 4
+    // combined standard errors (12 replicates each, from the spread of the
+    // replicates' time averages).
+    for lambda in [0.0, 0.6, 0.9] {
+        let (c, rust) = (bee("c", lambda), bee("bee", lambda));
+        for j in 1..=2 {
+            let se = c.stationary.sem.as_ref().unwrap()[j].hypot(rust.stationary.sem.as_ref().unwrap()[j]);
+            let diff = c.stationary.mean[j] - rust.stationary.mean[j];
+            assert!(
+                diff.abs() < 4.0 * se,
+                "lambda {lambda} f_{j}: C {} vs Rust {} (se {se})",
+                c.stationary.mean[j],
+                rust.stationary.mean[j]
+            );
+        }
+        let se = c.consensus.sem.unwrap().hypot(rust.consensus.sem.unwrap());
+        assert!((c.consensus.mean - rust.consensus.mean).abs() < 4.0 * se, "lambda {lambda} Q");
+        eprintln!("lambda {lambda}: C {:?} Rust {:?}", c.stationary.mean, rust.stationary.mean);
+    }
+}

@@ -75,4 +75,10 @@ int16_t get_temperature(void);
 /* The distance to the sender in mm. */
 uint8_t estimate_distance(const distance_measurement_t *d);
 
+#ifdef KILOBEE_HOST
+/* The robot's initial state in the scenario (swarm.initial, assigned as for
+ * kilobee's own controllers). Emulator only. */
+uint8_t kilobee_initial_state(void);
+#endif
+
 #endif

@@ -1,0 +1,204 @@
+/* bee.c: the study's decision controller (SPEC section 4) for Kilobots and
+ * kilobee's emulator. All robots share decision windows. A dancing robot
+ * walks (persistent random walk) and advertises its site, LED green for site
+ * 1 and blue for site 2. An uncommitted robot stops, LED red, and records the
+ * distinct robots it hears within MAX_DISTANCE_MM and the state each
+ * advertised. At the end of a window it sets f_j = (heard dancing for j) /
+ * (heard) in whole percent and commits to site j with probability
+ * p_j = (1 - lambda) pi_j + lambda f_j (percent arithmetic, drawn in units of
+ * 1/10000). A dance lasts DANCE_1 / DANCE_2 windows, then the robot stops,
+ * forgets what it heard and listens a full window.
+ *
+ * Every parameter is a #define that kilobee's `defines` (or -D) overrides.
+ * Fixed-width integer arithmetic only: the ATmega328P has a 16-bit int. */
+#include <kilombo.h>
+
+#ifndef LAMBDA              /* interdependence, percent */
+#define LAMBDA 60
+#endif
+#ifndef PI_1                /* discovery probabilities, percent */
+#define PI_1 30
+#endif
+#ifndef PI_2
+#define PI_2 30
+#endif
+#ifndef DANCE_1             /* dance durations (qualities), windows */
+#define DANCE_1 7
+#endif
+#ifndef DANCE_2
+#define DANCE_2 10
+#endif
+#ifndef WINDOW_CENTITICKS   /* window length in 1/100 ticks: 800 loops of 10.3 ms = 8.24 s = 255.44 ticks */
+#define WINDOW_CENTITICKS 25544UL
+#endif
+#ifndef MAX_DISTANCE_MM     /* messages estimated farther are ignored */
+#define MAX_DISTANCE_MM 70
+#endif
+#ifndef MAX_HEARD           /* distinct senders remembered per window */
+#define MAX_HEARD 48
+#endif
+/* The persistent random walk, in ticks (31 per second): 3.8 s, 2.8 s, 5.8 s. */
+#ifndef STRAIGHT_MEAN_TICKS
+#define STRAIGHT_MEAN_TICKS 118
+#endif
+#ifndef SHORT_TURN_TICKS
+#define SHORT_TURN_TICKS 87
+#endif
+#ifndef LONG_TURN_TICKS
+#define LONG_TURN_TICKS 180
+#endif
+
+/* The window a tick falls in. Windows close up to one tick early, so that a
+ * camera frame taken at a window's end already shows the decisions. */
+#define WINDOW_OF(t) ((uint32_t)(((t) * 100UL + 100UL) / WINDOW_CENTITICKS))
+
+typedef struct {
+    uint8_t site;            /* 0 uncommitted, 1 or 2 dancing */
+    uint8_t windows_left;    /* of the current dance */
+    uint8_t heard_count;
+    uint8_t turning;         /* walk: 0 straight, 1 left, 2 right */
+    uint16_t turn_left;      /* walk: ticks left in the turn */
+    uint16_t heard_id[MAX_HEARD];
+    uint8_t heard_state[MAX_HEARD];
+    uint32_t window;         /* current window number */
+    uint32_t last_tick;
+    message_t message;
+} USERDATA;
+
+REGISTER_USERDATA(USERDATA)
+
+static uint16_t rand16(void) { return (uint16_t)(((uint16_t)rand_soft() << 8) | rand_soft()); }
+
+/* Uniform in [0, 10000): rejection keeps it exact. */
+static uint16_t rand10000(void) {
+    uint16_t r;
+    do {
+        r = rand16();
+    } while (r >= 60000u);
+    return (uint16_t)(r % 10000u);
+}
+
+static void show(void) {
+    if (mydata->site == 0) {
+        set_color(RGB(1, 0, 0));
+        set_motors(0, 0);
+    } else {
+        set_color(mydata->site == 1 ? RGB(0, 1, 0) : RGB(0, 0, 1));
+    }
+}
+
+static void go_straight(void) {
+    mydata->turning = 0;
+    set_motors(kilo_straight_left, kilo_straight_right);
+}
+
+static void walk_tick(void) {
+    if (mydata->turning) {
+        if (--mydata->turn_left == 0) go_straight();
+    } else if (rand16() < (uint16_t)(65536UL / STRAIGHT_MEAN_TICKS)) {
+        uint8_t r = rand_soft();
+        mydata->turning = (r & 1) ? 2 : 1;
+        mydata->turn_left = (r & 2) ? LONG_TURN_TICKS : SHORT_TURN_TICKS;
+        if (mydata->turning == 1) {
+            set_motors(kilo_turn_left, 0);
+        } else {
+            set_motors(0, kilo_turn_right);
+        }
+    }
+}
+
+static void commit(uint8_t site) {
+    mydata->site = site;
+    mydata->windows_left = site == 1 ? DANCE_1 : DANCE_2;
+    go_straight();
+}
+
+static void end_of_window(void) {
+    if (mydata->site != 0) {
+        if (--mydata->windows_left == 0) {
+            mydata->site = 0;
+            mydata->heard_count = 0;
+        }
+        return;
+    }
+    uint8_t n = mydata->heard_count, dancing[2] = {0, 0};
+    for (uint8_t i = 0; i < n; i++) {
+        uint8_t s = mydata->heard_state[i];
+        if (s == 1 || s == 2) dancing[s - 1]++;
+    }
+    /* p_j in units of 1/10000: (100 - lambda) pi_j + lambda f_j, f_j in percent. */
+    uint16_t p[2];
+    const uint8_t pi[2] = {PI_1, PI_2};
+    for (uint8_t j = 0; j < 2; j++) {
+        uint16_t f = n ? (uint16_t)(100u * dancing[j] / n) : 0;
+        p[j] = (uint16_t)((100u - LAMBDA) * pi[j] + LAMBDA * f);
+    }
+    uint16_t u = rand10000();
+    mydata->heard_count = 0;
+    if (u < p[0]) {
+        commit(1);
+    } else if (u < (uint16_t)(p[0] + p[1])) {
+        commit(2);
+    }
+}
+
+static message_t *tx(void) {
+    mydata->message.type = NORMAL;
+    mydata->message.data[0] = (uint8_t)(kilo_uid & 0xff);
+    mydata->message.data[1] = (uint8_t)(kilo_uid >> 8);
+    mydata->message.data[2] = mydata->site;
+    mydata->message.crc = message_crc(&mydata->message);
+    return &mydata->message;
+}
+
+static void rx(message_t *m, distance_measurement_t *d) {
+    if (mydata->site != 0 || estimate_distance(d) > MAX_DISTANCE_MM) return;
+    uint16_t id = (uint16_t)(m->data[0] | ((uint16_t)m->data[1] << 8));
+    for (uint8_t i = 0; i < mydata->heard_count; i++) {
+        if (mydata->heard_id[i] == id) return;
+    }
+    if (mydata->heard_count < MAX_HEARD) {
+        mydata->heard_id[mydata->heard_count] = id;
+        mydata->heard_state[mydata->heard_count] = m->data[2];
+        mydata->heard_count++;
+    }
+}
+
+static uint8_t initial_state(void) {
+#ifdef KILOBEE_HOST
+    return kilobee_initial_state();
+#else
+    /* On the robots: one in seven uncommitted, the rest split by id parity. */
+    return (kilo_uid % 7 == 0) ? 0 : (uint8_t)(kilo_uid % 2 + 1);
+#endif
+}
+
+static void setup(void) {
+    mydata->window = WINDOW_OF(kilo_ticks);
+    mydata->last_tick = kilo_ticks;
+    uint8_t s = initial_state();
+    if (s) commit(s);
+    spinup_motors();
+    show();
+}
+
+static void loop(void) {
+    uint32_t w = WINDOW_OF(kilo_ticks);
+    if (w != mydata->window) {
+        mydata->window = w;
+        end_of_window();
+    }
+    if (kilo_ticks != mydata->last_tick) {
+        mydata->last_tick = kilo_ticks;
+        if (mydata->site) walk_tick();
+    }
+    show();
+}
+
+int main(void) {
+    kilo_init();
+    kilo_message_tx = tx;
+    kilo_message_rx = rx;
+    kilo_start(setup, loop);
+    return 0;
+}
