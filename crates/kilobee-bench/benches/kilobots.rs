@@ -1,4 +1,5 @@
-//! Robot-loops per second of the bee controller, R grown to keep n = 0.028 / cm^2.
+//! Robot-loops per second of the bee controller, in Rust and as `robots/bee.c`
+//! hosted in C, R grown to keep n = 0.028 / cm^2.
 
 use divan::{Bencher, black_box};
 use kilobee_kilobots::params::Params;
@@ -20,6 +21,33 @@ fn bee_window(bencher: Bencher, n: u64) {
     let arena = Arena::with_density(n, 0.028, 3.3).unwrap();
     let mut e = swarm::bees(&model, &swarm, &arena, None, &Params::default(), 1, 0).unwrap();
     // Warm up past the synchronised start.
+    for _ in 0..1600 {
+        e.step();
+    }
+    bencher.counter(divan::counter::ItemsCount::new((n * 800) as usize)).bench_local(|| {
+        for _ in 0..800 {
+            e.step();
+        }
+        black_box(e.ticks())
+    });
+}
+
+/// The same for `robots/bee.c` (the C program, built and loaded once).
+#[divan::bench(args = [35, 5000], sample_count = 5)]
+fn c_bee_window(bencher: Bencher, n: u64) {
+    use kilobee_kilolib::compile::{Source, build};
+    use kilobee_kilolib::program::{CRobot, Program};
+    let bee_c = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/bee.c");
+    let program = Program::load(&build(&Source { files: vec![bee_c], defines: vec![] }).unwrap()).unwrap();
+    let d = n * 3 / 7;
+    let swarm = Swarm::new(n, vec![n - 2 * d, d, d], 2).unwrap();
+    let arena = Arena::with_density(n, 0.028, 3.3).unwrap();
+    let params = Params::default();
+    let initial = swarm::initial_states(&swarm, false, 1, 0);
+    let mut e = swarm::programs(n, &arena, None, &params, 1, 0, |i| {
+        CRobot::new(program.clone(), params.robot.loop_s, [0, 0, 1, 2, 0]).with_initial_state(initial[i as usize])
+    })
+    .unwrap();
     for _ in 0..1600 {
         e.step();
     }

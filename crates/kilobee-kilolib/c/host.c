@@ -78,6 +78,12 @@ void kilobee_loop(void) {
     if (kilobee_loop_fn) kilobee_loop_fn();
 }
 
+/* One emulator loop of robot `r`: enter and run loop, in one call. */
+void kilobee_tick(kilobee_robot *r, void *userdata, uint16_t uid, uint32_t ticks) {
+    kilobee_enter(r, userdata, uid, ticks);
+    if (kilobee_loop_fn) kilobee_loop_fn();
+}
+
 /* The message to send, or NULL. */
 message_t *kilobee_tx(void) { return kilo_message_tx ? kilo_message_tx() : NULL; }
 

@@ -19,6 +19,12 @@ pub const HEADERS: [(&str, &str); 3] = [
 ];
 const HOST: &str = include_str!("../c/host.c");
 
+/// Compiler flags of every emulator build (part of the cache key).
+/// initial-exec: the per-thread robot state is read without a call per access
+/// (it is small enough for glibc's static TLS reserve).
+const CFLAGS: [&str; 8] =
+    ["-std=gnu11", "-O2", "-fPIC", "-shared", "-ftls-model=initial-exec", "-w", "-DSIMULATOR", "-DKILOBEE_HOST"];
+
 /// A program to build: its files and `-D` defines.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub struct Source {
@@ -61,6 +67,7 @@ pub fn build(source: &Source) -> Result<PathBuf, KilolibError> {
         .map_err(|e| KilolibError::Compiler { compiler: cc.clone(), message: e.to_string() })?;
     let mut hash = Sha256::new();
     hash.update(&version.stdout);
+    hash.update(CFLAGS.join(" ").as_bytes());
     for (name, text) in HEADERS.iter().chain([&("host.c", HOST)]) {
         hash.update(name.as_bytes());
         hash.update(text.as_bytes());
@@ -98,9 +105,7 @@ pub fn build(source: &Source) -> Result<PathBuf, KilolibError> {
     let n = BUILDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let temp = dir.join(format!(".program.{}.{n}.so", std::process::id()));
     let mut cmd = Command::new(&cc);
-    cmd.args(["-std=gnu11", "-O2", "-fPIC", "-shared", "-w", "-DSIMULATOR", "-DKILOBEE_HOST"])
-        .arg("-I")
-        .arg(dir.join("include"));
+    cmd.args(CFLAGS).arg("-I").arg(dir.join("include"));
     for (k, v) in &source.defines {
         cmd.arg(format!("-D{k}={v}"));
     }

@@ -80,7 +80,7 @@ pub struct Program {
     _library: libloading::Library,
     enter: Enter,
     setup: Call,
-    loop_: Call,
+    tick: Enter,
     tx: Tx,
     tx_success: Call,
     rx: Rx,
@@ -109,7 +109,7 @@ impl Program {
             let library = libloading::Library::new(path).map_err(load)?;
             let enter: Enter = *library.get::<Enter>(b"kilobee_enter\0").map_err(load)?;
             let setup: Call = *library.get::<Call>(b"kilobee_setup\0").map_err(load)?;
-            let loop_: Call = *library.get::<Call>(b"kilobee_loop\0").map_err(load)?;
+            let tick: Enter = *library.get::<Enter>(b"kilobee_tick\0").map_err(load)?;
             let tx: Tx = *library.get::<Tx>(b"kilobee_tx\0").map_err(load)?;
             let tx_success: Call = *library.get::<Call>(b"kilobee_tx_success\0").map_err(load)?;
             let rx: Rx = *library.get::<Rx>(b"kilobee_rx\0").map_err(load)?;
@@ -118,7 +118,7 @@ impl Program {
                 _library: library,
                 enter,
                 setup,
-                loop_,
+                tick,
                 tx,
                 tx_success,
                 rx,
@@ -183,8 +183,13 @@ impl CRobot {
         self.state.obstacles != 0
     }
 
+    /// `kilo_ticks` at loop `loops`.
+    fn ticks(&self, loops: u64) -> u32 {
+        (loops as f64 * self.loop_s * 31.0) as u32
+    }
+
     fn enter(&mut self, loops: u64) {
-        let ticks = (loops as f64 * self.loop_s * 31.0) as u32;
+        let ticks = self.ticks(loops);
         // SAFETY: the pointers are to this robot's own state and user data,
         // which outlive the call.
         unsafe {
@@ -245,9 +250,11 @@ impl Controller for CRobot {
     }
 
     fn tick(&mut self, kilo: &mut Kilo) {
-        self.enter(kilo.ticks());
-        // SAFETY: entered above.
-        unsafe { (self.program.loop_)() };
+        let ticks = self.ticks(kilo.ticks());
+        // SAFETY: the pointers are to this robot's own state and user data.
+        unsafe {
+            (self.program.tick)(&mut self.state, self.userdata.as_mut_ptr().cast(), self.uid as u16, ticks);
+        }
         self.leave(kilo);
     }
 
