@@ -133,6 +133,10 @@ static void end_of_window(void) {
         uint16_t f = n ? (uint16_t)(100u * dancing[j] / n) : 0;
         p[j] = (uint16_t)((100u - LAMBDA) * pi[j] + LAMBDA * f);
     }
+#ifdef KILOBEE_HOST
+    const uint16_t per_site[2] = {dancing[0], dancing[1]};
+    kilobee_report_detection(mydata->window - 1, n, per_site, 2);
+#endif
     uint16_t u = rand10000();
     mydata->heard_count = 0;
     if (u < p[0]) {

@@ -15,9 +15,14 @@ typedef struct {
     uint8_t color;
     uint8_t obstacles;
     uint8_t initial;
-    uint8_t reserved[3];
+    uint8_t detection_ready;
+    uint8_t detection_sites;
+    uint8_t reserved;
     uint32_t soft;
     uint32_t hard;
+    uint32_t detection_window;
+    uint16_t detected;
+    uint16_t per_site[8];
 } kilobee_robot;
 
 KILOBEE_LOCAL uint16_t kilo_uid;
@@ -133,6 +138,15 @@ int16_t get_ambientlight(void) { return 500; }
 int16_t get_temperature(void) { return 250; }
 
 uint8_t kilobee_initial_state(void) { return kilobee_current->initial; }
+
+void kilobee_report_detection(uint32_t window, uint16_t detected, const uint16_t *per_site, uint8_t sites) {
+    kilobee_robot *r = kilobee_current;
+    r->detection_ready = 1;
+    r->detection_sites = sites > 8 ? 8 : sites;
+    r->detection_window = window;
+    r->detected = detected;
+    for (uint8_t j = 0; j < r->detection_sites; j++) r->per_site[j] = per_site[j];
+}
 
 uint8_t estimate_distance(const distance_measurement_t *d) {
     int16_t mm = d->low_gain;

@@ -17,7 +17,8 @@
 //! stop; motor values other than 0 all mean on. `set_color` sets the LED
 //! ([`program::led_of`]). `kilo_ticks` is the loop counter times `loop_s`
 //! times 31. Messages go through the emulator's IR medium;
-//! `estimate_distance` returns the noisy distance in mm (at most 255), and
+//! `estimate_distance` returns the noisy distance in whole mm rounded up (at
+//! most 255), so a filter `<= D` mm is exactly the emulator's `<= D / 10` cm, and
 //! `kilo_message_tx_success` follows every broadcast.
 //!
 //! # Example

@@ -21,9 +21,14 @@ struct RobotState {
     color: u8,
     obstacles: u8,
     initial: u8,
-    reserved: [u8; 3],
+    detection_ready: u8,
+    detection_sites: u8,
+    reserved: u8,
     soft: u32,
     hard: u32,
+    detection_window: u32,
+    detected: u16,
+    per_site: [u16; 8],
 }
 
 /// `kilolib`'s `message_t`.
@@ -140,6 +145,8 @@ pub struct CRobot {
     led: Led,
     uid: u32,
     outbox: CMessage,
+    /// The last detection the program reported, until the recorder takes it.
+    detection: Option<Detection>,
 }
 
 // SAFETY: the robot owns its state; the program's functions are called only
@@ -161,6 +168,7 @@ impl CRobot {
             led: Led::Off,
             uid: 0,
             outbox: CMessage::default(),
+            detection: None,
         }
     }
 
@@ -197,8 +205,15 @@ impl CRobot {
         }
     }
 
-    /// Motors and LED as the program left them.
+    /// Motors, LED and any detection as the program left them.
     fn leave(&mut self, kilo: &mut Kilo) {
+        if self.state.detection_ready != 0 {
+            self.state.detection_ready = 0;
+            let s = &self.state;
+            let per_site = s.per_site[..s.detection_sites as usize].iter().map(|&c| u32::from(c)).collect();
+            self.detection =
+                Some(Detection { window: u64::from(s.detection_window), detected: u32::from(s.detected), per_site });
+        }
         let motion = match (self.state.left > 0, self.state.right > 0) {
             (true, true) => Motion::Straight,
             (true, false) => Motion::Left,
@@ -212,10 +227,9 @@ impl CRobot {
 }
 
 impl Recorded for CRobot {
-    /// C programs report no detections to the recorder (their LEDs carry what
-    /// they show).
+    /// What the program last reported with `kilobee_report_detection`.
     fn detection(&mut self) -> Option<Detection> {
-        None
+        self.detection.take()
     }
 }
 
@@ -276,7 +290,7 @@ impl Controller for CRobot {
     fn message_rx(&mut self, kilo: &mut Kilo, message: &Message, distance: f64) {
         self.enter(kilo.ticks());
         let mut m = CMessage { data: message.data, kind: 0, crc: 0 };
-        let mm = (distance * 10.0).round().clamp(0.0, u16::MAX as f64) as u16;
+        let mm = (distance * 10.0).ceil().clamp(0.0, u16::MAX as f64) as u16;
         // SAFETY: entered above; `m` lives through the call.
         unsafe { (self.program.rx)(&mut m, mm) };
         self.leave(kilo);

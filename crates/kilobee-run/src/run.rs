@@ -105,10 +105,11 @@ impl Summary {
             stationary: Spread::fractions(stats),
             consensus: Spread::consensus(stats),
             outcomes: outcome_frequencies(stats),
-            // C programs report no detections (their LEDs carry what they show).
-            detected: (scenario.level == Level::Kilobots
-                && scenario.kilobots.decision.controller != kilobee_kilobots::params::ControllerKind::C)
-                .then(|| Detected { mean: detected.mean, std: detected.std(), count: detected.count }),
+            detected: (scenario.level == Level::Kilobots).then(|| Detected {
+                mean: detected.mean,
+                std: detected.std(),
+                count: detected.count,
+            }),
         }
     }
 }

@@ -90,7 +90,7 @@ fn bad_programs_are_input_errors_naming_the_problem() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-fn bee(controller: &str, lambda: f64) -> kilobee_run::Summary {
+fn bee(controller: &str, lambda: f64) -> kilobee_run::Run {
     let bee_c = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/bee.c").canonicalize().unwrap();
     let program = if controller == "c" {
         format!("program = \"{}\"\ndefines = {{ LAMBDA = {} }}", bee_c.display(), (lambda * 100.0).round())
@@ -118,18 +118,29 @@ controller = "{controller}"
 "#
     );
     let s = parse(&text).unwrap();
-    kilobee_run::run::run(&s, kilobee_run::Wants::default(), &|| {}).unwrap().summary
+    kilobee_run::run::run(&s, kilobee_run::Wants::default(), &|| {}).unwrap()
+}
+
+/// Mean and standard error over replicates of the distinct robots detected
+/// per uncommitted robot and window.
+fn detected(run: &kilobee_run::Run) -> (f64, f64) {
+    let m = kilobee_model::stats::Moments::of(run.replicates.iter().map(|r| r.stats.detected.mean));
+    (m.mean, m.sem().unwrap())
 }
 
 #[test]
 fn the_c_bee_and_the_rust_bee_reach_the_same_stationary_state() {
     // The same rule, two programs: the C one rounds f_j down to whole percent
     // (p_j lower by at most lambda / 100 per decision) and closes windows up to
-    // one tick (3 loops) early. Stationary f_1, f_2 and Q agree within 4
-    // combined standard errors (12 replicates each, from the spread of the
-    // replicates' time averages).
+    // one tick (3 loops) early. Stationary f_1, f_2 and Q, and the distinct
+    // robots detected per window, agree within 4 combined standard errors (12
+    // replicates each, from the spread of the replicates' averages).
     for lambda in [0.0, 0.6, 0.9] {
-        let (c, rust) = (bee("c", lambda), bee("bee", lambda));
+        let (c_run, rust_run) = (bee("c", lambda), bee("bee", lambda));
+        let ((dc, sc), (dr, sr)) = (detected(&c_run), detected(&rust_run));
+        assert!((dc - dr).abs() < 4.0 * sc.hypot(sr), "lambda {lambda}: C detects {dc}, Rust {dr} (se {sc}, {sr})");
+        eprintln!("lambda {lambda}: detected C {dc:.3} +- {sc:.3}, Rust {dr:.3} +- {sr:.3}");
+        let (c, rust) = (c_run.summary, rust_run.summary);
         for j in 1..=2 {
             let se = c.stationary.sem.as_ref().unwrap()[j].hypot(rust.stationary.sem.as_ref().unwrap()[j]);
             let diff = c.stationary.mean[j] - rust.stationary.mean[j];

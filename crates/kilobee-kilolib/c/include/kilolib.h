@@ -72,13 +72,17 @@ int16_t get_voltage(void);
 int16_t get_ambientlight(void);
 int16_t get_temperature(void);
 
-/* The distance to the sender in mm. */
+/* The distance to the sender in whole mm, rounded up (at most 255). */
 uint8_t estimate_distance(const distance_measurement_t *d);
 
 #ifdef KILOBEE_HOST
 /* The robot's initial state in the scenario (swarm.initial, assigned as for
  * kilobee's own controllers). Emulator only. */
 uint8_t kilobee_initial_state(void);
+/* Reports what an uncommitted robot heard in window `window` (0-based): the
+ * distinct robots and, of them, how many advertised each site 1..sites (at
+ * most 8). kilobee records it as the robot's detection. Emulator only. */
+void kilobee_report_detection(uint32_t window, uint16_t detected, const uint16_t *per_site, uint8_t sites);
 #endif
 
 #endif
