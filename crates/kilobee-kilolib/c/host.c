@@ -1,7 +1,8 @@
 /* The kilolib API inside kilobee's emulator: compiled with every program
- * (KILOBEE_HOST). All state is per thread; before each call the emulator
- * points it at one robot (kilobee_enter), and reads the motors and LED back
- * afterwards. Names starting kilobee_ are the emulator's side. */
+ * (KILOBEE_HOST). Each worker thread loads its own copy of the program, so
+ * this state is the thread's; before each call the emulator points it at one
+ * robot (kilobee_enter), and reads the motors and LED back afterwards. Names
+ * starting kilobee_ are the emulator's side. */
 #include <stddef.h>
 #include <stdint.h>
 
@@ -25,21 +26,21 @@ typedef struct {
     uint16_t per_site[8];
 } kilobee_robot;
 
-KILOBEE_LOCAL uint16_t kilo_uid;
-KILOBEE_LOCAL volatile uint32_t kilo_ticks;
-KILOBEE_LOCAL uint8_t kilo_turn_left = 70;
-KILOBEE_LOCAL uint8_t kilo_turn_right = 70;
-KILOBEE_LOCAL uint8_t kilo_straight_left = 70;
-KILOBEE_LOCAL uint8_t kilo_straight_right = 70;
-KILOBEE_LOCAL message_tx_t kilo_message_tx;
-KILOBEE_LOCAL message_tx_success_t kilo_message_tx_success;
-KILOBEE_LOCAL message_rx_t kilo_message_rx;
+uint16_t kilo_uid;
+volatile uint32_t kilo_ticks;
+uint8_t kilo_turn_left = 70;
+uint8_t kilo_turn_right = 70;
+uint8_t kilo_straight_left = 70;
+uint8_t kilo_straight_right = 70;
+message_tx_t kilo_message_tx;
+message_tx_success_t kilo_message_tx_success;
+message_rx_t kilo_message_rx;
 
-static KILOBEE_LOCAL kilobee_robot *kilobee_current;
-static KILOBEE_LOCAL void (*kilobee_setup_fn)(void);
-static KILOBEE_LOCAL void (*kilobee_loop_fn)(void);
-static KILOBEE_LOCAL int kilobee_booted;
-static KILOBEE_LOCAL int kilobee_obstacles_seen;
+static kilobee_robot *kilobee_current;
+static void (*kilobee_setup_fn)(void);
+static void (*kilobee_loop_fn)(void);
+static int kilobee_booted;
+static int kilobee_obstacles_seen;
 
 /* Programs that register no user data. */
 __attribute__((weak)) const uint32_t kilobee_userdata_size = 0;
@@ -163,3 +164,14 @@ uint16_t message_crc(const message_t *msg) {
     }
     return crc;
 }
+
+/* Jansson, for Kilombo's json_state callbacks (never called by kilobee). */
+typedef struct json_t json_t;
+json_t *json_object(void) { return NULL; }
+json_t *json_array(void) { return NULL; }
+json_t *json_integer(long long value) { (void)value; return NULL; }
+json_t *json_real(double value) { (void)value; return NULL; }
+json_t *json_string(const char *value) { (void)value; return NULL; }
+int json_object_set_new(json_t *object, const char *key, json_t *value) { (void)object; (void)key; (void)value; return 0; }
+int json_array_append_new(json_t *array, json_t *value) { (void)array; (void)value; return 0; }
+void json_decref(json_t *json) { (void)json; }

@@ -12,18 +12,17 @@ use sha2::{Digest, Sha256};
 use crate::KilolibError;
 
 /// kilobee's C side, compiled in so programs build from any directory.
-pub const HEADERS: [(&str, &str); 3] = [
+pub const HEADERS: [(&str, &str); 4] = [
     ("kilolib.h", include_str!("../c/include/kilolib.h")),
     ("message.h", include_str!("../c/include/message.h")),
     ("kilombo.h", include_str!("../c/include/kilombo.h")),
+    ("jansson.h", include_str!("../c/include/jansson.h")),
 ];
 const HOST: &str = include_str!("../c/host.c");
 
 /// Compiler flags of every emulator build (part of the cache key).
-/// initial-exec: the per-thread robot state is read without a call per access
-/// (it is small enough for glibc's static TLS reserve).
 const CFLAGS: [&str; 8] =
-    ["-std=gnu11", "-O2", "-fPIC", "-shared", "-ftls-model=initial-exec", "-w", "-DSIMULATOR", "-DKILOBEE_HOST"];
+    ["-std=gnu11", "-O2", "-fPIC", "-fno-semantic-interposition", "-shared", "-w", "-DSIMULATOR", "-DKILOBEE_HOST"];
 
 /// A program to build: its files and `-D` defines.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]

@@ -10,7 +10,8 @@
 //! - [`program`]: the library loaded once for every robot; writable globals
 //!   other than the user data are refused (robots would share them). Each
 //!   [`program::CRobot`] holds its robot's state and user data, switched in
-//!   before every call (per thread, so replicates run in parallel).
+//!   before every call; each worker thread loads its own copy of the library,
+//!   so replicates run in parallel and multi-file Kilombo programs link as is.
 //!
 //! Mapping onto the emulator: both motors on = straight, only the left = turn
 //! left (pivoting on the left rear leg), only the right = turn right, none =

@@ -1,7 +1,7 @@
 //! A compiled program loaded once and shared by every robot, and the
 //! controller that runs it for one robot.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use kilobee_kilobots::bee::Detection;
@@ -79,27 +79,91 @@ fn check_globals(path: &Path) -> Result<(), KilolibError> {
     Ok(())
 }
 
-/// A program loaded from its shared library.
-pub struct Program {
-    // Kept alive as long as the function pointers are used.
-    _library: libloading::Library,
+/// The entry points of one loaded copy of the library.
+#[derive(Clone, Copy)]
+struct Entry {
     enter: Enter,
     setup: Call,
     tick: Enter,
     tx: Tx,
     tx_success: Call,
     rx: Rx,
-    userdata_size: usize,
 }
 
-impl std::fmt::Debug for Program {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Program").field("userdata_size", &self.userdata_size).finish_non_exhaustive()
+/// One loaded copy of the library and its entry points.
+struct Instance {
+    // Kept alive as long as the entry points are used.
+    _library: libloading::Library,
+    entry: Entry,
+}
+
+impl Instance {
+    fn open(path: &Path) -> Result<(Instance, usize), libloading::Error> {
+        // SAFETY: the library was built by kilobee from the program and host.c,
+        // whose exported functions have exactly these signatures.
+        unsafe {
+            let library = libloading::Library::new(path)?;
+            let entry = Entry {
+                enter: *library.get::<Enter>(b"kilobee_enter\0")?,
+                setup: *library.get::<Call>(b"kilobee_setup\0")?,
+                tick: *library.get::<Enter>(b"kilobee_tick\0")?,
+                tx: *library.get::<Tx>(b"kilobee_tx\0")?,
+                tx_success: *library.get::<Call>(b"kilobee_tx_success\0")?,
+                rx: *library.get::<Rx>(b"kilobee_rx\0")?,
+            };
+            let size = **library.get::<*const u32>(b"kilobee_userdata_size\0")?;
+            Ok((Instance { _library: library, entry }, size as usize))
+        }
     }
 }
 
+thread_local! {
+    /// This thread's copies of each program's library, by library path: the
+    /// program's globals (the kilolib state, `mydata`, its callbacks) exist once
+    /// per copy, so robots on different threads never share them.
+    static INSTANCES: std::cell::RefCell<Vec<(PathBuf, Instance)>> = const { std::cell::RefCell::new(Vec::new()) };
+    /// Its address tells threads apart cheaply.
+    static THREAD_TAG: u8 = const { 0 };
+}
+
+fn thread_tag() -> usize {
+    THREAD_TAG.with(|t| t as *const u8 as usize)
+}
+
+/// The entry points of this thread's copy of the library at `path`, loading
+/// a copy (under a temporary name, removed once loaded) on first use.
+fn entry_for_this_thread(path: &Path) -> Entry {
+    INSTANCES.with(|all| {
+        let mut all = all.borrow_mut();
+        if let Some((_, i)) = all.iter().find(|(p, _)| p == path) {
+            return i.entry;
+        }
+        static COPIES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+        let n = COPIES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let copy = path.with_file_name(format!(".thread.{}.{n}.so", std::process::id()));
+        let opened = std::fs::copy(path, &copy)
+            .map_err(|e| e.to_string())
+            .and_then(|_| Instance::open(&copy).map_err(|e| e.to_string()));
+        let _ = std::fs::remove_file(&copy);
+        let (instance, _) = opened.unwrap_or_else(|e| panic!("loading a copy of {}: {e}", path.display()));
+        let entry = instance.entry;
+        all.push((path.to_path_buf(), instance));
+        entry
+    })
+}
+
+/// A program built by [`crate::compile::build`], checked and ready for robots.
+#[derive(Debug)]
+pub struct Program {
+    library: PathBuf,
+    userdata_size: usize,
+    /// Whether `main` sets Kilombo's `obstacles` callback (kilobee's arena
+    /// wall replaces it).
+    pub obstacles_callback: bool,
+}
+
 impl Program {
-    /// Loads a library built by [`crate::compile::build`].
+    /// Checks and loads a library built by [`crate::compile::build`].
     ///
     /// # Errors
     ///
@@ -107,34 +171,22 @@ impl Program {
     /// user data; [`KilolibError::Load`] when the library cannot be loaded.
     pub fn load(path: &Path) -> Result<Arc<Program>, KilolibError> {
         check_globals(path)?;
-        let load = |e: libloading::Error| KilolibError::Load { message: e.to_string() };
-        // SAFETY: the library was built by kilobee from the program and host.c,
-        // whose exported functions have exactly these signatures.
-        unsafe {
-            let library = libloading::Library::new(path).map_err(load)?;
-            let enter: Enter = *library.get::<Enter>(b"kilobee_enter\0").map_err(load)?;
-            let setup: Call = *library.get::<Call>(b"kilobee_setup\0").map_err(load)?;
-            let tick: Enter = *library.get::<Enter>(b"kilobee_tick\0").map_err(load)?;
-            let tx: Tx = *library.get::<Tx>(b"kilobee_tx\0").map_err(load)?;
-            let tx_success: Call = *library.get::<Call>(b"kilobee_tx_success\0").map_err(load)?;
-            let rx: Rx = *library.get::<Rx>(b"kilobee_rx\0").map_err(load)?;
-            let size = **library.get::<*const u32>(b"kilobee_userdata_size\0").map_err(load)?;
-            Ok(Arc::new(Program {
-                _library: library,
-                enter,
-                setup,
-                tick,
-                tx,
-                tx_success,
-                rx,
-                userdata_size: size as usize,
-            }))
-        }
+        let (probe, userdata_size) = Instance::open(path).map_err(|e| KilolibError::Load { message: e.to_string() })?;
+        // Boot a throwaway robot on this copy: main registers the callbacks.
+        let mut state = RobotState::default();
+        let mut userdata = vec![0u64; userdata_size.div_ceil(8).max(1)];
+        // SAFETY: a robot state and user data of the program's size, alive
+        // through the call.
+        unsafe { (probe.entry.enter)(&mut state, userdata.as_mut_ptr().cast(), 0, 0) };
+        Ok(Arc::new(Program { library: path.to_path_buf(), userdata_size, obstacles_callback: state.obstacles != 0 }))
     }
 }
+
 /// One robot running a C program.
 pub struct CRobot {
     program: Arc<Program>,
+    /// This thread's entry points, and the thread they belong to.
+    entry: Option<(usize, Entry)>,
     state: RobotState,
     /// The program's user data (8-byte aligned).
     userdata: Vec<u64>,
@@ -149,8 +201,8 @@ pub struct CRobot {
     detection: Option<Detection>,
 }
 
-// SAFETY: the robot owns its state; the program's functions are called only
-// from the thread that runs the robot, and host.c keeps per-thread state.
+// SAFETY: the robot owns its state; it calls the copy of the library that
+// belongs to the thread it runs on (looked up again after a move).
 unsafe impl Send for CRobot {}
 
 impl CRobot {
@@ -161,6 +213,7 @@ impl CRobot {
         let words = program.userdata_size.div_ceil(8).max(1);
         CRobot {
             program,
+            entry: None,
             state: RobotState::default(),
             userdata: vec![0; words],
             loop_s,
@@ -191,18 +244,34 @@ impl CRobot {
         self.state.obstacles != 0
     }
 
+    /// The entry points of the copy of the library on this thread.
+    #[inline]
+    fn entry(&mut self) -> Entry {
+        let tag = thread_tag();
+        match self.entry {
+            Some((t, e)) if t == tag => e,
+            _ => {
+                let e = entry_for_this_thread(&self.program.library);
+                self.entry = Some((tag, e));
+                e
+            }
+        }
+    }
+
     /// `kilo_ticks` at loop `loops`.
     fn ticks(&self, loops: u64) -> u32 {
         (loops as f64 * self.loop_s * 31.0) as u32
     }
 
-    fn enter(&mut self, loops: u64) {
+    fn enter(&mut self, loops: u64) -> Entry {
         let ticks = self.ticks(loops);
+        let e = self.entry();
         // SAFETY: the pointers are to this robot's own state and user data,
         // which outlive the call.
         unsafe {
-            (self.program.enter)(&mut self.state, self.userdata.as_mut_ptr().cast(), self.uid as u16, ticks);
+            (e.enter)(&mut self.state, self.userdata.as_mut_ptr().cast(), self.uid as u16, ticks);
         }
+        e
     }
 
     /// Motors, LED and any detection as the program left them.
@@ -257,42 +326,43 @@ impl Controller for CRobot {
         let seed = kilo.rng().next_u64();
         self.state.soft = (seed as u32) | 1;
         self.state.hard = ((seed >> 32) as u32) | 1;
-        self.enter(kilo.ticks());
+        let e = self.enter(kilo.ticks());
         // SAFETY: entered above.
-        unsafe { (self.program.setup)() };
+        unsafe { (e.setup)() };
         self.leave(kilo);
     }
 
     fn tick(&mut self, kilo: &mut Kilo) {
         let ticks = self.ticks(kilo.ticks());
+        let e = self.entry();
         // SAFETY: the pointers are to this robot's own state and user data.
         unsafe {
-            (self.program.tick)(&mut self.state, self.userdata.as_mut_ptr().cast(), self.uid as u16, ticks);
+            (e.tick)(&mut self.state, self.userdata.as_mut_ptr().cast(), self.uid as u16, ticks);
         }
         self.leave(kilo);
     }
 
     fn message_tx(&mut self, kilo: &mut Kilo) -> Option<Message> {
-        self.enter(kilo.ticks());
+        let e = self.enter(kilo.ticks());
         // SAFETY: entered above; a non-null result points to a message_t.
-        let m = unsafe { (self.program.tx)() };
+        let m = unsafe { (e.tx)() };
         if m.is_null() {
             return None;
         }
         // SAFETY: checked non-null; message_t is 12 packed bytes.
         self.outbox = unsafe { std::ptr::read_unaligned(m) };
         // The medium sends every message it is given.
-        unsafe { (self.program.tx_success)() };
+        unsafe { (e.tx_success)() };
         self.leave(kilo);
         Some(Message { data: self.outbox.data })
     }
 
     fn message_rx(&mut self, kilo: &mut Kilo, message: &Message, distance: f64) {
-        self.enter(kilo.ticks());
+        let e = self.enter(kilo.ticks());
         let mut m = CMessage { data: message.data, kind: 0, crc: 0 };
         let mm = (distance * 10.0).ceil().clamp(0.0, u16::MAX as f64) as u16;
         // SAFETY: entered above; `m` lives through the call.
-        unsafe { (self.program.rx)(&mut m, mm) };
+        unsafe { (e.rx)(&mut m, mm) };
         self.leave(kilo);
     }
 

@@ -71,6 +71,11 @@ pub fn run(args: RunArgs) -> Result<()> {
             .expect("valid template"),
     );
 
+    if scenario.program.as_ref().is_some_and(|p| p.program.obstacles_callback) {
+        eprintln!(
+            "note: the program's obstacles callback is not used: kilobee's arena wall (arena.radius) keeps robots in"
+        );
+    }
     let mut out = OutputDir::create(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let summary = kilobee_run::files::write_run(&scenario, &mut out, &|| bar.inc(1))?;
     bar.finish_and_clear();

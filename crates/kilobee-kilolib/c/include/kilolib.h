@@ -3,22 +3,15 @@
  * Written for kilobee from the public kilolib and Kilombo documentation.
  *
  * In the emulator (KILOBEE_HOST, set by kilobee) every robot runs the same
- * compiled program: the globals below are per thread and kilobee switches
- * them, with the user data, before each call into the program. On the robot
- * they are ordinary globals. Use fixed-width types: int is 16 bits on the
- * AVR. */
+ * compiled program: kilobee switches the globals below, with the user data,
+ * before each call into the program, and each worker thread has its own copy
+ * of the program. Use fixed-width types: int is 16 bits on the AVR. */
 #ifndef KILOBEE_KILOLIB_H
 #define KILOBEE_KILOLIB_H
 
 #include <stdint.h>
 
 #include "message.h"
-
-#ifdef KILOBEE_HOST
-#define KILOBEE_LOCAL _Thread_local
-#else
-#define KILOBEE_LOCAL
-#endif
 
 /* kilo_ticks advance about 31 times a second. */
 #define TICKS_PER_SEC 31
@@ -38,20 +31,20 @@ typedef void (*message_tx_success_t)(void);
 typedef void (*message_rx_t)(message_t *, distance_measurement_t *);
 
 /* The robot's id, and the clock (ticks since the start). */
-extern KILOBEE_LOCAL uint16_t kilo_uid;
-extern KILOBEE_LOCAL volatile uint32_t kilo_ticks;
+extern uint16_t kilo_uid;
+extern volatile uint32_t kilo_ticks;
 
 /* Calibrated motor values for turning and for going straight. */
-extern KILOBEE_LOCAL uint8_t kilo_turn_left;
-extern KILOBEE_LOCAL uint8_t kilo_turn_right;
-extern KILOBEE_LOCAL uint8_t kilo_straight_left;
-extern KILOBEE_LOCAL uint8_t kilo_straight_right;
+extern uint8_t kilo_turn_left;
+extern uint8_t kilo_turn_right;
+extern uint8_t kilo_straight_left;
+extern uint8_t kilo_straight_right;
 
 /* Message callbacks: the message to send (NULL for none), told after a
  * successful send, and a message received. */
-extern KILOBEE_LOCAL message_tx_t kilo_message_tx;
-extern KILOBEE_LOCAL message_tx_success_t kilo_message_tx_success;
-extern KILOBEE_LOCAL message_rx_t kilo_message_rx;
+extern message_tx_t kilo_message_tx;
+extern message_tx_success_t kilo_message_tx_success;
+extern message_rx_t kilo_message_rx;
 
 void kilo_init(void);
 /* Calls setup once, then loop for ever (in the emulator: once a loop). */

@@ -10,7 +10,7 @@
  * pointer to this robot's T, switched before every call. */
 #ifdef KILOBEE_HOST
 #define REGISTER_USERDATA(T)                                                   \
-    KILOBEE_LOCAL T *mydata;                                                   \
+    T *mydata;                                                                 \
     const uint32_t kilobee_userdata_size = sizeof(T);                          \
     void kilobee_set_userdata(void *p) { mydata = (T *)p; }
 #else
