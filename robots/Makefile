@@ -1,12 +1,12 @@
 # Kilobot programs for the robots. Build .hex files against the kilolib you
 # have (kilolib is not part of kilobee):
 #
-#   make KILOLIB=/path/to/kilolib            # bee.hex, walk.hex
+#   make KILOLIB=/path/to/kilolib            # bee.hex, botsseen.hex, walk.hex
 #   make check                               # objects with kilobee's headers: does it fit?
 #
 # Needs avr-gcc, avr-libc, avr-objcopy, avr-size (Debian: gcc-avr avr-libc binutils-avr).
 
-PROGRAMS := bee walk
+PROGRAMS := bee botsseen walk
 MCU := atmega328p
 CFLAGS := -mmcu=$(MCU) -Os -funsigned-char -funsigned-bitfields -fpack-struct -fshort-enums \
           -fno-common -DF_CPU=8000000 -Wall

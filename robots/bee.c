@@ -54,6 +54,7 @@
 
 typedef struct {
     uint8_t site;            /* 0 uncommitted, 1 or 2 dancing */
+    uint8_t last_detected;   /* distinct robots heard in the last window */
     uint8_t windows_left;    /* of the current dance */
     uint8_t heard_count;
     uint8_t turning;         /* walk: 0 straight, 1 left, 2 right */
@@ -78,12 +79,32 @@ static uint16_t rand10000(void) {
     return (uint16_t)(r % 10000u);
 }
 
+#ifdef BOTSSEEN
+/* The detection experiment: the colour of a count of robots detected. */
+static uint8_t bin_colour(uint8_t n) {
+    switch (n / 4) {
+    case 0: return RGB(1, 0, 0);       /* 0-3 */
+    case 1: return RGB(0, 1, 0);       /* 4-7 */
+    case 2: return RGB(0, 0, 1);       /* 8-11 */
+    default: return RGB(1, 1, 1);      /* 12 or more */
+    }
+}
+#endif
+
 static void show(void) {
     if (mydata->site == 0) {
+#ifdef BOTSSEEN
+        set_color(bin_colour(mydata->last_detected));
+#else
         set_color(RGB(1, 0, 0));
+#endif
         set_motors(0, 0);
     } else {
+#ifdef BOTSSEEN
+        set_color(RGB(0, 0, 0));
+#else
         set_color(mydata->site == 1 ? RGB(0, 1, 0) : RGB(0, 0, 1));
+#endif
     }
 }
 
@@ -137,6 +158,7 @@ static void end_of_window(void) {
     const uint16_t per_site[2] = {dancing[0], dancing[1]};
     kilobee_report_detection(mydata->window - 1, n, per_site, 2);
 #endif
+    mydata->last_detected = n;
     uint16_t u = rand10000();
     mydata->heard_count = 0;
     if (u < p[0]) {

@@ -52,6 +52,58 @@ pub fn cache_dir() -> PathBuf {
     std::env::temp_dir().join("kilobee-cache")
 }
 
+/// Feeds `hash` with every file a build of `source` may read: the program's
+/// files and every `.c` and `.h` file beside them (a program may include its
+/// neighbours: `botsseen.c` includes `bee.c`), in a fixed order.
+///
+/// # Errors
+///
+/// [`KilolibError::Read`] for a missing or unreadable file.
+pub fn source_digest(source: &Source, hash: &mut Sha256) -> Result<(), KilolibError> {
+    let read = |f: &Path| {
+        fs::read(f).map_err(|e| KilolibError::Read { file: f.display().to_string(), message: e.to_string() })
+    };
+    let mut files: Vec<PathBuf> = Vec::new();
+    for f in &source.files {
+        read(f)?;
+        // Which files are the program (the neighbours below are shared).
+        hash.update(b"program ");
+        hash.update(f.as_os_str().as_encoded_bytes());
+        hash.update(b"\n");
+        files.push(f.clone());
+        if let Some(dir) = f.parent().and_then(|d| fs::read_dir(d).ok()) {
+            files.extend(dir.flatten().map(|e| e.path()).filter(|p| is_c_file(p)));
+        }
+    }
+    files.sort();
+    files.dedup();
+    for f in &files {
+        let text = read(f)?;
+        hash.update(f.as_os_str().as_encoded_bytes());
+        hash.update((text.len() as u64).to_le_bytes());
+        hash.update(&text);
+    }
+    Ok(())
+}
+
+/// The SHA-256 of [`source_digest`] and the defines, in lower-case hex.
+///
+/// # Errors
+///
+/// As [`source_digest`].
+pub fn source_fingerprint(source: &Source) -> Result<String, KilolibError> {
+    let mut hash = Sha256::new();
+    source_digest(source, &mut hash)?;
+    for (k, v) in &source.defines {
+        hash.update(format!("-D{k}={v}\n").as_bytes());
+    }
+    let mut key = String::new();
+    for b in hash.finalize() {
+        let _ = write!(key, "{b:02x}");
+    }
+    Ok(key)
+}
+
 /// Compiles `source` (or finds it in the cache) and returns the shared library.
 ///
 /// # Errors
@@ -71,15 +123,7 @@ pub fn build(source: &Source) -> Result<PathBuf, KilolibError> {
         hash.update(name.as_bytes());
         hash.update(text.as_bytes());
     }
-    let mut texts = Vec::new();
-    for f in &source.files {
-        let text =
-            fs::read(f).map_err(|e| KilolibError::Read { file: f.display().to_string(), message: e.to_string() })?;
-        hash.update(f.file_name().map(|n| n.as_encoded_bytes()).unwrap_or_default());
-        hash.update((text.len() as u64).to_le_bytes());
-        hash.update(&text);
-        texts.push(text);
-    }
+    source_digest(source, &mut hash)?;
     for (k, v) in &source.defines {
         hash.update(format!("-D{k}={v}\n").as_bytes());
     }

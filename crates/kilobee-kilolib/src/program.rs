@@ -93,8 +93,21 @@ struct Entry {
 /// One loaded copy of the library and its entry points.
 struct Instance {
     // Kept alive as long as the entry points are used.
-    _library: libloading::Library,
+    library: Option<libloading::Library>,
     entry: Entry,
+    /// The copy's file: it stays while the copy is loaded, so that its inode
+    /// cannot be reused by another copy (the loader would take that for an
+    /// already loaded library).
+    copy: Option<PathBuf>,
+}
+
+impl Drop for Instance {
+    fn drop(&mut self) {
+        drop(self.library.take());
+        if let Some(copy) = self.copy.take() {
+            let _ = std::fs::remove_file(copy);
+        }
+    }
 }
 
 impl Instance {
@@ -112,7 +125,7 @@ impl Instance {
                 rx: *library.get::<Rx>(b"kilobee_rx\0")?,
             };
             let size = **library.get::<*const u32>(b"kilobee_userdata_size\0")?;
-            Ok((Instance { _library: library, entry }, size as usize))
+            Ok((Instance { library: Some(library), entry, copy: None }, size as usize))
         }
     }
 }
@@ -144,12 +157,28 @@ fn entry_for_this_thread(path: &Path) -> Entry {
         let opened = std::fs::copy(path, &copy)
             .map_err(|e| e.to_string())
             .and_then(|_| Instance::open(&copy).map_err(|e| e.to_string()));
-        let _ = std::fs::remove_file(&copy);
-        let (instance, _) = opened.unwrap_or_else(|e| panic!("loading a copy of {}: {e}", path.display()));
+        let (mut instance, _) = opened.unwrap_or_else(|e| {
+            let _ = std::fs::remove_file(&copy);
+            panic!("loading a copy of {}: {e}", path.display())
+        });
+        instance.copy = Some(copy);
         let entry = instance.entry;
         all.push((path.to_path_buf(), instance));
         entry
     })
+}
+
+/// Removes per-thread copies left beside `path` by processes that ended
+/// without dropping them.
+fn remove_stale_copies(path: &Path) {
+    let Some(dir) = path.parent().and_then(|d| std::fs::read_dir(d).ok()) else { return };
+    for e in dir.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(pid) = name.strip_prefix(".thread.").and_then(|r| r.split('.').next()) else { continue };
+        if pid.parse::<u32>().is_ok_and(|p| p != std::process::id() && !Path::new(&format!("/proc/{p}")).exists()) {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
 }
 
 /// A program built by [`crate::compile::build`], checked and ready for robots.
@@ -171,6 +200,7 @@ impl Program {
     /// user data; [`KilolibError::Load`] when the library cannot be loaded.
     pub fn load(path: &Path) -> Result<Arc<Program>, KilolibError> {
         check_globals(path)?;
+        remove_stale_copies(path);
         let (probe, userdata_size) = Instance::open(path).map_err(|e| KilolibError::Load { message: e.to_string() })?;
         // Boot a throwaway robot on this copy: main registers the callbacks.
         let mut state = RobotState::default();

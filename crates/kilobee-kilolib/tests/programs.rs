@@ -202,3 +202,38 @@ fn a_kilombo_program_in_two_files_runs_unchanged() {
     // It set an obstacles callback, which kilobee's arena wall replaces.
     assert!(e.controllers().iter().all(CRobot::obstacles_callback));
 }
+
+#[test]
+fn botsseen_shows_the_count_of_robots_detected_as_a_colour_bin() {
+    // LED states mapped so that the observed state is the colour bin
+    // (red 0-3 -> 0, green 4-7 -> 1, blue 8-11 -> 2, white 12+ -> 3; off -> 9).
+    let robots = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots");
+    // Two programs of one folder share their neighbours, not their library.
+    let lib = |f: &str| build(&Source { files: vec![robots.join(f)], defines: vec![] }).unwrap();
+    assert_ne!(lib("botsseen.c"), lib("walk.c"));
+    let program = load(robots.join("botsseen.c")).unwrap();
+    let params = Params::default();
+    let arena = Arena::new(15.0, 3.3).unwrap();
+    let mut e = swarm::programs(35, &arena, None, &params, 6, 0, |i| {
+        CRobot::new(program.clone(), params.robot.loop_s, [9, 0, 1, 2, 3]).with_initial_state((i % 3) as u8)
+    })
+    .unwrap();
+    let mut bins = [0u32; 4];
+    for l in 0..8000 {
+        e.step();
+        if l % 50 != 0 {
+            continue;
+        }
+        for c in e.controllers() {
+            // bee.c's user data: site, then the count of the last window.
+            let (site, detected) = (c.userdata()[0], c.userdata()[1]);
+            let expect = if site == 0 { (detected / 4).min(3) } else { 9 };
+            assert_eq!(c.observed_state(), expect, "site {site}, detected {detected}");
+            if site == 0 {
+                bins[expect as usize] += 1;
+            }
+        }
+    }
+    // A dense arena (35 robots in R = 15 cm) shows more than one bin.
+    assert!(bins.iter().filter(|&&b| b > 0).count() >= 2, "{bins:?}");
+}

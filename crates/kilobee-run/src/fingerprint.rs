@@ -28,14 +28,18 @@ pub fn sha256_hex(text: &str) -> String {
 /// per given position.
 pub fn canonical(scenario: &Scenario) -> String {
     let mut text = scenario.to_toml();
-    // A C program's bytes depend on its files' contents, not their names.
-    for f in scenario.kilobots.decision.program.files() {
-        text.push_str(&format!("# program {f}\n"));
-        match std::fs::read_to_string(&f) {
-            Ok(source) => text.push_str(&source),
-            Err(e) => text.push_str(&format!("(unreadable: {e})")),
+    // A C program's bytes depend on the contents of its files and their
+    // neighbours, not only on their names.
+    let files = scenario.kilobots.decision.program.files();
+    if !files.is_empty() {
+        let source = kilobee_kilolib::compile::Source {
+            files: files.into_iter().map(Into::into).collect(),
+            defines: Vec::new(),
+        };
+        match kilobee_kilolib::compile::source_fingerprint(&source) {
+            Ok(digest) => text.push_str(&format!("# program sources {digest}\n")),
+            Err(e) => text.push_str(&format!("# program sources unreadable: {e}\n")),
         }
-        text.push('\n');
     }
     if let Some(p) = &scenario.positions {
         text.push_str("# positions\n");
