@@ -10,8 +10,17 @@
  * forgets what it heard and listens a full window.
  *
  * Every parameter is a #define that kilobee's `defines` (or -D) overrides.
- * Fixed-width integer arithmetic only: the ATmega328P has a 16-bit int. */
+ * Fixed-width integer arithmetic only: the ATmega328P has a 16-bit int.
+ *
+ * With BEACON defined, windows follow a beacon (beacon.c) instead of each
+ * robot's own clock: every message carries its sender's window number, a
+ * robot ends its window when it hears a newer one (so robots relay the
+ * beacon's number to those out of its range), and beacon messages are left
+ * out of the counts. With BEACON_UID also defined, the robot with that id is
+ * the beacon (for one program in kilobee's emulator). */
 #include <kilombo.h>
+
+#include "beacon.h"
 
 #ifndef LAMBDA              /* interdependence, percent */
 #define LAMBDA 60
@@ -62,6 +71,7 @@ typedef struct {
     uint16_t heard_id[MAX_HEARD];
     uint8_t heard_state[MAX_HEARD];
     uint32_t window;         /* current window number */
+    uint32_t heard_window;   /* newest window number heard (BEACON) */
     uint32_t last_tick;
     message_t message;
 } USERDATA;
@@ -168,16 +178,34 @@ static void end_of_window(void) {
     }
 }
 
+static uint8_t is_beacon(void) {
+#if defined(BEACON) && defined(BEACON_UID)
+    return kilo_uid == BEACON_UID;
+#else
+    return 0;
+#endif
+}
+
 static message_t *tx(void) {
+    if (is_beacon()) {
+        beacon_message(&mydata->message, kilo_uid, WINDOW_OF(kilo_ticks));
+        return &mydata->message;
+    }
     mydata->message.type = NORMAL;
     mydata->message.data[0] = (uint8_t)(kilo_uid & 0xff);
     mydata->message.data[1] = (uint8_t)(kilo_uid >> 8);
     mydata->message.data[2] = mydata->site;
+    put_window(&mydata->message, mydata->window);
     mydata->message.crc = message_crc(&mydata->message);
     return &mydata->message;
 }
 
 static void rx(message_t *m, distance_measurement_t *d) {
+#ifdef BEACON
+    uint32_t w = get_window(m);
+    if (w > mydata->heard_window) mydata->heard_window = w;
+    if (m->data[2] == BEACON_STATE) return;
+#endif
     if (mydata->site != 0 || estimate_distance(d) > MAX_DISTANCE_MM) return;
     uint16_t id = (uint16_t)(m->data[0] | ((uint16_t)m->data[1] << 8));
     for (uint8_t i = 0; i < mydata->heard_count; i++) {
@@ -201,7 +229,13 @@ static uint8_t initial_state(void) {
 
 static void setup(void) {
     mydata->window = WINDOW_OF(kilo_ticks);
+    mydata->heard_window = mydata->window;
     mydata->last_tick = kilo_ticks;
+    if (is_beacon()) {
+        set_motors(0, 0);
+        set_color(RGB(0, 0, 0));
+        return;
+    }
     uint8_t s = initial_state();
     if (s) commit(s);
     spinup_motors();
@@ -209,8 +243,13 @@ static void setup(void) {
 }
 
 static void loop(void) {
+    if (is_beacon()) return;
+#ifdef BEACON
+    uint32_t w = mydata->heard_window;
+#else
     uint32_t w = WINDOW_OF(kilo_ticks);
-    if (w != mydata->window) {
+#endif
+    if (w > mydata->window) {
         mydata->window = w;
         end_of_window();
     }

@@ -237,3 +237,57 @@ fn botsseen_shows_the_count_of_robots_detected_as_a_colour_bin() {
     // A dense arena (35 robots in R = 15 cm) shows more than one bin.
     assert!(bins.iter().filter(|&&b| b > 0).count() >= 2, "{bins:?}");
 }
+
+#[test]
+fn bees_follow_the_beacon_and_leave_it_out_of_their_counts() {
+    // Everyone hears everyone (range 100 cm, success 1, no distance filter) and
+    // nobody commits (lambda = 0, no discovery): each window every bee hears
+    // the 18 other bees, never the beacon (robot 0), and its windows end only
+    // when the beacon's number reaches it.
+    let robots = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots");
+    let defines = |beacon: bool| {
+        let mut d: Vec<(String, String)> =
+            [("LAMBDA", "0"), ("PI_1", "0"), ("PI_2", "0"), ("MAX_DISTANCE_MM", "255"), ("BEACON", "1")]
+                .iter()
+                .map(|(k, v)| (k.to_string(), v.to_string()))
+                .collect();
+        if beacon {
+            d.push(("BEACON_UID".into(), "0".into()));
+        }
+        d
+    };
+    let run = |beacon: bool| {
+        let source = Source { files: vec![robots.join("bee.c")], defines: defines(beacon) };
+        let program = Program::load(&build(&source).unwrap()).unwrap();
+        let mut params = Params::default();
+        params.ir.range = 100.0;
+        params.ir.success = 1.0;
+        let arena = Arena::new(15.0, 3.3).unwrap();
+        let mut e = swarm::programs(20, &arena, None, &params, 8, 0, |_| {
+            CRobot::new(program.clone(), params.robot.loop_s, [0, 0, 1, 2, 0])
+        })
+        .unwrap();
+        let mut found = Vec::new();
+        // Six windows and a broadcast period (47 loops) for the last number
+        // to arrive.
+        for _ in 0..=6 * 800 + 60 {
+            e.step();
+            let ids = e.world.bodies.ids.clone();
+            for (k, c) in e.controllers_mut().iter_mut().enumerate() {
+                if let Some(d) = kilobee_kilobots::record::Recorded::detection(c) {
+                    found.push((ids[k], d));
+                }
+            }
+        }
+        found
+    };
+    let with_beacon = run(true);
+    assert!(with_beacon.iter().all(|(id, _)| *id != 0), "the beacon reports no detections");
+    assert!(with_beacon.iter().all(|(_, d)| d.detected == 18), "{:?}", &with_beacon[..3]);
+    for id in 1..20u32 {
+        let windows: Vec<u64> = with_beacon.iter().filter(|(r, _)| *r == id).map(|(_, d)| d.window).collect();
+        assert_eq!(windows, [0, 1, 2, 3, 4, 5], "robot {id}");
+    }
+    // Without a beacon no window ever ends.
+    assert!(run(false).is_empty());
+}

@@ -618,5 +618,19 @@ fn a_c_program_that_does_not_compile_is_bad_input_and_writes_nothing() {
     let o = kilobee(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(std::fs::read_to_string(out.join("scenario.toml")).unwrap().contains("walk.c"));
+    // The shipped scenario running the shipped bee.c.
+    let c = dir.join("c");
+    let o = kilobee(&[
+        "run",
+        scenarios().join("kilobots-c.toml").to_str().unwrap(),
+        "--replicates",
+        "1",
+        "--out",
+        c.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(c.join("summary.json")).unwrap()).unwrap();
+    assert!(summary["detected"]["count"].as_u64().unwrap() > 100, "{summary}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
