@@ -247,17 +247,19 @@ static void loop(void) {
 #ifdef BEACON
     uint32_t w = mydata->heard_window;
 #else
+    /* Windows change only with the clock: nothing to do between ticks. */
+    if (kilo_ticks == mydata->last_tick) return;
     uint32_t w = WINDOW_OF(kilo_ticks);
 #endif
     if (w > mydata->window) {
         mydata->window = w;
         end_of_window();
+        show();
     }
     if (kilo_ticks != mydata->last_tick) {
         mydata->last_tick = kilo_ticks;
         if (mydata->site) walk_tick();
     }
-    show();
 }
 
 int main(void) {
