@@ -291,3 +291,23 @@ fn bees_follow_the_beacon_and_leave_it_out_of_their_counts() {
     // Without a beacon no window ever ends.
     assert!(run(false).is_empty());
 }
+
+#[test]
+fn every_shipped_program_builds_and_loads_in_the_emulator() {
+    let robots = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots");
+    let mut names = Vec::new();
+    for entry in std::fs::read_dir(&robots).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|x| x == "c") {
+            let program = load(path.clone()).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            // Every robot of a small swarm runs setup and a window of loops.
+            let mut e = still_swarm(&program, &[[0.0, 0.0], [8.0, 0.0], [0.0, 8.0]], 1);
+            for _ in 0..800 {
+                e.step();
+            }
+            names.push(path.file_name().unwrap().to_string_lossy().into_owned());
+        }
+    }
+    names.sort();
+    assert_eq!(names, ["beacon.c", "bee.c", "botsseen.c", "walk.c"]);
+}

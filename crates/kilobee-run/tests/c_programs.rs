@@ -153,6 +153,9 @@ fn the_c_bee_and_the_rust_bee_reach_the_same_stationary_state() {
         }
         let se = c.consensus.sem.unwrap().hypot(rust.consensus.sem.unwrap());
         assert!((c.consensus.mean - rust.consensus.mean).abs() < 4.0 * se, "lambda {lambda} Q");
-        eprintln!("lambda {lambda}: C {:?} Rust {:?}", c.stationary.mean, rust.stationary.mean);
+        eprintln!(
+            "lambda {lambda}: C f {:.4?} sem {:.4?}, Rust f {:.4?} sem {:.4?}",
+            c.stationary.mean, c.stationary.sem, rust.stationary.mean, rust.stationary.sem
+        );
     }
 }
