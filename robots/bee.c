@@ -21,6 +21,7 @@
 #include <kilombo.h>
 
 #include "beacon.h"
+#include "walk.h"
 
 #ifndef LAMBDA              /* interdependence, percent */
 #define LAMBDA 60
@@ -46,16 +47,6 @@
 #ifndef MAX_HEARD           /* distinct senders remembered per window */
 #define MAX_HEARD 48
 #endif
-/* The persistent random walk, in ticks (31 per second): 3.8 s, 2.8 s, 5.8 s. */
-#ifndef STRAIGHT_MEAN_TICKS
-#define STRAIGHT_MEAN_TICKS 118
-#endif
-#ifndef SHORT_TURN_TICKS
-#define SHORT_TURN_TICKS 87
-#endif
-#ifndef LONG_TURN_TICKS
-#define LONG_TURN_TICKS 180
-#endif
 
 /* The window a tick falls in. Windows close up to one tick early, so that a
  * camera frame taken at a window's end already shows the decisions. */
@@ -66,8 +57,7 @@ typedef struct {
     uint8_t last_detected;   /* distinct robots heard in the last window */
     uint8_t windows_left;    /* of the current dance */
     uint8_t heard_count;
-    uint8_t turning;         /* walk: 0 straight, 1 left, 2 right */
-    uint16_t turn_left;      /* walk: ticks left in the turn */
+    walk_t walk;             /* while dancing */
     uint16_t heard_id[MAX_HEARD];
     uint8_t heard_state[MAX_HEARD];
     uint32_t window;         /* current window number */
@@ -78,7 +68,6 @@ typedef struct {
 
 REGISTER_USERDATA(USERDATA)
 
-static uint16_t rand16(void) { return (uint16_t)(((uint16_t)rand_soft() << 8) | rand_soft()); }
 
 /* Uniform in [0, 10000): rejection keeps it exact. */
 static uint16_t rand10000(void) {
@@ -118,30 +107,10 @@ static void show(void) {
     }
 }
 
-static void go_straight(void) {
-    mydata->turning = 0;
-    set_motors(kilo_straight_left, kilo_straight_right);
-}
-
-static void walk_tick(void) {
-    if (mydata->turning) {
-        if (--mydata->turn_left == 0) go_straight();
-    } else if (rand16() < (uint16_t)(65536UL / STRAIGHT_MEAN_TICKS)) {
-        uint8_t r = rand_soft();
-        mydata->turning = (r & 1) ? 2 : 1;
-        mydata->turn_left = (r & 2) ? LONG_TURN_TICKS : SHORT_TURN_TICKS;
-        if (mydata->turning == 1) {
-            set_motors(kilo_turn_left, 0);
-        } else {
-            set_motors(0, kilo_turn_right);
-        }
-    }
-}
-
 static void commit(uint8_t site) {
     mydata->site = site;
     mydata->windows_left = site == 1 ? DANCE_1 : DANCE_2;
-    go_straight();
+    walk_straight(&mydata->walk);
 }
 
 static void end_of_window(void) {
@@ -258,7 +227,7 @@ static void loop(void) {
     }
     if (kilo_ticks != mydata->last_tick) {
         mydata->last_tick = kilo_ticks;
-        if (mydata->site) walk_tick();
+        if (mydata->site) walk_tick(&mydata->walk);
     }
 }
 
