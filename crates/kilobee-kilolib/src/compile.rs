@@ -93,15 +93,26 @@ pub fn source_digest(source: &Source, hash: &mut Sha256) -> Result<(), KilolibEr
 /// As [`source_digest`].
 pub fn source_fingerprint(source: &Source) -> Result<String, KilolibError> {
     let mut hash = Sha256::new();
-    source_digest(source, &mut hash)?;
+    hash_source(source, &mut hash)?;
+    Ok(hex(hash))
+}
+
+/// The program's files and neighbours, then its defines.
+fn hash_source(source: &Source, hash: &mut Sha256) -> Result<(), KilolibError> {
+    source_digest(source, hash)?;
     for (k, v) in &source.defines {
         hash.update(format!("-D{k}={v}\n").as_bytes());
     }
+    Ok(())
+}
+
+/// The digest in lower-case hex.
+fn hex(hash: Sha256) -> String {
     let mut key = String::new();
     for b in hash.finalize() {
         let _ = write!(key, "{b:02x}");
     }
-    Ok(key)
+    key
 }
 
 /// Compiles `source` (or finds it in the cache) and returns the shared library.
@@ -123,14 +134,8 @@ pub fn build(source: &Source) -> Result<PathBuf, KilolibError> {
         hash.update(name.as_bytes());
         hash.update(text.as_bytes());
     }
-    source_digest(source, &mut hash)?;
-    for (k, v) in &source.defines {
-        hash.update(format!("-D{k}={v}\n").as_bytes());
-    }
-    let mut key = String::new();
-    for b in hash.finalize() {
-        let _ = write!(key, "{b:02x}");
-    }
+    hash_source(source, &mut hash)?;
+    let key = hex(hash);
     let dir = cache_dir().join(&key[..32]);
     let lib = dir.join("program.so");
     if lib.exists() {
