@@ -80,7 +80,27 @@ fn is_bad_input(e: &anyhow::Error) -> bool {
         || matches!(e.downcast_ref::<kilobee_run::RunError>(), Some(kilobee_run::RunError::Placement(_)))
 }
 
+/// Restores the default action of SIGPIPE (Rust ignores it), so that
+/// `kilobee ... | head` ends quietly when the reader goes away instead of
+/// panicking on a failed print.
+#[cfg(unix)]
+fn reset_sigpipe() {
+    unsafe extern "C" {
+        fn signal(signum: i32, handler: usize) -> usize;
+    }
+    const SIGPIPE: i32 = 13;
+    const SIG_DFL: usize = 0;
+    // SAFETY: setting a signal's disposition to its default is always sound.
+    unsafe {
+        signal(SIGPIPE, SIG_DFL);
+    }
+}
+
+#[cfg(not(unix))]
+fn reset_sigpipe() {}
+
 fn main() -> ExitCode {
+    reset_sigpipe();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(args) => run::run(args),

@@ -634,3 +634,17 @@ fn a_c_program_that_does_not_compile_is_bad_input_and_writes_nothing() {
     assert!(summary["detected"]["count"].as_u64().unwrap() > 100, "{summary}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_closed_pipe_ends_the_output_quietly() {
+    // `kilobee ... | head -1`: the reader goes away; no panic message.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_kilobee"))
+        .args(["mean-field", "phase", "--quality", "7,10", "--s-steps", "200", "--lambda-steps", "200"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
+}
