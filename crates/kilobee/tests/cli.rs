@@ -638,8 +638,9 @@ fn a_c_program_that_does_not_compile_is_bad_input_and_writes_nothing() {
 #[test]
 fn a_closed_pipe_ends_the_output_quietly() {
     // `kilobee ... | head -1`: the reader goes away; no panic message.
+    let out = scratch("pipe");
     let mut child = Command::new(env!("CARGO_BIN_EXE_kilobee"))
-        .args(["mean-field", "phase", "--quality", "7,10", "--s-steps", "200", "--lambda-steps", "200"])
+        .args(["run", scenarios().join("symmetric.toml").to_str().unwrap(), "-q", "--out", out.to_str().unwrap()])
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
         .spawn()
@@ -647,4 +648,7 @@ fn a_closed_pipe_ends_the_output_quietly() {
     drop(child.stdout.take());
     let o = child.wait_with_output().unwrap();
     assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
+    // The files were complete before the summary line.
+    assert!(out.join("summary.json").exists());
+    let _ = std::fs::remove_dir_all(&out);
 }
