@@ -29,7 +29,8 @@ use plotters::prelude::*;
 use plotters::style::FontStyle;
 use thiserror::Error;
 
-const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+/// The bundled font (DejaVu Sans), for anything else kilobee writes text on.
+pub const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 const FAMILY: &str = "sans-serif";
 
 /// Why a figure could not be made.

@@ -28,6 +28,8 @@ pub const BODIES: u64 = 3;
 pub const MEDIUM: u64 = 4;
 /// Stream of the random assignment of initial states to emulated robots.
 pub const STATES: u64 = 5;
+/// Stream of synthetic camera frames: sensor noise, LED brightness.
+pub const CAMERA: u64 = 6;
 /// Robot `i`'s own stream (its controller's random numbers) is `ROBOT + i`.
 pub const ROBOT: u64 = 1 << 32;
 

@@ -1,0 +1,132 @@
+//! Counting LEDs by colour in a frame, and whether the count is believable.
+
+use image::RgbImage;
+use serde::{Deserialize, Serialize};
+
+use crate::colour::{Class, Thresholds};
+use crate::detect::{Blob, DetectParams, Detector, Lighting};
+use crate::roi::Roi;
+
+/// Everything `kilobee count` can be told in a config file (TOML):
+///
+/// ```toml
+/// [detect]
+/// led_size = 10.0        # px across one LED's blob
+/// [colour]
+/// red_green = 75.0       # hue boundaries, degrees
+/// ```
+///
+/// Every key is optional; the defaults are those of [`DetectParams`] and
+/// [`Thresholds`].
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Config {
+    pub detect: DetectParams,
+    pub colour: Thresholds,
+}
+
+impl Config {
+    /// Reads and checks a config file's text.
+    ///
+    /// # Errors
+    ///
+    /// A TOML error (with the key) or the first value out of range.
+    pub fn from_toml(text: &str) -> Result<Config, String> {
+        let c: Config = toml::from_str(text).map_err(|e| e.message().replace('\n', " "))?;
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// # Errors
+    ///
+    /// The first value out of range, naming its key.
+    pub fn validate(&self) -> Result<(), String> {
+        self.detect.validate()?;
+        self.colour.validate()
+    }
+
+    /// The config as TOML, every key written out.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_default()
+    }
+}
+
+/// An LED found and classified.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Led {
+    pub blob: Blob,
+    pub class: Class,
+}
+
+/// The LEDs of one frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrameCount {
+    pub leds: Vec<Led>,
+    /// LEDs per class: red, green, blue, white.
+    pub counts: [u32; 4],
+    pub lighting: Lighting,
+}
+
+impl FrameCount {
+    pub fn total(&self) -> u32 {
+        self.counts.iter().sum()
+    }
+
+    /// Whether the total is `n` within `tolerance`.
+    pub fn accepted(&self, n: u32, tolerance: u32) -> bool {
+        self.total().abs_diff(n) <= tolerance
+    }
+}
+
+/// A [`Detector`] and the colour thresholds: one per thread.
+#[derive(Debug, Clone)]
+pub struct Counter {
+    detector: Detector,
+    colour: Thresholds,
+}
+
+impl Counter {
+    pub fn new(config: &Config) -> Self {
+        Counter { detector: Detector::new(config.detect), colour: config.colour }
+    }
+
+    /// The LEDs of `img` in `roi`, by class.
+    ///
+    /// # Complexity
+    ///
+    /// That of [`Detector::detect`].
+    pub fn count(&mut self, img: &RgbImage, roi: &Roi) -> FrameCount {
+        let found = self.detector.detect(img, roi);
+        let mut counts = [0u32; 4];
+        let leds: Vec<Led> = found
+            .blobs
+            .into_iter()
+            .map(|blob| {
+                let class = self.colour.class_of(&blob.colour);
+                counts[class.index()] += 1;
+                Led { blob, class }
+            })
+            .collect();
+        FrameCount { leds, counts, lighting: found.lighting }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn config_reads_partial_files_and_names_bad_keys() {
+        let c = Config::from_toml("[detect]\nled_size = 14.0\n[colour]\nwhite_saturation = 0.3\n").unwrap();
+        assert_eq!(c.detect.led_size, 14.0);
+        assert_eq!(c.detect.contrast, DetectParams::default().contrast);
+        assert_eq!(c.colour.white_saturation, 0.3);
+        assert!(Config::from_toml("[detect]\nled_sise = 1.0\n").unwrap_err().contains("led_sise"));
+        assert_eq!(
+            Config::from_toml("[colour]\nred_green = 400.0\n").unwrap_err(),
+            "colour.red_green = 400: allowed [0, 360)"
+        );
+        // What to_toml writes reads back the same.
+        assert_eq!(Config::from_toml(&c.to_toml()).unwrap(), c);
+    }
+}

@@ -1,0 +1,48 @@
+//! LED colours of Kilobots in camera frames.
+//!
+//! With real robots the swarm's state is read from video: one frame per
+//! decision window, each robot's LED counted by colour (red uncommitted,
+//! green site 1, blue site 2). This crate counts them and draws synthetic
+//! frames of emulated runs to test the counting against.
+//!
+//! - [`detect`]: LED blobs in a frame, dark room or lights on, touching
+//!   robots split at their peaks.
+//! - [`colour`]: classes and hue thresholds; [`calibrate`] proposes
+//!   thresholds from the blobs of a few frames.
+//! - [`count`]: blobs classified and counted, with the [`count::Config`] a
+//!   TOML file gives.
+//! - [`roi`]: the arena circle, found or given.
+//! - [`overlay`]: copies of frames with every detection circled, to check by eye.
+//! - [`render`] and [`trajectory`]: synthetic frames from a recorded run.
+//!
+//! # Example
+//!
+//! ```
+//! use kilobee_video::colour::Class;
+//! use kilobee_video::count::{Config, Counter};
+//! use kilobee_video::render::{RenderParams, Robot, Scene, render};
+//! use kilobee_video::roi::Roi;
+//!
+//! let robots: Vec<Robot> = (0..6)
+//!     .map(|i| Robot {
+//!         id: i,
+//!         x: -10.0 + 4.0 * i as f64,
+//!         y: 0.0,
+//!         heading: 0.0,
+//!         led: Some([Class::Red, Class::Green, Class::Blue][i as usize % 3]),
+//!     })
+//!     .collect();
+//! let scene = Scene { arena_radius: 20.0, bot_diameter: 3.3, robots: &robots };
+//! let frame = render(&scene, &RenderParams { width: 640, height: 360, ..Default::default() }, 7, 0);
+//! let count = Counter::new(&Config::default()).count(&frame, &Roi::Full);
+//! assert_eq!(count.counts, [2, 2, 2, 0]);
+//! ```
+
+pub mod calibrate;
+pub mod colour;
+pub mod count;
+pub mod detect;
+pub mod overlay;
+pub mod render;
+pub mod roi;
+pub mod trajectory;
