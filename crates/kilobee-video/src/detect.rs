@@ -59,10 +59,11 @@ pub struct DetectParams {
     /// 8-12 px). Larger values merge close LEDs; smaller ones split glows.
     pub led_size: f64,
     /// A dark-room pixel belongs to a blob this far above the background
-    /// (0-255). Default 30; lower finds dim LEDs and more noise.
+    /// (0-255). Default 18; lower finds dimmer LEDs and more noise.
     pub contrast: f64,
     /// A dark-room blob counts when its peak is this far above the
-    /// background. Default 60 (the study's LEDs peak at 85-255 over about 8).
+    /// background. Default 30: the study's LEDs peak at 85-255 over about 8,
+    /// kilocounter's sample frames hold dim ones at 48-66.
     pub peak: f64,
     /// A lit-room pixel belongs to a blob at this chroma (0-255). Default 60.
     pub chroma: f64,
@@ -85,8 +86,8 @@ impl Default for DetectParams {
     fn default() -> Self {
         DetectParams {
             led_size: 10.0,
-            contrast: 30.0,
-            peak: 60.0,
+            contrast: 18.0,
+            peak: 30.0,
             chroma: 60.0,
             min_area: 0.2,
             max_area: 16.0,
@@ -478,10 +479,10 @@ mod tests {
     #[test]
     fn faint_and_tiny_spots_are_not_leds() {
         let mut img = frame(100, 60, &[(30.0, 30.0, [1.0, 0.1, 0.1])], 2.5);
-        // A faint reflection (peak about 40 over the floor) and a 2-pixel speck.
+        // A faint reflection (peak about 25 over the floor) and a 2-pixel speck.
         for (x, y, p) in img.enumerate_pixels_mut() {
             let d2 = (x as f64 - 70.0).powi(2) + (y as f64 - 30.0).powi(2);
-            p.0[0] = p.0[0].saturating_add((40.0 * (-d2 / 18.0).exp()) as u8);
+            p.0[0] = p.0[0].saturating_add((25.0 * (-d2 / 18.0).exp()) as u8);
         }
         img.put_pixel(50, 10, Rgb([255, 255, 255]));
         img.put_pixel(51, 10, Rgb([255, 255, 255]));
@@ -525,7 +526,7 @@ mod tests {
         let p = DetectParams { led_size: 0.5, ..Default::default() };
         assert_eq!(p.validate().unwrap_err(), "detect.led_size = 0.5: allowed [1, 200] pixels");
         let p = DetectParams { peak: 10.0, ..Default::default() };
-        assert_eq!(p.validate().unwrap_err(), "detect.peak = 10: allowed [detect.contrast = 30, 255]");
+        assert_eq!(p.validate().unwrap_err(), "detect.peak = 10: allowed [detect.contrast = 18, 255]");
         assert!(DetectParams::default().validate().is_ok());
     }
 }

@@ -14,6 +14,7 @@
 //! - [`roi`]: the arena circle, found or given.
 //! - [`overlay`]: copies of frames with every detection circled, to check by eye.
 //! - [`render`] and [`trajectory`]: synthetic frames from a recorded run.
+//! - [`frames`]: PNG and JPEG files, and video through ffmpeg.
 //!
 //! # Example
 //!
@@ -42,6 +43,7 @@ pub mod calibrate;
 pub mod colour;
 pub mod count;
 pub mod detect;
+pub mod frames;
 pub mod overlay;
 pub mod render;
 pub mod roi;

@@ -231,7 +231,7 @@ pub fn render(scene: &Scene, p: &RenderParams, seed: u64, frame: u64) -> RgbImag
             };
             glow(cx, cy, sigma2, peak);
             if p.reflections {
-                glow(cx + 1.3 * p.led_size, cy + 0.8 * p.led_size, 2.0 * sigma2, 0.12 * peak);
+                glow(cx + 1.3 * p.led_size, cy + 0.8 * p.led_size, 2.0 * sigma2, 0.04 * peak);
             }
         }
     }
@@ -257,18 +257,6 @@ pub fn render(scene: &Scene, p: &RenderParams, seed: u64, frame: u64) -> RgbImag
         }
     }
     img
-}
-
-/// `img` as a JPEG of the given quality (1-100).
-///
-/// # Errors
-///
-/// The encoder's error (it fails only on an invalid image).
-pub fn jpeg(img: &RgbImage, quality: u8) -> Result<Vec<u8>, image::ImageError> {
-    let mut bytes = Vec::new();
-    let enc = image::codecs::jpeg::JpegEncoder::new_with_quality(&mut bytes, quality.clamp(1, 100));
-    img.write_with_encoder(enc)?;
-    Ok(bytes)
 }
 
 #[cfg(test)]

@@ -3,9 +3,11 @@
 //! shows progress.
 
 mod analyse;
+mod count;
 mod mean_field;
 mod percolation;
 mod plot;
+mod render;
 mod reproduce;
 mod run;
 mod sweep;
@@ -37,6 +39,10 @@ enum Command {
     Merge(sweep::MergeArgs),
     /// Stationary statistics, P(f_j), JSD and outcomes of a time series (simulated or real robots).
     Analyse(analyse::AnalyseArgs),
+    /// LEDs by colour in experiment frames or video: counts.csv for `kilobee analyse`, overlays to check.
+    Count(count::CountArgs),
+    /// Synthetic camera frames of a kilobots run recorded with a trajectory (ground truth for count).
+    Render(render::RenderArgs),
     /// A figure (SVG and PNG) of a sweep's points.csv: quantities against a swept axis.
     Plot(plot::PlotArgs),
     /// Every analysis of the study (SPEC section 7): data, figures and DIR/index.html.
@@ -109,6 +115,8 @@ fn main() -> ExitCode {
         Command::Sweep(args) => sweep::sweep(args),
         Command::Merge(args) => sweep::merge_shards(args),
         Command::Analyse(args) => analyse::run(args),
+        Command::Count(args) => count::run(args),
+        Command::Render(args) => render::run(args),
         Command::Plot(args) => plot::run(args),
         Command::Reproduce(args) => reproduce::run(args),
     };
