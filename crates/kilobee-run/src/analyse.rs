@@ -6,7 +6,9 @@
 //! - `replicate,step,f_0,..,f_k` (kilobee's output);
 //! - `window,f_0,..,f_k` (fractions per window, one experiment);
 //! - `window,red,green,blue` (LED counts per window: uncommitted, site 1,
-//!   site 2), divided by N (`n`, or the row's total when N is not given).
+//!   site 2), divided by N (`n`, or the row's total when N is not given);
+//! - `window,frame,red,green,blue,white,total,accepted` (`kilobee count`'s
+//!   counts.csv): the same, leaving out frames with `accepted = false`.
 
 use std::collections::BTreeMap;
 
@@ -31,6 +33,8 @@ pub struct Series {
     pub replicates: Vec<Vec<Vec<f64>>>,
     /// Agents per replicate when known (counts, or `n` given).
     pub n: Option<u64>,
+    /// Rows left out: frames `kilobee count` rejected.
+    pub left_out: usize,
 }
 
 /// Reads a series; `n` is the number of robots (needed only to divide counts
@@ -47,6 +51,7 @@ pub fn read_series(text: &str, file: &str, n: Option<u64>) -> Result<Series, Ana
         Kilobee,
         Fractions,
         Leds,
+        Counts,
     }
     let kind = if cols.len() >= 3 && cols[0] == "replicate" && cols[1] == "step" && cols[2] == "f_0" {
         Kind::Kilobee
@@ -54,19 +59,25 @@ pub fn read_series(text: &str, file: &str, n: Option<u64>) -> Result<Series, Ana
         Kind::Fractions
     } else if cols == ["window", "red", "green", "blue"] {
         Kind::Leds
+    } else if cols == COUNTS_COLUMNS {
+        Kind::Counts
     } else {
         return Err(AnalyseError::Format {
             file: file.into(),
             message: format!(
-                "header `{header}`: allowed replicate,step,f_0,.. or window,f_0,.. or window,red,green,blue"
+                "header `{header}`: allowed replicate,step,f_0,.. or window,f_0,.. or window,red,green,blue or {}",
+                COUNTS_COLUMNS.join(",")
             ),
         });
     };
     let states = match kind {
         Kind::Kilobee => cols.len() - 2,
         Kind::Fractions => cols.len() - 1,
-        Kind::Leds => 3,
+        Kind::Leds | Kind::Counts => 3,
     };
+    if let Kind::Counts = kind {
+        return read_counts(text, file, n);
+    }
     if states < 2 {
         return Err(AnalyseError::Format {
             file: file.into(),
@@ -84,7 +95,7 @@ pub fn read_series(text: &str, file: &str, n: Option<u64>) -> Result<Series, Ana
             return Err(row(format!("{} fields: allowed {} as in the header", fields.len(), cols.len())));
         }
         let (rep, f) = match kind {
-            Kind::Kilobee => (fields[0] as u64, fields[2..].to_vec()),
+            Kind::Kilobee | Kind::Counts => (fields[0] as u64, fields[2..].to_vec()),
             Kind::Fractions => (0, fields[1..].to_vec()),
             Kind::Leds => {
                 let total = n.map_or(fields[1] + fields[2] + fields[3], |n| n as f64);
@@ -102,7 +113,54 @@ pub fn read_series(text: &str, file: &str, n: Option<u64>) -> Result<Series, Ana
     if by_rep.is_empty() {
         return Err(AnalyseError::Format { file: file.into(), message: "no data rows".into() });
     }
-    Ok(Series { replicates: by_rep.into_values().collect(), n })
+    Ok(Series { replicates: by_rep.into_values().collect(), n, left_out: 0 })
+}
+
+/// The columns of `kilobee count`'s counts.csv.
+pub const COUNTS_COLUMNS: [&str; 8] = ["window", "frame", "red", "green", "blue", "white", "total", "accepted"];
+
+/// counts.csv: red, green and blue per accepted frame, divided by N (or
+/// their sum); the frame name may be quoted.
+fn read_counts(text: &str, file: &str, n: Option<u64>) -> Result<Series, AnalyseError> {
+    let mut reader = csv::ReaderBuilder::new().has_headers(true).from_reader(text.as_bytes());
+    let (mut rows, mut left_out) = (Vec::new(), 0usize);
+    for (i, record) in reader.records().enumerate() {
+        let line = i + 2;
+        let row = |message: String| AnalyseError::Row { file: file.into(), line, message };
+        let r = record.map_err(|e| row(e.to_string()))?;
+        if r.len() != COUNTS_COLUMNS.len() {
+            return Err(row(format!("{} fields: allowed {} as in the header", r.len(), COUNTS_COLUMNS.len())));
+        }
+        let count = |k: usize| {
+            r[k].trim()
+                .parse::<u64>()
+                .map_err(|_| row(format!("{} `{}` is not a whole number", COUNTS_COLUMNS[k], &r[k])))
+        };
+        match r[7].trim() {
+            "true" => {}
+            "false" => {
+                left_out += 1;
+                continue;
+            }
+            other => return Err(row(format!("accepted `{other}`: allowed true or false"))),
+        }
+        let c = [count(2)?, count(3)?, count(4)?];
+        let total = n.unwrap_or(c.iter().sum());
+        if total == 0 {
+            return Err(row("no robots counted and no N given".into()));
+        }
+        let f: Vec<f64> = c.iter().map(|&x| x as f64 / total as f64).collect();
+        if f.iter().any(|x| *x > 1.0) {
+            return Err(row(format!("counts {c:?}: allowed at most N = {total} robots")));
+        }
+        rows.push(f);
+    }
+    if rows.is_empty() {
+        let why =
+            if left_out > 0 { format!("no accepted frames ({left_out} rejected)") } else { "no data rows".into() };
+        return Err(AnalyseError::Format { file: file.into(), message: why });
+    }
+    Ok(Series { replicates: vec![rows], n, left_out })
 }
 
 /// The analysis of a series.
@@ -111,6 +169,8 @@ pub struct Analysis {
     pub replicates: usize,
     pub samples: u64,
     pub transient: usize,
+    /// Frames left out because `kilobee count` rejected them.
+    pub left_out: usize,
     pub stationary: crate::run::Spread<Vec<f64>>,
     pub consensus: crate::run::Spread<f64>,
     pub outcomes: BTreeMap<String, f64>,
@@ -150,6 +210,7 @@ pub fn analyse(series: &Series, transient: usize, best: usize, bins: usize) -> A
         replicates: series.replicates.len(),
         samples: stats.samples(),
         transient,
+        left_out: series.left_out,
         stationary: crate::run::Spread { mean: stats.mean(), std: stats.std(), sem: stats.sem() },
         consensus: crate::run::Spread {
             mean: stats.consensus.mean,
@@ -195,6 +256,28 @@ mod tests {
         // Without N the row total is used.
         let s = read_series("window,red,green,blue\n0,5,15,10\n", "r.csv", None).unwrap();
         assert_eq!(s.replicates[0][0][0], 5.0 / 30.0);
+    }
+
+    #[test]
+    fn counted_frames_leave_out_the_rejected() {
+        let text = "window,frame,red,green,blue,white,total,accepted\n0,a.jpg,5,15,15,0,35,true\n1,\"b,1.jpg\",5,15,14,0,34,false\n2,c.jpg,7,10,18,0,35,true\n";
+        let s = read_series(text, "counts.csv", Some(35)).unwrap();
+        assert_eq!(
+            s.replicates,
+            vec![vec![vec![5.0 / 35.0, 15.0 / 35.0, 15.0 / 35.0], vec![0.2, 10.0 / 35.0, 18.0 / 35.0]]]
+        );
+        assert_eq!(s.left_out, 1);
+        assert_eq!(analyse(&s, 0, 2, 10).left_out, 1);
+        let none = "window,frame,red,green,blue,white,total,accepted\n0,a.jpg,5,15,14,0,34,false\n";
+        assert_eq!(
+            read_series(none, "c.csv", Some(35)).unwrap_err().to_string(),
+            "c.csv: no accepted frames (1 rejected)"
+        );
+        let bad = "window,frame,red,green,blue,white,total,accepted\n0,a.jpg,5,15,15,0,35,yes\n";
+        assert_eq!(
+            read_series(bad, "c.csv", Some(35)).unwrap_err().to_string(),
+            "c.csv:2: accepted `yes`: allowed true or false"
+        );
     }
 
     #[test]

@@ -240,7 +240,7 @@ pub(crate) fn simulate(scenario: &Scenario, detections: bool) -> Result<Sim, Rep
         }
         series.push(rep.series);
     }
-    let series = TimeSeries { replicates: series, n: Some(scenario.swarm.n()) };
+    let series = TimeSeries { replicates: series, n: Some(scenario.swarm.n()), left_out: 0 };
     let analysis = analyse(&series, scenario.transient as usize, scenario.model.best_site(), 20);
     Ok(Sim { scenario: scenario.clone(), series, analysis, detections: found })
 }

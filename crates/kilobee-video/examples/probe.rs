@@ -7,6 +7,16 @@ fn main() {
     for l in &c.leds {
         let b = &l.blob;
         let px = img.get_pixel(b.x as u32, b.y as u32).0;
-        println!("{:7.1} {:7.1} area {:4} peak {:3} hue {:6.1} sat {:.2} centre {:?} {}", b.x, b.y, b.area, b.peak, b.colour.hue(), b.colour.saturation(), px, l.class.name());
+        println!(
+            "{:7.1} {:7.1} area {:4} peak {:3} hue {:6.1} sat {:.2} centre {:?} {}",
+            b.x,
+            b.y,
+            b.area,
+            b.peak,
+            b.colour.hue(),
+            b.colour.saturation(),
+            px,
+            l.class.name()
+        );
     }
 }

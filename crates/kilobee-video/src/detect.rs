@@ -15,10 +15,12 @@
 //!    pixels are taken brightest first (3x3 mean), and one becomes a new peak
 //!    when it is at least `separation` LED sizes from every peak and the
 //!    brightness along the line to the nearest peak dips below `split` times
-//!    its own. Each pixel then joins its nearest peak.
+//!    its own and, in the dark, by at least `peak` (so a faint reflection
+//!    on a glow's flank is not a second LED). Each pixel then joins its
+//!    nearest peak.
 //! 4. **Filters.** A blob counts when its area lies within
 //!    `[min_area, max_area]` LED discs and, in the dark, its peak is `peak`
-//!    above the background: JPEG speckle, faint reflections of LEDs on the
+//!    above the brightest background of the 3x3 blocks around it: JPEG speckle, faint reflections of LEDs on the
 //!    floor and small specular highlights fall out here.
 
 use image::RgbImage;
@@ -252,9 +254,16 @@ impl Detector {
             if (comp.len() as f64) < min_area {
                 continue;
             }
-            for blob in split(&comp, px, w, h, &p) {
-                let bg = self.background
-                    [((blob.y as u32 / BLOCK).min(bh - 1) * bw + (blob.x as u32 / BLOCK).min(bw - 1)) as usize];
+            for blob in split(&comp, px, w, h, &p, if lighting == Lighting::Dark { p.peak } else { 0.0 }) {
+                // The brightest background of the 3x3 blocks around: at the
+                // arena's edge a block half in the dark room reads too low.
+                let (bx, by) = ((blob.x as u32 / BLOCK).min(bw - 1), (blob.y as u32 / BLOCK).min(bh - 1));
+                let mut bg = 0u8;
+                for yy in by.saturating_sub(1)..=(by + 1).min(bh - 1) {
+                    for xx in bx.saturating_sub(1)..=(bx + 1).min(bw - 1) {
+                        bg = bg.max(self.background[(yy * bw + xx) as usize]);
+                    }
+                }
                 let bright = lighting == Lighting::Lit || blob.peak as f64 >= bg as f64 + p.peak;
                 let area = blob.area as f64;
                 if bright && area >= min_area && area <= max_area {
@@ -365,7 +374,7 @@ fn smooth(px: &[u8], w: u32, h: u32, x: u32, y: u32) -> f64 {
 }
 
 /// Splits one component at its peaks into blobs.
-fn split(comp: &[u32], px: &[u8], w: u32, h: u32, p: &DetectParams) -> Vec<Blob> {
+fn split(comp: &[u32], px: &[u8], w: u32, h: u32, p: &DetectParams, prominence: f64) -> Vec<Blob> {
     let level: Vec<f64> = comp.iter().map(|&i| smooth(px, w, h, i % w, i / w)).collect();
     let mut order: Vec<usize> = (0..comp.len()).collect();
     // Brightest first; ties by pixel index, so the result is deterministic.
@@ -394,7 +403,7 @@ fn split(comp: &[u32], px: &[u8], w: u32, h: u32, p: &DetectParams) -> Vec<Blob>
                 smooth(px, w, h, (x + t * (qx - x)).round() as u32, (y + t * (qy - y)).round() as u32)
             })
             .fold(f64::INFINITY, f64::min);
-        if dip < p.split * level[k] {
+        if dip < p.split * level[k] && level[k] - dip >= prominence {
             peaks.push((x, y));
         }
     }

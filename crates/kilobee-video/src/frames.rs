@@ -83,9 +83,14 @@ pub fn ffmpeg_available() -> Result<(), FrameError> {
 }
 
 fn run_ffmpeg(args: &[&str], path: &Path) -> Result<(), FrameError> {
-    let out = Command::new("ffmpeg").args(["-nostdin", "-loglevel", "error", "-y"]).args(args).output().map_err(|e| {
-        if e.kind() == std::io::ErrorKind::NotFound { FrameError::NoFfmpeg } else { FrameError::Io { path: "ffmpeg".into(), source: e } }
-    })?;
+    let out =
+        Command::new("ffmpeg").args(["-nostdin", "-loglevel", "error", "-y"]).args(args).output().map_err(|e| {
+            if e.kind() == std::io::ErrorKind::NotFound {
+                FrameError::NoFfmpeg
+            } else {
+                FrameError::Io { path: "ffmpeg".into(), source: e }
+            }
+        })?;
     if out.status.success() {
         Ok(())
     } else {

@@ -123,6 +123,13 @@ impl RenderParams {
     }
 }
 
+/// Where robot `r`'s LED is drawn, pixels: a little forward of its centre.
+pub fn led_pixel(scene: &Scene, p: &RenderParams, r: &Robot) -> (f64, f64) {
+    let s = p.px_per_cm(scene.arena_radius);
+    let f = 0.12 * scene.bot_diameter;
+    (0.5 * p.width as f64 + (r.x + f * r.heading.cos()) * s, 0.5 * p.height as f64 - (r.y + f * r.heading.sin()) * s)
+}
+
 /// Linear light of each LED colour per channel.
 fn led_rgb(c: Class) -> [f32; 3] {
     match c {
@@ -231,7 +238,9 @@ pub fn render(scene: &Scene, p: &RenderParams, seed: u64, frame: u64) -> RgbImag
             };
             glow(cx, cy, sigma2, peak);
             if p.reflections {
-                glow(cx + 1.3 * p.led_size, cy + 0.8 * p.led_size, 2.0 * sigma2, 0.04 * peak);
+                // About 13 grey levels at most, as the faint reflections in
+                // kilocounter's sample frames (10-15 above the floor).
+                glow(cx + 1.3 * p.led_size, cy + 0.8 * p.led_size, 2.0 * sigma2, 0.025 * peak);
             }
         }
     }

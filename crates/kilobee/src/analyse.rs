@@ -12,8 +12,8 @@ use crate::bad;
 
 #[derive(Debug, Args)]
 pub struct AnalyseArgs {
-    /// A time series: kilobee's timeseries.csv, `window,f_0,..`, or real robots'
-    /// LED counts `window,red,green,blue`.
+    /// A time series: kilobee's timeseries.csv, `window,f_0,..`, real robots'
+    /// LED counts `window,red,green,blue`, or `kilobee count`'s counts.csv.
     file: PathBuf,
     /// Robots per experiment: divides LED counts and gives exact histogram bins k/N.
     #[arg(long)]
@@ -39,6 +39,10 @@ pub fn run(args: AnalyseArgs) -> Result<()> {
         return Err(bad("--n and --bins: allowed integers >= 1"));
     }
     let series = read_series(&text, &file, args.n).map_err(|e| bad(e.to_string()))?;
+    if series.left_out > 0 {
+        let s = if series.left_out == 1 { "" } else { "s" };
+        eprintln!("note: left out {} rejected frame{s} (accepted = false)", series.left_out);
+    }
     let k = series.replicates[0][0].len() - 1;
     if !(1..=k.max(1)).contains(&args.best) {
         return Err(bad(format!("--best = {}: allowed a site in [1, {k}]", args.best)));

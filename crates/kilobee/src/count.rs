@@ -86,7 +86,8 @@ struct Summary<'a> {
 pub fn run(args: CountArgs) -> Result<()> {
     let config = match &args.config {
         Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| bad(format!("cannot read config {}: {e}", p.display())))?;
+            let text =
+                std::fs::read_to_string(p).map_err(|e| bad(format!("cannot read config {}: {e}", p.display())))?;
             Config::from_toml(&text).map_err(|e| bad(format!("{}: {e}", p.display())))?
         }
         None => Config::default(),
@@ -104,14 +105,22 @@ pub fn run(args: CountArgs) -> Result<()> {
         (Some(_), false) => return Err(bad("give frames or --video, not both")),
         (None, true) => return Err(bad("no frames: give FRAME... (PNG or JPEG) or --video FILE --every K")),
         (None, false) => {
-            let names = args.frames.iter().map(|p| p.file_name().map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into_owned())).collect();
+            let names = args
+                .frames
+                .iter()
+                .map(|p| p.file_name().map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into_owned()))
+                .collect();
             (args.frames.clone(), names)
         }
         (Some(video), true) => {
             let every = match args.every {
                 Some(k) if k >= 1 => k,
                 Some(k) => return Err(bad(format!("--every = {k}: allowed an integer >= 1"))),
-                None => return Err(bad("--video needs --every K (frames per window; 206 for 800 loops of 10.3 ms at 25 frames/s)")),
+                None => {
+                    return Err(bad(
+                        "--video needs --every K (frames per window; 206 for 800 loops of 10.3 ms at 25 frames/s)",
+                    ));
+                }
             };
             if !(args.start.is_finite() && args.start >= 0.0) {
                 return Err(bad(format!("--start = {}: allowed seconds >= 0", args.start)));
@@ -183,7 +192,8 @@ pub fn run(args: CountArgs) -> Result<()> {
     }
     csv.flush()?;
     drop(csv);
-    let overlays: Vec<(usize, &Vec<u8>)> = counted.iter().enumerate().filter_map(|(w, (_, o))| o.as_ref().map(|o| (w, o))).collect();
+    let overlays: Vec<(usize, &Vec<u8>)> =
+        counted.iter().enumerate().filter_map(|(w, (_, o))| o.as_ref().map(|o| (w, o))).collect();
     if !overlays.is_empty() {
         std::fs::create_dir_all(out.path().join("overlays")).context("creating overlays/")?;
         for (w, bytes) in overlays {
@@ -202,7 +212,13 @@ pub fn run(args: CountArgs) -> Result<()> {
         rejected_windows,
         mean_counts: sums.map(|s| if accepted > 0 { s as f64 / accepted as f64 } else { 0.0 }),
         roi,
-        lighting: if lit == 0 { "dark" } else if lit == frames { "lit" } else { "mixed" },
+        lighting: if lit == 0 {
+            "dark"
+        } else if lit == frames {
+            "lit"
+        } else {
+            "mixed"
+        },
         config: &config,
         seconds,
         frames_per_second: frames as f64 / seconds.max(1e-9),
@@ -261,7 +277,11 @@ struct TempDir(PathBuf);
 
 impl TempDir {
     fn new(beside: &Path) -> Result<TempDir> {
-        let parent = if beside.exists() { beside.to_path_buf() } else { beside.parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf) };
+        let parent = if beside.exists() {
+            beside.to_path_buf()
+        } else {
+            beside.parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf)
+        };
         let parent = if parent.as_os_str().is_empty() { PathBuf::from(".") } else { parent };
         let dir = parent.join(format!(".kilobee-frames-{}", std::process::id()));
         std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;

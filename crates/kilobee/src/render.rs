@@ -120,7 +120,10 @@ pub fn run(args: RenderArgs) -> Result<()> {
     }
     let every = args.every.unwrap_or(run.window);
     if every == 0 || every % run.trajectory_every != 0 {
-        return Err(bad(format!("--every = {every}: allowed a multiple of the run's record.trajectory_every = {}", run.trajectory_every)));
+        return Err(bad(format!(
+            "--every = {every}: allowed a multiple of the run's record.trajectory_every = {}",
+            run.trajectory_every
+        )));
     }
     let params = RenderParams {
         width: args.width,
