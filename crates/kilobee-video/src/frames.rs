@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use image::RgbImage;
+pub use image::{Rgb, RgbImage};
 use thiserror::Error;
 
 /// Why frames could not be read or written.

@@ -46,7 +46,13 @@ fn emulate(n: u64, radius: f64, windows: u64, seed: u64) -> (Vec<Vec<Robot>>, Ve
     record(&mut e, &plan, &mut seen).unwrap();
     let mut frames: Vec<Vec<Robot>> = vec![Vec::new(); windows as usize + 1];
     for p in &seen.poses {
-        frames[(p.loop_index / window) as usize].push(Robot { id: p.robot, x: p.x, y: p.y, heading: p.heading, led: class(p.led) });
+        frames[(p.loop_index / window) as usize].push(Robot {
+            id: p.robot,
+            x: p.x,
+            y: p.y,
+            heading: p.heading,
+            led: class(p.led),
+        });
     }
     (frames, seen.windows)
 }
@@ -62,17 +68,33 @@ struct Tally {
 
 impl Tally {
     fn print(&self, what: &str) {
-        println!("{what}: {} of {} frames exact ({:.2}%), worst frame off by {}", self.exact, self.frames, 100.0 * self.exact as f64 / self.frames as f64, self.worst);
+        println!(
+            "{what}: {} of {} frames exact ({:.2}%), worst frame off by {}",
+            self.exact,
+            self.frames,
+            100.0 * self.exact as f64 / self.frames as f64,
+            self.worst
+        );
         println!("  true \\ counted   red  green   blue  white  missed");
         for (i, name) in ["red", "green", "blue", "white", "spurious"].iter().enumerate() {
-            println!("  {name:<15} {:>5} {:>6} {:>6} {:>6} {:>7}", self.confusion[i][0], self.confusion[i][1], self.confusion[i][2], self.confusion[i][3], self.confusion[i][4]);
+            println!(
+                "  {name:<15} {:>5} {:>6} {:>6} {:>6} {:>7}",
+                self.confusion[i][0],
+                self.confusion[i][1],
+                self.confusion[i][2],
+                self.confusion[i][3],
+                self.confusion[i][4]
+            );
         }
     }
 }
 
 /// Renders, compresses, counts and compares every frame.
 fn count_frames(frames: &[Vec<Robot>], radius: f64, p: &RenderParams, quality: u8, seed: u64) -> Tally {
-    let config = Config { detect: kilobee_video::detect::DetectParams { led_size: p.led_size, ..Default::default() }, ..Default::default() };
+    let config = Config {
+        detect: kilobee_video::detect::DetectParams { led_size: p.led_size, ..Default::default() },
+        ..Default::default()
+    };
     let first = render(&Scene { arena_radius: radius, bot_diameter: 3.3, robots: &frames[0] }, p, seed, 0);
     let roi = Roi::detect(&frames::decode(&frames::jpeg(&first, quality).unwrap()).unwrap());
     let per: Vec<(bool, u32, [[u64; 5]; 5])> = frames
