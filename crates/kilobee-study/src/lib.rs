@@ -14,8 +14,8 @@
 //!
 //! One file per group of analyses: `dynamics` (1, 2), `levels` (3 and the
 //! JSD and outcome parts of 8), `networks` (4 and the network parts of 8),
-//! `space` (5, 6, 7), `initial` (the initial-condition part of 8); `out`
-//! writes the files and the index.
+//! `space` (5, 6, 7), `initial` (the initial-condition part of 8), `video`
+//! (9: LEDs counted in rendered frames); `out` writes the files and the index.
 //!
 //! # Example
 //!
@@ -48,6 +48,7 @@ mod levels;
 mod networks;
 mod out;
 mod space;
+mod video;
 
 pub(crate) use out::{Cell, Out, Rows};
 
@@ -376,6 +377,9 @@ pub fn reproduce(dir: &Path, study: Study, progress: &dyn Fn(&str)) -> Result<Re
         networks::scaling_and_degrees(out, study, &thresholds)?;
         levels::divergence_and_outcomes(out, runs.as_ref().expect("run in section 3"))?;
         initial::initial_conditions(out, study)
+    })?;
+    step(&mut out, 9, "LEDs counted in rendered camera frames against the emulator", &mut |out| {
+        video::counting(out, study)
     })?;
     let total = start.elapsed().as_secs_f64();
     out.sections.sort_by_key(|s| s.number);

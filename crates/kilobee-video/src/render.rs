@@ -170,10 +170,18 @@ pub fn render(scene: &Scene, p: &RenderParams, seed: u64, frame: u64) -> RgbImag
 
     let mut buf = vec![0f32; 3 * w * h];
     let ar = scene.arena_radius * s;
+    // The edge's blur matters only within a few pixels of the circle.
+    let (inner2, outer2) = ((ar - 6.0 * edge).max(0.0).powi(2), (ar + 6.0 * edge).powi(2));
     for y in 0..h {
         for x in 0..w {
-            let d = ((x as f64 + 0.5 - ox).powi(2) + (y as f64 + 0.5 - oy).powi(2)).sqrt();
-            let c = cover(d, ar);
+            let d2 = (x as f64 + 0.5 - ox).powi(2) + (y as f64 + 0.5 - oy).powi(2);
+            let c = if d2 <= inner2 {
+                1.0
+            } else if d2 >= outer2 {
+                0.0
+            } else {
+                cover(d2.sqrt(), ar)
+            };
             let i = 3 * (y * w + x);
             for k in 0..3 {
                 buf[i + k] = room[k] + c * (floor[k] - room[k]);

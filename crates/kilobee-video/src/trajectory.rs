@@ -30,7 +30,12 @@ pub struct Frame {
 /// The header kilobee writes.
 pub const HEADER: &str = "replicate,loop,robot,x,y,heading,led";
 
-fn led(name: &str) -> Result<Option<Class>, String> {
+/// The class of an LED as kilobee names it (`off` is `None`).
+///
+/// # Errors
+///
+/// A name other than off, red, green, blue, white.
+pub fn led(name: &str) -> Result<Option<Class>, String> {
     match name {
         "off" => Ok(None),
         "red" => Ok(Some(Class::Red)),
