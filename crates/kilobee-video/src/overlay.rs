@@ -79,8 +79,8 @@ fn text(img: &mut RgbImage, x: f32, y: f32, size: f32, c: [u8; 3], s: &str) {
                 return;
             }
             let p = img.get_pixel_mut(px as u32, py as u32);
-            for k in 0..3 {
-                p.0[k] = (p.0[k] as f32 * (1.0 - cov) + c[k] as f32 * cov).round() as u8;
+            for (v, &ck) in p.0.iter_mut().zip(&c) {
+                *v = (*v as f32 * (1.0 - cov) + ck as f32 * cov).round() as u8;
             }
         });
     }

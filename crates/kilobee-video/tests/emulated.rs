@@ -140,10 +140,8 @@ fn count_frames(frames: &[Vec<Robot>], radius: f64, p: &RenderParams, quality: u
     for (exact, off, m) in per {
         t.exact += exact as usize;
         t.worst = t.worst.max(off);
-        for i in 0..5 {
-            for j in 0..5 {
-                t.confusion[i][j] += m[i][j];
-            }
+        for (row, m_row) in t.confusion.iter_mut().zip(&m) {
+            row.iter_mut().zip(m_row).for_each(|(a, b)| *a += b);
         }
     }
     t

@@ -255,7 +255,7 @@ fn count_all(
             |counter, (w, path)| {
                 let img = frames::read(path).map_err(|e| bad(e.to_string()))?;
                 let c = counter.count(&img, roi);
-                let o = if overlay_every > 0 && w % overlay_every == 0 {
+                let o = if overlay_every > 0 && w.is_multiple_of(overlay_every) {
                     Some(frames::png(&overlay(&img, &c, roi, config.detect.led_size, &format!("window {w}")))?)
                 } else {
                     None

@@ -119,7 +119,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
         )));
     }
     let every = args.every.unwrap_or(run.window);
-    if every == 0 || every % run.trajectory_every != 0 {
+    if every == 0 || !every.is_multiple_of(run.trajectory_every) {
         return Err(bad(format!(
             "--every = {every}: allowed a multiple of the run's record.trajectory_every = {}",
             run.trajectory_every
@@ -185,7 +185,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let mut seen = false;
     for_each_frame::<_, anyhow::Error>(reader, &file, args.replicate, |f| {
         seen = true;
-        if f.loop_index % every == 0 {
+        if f.loop_index.is_multiple_of(every) {
             batch.push(f);
             if batch.len() == 64 {
                 flush(&mut batch, &mut out, &mut truth)?;
