@@ -148,8 +148,8 @@ pub fn run(args: CountArgs) -> Result<()> {
     drop(first);
 
     if args.calibrate {
-        let counted = count_all(&paths, &config, &roi, 0, None)?;
-        let leds: Vec<_> = counted.into_iter().flat_map(|(c, _)| c.leds).collect();
+        let counted = count_all(&paths, &config, &roi, 0, None, &mut |_, _| Ok(()))?;
+        let leds: Vec<_> = counted.into_iter().flat_map(|c| c.leds).collect();
         println!("{} blobs in {} frame(s), region {roi}", leds.len(), paths.len());
         println!("{}", calibrate(&leds, &config.colour));
         return Ok(());
@@ -163,7 +163,23 @@ pub fn run(args: CountArgs) -> Result<()> {
     let mut out = OutputDir::create(out_path).with_context(|| format!("creating {}", out_path.display()))?;
     let started = Instant::now();
     let progress = (!args.quiet).then(|| std::sync::atomic::AtomicUsize::new(0));
-    let counted = count_all(&paths, &config, &roi, args.overlay_every, progress.as_ref().map(|p| (p, paths.len())))?;
+    if args.overlay_every > 0 {
+        std::fs::create_dir_all(out.path().join("overlays")).context("creating overlays/")?;
+    }
+    let mut write_overlay = |w: usize, bytes: Vec<u8>| -> Result<()> {
+        let mut f = out.file(&format!("overlays/{w:06}.png"))?;
+        f.write_all(&bytes)?;
+        f.flush()?;
+        Ok(())
+    };
+    let counted = count_all(
+        &paths,
+        &config,
+        &roi,
+        args.overlay_every,
+        progress.as_ref().map(|p| (p, paths.len())),
+        &mut write_overlay,
+    )?;
     if progress.is_some() {
         eprint!("\r\x1b[K");
     }
@@ -174,7 +190,7 @@ pub fn run(args: CountArgs) -> Result<()> {
     let mut row = Row::new();
     let (mut accepted, mut rejected_windows, mut sums) = (0usize, Vec::new(), [0u64; 4]);
     let mut lit = 0usize;
-    for (w, ((c, _), name)) in counted.iter().zip(&names).enumerate() {
+    for (w, (c, name)) in counted.iter().zip(&names).enumerate() {
         let ok = c.accepted(n, args.tolerance);
         row.int(w).text(name);
         c.counts.iter().for_each(|&k| {
@@ -192,16 +208,6 @@ pub fn run(args: CountArgs) -> Result<()> {
     }
     csv.flush()?;
     drop(csv);
-    let overlays: Vec<(usize, &Vec<u8>)> =
-        counted.iter().enumerate().filter_map(|(w, (_, o))| o.as_ref().map(|o| (w, o))).collect();
-    if !overlays.is_empty() {
-        std::fs::create_dir_all(out.path().join("overlays")).context("creating overlays/")?;
-        for (w, bytes) in overlays {
-            let mut f = out.file(&format!("overlays/{w:06}.png"))?;
-            f.write_all(bytes)?;
-            f.flush()?;
-        }
-    }
     let frames = counted.len();
     let summary = Summary {
         n: Some(n),
@@ -239,37 +245,51 @@ pub fn run(args: CountArgs) -> Result<()> {
     Ok(())
 }
 
-/// Counts every frame in parallel, in order, with an overlay (PNG bytes) of every `overlay_every`-th.
+/// Counts every frame in parallel, results in order, handing the PNG overlay
+/// of every `overlay_every`-th frame to `on_overlay` as it is made. Frames go
+/// in chunks of 64, so memory holds at most one chunk's images.
 fn count_all(
     paths: &[PathBuf],
     config: &Config,
     roi: &Roi,
     overlay_every: usize,
     progress: Option<(&std::sync::atomic::AtomicUsize, usize)>,
-) -> Result<Vec<(FrameCount, Option<Vec<u8>>)>> {
-    paths
-        .par_iter()
-        .enumerate()
-        .map_init(
-            || Counter::new(config),
-            |counter, (w, path)| {
-                let img = frames::read(path).map_err(|e| bad(e.to_string()))?;
-                let c = counter.count(&img, roi);
-                let o = if overlay_every > 0 && w.is_multiple_of(overlay_every) {
-                    Some(frames::png(&overlay(&img, &c, roi, config.detect.led_size, &format!("window {w}")))?)
-                } else {
-                    None
-                };
-                if let Some((done, total)) = progress {
-                    let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-                    if k % 16 == 0 || k == total {
-                        eprint!("\r{k}/{total} frames");
+    on_overlay: &mut dyn FnMut(usize, Vec<u8>) -> Result<()>,
+) -> Result<Vec<FrameCount>> {
+    let mut counted = Vec::with_capacity(paths.len());
+    for (c, chunk) in paths.chunks(64).enumerate() {
+        let done: Vec<(FrameCount, Option<Vec<u8>>)> = chunk
+            .par_iter()
+            .enumerate()
+            .map_init(
+                || Counter::new(config),
+                |counter, (i, path)| {
+                    let w = 64 * c + i;
+                    let img = frames::read(path).map_err(|e| bad(e.to_string()))?;
+                    let count = counter.count(&img, roi);
+                    let o = if overlay_every > 0 && w.is_multiple_of(overlay_every) {
+                        Some(frames::png(&overlay(&img, &count, roi, config.detect.led_size, &format!("window {w}")))?)
+                    } else {
+                        None
+                    };
+                    if let Some((done, total)) = progress {
+                        let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                        if k % 16 == 0 || k == total {
+                            eprint!("\r{k}/{total} frames");
+                        }
                     }
-                }
-                Ok((c, o))
-            },
-        )
-        .collect()
+                    Ok((count, o))
+                },
+            )
+            .collect::<Result<_>>()?;
+        for (i, (count, o)) in done.into_iter().enumerate() {
+            if let Some(bytes) = o {
+                on_overlay(64 * c + i, bytes)?;
+            }
+            counted.push(count);
+        }
+    }
+    Ok(counted)
 }
 
 /// A folder removed when dropped (frames extracted from a video).
