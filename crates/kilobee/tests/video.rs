@@ -108,6 +108,60 @@ fn round_trip_gives_the_runs_own_fractions() {
 }
 
 #[test]
+fn video_through_ffmpeg() {
+    // Needs ffmpeg, which the README's test command installs when missing.
+    let dir = scratch("ffmpeg-video");
+    let run = recorded_run(&dir);
+    let frames = dir.join("frames");
+    let video = dir.join("run.mp4");
+    let o =
+        kilobee(&["render", s(&run), "--out", s(&frames), "--width", "1280", "--height", "720", "--video", s(&video)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let truth: Vec<Vec<String>> = std::fs::read_to_string(frames.join("truth.csv"))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    assert_eq!(truth.len(), 31);
+    // Every fifth frame from 0.2 s on (25 frames/s: frames 5, 10, ..., 30),
+    // through H.264, counted as the frames themselves were drawn.
+    let counted = dir.join("counted");
+    let o = kilobee(&[
+        "count",
+        "--video",
+        s(&video),
+        "--every",
+        "5",
+        "--start",
+        "0.2",
+        "--n",
+        "35",
+        "--out",
+        s(&counted),
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let counts = std::fs::read_to_string(counted.join("counts.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = counts.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 6, "{counts}");
+    for (i, r) in rows.iter().enumerate() {
+        assert_eq!(r[1], (5 * i).to_string(), "frame numbers count from --start");
+        let t = &truth[5 * (i + 1)];
+        assert_eq!(&r[2..7], &t[3..8], "video frame {} (window {})", 5 * i, 5 * (i + 1));
+        assert_eq!(r[7], "true");
+    }
+    // The extracted frames are cleaned up.
+    assert!(
+        !std::fs::read_dir(&dir).unwrap().any(|e| e
+            .unwrap()
+            .file_name()
+            .to_string_lossy()
+            .starts_with(".kilobee-frames"))
+    );
+}
+
+#[test]
 fn render_needs_a_trajectory() {
     let dir = scratch("no-trajectory");
     let text =
