@@ -5,7 +5,7 @@
 //! |---|---|---|
 //! | `timeseries.csv` | `replicate,step,f_0..f_k` | always |
 //! | `detections.csv` | `replicate,window,robot,detected,site_1..site_k` | kilobots |
-//! | `trajectory.csv` | `replicate,loop,robot,x,y,heading,led` | kilobots, `record.trajectory_every > 0` |
+//! | `trajectory.csv` | `replicate,loop,robot,x,y,heading,led` | kilobots or quenched, `record.trajectory_every > 0` (quenched: `loop` is the step, heading 0, the LED the state's colour: 0 red, 1 green, 2 blue, 3 and above white) |
 //! | `contacts.csv` | `replicate,window,delta_t,i,j,distance` | kilobots, `record.contacts_delta_t` |
 //!
 //! Each replicate in flight writes into its own [`Spool`]: memory up to
@@ -205,7 +205,9 @@ pub fn write(scenario: &Scenario, sinks: &mut Sinks, progress: &(dyn Fn() + Sync
     let kilobots = scenario.level == Level::Kilobots;
     let wants = Wants {
         detections: kilobots && sinks.detections.is_some(),
-        trajectory: kilobots && sinks.trajectory.is_some() && scenario.record.trajectory_every > 0,
+        trajectory: (kilobots || scenario.level == Level::Quenched)
+            && sinks.trajectory.is_some()
+            && scenario.record.trajectory_every > 0,
         contacts: kilobots && sinks.contacts.is_some() && !scenario.record.contacts_delta_t.is_empty(),
     };
     writeln!(sinks.timeseries, "{}", timeseries_header(k))?;
@@ -248,6 +250,9 @@ pub fn write(scenario: &Scenario, sinks: &mut Sinks, progress: &(dyn Fn() + Sync
 /// The files a scenario's run writes, by name.
 pub fn file_names(scenario: &Scenario) -> Vec<&'static str> {
     let mut v = vec!["timeseries.csv"];
+    if scenario.level == Level::Quenched && scenario.record.trajectory_every > 0 {
+        v.push("trajectory.csv");
+    }
     if scenario.level == Level::Kilobots {
         v.push("detections.csv");
         if scenario.record.trajectory_every > 0 {

@@ -22,7 +22,8 @@ use serde::Serialize;
 
 pub use crate::error::RunError;
 use crate::kilobots;
-use crate::record::{Discard, Recorder, Replicate, ReplicateStats, Wants};
+use crate::record::{Discard, Pose, Recorder, Replicate, ReplicateStats, Wants};
+use kilobee_kilobots::controller::Led;
 use crate::scenario::{Level, Scenario};
 
 /// Replicates simulated between two hand-overs; bounds the replicates in
@@ -114,12 +115,14 @@ impl Summary {
     }
 }
 
-/// Steps any stochastic engine, recording every step.
+/// Steps any stochastic engine, recording every step; `observe` sees the
+/// engine at every step before it moves on.
 fn stochastic<E: Engine, R: Recorder>(
     scenario: &Scenario,
     replicate: u64,
     mut engine: E,
     recorder: &mut R,
+    mut observe: impl FnMut(u64, &E, &mut R) -> Result<(), RunError>,
 ) -> Result<ReplicateStats, RunError> {
     let model = &scenario.model;
     let mut rng = stream::rng(scenario.seed, replicate, stream::DYNAMICS);
@@ -132,6 +135,7 @@ fn stochastic<E: Engine, R: Recorder>(
             *x = c as f64 / n;
         }
         recorder.fractions(step, &f)?;
+        observe(step, &engine, recorder)?;
         if step >= scenario.transient {
             stats.push(&f, Outcome::classify(&counts[1..]));
         }
@@ -186,18 +190,35 @@ pub fn replicate<R: Recorder>(
         Level::MeanField => mean_field(scenario, recorder),
         Level::WellMixed => {
             let engine = WellMixed::new(scenario.engine, &scenario.model, &scenario.swarm)?;
-            stochastic(scenario, replicate, engine, recorder)
+            stochastic(scenario, replicate, engine, recorder, |_, _, _| Ok(()))
         }
         Level::Quenched => {
-            let neighbours = match &scenario.positions {
-                Some(given) => Csr::within(&given.points, scenario.r_int),
+            let placed;
+            let points = match &scenario.positions {
+                Some(given) => &given.points,
                 None => {
                     let mut placement = stream::rng(scenario.seed, replicate, stream::PLACEMENT);
-                    Csr::within(&scenario.arena.place(scenario.swarm.n(), &mut placement)?, scenario.r_int)
+                    placed = scenario.arena.place(scenario.swarm.n(), &mut placement)?;
+                    &placed
                 }
             };
-            let engine = Quenched::new(&scenario.model, &scenario.swarm, neighbours);
-            stochastic(scenario, replicate, engine, recorder)
+            let engine = Quenched::new(&scenario.model, &scenario.swarm, Csr::within(points, scenario.r_int));
+            let every = if wants.trajectory { scenario.record.trajectory_every } else { 0 };
+            stochastic(scenario, replicate, engine, recorder, |step, engine, recorder| {
+                if every > 0 && step.is_multiple_of(every) {
+                    for (i, (p, &s)) in points.iter().zip(engine.states()).enumerate() {
+                        let led = match s {
+                            0 => Led::Red,
+                            1 => Led::Green,
+                            2 => Led::Blue,
+                            _ => Led::White,
+                        };
+                        let pose = Pose { loop_index: step, robot: i as u32, x: p[0], y: p[1], heading: 0.0, led };
+                        recorder.pose(&pose)?;
+                    }
+                }
+                Ok(())
+            })
         }
         Level::Kilobots => kilobots::replicate(scenario, replicate, wants, recorder),
     }

@@ -134,7 +134,8 @@ struct FileScenario {
 #[serde(deny_unknown_fields, default)]
 pub struct Record {
     /// Write every robot's position, heading and LED every this many loops
-    /// (`trajectory.csv`); 0 = no trajectory. Default 0.
+    /// (`trajectory.csv`); 0 = no trajectory. Default 0. At the quenched
+    /// level: every agent's position and state every this many steps.
     pub trajectory_every: u64,
     /// Time-integrated contact networks of each window for these Delta_t
     /// (loops, 0 = snapshot at the window end) in `contacts.csv`. Default none.

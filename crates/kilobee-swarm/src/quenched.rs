@@ -51,6 +51,11 @@ impl Quenched {
     pub fn neighbours(&self) -> &Csr {
         &self.neighbours
     }
+
+    /// Each agent's state: 0 uncommitted, `j` dancing for site `j`.
+    pub fn states(&self) -> &[u8] {
+        &self.site
+    }
 }
 
 impl Engine for Quenched {

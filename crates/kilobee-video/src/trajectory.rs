@@ -46,8 +46,9 @@ pub fn led(name: &str) -> Result<Option<Class>, String> {
     }
 }
 
-/// Calls `each` with every frame of `replicate` in file order (rows of one
-/// frame are consecutive, as kilobee writes them), holding one frame at a time.
+/// Calls `each` with every frame of `replicate` (of every replicate when
+/// `None`) in file order (rows of one frame are consecutive, as kilobee writes
+/// them), holding one frame at a time.
 ///
 /// # Errors
 ///
@@ -55,7 +56,7 @@ pub fn led(name: &str) -> Result<Option<Class>, String> {
 pub fn for_each_frame<R: BufRead, E: From<TrajectoryError>>(
     reader: R,
     file: &str,
-    replicate: u64,
+    replicate: Option<u64>,
     mut each: impl FnMut(Frame) -> Result<(), E>,
 ) -> Result<(), E> {
     let mut lines = reader.lines();
@@ -82,7 +83,7 @@ pub fn for_each_frame<R: BufRead, E: From<TrajectoryError>>(
         let int = |s: &str| s.trim().parse::<u64>().map_err(|_| row(format!("`{s}` is not a whole number")));
         let num = |s: &str| s.trim().parse::<f64>().map_err(|_| row(format!("`{s}` is not a number")));
         let rep = int(f[0])?;
-        if rep != replicate {
+        if replicate.is_some_and(|r| r != rep) {
             continue;
         }
         let loop_index = int(f[1])?;
@@ -94,12 +95,12 @@ pub fn for_each_frame<R: BufRead, E: From<TrajectoryError>>(
             led: led(f[6].trim()).map_err(&row)?,
         };
         match current.as_mut() {
-            Some(fr) if fr.loop_index == loop_index => fr.robots.push(robot),
+            Some(fr) if fr.loop_index == loop_index && fr.replicate == rep => fr.robots.push(robot),
             _ => {
                 if let Some(done) = current.take() {
                     each(done)?;
                 }
-                current = Some(Frame { replicate, loop_index, robots: vec![robot] });
+                current = Some(Frame { replicate: rep, loop_index, robots: vec![robot] });
             }
         }
     }
@@ -117,7 +118,7 @@ mod tests {
     fn frames_of_one_replicate() {
         let text = "replicate,loop,robot,x,y,heading,led\n0,0,0,1.0,2.0,0.5,red\n0,0,1,3.0,4.0,0.1,off\n1,0,0,9.0,9.0,0.0,blue\n0,800,0,1.5,2.5,0.6,green\n0,800,1,3.5,4.5,0.2,white\n";
         let mut frames = Vec::new();
-        for_each_frame::<_, TrajectoryError>(text.as_bytes(), "t.csv", 0, |f| {
+        for_each_frame::<_, TrajectoryError>(text.as_bytes(), "t.csv", Some(0), |f| {
             frames.push(f);
             Ok(())
         })
@@ -125,9 +126,16 @@ mod tests {
         assert_eq!(frames.len(), 2);
         assert_eq!(frames[1].loop_index, 800);
         assert_eq!(frames[0].robots[1].led, None);
+        let mut all = Vec::new();
+        for_each_frame::<_, TrajectoryError>(text.as_bytes(), "t.csv", None, |f| {
+            all.push((f.replicate, f.loop_index, f.robots.len()));
+            Ok(())
+        })
+        .unwrap();
+        assert_eq!(all, vec![(0, 0, 2), (1, 0, 1), (0, 800, 2)]);
         assert_eq!(frames[1].robots[1].led, Some(Class::White));
         let bad = "replicate,loop,robot,x,y,heading,led\n0,0,0,1.0,2.0,0.5,purple\n";
-        let e = for_each_frame::<_, TrajectoryError>(bad.as_bytes(), "t.csv", 0, |_| Ok(())).unwrap_err();
+        let e = for_each_frame::<_, TrajectoryError>(bad.as_bytes(), "t.csv", Some(0), |_| Ok(())).unwrap_err();
         assert_eq!(e.to_string(), "t.csv:2: led `purple`: allowed off, red, green, blue, white");
     }
 }

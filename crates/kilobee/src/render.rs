@@ -183,7 +183,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let file = traj.display().to_string();
     let reader = BufReader::new(File::open(&traj).with_context(|| format!("opening {file}"))?);
     let mut seen = false;
-    for_each_frame::<_, anyhow::Error>(reader, &file, args.replicate, |f| {
+    for_each_frame::<_, anyhow::Error>(reader, &file, Some(args.replicate), |f| {
         seen = true;
         if f.loop_index.is_multiple_of(every) {
             batch.push(f);

@@ -1,0 +1,263 @@
+//! A run's output directory read into what the viewer shows, quantised.
+
+use std::fs::File;
+use std::io::BufReader;
+use std::path::{Path, PathBuf};
+
+use kilobee_video::trajectory::{TrajectoryError, for_each_frame};
+use serde::Serialize;
+use thiserror::Error;
+
+/// Why a directory cannot be viewed.
+#[derive(Debug, Error)]
+pub enum ViewError {
+    /// Something the user can fix (a missing recording, a wrong directory).
+    #[error("{0}")]
+    Input(String),
+    #[error(transparent)]
+    Trajectory(#[from] TrajectoryError),
+    #[error("{path}: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("{path}:{line}: {message}")]
+    Row { path: PathBuf, line: usize, message: String },
+}
+
+/// Positions are stored in units of 0.01 cm (int16: +-327 cm).
+pub const XY_UNIT: f64 = 0.01;
+/// LED codes: 0 off, 1 red, 2 green, 3 blue, 4 white.
+pub const LEDS: [&str; 5] = ["off", "red", "green", "blue", "white"];
+
+/// One replicate: every recorded frame of every robot, its fractions per
+/// time point, and the networks and detections when recorded.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ReplicateData {
+    pub replicate: u64,
+    /// The loop (kilobots) or step (quenched) of each frame.
+    pub loops: Vec<u32>,
+    /// `[frame][robot]` flattened: x, y interleaved in [`XY_UNIT`]s.
+    pub xy: Vec<i16>,
+    /// Heading in 1/256 turns.
+    pub heading: Vec<u8>,
+    /// LED code ([`LEDS`]).
+    pub led: Vec<u8>,
+    /// `[t][j]` flattened: f_0..f_k per time point (window or step).
+    pub fractions: Vec<f32>,
+    /// Contact links per `(window, delta_t index)`, in file order.
+    pub contacts: Vec<ContactGroup>,
+    /// `(window, robot, detected, per site..)` rows, flattened.
+    pub detections: Vec<u16>,
+}
+
+/// The links of one time-integrated network.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ContactGroup {
+    pub window: u32,
+    pub delta_t: u32,
+    /// `(i, j, distance in XY_UNITs)` flattened.
+    pub links: Vec<u16>,
+}
+
+/// What the page needs of a run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Facts {
+    pub level: String,
+    pub n: u64,
+    pub k: usize,
+    pub arena_radius: f64,
+    pub bot_diameter: f64,
+    /// Loops per decision window (kilobots), 1 (quenched: steps).
+    pub window: u64,
+    pub every: u64,
+    /// Seconds per loop (kilobots), 0 otherwise.
+    pub loop_s: f64,
+    /// Interaction radius the network starts at, cm: the quenched r_int, or
+    /// the kilobots acceptance distance.
+    pub r_int: f64,
+    /// Delta_t values of contacts.csv (kilobots).
+    pub delta_t: Vec<u64>,
+    /// Largest contact distance recorded, cm.
+    pub contacts_r_max: f64,
+}
+
+/// A whole run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Replay {
+    pub facts: Facts,
+    pub replicates: Vec<ReplicateData>,
+    /// Quenched: the proximity network at r_int, `(i, j)` flattened (fixed positions).
+    pub edges: Vec<Vec<u32>>,
+}
+
+fn io_err(path: &Path) -> impl Fn(std::io::Error) -> ViewError + '_ {
+    move |source| ViewError::Io { path: path.to_path_buf(), source }
+}
+
+fn facts(dir: &Path) -> Result<Facts, ViewError> {
+    let path = dir.join("scenario.toml");
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| ViewError::Input(format!("{}: {e} (view reads the output directory of `kilobee run`)", path.display())))?;
+    let t: toml::Table = toml::from_str(&text).map_err(|e| ViewError::Input(format!("{}: {}", path.display(), e.message())))?;
+    let get = |s: &str, k: &str| t.get(s).and_then(|v| v.get(k));
+    let num = |s: &str, k: &str, default: f64| {
+        get(s, k).and_then(|v| v.as_float().or(v.as_integer().map(|i| i as f64))).unwrap_or(default)
+    };
+    let int = |s: &str, k: &str, default: u64| get(s, k).and_then(|v| v.as_integer()).map_or(default, |i| i.max(0) as u64);
+    let level = t.get("level").and_then(|v| v.as_str()).unwrap_or("").to_string();
+    if level != "kilobots" && level != "quenched" {
+        return Err(ViewError::Input(format!(
+            "{}: level `{level}` has no positions to show: allowed a kilobots or quenched run",
+            path.display()
+        )));
+    }
+    let kilobots = level == "kilobots";
+    let k = t.get("model").and_then(|m| m.get("sites")).and_then(|s| s.as_array()).map_or(2, Vec::len);
+    let delta_t = get("record", "contacts_delta_t")
+        .and_then(|v| v.as_array())
+        .map(|a| a.iter().filter_map(|x| x.as_integer()).map(|x| x.max(0) as u64).collect())
+        .unwrap_or_default();
+    Ok(Facts {
+        n: int("swarm", "n", 0),
+        k,
+        arena_radius: num("arena", "radius", 20.0),
+        bot_diameter: num("arena", "bot_diameter", 3.3),
+        window: if kilobots { int("decision", "window", 800) } else { 1 },
+        every: int("record", "trajectory_every", 0),
+        loop_s: if kilobots { num("robot", "loop_s", 0.0103) } else { 0.0 },
+        r_int: if kilobots { num("decision", "max_distance", 7.0) } else { num("network", "r_int", 7.0) },
+        delta_t,
+        contacts_r_max: num("record", "contacts_r_max", 12.0),
+        level,
+    })
+}
+
+fn quantise(x: f64) -> i16 {
+    (x / XY_UNIT).round().clamp(i16::MIN as f64, i16::MAX as f64) as i16
+}
+
+/// Reads `dir`: scenario.toml, timeseries.csv, trajectory.csv and, when
+/// present, contacts.csv and detections.csv.
+///
+/// # Errors
+///
+/// [`ViewError::Input`] when the directory is not a kilobots or quenched run
+/// or has no trajectory (naming the scenario key to set); file errors.
+///
+/// # Complexity
+///
+/// One pass over each file; memory of the quantised data (6 bytes per robot
+/// and frame).
+pub fn read(dir: &Path) -> Result<Replay, ViewError> {
+    let facts = facts(dir)?;
+    let traj = dir.join("trajectory.csv");
+    if facts.every == 0 || !traj.exists() {
+        let unit = if facts.level == "kilobots" { "loops, e.g. the window" } else { "steps, e.g. 1" };
+        return Err(ViewError::Input(format!(
+            "{} has no trajectory: set `[record] trajectory_every` ({unit}) in the scenario and run it again",
+            dir.display()
+        )));
+    }
+    let n = facts.n as usize;
+    let mut reps: Vec<ReplicateData> = Vec::new();
+    // Frames of every replicate in one pass: rows are grouped by replicate then loop.
+    let file = traj.display().to_string();
+    let reader = BufReader::new(File::open(&traj).map_err(io_err(&traj))?);
+    for_each_frame::<_, ViewError>(reader, &file, None, |f| {
+        if reps.last().is_none_or(|r| r.replicate != f.replicate) {
+            reps.push(ReplicateData { replicate: f.replicate, ..Default::default() });
+        }
+        let r = reps.last_mut().expect("just pushed");
+        if f.robots.len() != n {
+            return Err(ViewError::Input(format!("{file}: loop {} has {} robots: allowed swarm.n = {n}", f.loop_index, f.robots.len())));
+        }
+        r.loops.push(f.loop_index.min(u32::MAX as u64) as u32);
+        let mut sorted = f.robots;
+        sorted.sort_by_key(|b| b.id);
+        for b in sorted {
+            r.xy.extend([quantise(b.x), quantise(b.y)]);
+            r.heading.push((b.heading.rem_euclid(std::f64::consts::TAU) / std::f64::consts::TAU * 256.0).floor().min(255.0) as u8);
+            r.led.push(b.led.map_or(0, |c| c.index() as u8 + 1));
+        }
+        Ok(())
+    })?;
+    read_timeseries(&dir.join("timeseries.csv"), &mut reps)?;
+    let contacts = dir.join("contacts.csv");
+    if contacts.exists() {
+        read_contacts(&contacts, &facts, &mut reps)?;
+    }
+    let detections = dir.join("detections.csv");
+    if detections.exists() {
+        read_detections(&detections, &mut reps)?;
+    }
+    let edges = if facts.level == "quenched" {
+        reps.iter()
+            .map(|r| {
+                let points: Vec<[f64; 2]> =
+                    r.xy[..2 * n].chunks(2).map(|p| [p[0] as f64 * XY_UNIT, p[1] as f64 * XY_UNIT]).collect();
+                let csr = kilobee_space::Csr::within(&points, facts.r_int);
+                (0..n).flat_map(|i| csr.neighbours(i).iter().filter(move |&&j| (j as usize) > i).flat_map(move |&j| [i as u32, j])).collect()
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    Ok(Replay { facts, replicates: reps, edges })
+}
+
+fn csv_rows(path: &Path) -> Result<(csv::StringRecord, Vec<csv::StringRecord>), ViewError> {
+    let mut r = csv::Reader::from_path(path).map_err(|e| ViewError::Input(format!("{}: {e}", path.display())))?;
+    let header = r.headers().map_err(|e| ViewError::Input(format!("{}: {e}", path.display())))?.clone();
+    let rows = r.records().collect::<Result<Vec<_>, _>>().map_err(|e| ViewError::Input(format!("{}: {e}", path.display())))?;
+    Ok((header, rows))
+}
+
+fn field<T: std::str::FromStr>(path: &Path, line: usize, s: &str) -> Result<T, ViewError> {
+    s.trim().parse().map_err(|_| ViewError::Row { path: path.into(), line, message: format!("`{s}` is not a number") })
+}
+
+fn rep_index(reps: &[ReplicateData], replicate: u64) -> Option<usize> {
+    reps.iter().position(|r| r.replicate == replicate)
+}
+
+fn read_timeseries(path: &Path, reps: &mut [ReplicateData]) -> Result<(), ViewError> {
+    let (_, rows) = csv_rows(path)?;
+    for (i, row) in rows.iter().enumerate() {
+        let rep: u64 = field(path, i + 2, &row[0])?;
+        if let Some(r) = rep_index(reps, rep) {
+            for x in row.iter().skip(2) {
+                reps[r].fractions.push(field::<f64>(path, i + 2, x)? as f32);
+            }
+        }
+    }
+    Ok(())
+}
+
+fn read_contacts(path: &Path, facts: &Facts, reps: &mut [ReplicateData]) -> Result<(), ViewError> {
+    let (_, rows) = csv_rows(path)?;
+    for (i, row) in rows.iter().enumerate() {
+        let line = i + 2;
+        let rep: u64 = field(path, line, &row[0])?;
+        let Some(r) = rep_index(reps, rep) else { continue };
+        let (window, dt): (u32, u64) = (field(path, line, &row[1])?, field(path, line, &row[2])?);
+        let dti = facts.delta_t.iter().position(|&d| d == dt).unwrap_or(0) as u32;
+        let (a, b, d): (u32, u32, f64) = (field(path, line, &row[3])?, field(path, line, &row[4])?, field(path, line, &row[5])?);
+        let groups = &mut reps[r].contacts;
+        if groups.last().is_none_or(|g| g.window != window || g.delta_t != dti) {
+            groups.push(ContactGroup { window, delta_t: dti, links: Vec::new() });
+        }
+        let g = groups.last_mut().expect("just pushed");
+        g.links.extend([a.min(65535) as u16, b.min(65535) as u16, (d / XY_UNIT).round().min(65535.0) as u16]);
+    }
+    Ok(())
+}
+
+fn read_detections(path: &Path, reps: &mut [ReplicateData]) -> Result<(), ViewError> {
+    let (_, rows) = csv_rows(path)?;
+    for (i, row) in rows.iter().enumerate() {
+        let rep: u64 = field(path, i + 2, &row[0])?;
+        let Some(r) = rep_index(reps, rep) else { continue };
+        for x in row.iter().skip(1) {
+            reps[r].detections.push(field::<u64>(path, i + 2, x)?.min(65535) as u16);
+        }
+    }
+    Ok(())
+}
