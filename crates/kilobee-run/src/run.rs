@@ -23,8 +23,8 @@ use serde::Serialize;
 pub use crate::error::RunError;
 use crate::kilobots;
 use crate::record::{Discard, Pose, Recorder, Replicate, ReplicateStats, Wants};
-use kilobee_kilobots::controller::Led;
 use crate::scenario::{Level, Scenario};
+use kilobee_kilobots::controller::Led;
 
 /// Replicates simulated between two hand-overs; bounds the replicates in
 /// flight (and so memory) whatever the thread count.

@@ -94,14 +94,17 @@ fn io_err(path: &Path) -> impl Fn(std::io::Error) -> ViewError + '_ {
 
 fn facts(dir: &Path) -> Result<Facts, ViewError> {
     let path = dir.join("scenario.toml");
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| ViewError::Input(format!("{}: {e} (view reads the output directory of `kilobee run`)", path.display())))?;
-    let t: toml::Table = toml::from_str(&text).map_err(|e| ViewError::Input(format!("{}: {}", path.display(), e.message())))?;
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        ViewError::Input(format!("{}: {e} (view reads the output directory of `kilobee run`)", path.display()))
+    })?;
+    let t: toml::Table =
+        toml::from_str(&text).map_err(|e| ViewError::Input(format!("{}: {}", path.display(), e.message())))?;
     let get = |s: &str, k: &str| t.get(s).and_then(|v| v.get(k));
     let num = |s: &str, k: &str, default: f64| {
         get(s, k).and_then(|v| v.as_float().or(v.as_integer().map(|i| i as f64))).unwrap_or(default)
     };
-    let int = |s: &str, k: &str, default: u64| get(s, k).and_then(|v| v.as_integer()).map_or(default, |i| i.max(0) as u64);
+    let int =
+        |s: &str, k: &str, default: u64| get(s, k).and_then(|v| v.as_integer()).map_or(default, |i| i.max(0) as u64);
     let level = t.get("level").and_then(|v| v.as_str()).unwrap_or("").to_string();
     if level != "kilobots" && level != "quenched" {
         return Err(ViewError::Input(format!(
@@ -167,14 +170,20 @@ pub fn read(dir: &Path) -> Result<Replay, ViewError> {
         }
         let r = reps.last_mut().expect("just pushed");
         if f.robots.len() != n {
-            return Err(ViewError::Input(format!("{file}: loop {} has {} robots: allowed swarm.n = {n}", f.loop_index, f.robots.len())));
+            return Err(ViewError::Input(format!(
+                "{file}: loop {} has {} robots: allowed swarm.n = {n}",
+                f.loop_index,
+                f.robots.len()
+            )));
         }
         r.loops.push(f.loop_index.min(u32::MAX as u64) as u32);
         let mut sorted = f.robots;
         sorted.sort_by_key(|b| b.id);
         for b in sorted {
             r.xy.extend([quantise(b.x), quantise(b.y)]);
-            r.heading.push((b.heading.rem_euclid(std::f64::consts::TAU) / std::f64::consts::TAU * 256.0).floor().min(255.0) as u8);
+            r.heading
+                .push((b.heading.rem_euclid(std::f64::consts::TAU) / std::f64::consts::TAU * 256.0).floor().min(255.0)
+                    as u8);
             r.led.push(b.led.map_or(0, |c| c.index() as u8 + 1));
         }
         Ok(())
@@ -194,7 +203,11 @@ pub fn read(dir: &Path) -> Result<Replay, ViewError> {
                 let points: Vec<[f64; 2]> =
                     r.xy[..2 * n].chunks(2).map(|p| [p[0] as f64 * XY_UNIT, p[1] as f64 * XY_UNIT]).collect();
                 let csr = kilobee_space::Csr::within(&points, facts.r_int);
-                (0..n).flat_map(|i| csr.neighbours(i).iter().filter(move |&&j| (j as usize) > i).flat_map(move |&j| [i as u32, j])).collect()
+                (0..n)
+                    .flat_map(|i| {
+                        csr.neighbours(i).iter().filter(move |&&j| (j as usize) > i).flat_map(move |&j| [i as u32, j])
+                    })
+                    .collect()
             })
             .collect()
     } else {
@@ -206,7 +219,8 @@ pub fn read(dir: &Path) -> Result<Replay, ViewError> {
 fn csv_rows(path: &Path) -> Result<(csv::StringRecord, Vec<csv::StringRecord>), ViewError> {
     let mut r = csv::Reader::from_path(path).map_err(|e| ViewError::Input(format!("{}: {e}", path.display())))?;
     let header = r.headers().map_err(|e| ViewError::Input(format!("{}: {e}", path.display())))?.clone();
-    let rows = r.records().collect::<Result<Vec<_>, _>>().map_err(|e| ViewError::Input(format!("{}: {e}", path.display())))?;
+    let rows =
+        r.records().collect::<Result<Vec<_>, _>>().map_err(|e| ViewError::Input(format!("{}: {e}", path.display())))?;
     Ok((header, rows))
 }
 
@@ -239,7 +253,8 @@ fn read_contacts(path: &Path, facts: &Facts, reps: &mut [ReplicateData]) -> Resu
         let Some(r) = rep_index(reps, rep) else { continue };
         let (window, dt): (u32, u64) = (field(path, line, &row[1])?, field(path, line, &row[2])?);
         let dti = facts.delta_t.iter().position(|&d| d == dt).unwrap_or(0) as u32;
-        let (a, b, d): (u32, u32, f64) = (field(path, line, &row[3])?, field(path, line, &row[4])?, field(path, line, &row[5])?);
+        let (a, b, d): (u32, u32, f64) =
+            (field(path, line, &row[3])?, field(path, line, &row[4])?, field(path, line, &row[5])?);
         let groups = &mut reps[r].contacts;
         if groups.last().is_none_or(|g| g.window != window || g.delta_t != dti) {
             groups.push(ContactGroup { window, delta_t: dti, links: Vec::new() });

@@ -11,6 +11,7 @@ mod render;
 mod reproduce;
 mod run;
 mod sweep;
+mod view;
 
 use std::process::ExitCode;
 
@@ -43,6 +44,8 @@ enum Command {
     Count(count::CountArgs),
     /// Synthetic camera frames of a kilobots run recorded with a trajectory (ground truth for count).
     Render(render::RenderArgs),
+    /// A kilobots or quenched run recorded with a trajectory as one HTML page to watch in a browser.
+    View(view::ViewArgs),
     /// A figure (SVG and PNG) of a sweep's points.csv: quantities against a swept axis.
     Plot(plot::PlotArgs),
     /// Every analysis of the study (SPEC section 7): data, figures and DIR/index.html.
@@ -117,6 +120,7 @@ fn main() -> ExitCode {
         Command::Analyse(args) => analyse::run(args),
         Command::Count(args) => count::run(args),
         Command::Render(args) => render::run(args),
+        Command::View(args) => view::run(args),
         Command::Plot(args) => plot::run(args),
         Command::Reproduce(args) => reproduce::run(args),
     };
