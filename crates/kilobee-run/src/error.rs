@@ -19,4 +19,7 @@ pub enum RunError {
     /// A robot program reported a state that is no site.
     #[error("replicate {replicate}: robot {robot} reports state {state}: allowed 0..={sites} (a program bug)")]
     State { replicate: u64, robot: u32, state: u8, sites: usize },
+    /// The caller asked the run to stop (Ctrl-C from Python).
+    #[error("interrupted")]
+    Interrupted,
 }

@@ -63,6 +63,11 @@ impl Level {
             Level::Kilobots => "kilobots",
         }
     }
+
+    /// The level of a name as [`Level::name`] writes it.
+    pub fn parse(name: &str) -> Option<Level> {
+        [Level::MeanField, Level::WellMixed, Level::Quenched, Level::Kilobots].into_iter().find(|l| l.name() == name)
+    }
 }
 
 /// Largest replicate count a run accepts.

@@ -186,6 +186,20 @@ fn read_manifest(dir: &Path) -> Result<Option<Manifest>, SweepError> {
     serde_json::from_str(&text).map(Some).map_err(|e| stale(format!("sweep.json unreadable: {e}")))
 }
 
+/// Writes the scenario file's text as `DIR/sweep.toml`, headed by the
+/// kilobee version, for the record (after [`claim`]).
+///
+/// # Errors
+///
+/// When the directory or the file cannot be written.
+pub fn save_copy(dir: &Path, text: &str) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    let mut f = crate::output::AtomicFile::create(dir.join("sweep.toml"))?;
+    use std::io::Write;
+    writeln!(f.writer(), "# kilobee {}\n{text}", crate::VERSION)?;
+    f.commit()
+}
+
 /// Checks that `dir` is new or holds this sweep, and records the sweep there
 /// (`DIR/sweep.json`); [`run`] and [`merge`] call it first.
 ///

@@ -6,8 +6,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use kilobee_run::Overrides;
-use kilobee_run::output::AtomicFile;
-use kilobee_run::sweep::{Shard, Sweep, SweepError, claim, merge, run};
+use kilobee_run::sweep::{Shard, Sweep, SweepError, claim, merge, run, save_copy};
 
 use crate::bad;
 
@@ -52,15 +51,6 @@ fn input(e: SweepError) -> anyhow::Error {
     if e.is_input() { bad(e.to_string()) } else { anyhow::Error::new(e) }
 }
 
-fn write_copy(out: &std::path::Path, text: &str) -> Result<()> {
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let mut f = AtomicFile::create(out.join("sweep.toml"))?;
-    use std::io::Write;
-    writeln!(f.writer(), "# kilobee {}\n{text}", kilobee_run::VERSION)?;
-    f.commit()?;
-    Ok(())
-}
-
 pub fn sweep(args: SweepArgs) -> Result<()> {
     let (text, sweep) = load(&args.scenario)?;
     let shard = match &args.shard {
@@ -69,7 +59,7 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
     };
     crate::set_threads(args.threads)?;
     claim(&sweep, &args.out).map_err(input)?;
-    write_copy(&args.out, &text)?;
+    save_copy(&args.out, &text).with_context(|| format!("writing {}/sweep.toml", args.out.display()))?;
     let tasks = sweep.tasks().len();
     let mine = (0..tasks).filter(|t| t % shard.count == shard.index - 1).count() as u64;
     let bar = if args.quiet {
@@ -101,7 +91,7 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
 pub fn merge_shards(args: MergeArgs) -> Result<()> {
     let (text, sweep) = load(&args.scenario)?;
     merge(&sweep, &args.out, &args.shards).map_err(input)?;
-    write_copy(&args.out, &text)?;
+    save_copy(&args.out, &text).with_context(|| format!("writing {}/sweep.toml", args.out.display()))?;
     println!("wrote {}/results.csv and points.csv", args.out.display());
     Ok(())
 }

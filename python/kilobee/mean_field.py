@@ -1,0 +1,45 @@
+"""Galla's mean-field equations (geometric dances), as ``kilobee mean-field``.
+
+    from kilobee import mean_field
+    mean_field.stationary([7, 10], [0.3, 0.3], 0.6)["f"]
+    mean_field.crossover([7, 10], [0.3, 0.3])["lambda_star"]
+    mean_field.integrate([7, 10], [0.3, 0.3], 0.6, t_end=100)   # (times, k + 1) array
+"""
+
+from . import _kilobee
+
+
+def stationary(quality, discovery, lambda_):
+    """The physical, linearly stable stationary point.
+
+    Returns a dict: ``f`` (f_0..f_k), ``consensus`` (Q for the best site),
+    ``stable`` and ``eigenvalues`` (of the Jacobian), the same values as
+    ``kilobee mean-field stationary --format json``.
+    """
+    f, consensus, stable, eigenvalues = _kilobee.stationary(list(quality), list(discovery), float(lambda_))
+    return {"f": f, "consensus": consensus, "stable": stable, "eigenvalues": eigenvalues}
+
+
+def crossover(quality, discovery):
+    """The consensus crossover lambda*: where the stationary Q changes sign.
+
+    Returns ``{"lambda_star": float or None, "regime": str}``.
+    """
+    lambda_star, regime = _kilobee.crossover(list(quality), list(discovery))
+    return {"lambda_star": lambda_star, "regime": regime}
+
+
+def integrate(quality, discovery, lambda_, initial=None, times=None, t_end=300.0, dt=1.0, rtol=1e-10):
+    """f_0..f_k over time from ``initial`` (default: all uncommitted).
+
+    ``times`` (increasing) defaults to ``0, dt, .., t_end``. Returns a NumPy
+    array of shape ``(len(times), k + 1)``.
+    """
+    k = len(quality)
+    if initial is None:
+        initial = [1.0] + [0.0] * k
+    if times is None:
+        steps = int(t_end / dt + 1e-9)
+        times = [i * dt for i in range(steps + 1)]
+    return _kilobee.integrate(list(quality), list(discovery), float(lambda_), [float(x) for x in initial],
+                              [float(t) for t in times], rtol)

@@ -1,0 +1,483 @@
+//! `kilobee._kilobee`: the Rust side of the Python package. Each function
+//! takes plain values (scenario text, numbers), runs kilobee's library
+//! crates with the GIL released, and returns dicts of NumPy arrays (moved,
+//! not copied, into Python) or JSON text that the pure-Python wrapper in
+//! `kilobee/` turns into pandas or polars frames.
+
+use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use kilobee_meanfield::{
+    Dopri5, crossover as mf_crossover, integrate as mf_integrate, stability, stationary as mf_stationary,
+};
+use kilobee_model::{Dance, Model, Site};
+use kilobee_run::record::{Replicate, Wants};
+use kilobee_run::run::run_with;
+use kilobee_run::{Level, Overrides, RunError, Scenario};
+
+create_exception!(
+    kilobee,
+    ScenarioError,
+    PyValueError,
+    "A scenario that kilobee refuses: the same one-line message as the command line."
+);
+
+fn scenario_error(e: kilobee_run::ScenarioError) -> PyErr {
+    ScenarioError::new_err(e.to_string())
+}
+
+fn run_error(e: RunError) -> PyErr {
+    match e {
+        RunError::Interrupted => PyKeyboardInterrupt::new_err("interrupted"),
+        RunError::Placement(_) | RunError::Param(_) => ScenarioError::new_err(e.to_string()),
+        e => PyRuntimeError::new_err(e.to_string()),
+    }
+}
+
+fn level(name: Option<&str>) -> PyResult<Option<Level>> {
+    name.map(|n| {
+        Level::parse(n).ok_or_else(|| {
+            ScenarioError::new_err(format!("level `{n}`: allowed mean-field, well-mixed, quenched, kilobots"))
+        })
+    })
+    .transpose()
+}
+
+fn parse(
+    text: &str,
+    file: &str,
+    level_name: Option<&str>,
+    seed: Option<u64>,
+    replicates: Option<u64>,
+) -> PyResult<Scenario> {
+    let overrides = Overrides { level: level(level_name)?, seed, replicates };
+    match toml::from_str::<toml::Table>(text) {
+        Ok(mut table) if table.contains_key("sweep") => {
+            table.remove("sweep");
+            // Axes are checked as `kilobee sweep` checks them; the rest is point 0.
+            kilobee_run::sweep::Sweep::from_toml(text, file, &overrides)
+                .map_err(|e| ScenarioError::new_err(e.to_string()))?;
+            Scenario::from_table(table, file, &overrides).map_err(scenario_error)
+        }
+        // The command line's own reading, messages and all.
+        _ => Scenario::from_toml(text, file, &overrides).map_err(scenario_error),
+    }
+}
+
+fn has_sweep(text: &str) -> bool {
+    toml::from_str::<toml::Table>(text).is_ok_and(|t| t.contains_key("sweep"))
+}
+
+/// The scenario resolved (every default filled in), as TOML; raises
+/// ScenarioError with the command line's message when it is refused.
+#[pyfunction]
+#[pyo3(signature = (text, file, level=None, seed=None, replicates=None))]
+fn resolve(
+    text: &str,
+    file: &str,
+    level: Option<&str>,
+    seed: Option<u64>,
+    replicates: Option<u64>,
+) -> PyResult<String> {
+    Ok(parse(text, file, level, seed, replicates)?.to_toml())
+}
+
+fn json_to_toml(v: serde_json::Value, path: &str) -> PyResult<toml::Value> {
+    Ok(match v {
+        serde_json::Value::Bool(b) => toml::Value::Boolean(b),
+        serde_json::Value::Number(n) => match n.as_i64() {
+            Some(i) => toml::Value::Integer(i),
+            None => toml::Value::Float(n.as_f64().unwrap_or(f64::NAN)),
+        },
+        serde_json::Value::String(s) => toml::Value::String(s),
+        serde_json::Value::Array(a) => {
+            toml::Value::Array(a.into_iter().map(|x| json_to_toml(x, path)).collect::<PyResult<_>>()?)
+        }
+        serde_json::Value::Object(o) => toml::Value::Table(
+            o.into_iter().map(|(k, x)| Ok((k, json_to_toml(x, path)?))).collect::<PyResult<toml::Table>>()?,
+        ),
+        serde_json::Value::Null => return Err(ScenarioError::new_err(format!("{path}: None has no TOML value"))),
+    })
+}
+
+/// TOML text from a scenario as JSON (a dict on the Python side).
+#[pyfunction]
+fn dict_to_toml(json: &str) -> PyResult<String> {
+    let v: serde_json::Value = serde_json::from_str(json).map_err(|e| ScenarioError::new_err(e.to_string()))?;
+    match json_to_toml(v, "scenario")? {
+        toml::Value::Table(t) => toml::to_string(&t).map_err(|e| ScenarioError::new_err(e.to_string())),
+        _ => Err(ScenarioError::new_err("scenario: allowed a dict of sections")),
+    }
+}
+
+/// `text` with each `(dotted.path, JSON value)` set, as in sweep axes.
+#[pyfunction]
+fn edit(text: &str, file: &str, edits: Vec<(String, String)>) -> PyResult<String> {
+    let mut table: toml::Table =
+        toml::from_str(text).map_err(|e| ScenarioError::new_err(format!("{file}: {}", e.message())))?;
+    for (path, json) in edits {
+        let v: serde_json::Value =
+            serde_json::from_str(&json).map_err(|e| ScenarioError::new_err(format!("{path}: {e}")))?;
+        kilobee_run::sweep::set_path(&mut table, &path, json_to_toml(v, &path)?)
+            .map_err(|m| ScenarioError::new_err(format!("{path}: {m}")))?;
+    }
+    toml::to_string(&table).map_err(|e| ScenarioError::new_err(e.to_string()))
+}
+
+/// Runs `f` on a worker thread with the GIL released, checking for Ctrl-C
+/// every 50 ms; on an interrupt `stop` is raised and `f` is expected to end
+/// at its next check.
+fn interruptible<T: Send + 'static>(
+    py: Python<'_>,
+    f: impl FnOnce(Arc<AtomicBool>) -> T + Send + 'static,
+) -> PyResult<T> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    let (tx, rx) = std::sync::mpsc::channel();
+    // A Receiver is not Sync; the lock lets the detached closures borrow it.
+    let rx = std::sync::Mutex::new(rx);
+    let recv = |timeout: Option<Duration>| {
+        let rx = rx.lock().unwrap_or_else(|e| e.into_inner());
+        match timeout {
+            Some(t) => rx.recv_timeout(t),
+            None => rx.recv().map_err(|_| std::sync::mpsc::RecvTimeoutError::Disconnected),
+        }
+    };
+    std::thread::spawn(move || {
+        let _ = tx.send(f(flag));
+    });
+    loop {
+        match py.detach(|| recv(Some(Duration::from_millis(50)))) {
+            Ok(v) => return Ok(v),
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                if let Err(e) = py.check_signals() {
+                    stop.store(true, Ordering::Relaxed);
+                    // Wait for the run to notice, so no thread outlives the call.
+                    let _ = py.detach(|| recv(None));
+                    return Err(e);
+                }
+            }
+            Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                return Err(PyRuntimeError::new_err("the run's thread ended without a result"));
+            }
+        }
+    }
+}
+
+fn pool(threads: Option<usize>) -> PyResult<rayon::ThreadPool> {
+    if threads == Some(0) {
+        return Err(PyValueError::new_err("threads = 0: allowed an integer >= 1"));
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))
+}
+
+/// Columns of a run, as flat vectors.
+#[derive(Default)]
+struct Columns {
+    ts_replicate: Vec<u64>,
+    ts_step: Vec<u64>,
+    ts_f: Vec<f64>,
+    det: [Vec<u64>; 4],
+    det_sites: Vec<u64>,
+    tr_replicate: Vec<u64>,
+    tr_loop: Vec<u64>,
+    tr_robot: Vec<u32>,
+    tr_xyh: [Vec<f64>; 3],
+    tr_led: Vec<&'static str>,
+}
+
+fn columns(reps: Vec<Replicate>) -> Columns {
+    let mut c = Columns::default();
+    for rep in reps {
+        for (t, f) in rep.series.iter().enumerate() {
+            c.ts_replicate.push(rep.replicate);
+            c.ts_step.push(t as u64);
+            c.ts_f.extend_from_slice(f);
+        }
+        for (robot, d) in &rep.detections {
+            for (v, x) in c.det.iter_mut().zip([rep.replicate, d.window, *robot as u64, d.detected as u64]) {
+                v.push(x);
+            }
+            c.det_sites.extend(d.per_site.iter().map(|&s| s as u64));
+        }
+        for p in &rep.trajectory {
+            c.tr_replicate.push(rep.replicate);
+            c.tr_loop.push(p.loop_index);
+            c.tr_robot.push(p.robot);
+            c.tr_xyh[0].push(p.x);
+            c.tr_xyh[1].push(p.y);
+            c.tr_xyh[2].push(p.heading);
+            c.tr_led.push(p.led.name());
+        }
+    }
+    c
+}
+
+/// Runs a scenario: a dict with `summary` (JSON text, as summary.json),
+/// `k`, and NumPy columns of the time series, detections and trajectory.
+#[pyfunction]
+#[pyo3(signature = (text, file, replicates=None, seed=None, threads=None, trajectory=true))]
+fn run<'py>(
+    py: Python<'py>,
+    text: &str,
+    file: &str,
+    replicates: Option<u64>,
+    seed: Option<u64>,
+    threads: Option<usize>,
+    trajectory: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    if has_sweep(text) {
+        return Err(ScenarioError::new_err(format!(
+            "{file} has a [sweep] table: run it with kilobee.sweep(scenario, out=DIR)"
+        )));
+    }
+    let scenario = parse(text, file, None, seed, replicates)?;
+    let pool = pool(threads)?;
+    let kilobots = scenario.level == Level::Kilobots;
+    let wants =
+        Wants { detections: kilobots, trajectory: trajectory && scenario.record.trajectory_every > 0, contacts: false };
+    let (k, best) = (scenario.model.k(), scenario.model.best_site());
+    let sc = scenario.clone();
+    let result = interruptible(py, move |stop| {
+        pool.install(|| {
+            let mut reps = Vec::new();
+            let summary = run_with(
+                &sc,
+                wants,
+                |r| {
+                    if stop.load(Ordering::Relaxed) {
+                        Err(RunError::Interrupted)
+                    } else {
+                        Ok(Replicate::new(r, k, best))
+                    }
+                },
+                |_, mut rep, stats| {
+                    rep.stats = stats.clone();
+                    reps.push(rep);
+                    Ok(())
+                },
+                &|| {},
+            )?;
+            let json = serde_json::to_string_pretty(&summary).unwrap_or_default();
+            Ok::<_, RunError>((json, columns(reps)))
+        })
+    })?;
+    let (summary, c) = result.map_err(run_error)?;
+    let d = PyDict::new(py);
+    d.set_item("summary", summary)?;
+    d.set_item("k", k)?;
+    d.set_item("level", scenario.level.name())?;
+    let rows = c.ts_step.len();
+    d.set_item("ts_replicate", PyArray1::from_vec(py, c.ts_replicate))?;
+    d.set_item("ts_step", PyArray1::from_vec(py, c.ts_step))?;
+    d.set_item("ts_f", PyArray1::from_vec(py, c.ts_f).reshape([rows, k + 1])?)?;
+    if kilobots {
+        let n = c.det[0].len();
+        let [rep, window, robot, detected] = c.det;
+        d.set_item("det_replicate", PyArray1::from_vec(py, rep))?;
+        d.set_item("det_window", PyArray1::from_vec(py, window))?;
+        d.set_item("det_robot", PyArray1::from_vec(py, robot))?;
+        d.set_item("det_detected", PyArray1::from_vec(py, detected))?;
+        d.set_item("det_sites", PyArray1::from_vec(py, c.det_sites).reshape([n, k])?)?;
+    }
+    if wants.trajectory {
+        let [x, y, h] = c.tr_xyh;
+        d.set_item("tr_replicate", PyArray1::from_vec(py, c.tr_replicate))?;
+        d.set_item("tr_loop", PyArray1::from_vec(py, c.tr_loop))?;
+        d.set_item("tr_robot", PyArray1::from_vec(py, c.tr_robot))?;
+        d.set_item("tr_x", PyArray1::from_vec(py, x))?;
+        d.set_item("tr_y", PyArray1::from_vec(py, y))?;
+        d.set_item("tr_heading", PyArray1::from_vec(py, h))?;
+        d.set_item("tr_led", c.tr_led)?;
+    }
+    Ok(d)
+}
+
+fn model(quality: Vec<f64>, discovery: Vec<f64>, lambda: f64) -> PyResult<Model> {
+    if quality.len() != discovery.len() {
+        return Err(PyValueError::new_err(format!(
+            "discovery has {} values: allowed one per site ({}, as in quality)",
+            discovery.len(),
+            quality.len()
+        )));
+    }
+    let sites = quality.iter().zip(&discovery).map(|(&q, &p)| Site::new(q, p)).collect();
+    Model::new(sites, lambda, Dance::Geometric).map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
+/// The physical, linearly stable stationary point of Galla's equations:
+/// JSON with `f`, `consensus`, `stable`, `eigenvalues` (as the command line).
+#[pyfunction]
+fn stationary(quality: Vec<f64>, discovery: Vec<f64>, lambda_: f64) -> PyResult<(Vec<f64>, f64, bool, Vec<f64>)> {
+    let m = model(quality, discovery, lambda_)?;
+    let s = mf_stationary(&m);
+    let eig = stability::eigenvalues(&m, &s.f);
+    Ok((s.f, s.consensus, s.stable, eig))
+}
+
+/// The crossover lambda* (None when there is none) and the regime's name.
+#[pyfunction]
+fn crossover(quality: Vec<f64>, discovery: Vec<f64>) -> PyResult<(Option<f64>, String)> {
+    let c = mf_crossover(&model(quality, discovery, 0.0)?);
+    Ok((c.lambda_star(), c.regime().name().to_string()))
+}
+
+/// f_0..f_k at each time: a (times, k + 1) array.
+#[pyfunction]
+#[pyo3(signature = (quality, discovery, lambda_, initial, times, rtol=1e-10))]
+fn integrate<'py>(
+    py: Python<'py>,
+    quality: Vec<f64>,
+    discovery: Vec<f64>,
+    lambda_: f64,
+    initial: Vec<f64>,
+    times: Vec<f64>,
+    rtol: f64,
+) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+    let m = model(quality, discovery, lambda_)?;
+    if !(rtol > 0.0 && rtol < 1.0) {
+        return Err(PyValueError::new_err(format!("rtol = {rtol}: allowed (0, 1)")));
+    }
+    let solver = Dopri5 { rtol, atol: rtol * 1e-2, ..Dopri5::default() };
+    let k = m.k();
+    let traj =
+        py.detach(|| mf_integrate(&m, &initial, &times, &solver)).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let flat: Vec<f64> = traj.into_iter().flatten().collect();
+    let rows = flat.len() / (k + 1);
+    PyArray1::from_vec(py, flat).reshape([rows, k + 1])
+}
+
+/// Clusters of random proximity networks against r_int (quenched
+/// configurations): JSON with the threshold and the table, as the command line.
+#[pyfunction]
+#[pyo3(signature = (n, radius, bot_diameter, configs, r_min, r_max, r_step, bootstrap, seed, threads=None))]
+#[allow(clippy::too_many_arguments)]
+fn percolation(
+    py: Python<'_>,
+    n: u64,
+    radius: f64,
+    bot_diameter: f64,
+    configs: u64,
+    r_min: f64,
+    r_max: f64,
+    r_step: f64,
+    bootstrap: usize,
+    seed: u64,
+    threads: Option<usize>,
+) -> PyResult<String> {
+    let arena = kilobee_space::Arena::new(radius, bot_diameter).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    if !(r_min.is_finite() && r_min >= 0.0 && r_max.is_finite() && r_max > r_min) {
+        return Err(PyValueError::new_err(format!("r_min = {r_min}, r_max = {r_max}: allowed 0 <= r_min < r_max")));
+    }
+    if !(r_step > 0.0 && (r_max - r_min) / r_step <= 1e6) {
+        return Err(PyValueError::new_err(format!("r_step = {r_step}: allowed > 0 with at most 10^6 radii")));
+    }
+    if configs == 0 {
+        return Err(PyValueError::new_err("configs = 0: allowed an integer >= 1"));
+    }
+    let pool = pool(threads)?;
+    let radii = kilobee_network::percolation::radius_grid(r_min, r_max, r_step);
+    let source = kilobee_run::percolation::QuenchedSource { arena, n, seed };
+    let p = interruptible(py, move |_| {
+        pool.install(|| kilobee_run::percolation::run(&source, configs, &radii, bootstrap, seed))
+    })?
+    .map_err(|e| ScenarioError::new_err(e.to_string()))?;
+    let threshold = kilobee_run::percolation::ThresholdJson::from(&p);
+    let points: Vec<serde_json::Value> = p
+        .points
+        .iter()
+        .map(|q| {
+            serde_json::json!({
+                "r_int": q.r_int, "eta": q.eta,
+                "mean_size": q.mean_size.mean, "mean_size_se": q.mean_size.se,
+                "largest_fraction": q.largest_fraction.mean, "largest_fraction_se": q.largest_fraction.se,
+                "mean_degree": q.mean_degree.mean, "mean_degree_se": q.mean_degree.se,
+            })
+        })
+        .collect();
+    Ok(serde_json::json!({"threshold": threshold, "points": points}).to_string())
+}
+
+/// Runs (or resumes) a scenario's [sweep] into `out`; returns
+/// `(points, replicates, done_before, ran, complete)`.
+#[pyfunction]
+#[pyo3(signature = (text, file, out, shard=None, threads=None))]
+fn sweep(
+    py: Python<'_>,
+    text: &str,
+    file: &str,
+    out: &str,
+    shard: Option<&str>,
+    threads: Option<usize>,
+) -> PyResult<(usize, u64, usize, usize, bool)> {
+    use kilobee_run::sweep::{Shard, Sweep, SweepError, claim, save_copy};
+    let input = |e: SweepError| {
+        if e.is_input() { ScenarioError::new_err(e.to_string()) } else { PyRuntimeError::new_err(e.to_string()) }
+    };
+    let sw = Sweep::from_toml(text, file, &Overrides::default()).map_err(input)?;
+    let shard = match shard {
+        None => Shard::ALL,
+        Some(s) => Shard::parse(s)
+            .ok_or_else(|| PyValueError::new_err(format!("shard = {s}: allowed K/M with 1 <= K <= M")))?,
+    };
+    let dir = Path::new(out).to_path_buf();
+    claim(&sw, &dir).map_err(input)?;
+    save_copy(&dir, text).map_err(|e| PyRuntimeError::new_err(format!("writing {out}/sweep.toml: {e}")))?;
+    let pool = pool(threads)?;
+    let (points, replicates) = (sw.points.len(), sw.replicates);
+    let p = interruptible(py, move |_| pool.install(|| kilobee_run::sweep::run(&sw, &dir, shard, &|| {})))?
+        .map_err(input)?;
+    Ok((points, replicates, p.done_before, p.ran, p.complete))
+}
+
+/// The analysis of a time series or LED counts (CSV text): JSON of
+/// `kilobee analyse`, plus `histograms` (CSV text).
+#[pyfunction]
+fn analyse(text: &str, file: &str, n: Option<u64>, transient: usize, best: usize, bins: usize) -> PyResult<String> {
+    use kilobee_run::analyse::{analyse as run_analyse, histograms_csv, read_series};
+    if n == Some(0) || bins == 0 {
+        return Err(PyValueError::new_err("n and bins: allowed integers >= 1"));
+    }
+    let series = read_series(text, file, n).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let k = series.replicates[0][0].len() - 1;
+    if !(1..=k.max(1)).contains(&best) {
+        return Err(PyValueError::new_err(format!("best = {best}: allowed a site in [1, {k}]")));
+    }
+    let a = run_analyse(&series, transient, best, bins);
+    if a.samples == 0 {
+        return Err(PyValueError::new_err(format!(
+            "transient = {transient}: allowed fewer than the time points of the series"
+        )));
+    }
+    let mut v = serde_json::to_value(&a).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    v["histograms"] = histograms_csv(&a).into();
+    Ok(v.to_string())
+}
+
+#[pymodule]
+fn _kilobee(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
+    m.add("VERSION", kilobee_run::VERSION)?;
+    m.add_function(wrap_pyfunction!(resolve, m)?)?;
+    m.add_function(wrap_pyfunction!(dict_to_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(edit, m)?)?;
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(stationary, m)?)?;
+    m.add_function(wrap_pyfunction!(crossover, m)?)?;
+    m.add_function(wrap_pyfunction!(integrate, m)?)?;
+    m.add_function(wrap_pyfunction!(percolation, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(analyse, m)?)?;
+    Ok(())
+}
