@@ -289,3 +289,17 @@ def test_ctrl_c_stops_a_long_run():
     assert p.returncode == 3 and "interrupted" in out
     # Within a few replicates of the signal (each takes milliseconds).
     assert time.monotonic() - t < 5
+
+
+def test_readme_example_runs(tmp_path):
+    import sys
+
+    text = (ROOT / "README.md").read_text()
+    section = text[text.index("## From Python"):]
+    code = section[section.index("```python\n") + len("```python\n"):]
+    code = code[:code.index("```")]
+    (tmp_path / "scenarios").symlink_to(SCENARIOS)
+    p = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    # Five lambdas; with matplotlib a figure, without it the rows.
+    assert (tmp_path / "lambda.png").exists() or p.stdout.count("(") == 5
