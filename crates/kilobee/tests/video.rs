@@ -1,33 +1,16 @@
 //! From an emulated run to frames, counts and the analysis: `kilobee run`,
 //! `kilobee render`, `kilobee count` and `kilobee analyse` end to end.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
-fn kilobee(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_kilobee")).args(args).output().expect("kilobee runs")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let p = std::env::temp_dir().join(format!("kilobee-video-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&p);
-    std::fs::create_dir_all(&p).unwrap();
-    p
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+use common::{kilobee, s, scenario, scratch, stderr};
 
 /// A 35-robot run of 30 windows with a pose per window, and its output directory.
 fn recorded_run(dir: &Path) -> PathBuf {
-    let text =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/kilobots.toml")).unwrap();
-    let text = text
+    let text = scenario("kilobots.toml")
         .replace("replicates = 50", "replicates = 1")
         .replace("steps = 200", "steps = 30")
         .replace("transient = 50", "transient = 5")
@@ -164,9 +147,7 @@ fn video_through_ffmpeg() {
 #[test]
 fn render_needs_a_trajectory() {
     let dir = scratch("no-trajectory");
-    let text =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/kilobots.toml")).unwrap();
-    let text = text
+    let text = scenario("kilobots.toml")
         .replace("replicates = 50", "replicates = 1")
         .replace("steps = 200", "steps = 2")
         .replace("transient = 50", "transient = 0");

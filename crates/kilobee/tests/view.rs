@@ -4,33 +4,12 @@
 //! at a fixed frame shows each robot in its LED colour where the trajectory
 //! file puts it.
 
+mod common;
+
+use common::{kilobee, s, scenario, scratch, stderr};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use kilobee_view::browser;
-
-fn kilobee(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_kilobee")).args(args).output().expect("kilobee runs")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let p = std::env::temp_dir().join(format!("kilobee-view-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&p);
-    std::fs::create_dir_all(&p).unwrap();
-    p
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-fn scenario(name: &str) -> String {
-    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios").join(name)).unwrap()
-}
 
 /// Runs `text` into `dir/run` and writes its page.
 fn run_and_view(dir: &Path, text: &str) -> (PathBuf, PathBuf) {
