@@ -9,6 +9,7 @@ use clap::Args;
 use kilobee_run::output::{OutputDir, Row};
 use kilobee_video::calibrate::calibrate;
 use kilobee_video::count::{Config, Counter, FrameCount};
+use kilobee_video::detect::Lighting;
 use kilobee_video::frames;
 use kilobee_video::overlay::overlay;
 use kilobee_video::roi::{Roi, RoiChoice};
@@ -42,6 +43,12 @@ pub struct CountArgs {
     /// Detection and colour thresholds (TOML: [detect] and [colour]; see --print-config).
     #[arg(long)]
     config: Option<PathBuf>,
+    /// One LED's blob, pixels across (overrides the config's detect.led_size; default 10).
+    #[arg(long)]
+    led_size: Option<f64>,
+    /// dark, lit or auto (overrides the config's detect.lighting).
+    #[arg(long)]
+    lighting: Option<String>,
     /// Region of interest: auto (the arena circle, found in the first frame), full, or CX,CY,R in pixels.
     #[arg(long, default_value = "auto")]
     roi: String,
@@ -92,6 +99,19 @@ pub fn run(args: CountArgs) -> Result<()> {
         }
         None => Config::default(),
     };
+    let mut config = config;
+    if let Some(size) = args.led_size {
+        config.detect.led_size = size;
+    }
+    if let Some(l) = &args.lighting {
+        config.detect.lighting = match l.as_str() {
+            "dark" => Lighting::Dark,
+            "lit" => Lighting::Lit,
+            "auto" => Lighting::Auto,
+            _ => return Err(bad(format!("--lighting = {l}: allowed dark, lit or auto"))),
+        };
+    }
+    config.validate().map_err(|e| bad(e.replace("detect.led_size", "--led-size")))?;
     if args.print_config {
         print!("{}", config.to_toml());
         return Ok(());
@@ -204,7 +224,7 @@ pub fn run(args: CountArgs) -> Result<()> {
         } else {
             rejected_windows.push(w);
         }
-        lit += (c.lighting == kilobee_video::detect::Lighting::Lit) as usize;
+        lit += (c.lighting == Lighting::Lit) as usize;
     }
     csv.flush()?;
     drop(csv);

@@ -180,6 +180,14 @@ fn count_errors_are_one_line_and_exit_2() {
             "colour.red_green = 400: allowed [0, 360)",
         ),
         (vec!["count", s(&frame), "--out", s(&out)], "--n: the number of robots"),
+        (
+            vec!["count", s(&frame), "--n", "35", "--out", s(&out), "--led-size", "0.2"],
+            "--led-size = 0.2: allowed [1, 200] pixels",
+        ),
+        (
+            vec!["count", s(&frame), "--n", "35", "--out", s(&out), "--lighting", "dim"],
+            "--lighting = dim: allowed dark, lit or auto",
+        ),
         (vec!["count", "--n", "35", "--out", s(&out)], "no frames"),
         (vec!["count", s(&missing), "--n", "35", "--out", s(&out)], "missing.png"),
     ];
