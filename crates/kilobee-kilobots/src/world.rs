@@ -287,6 +287,8 @@ pub struct World {
     /// Positions at the last rebuild binned in cells of side range + skin:
     /// the 3 x 3 cells around a sender hold every robot now within range.
     ir: CellList,
+    /// The same in cells of side d + skin, for the contact pairs (kept to reuse its memory).
+    contact_cells: CellList,
     max_step: f64,
     rebuilds: u64,
     generation: u64,
@@ -344,6 +346,7 @@ impl World {
             pairs: Vec::new(),
             relaxation: Relaxation::default(),
             ir: CellList::new(&[], 1.0),
+            contact_cells: CellList::new(&[], 1.0),
             max_step,
             rebuilds: 0,
             generation: 0,
@@ -362,8 +365,10 @@ impl World {
         let pts = &self.bodies.pos;
         self.pairs.clear();
         let pairs = &mut self.pairs;
-        CellList::pairs_within(pts, self.diameter + self.skin, |i, j, _| pairs.push((i as u32, j as u32)));
-        self.ir = CellList::new(pts, self.ir_range + self.skin);
+        let reach = self.diameter + self.skin;
+        self.contact_cells.rebuild(pts, reach);
+        self.contact_cells.pairs(pts, reach, |i, j, _| pairs.push((i as u32, j as u32)));
+        self.ir.rebuild(pts, self.ir_range + self.skin);
         // Renormalise headings against slow rounding drift of the rotations:
         // one Newton step towards |h| = 1 (the drift is ~1e-16 per loop).
         for h in &mut self.bodies.head {

@@ -16,11 +16,28 @@ pub struct CellList {
     order: Vec<u32>,
     /// The cell of each point.
     cell: Vec<u32>,
+    /// Scratch of the counting sort.
+    fill: Vec<u32>,
 }
 
 impl CellList {
     /// Bins `points` into cells of side >= `radius`.
     pub fn new(points: &[Point], radius: f64) -> Self {
+        let mut list = CellList {
+            side: 1.0,
+            per_row: 1,
+            origin: [0.0; 2],
+            start: Vec::new(),
+            order: Vec::new(),
+            cell: Vec::new(),
+            fill: Vec::new(),
+        };
+        list.rebuild(points, radius);
+        list
+    }
+
+    /// Bins `points` anew, reusing this list's memory (the same list as [`CellList::new`]).
+    pub fn rebuild(&mut self, points: &[Point], radius: f64) {
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         for p in points {
             for a in 0..2 {
@@ -34,30 +51,27 @@ impl CellList {
         let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(f64::MIN_POSITIVE);
         let max_per_row = ((4 * points.len().max(1)) as f64).sqrt().ceil().max(1.0);
         let per_row = (extent / radius).floor().clamp(1.0, max_per_row) as usize;
-        let side = (extent / per_row as f64).max(radius);
-        let mut list = CellList {
-            side,
-            per_row,
-            origin: lo,
-            start: vec![0; per_row * per_row + 1],
-            order: Vec::new(),
-            cell: Vec::new(),
-        };
-        let cells: Vec<u32> = points.iter().map(|&p| list.cell_index(p) as u32).collect();
-        for &c in &cells {
-            list.start[c as usize + 1] += 1;
+        self.side = (extent / per_row as f64).max(radius);
+        self.per_row = per_row;
+        self.origin = lo;
+        self.start.clear();
+        self.start.resize(per_row * per_row + 1, 0);
+        self.cell.clear();
+        for &p in points {
+            let c = self.cell_index(p) as u32;
+            self.cell.push(c);
+            self.start[c as usize + 1] += 1;
         }
         for c in 0..per_row * per_row {
-            list.start[c + 1] += list.start[c];
+            self.start[c + 1] += self.start[c];
         }
-        let mut fill = list.start.clone();
-        list.order = vec![0; points.len()];
-        for (i, &c) in cells.iter().enumerate() {
-            list.order[fill[c as usize] as usize] = i as u32;
-            fill[c as usize] += 1;
+        self.fill.clone_from(&self.start);
+        self.order.clear();
+        self.order.resize(points.len(), 0);
+        for (i, &c) in self.cell.iter().enumerate() {
+            self.order[self.fill[c as usize] as usize] = i as u32;
+            self.fill[c as usize] += 1;
         }
-        list.cell = cells;
-        list
     }
 
     /// Calls `f(j)` for every point `j != i` in the 3 x 3 cells around the cell
@@ -79,7 +93,8 @@ impl CellList {
     }
 
     fn cell_xy(&self, p: Point) -> (usize, usize) {
-        let at = |a: usize| (((p[a] - self.origin[a]) / self.side).floor().max(0.0) as usize).min(self.per_row - 1);
+        // Truncation is floor for the non-negative values kept (and maps NaN to 0).
+        let at = |a: usize| (((p[a] - self.origin[a]) / self.side).max(0.0) as usize).min(self.per_row - 1);
         (at(0), at(1))
     }
 
@@ -93,19 +108,34 @@ impl CellList {
     /// # Complexity
     ///
     /// O(N + pairs examined); the pairs examined lie within 3 x 3 cells.
-    pub fn pairs_within(points: &[Point], radius: f64, mut f: impl FnMut(usize, usize, f64)) {
+    pub fn pairs_within(points: &[Point], radius: f64, f: impl FnMut(usize, usize, f64)) {
         if points.is_empty() || radius.is_nan() || radius <= 0.0 {
             return;
         }
-        let list = CellList::new(points, radius);
+        CellList::new(points, radius).pairs(points, radius, f);
+    }
+
+    /// Every pair `(i, j)`, `i < j`, of `points` (the points this list was
+    /// built from, with a cell side of at least `radius`) closer than
+    /// `radius`, via `f(i, j, distance)`, in the order of
+    /// [`CellList::pairs_within`].
+    ///
+    /// # Complexity
+    ///
+    /// O(N + pairs examined).
+    pub fn pairs(&self, points: &[Point], radius: f64, mut f: impl FnMut(usize, usize, f64)) {
+        if points.is_empty() || radius.is_nan() || radius <= 0.0 {
+            return;
+        }
         let r2 = radius * radius;
-        let n = list.per_row;
+        let n = self.per_row;
         for (i, &p) in points.iter().enumerate() {
-            let (cx, cy) = list.cell_xy(p);
+            let c0 = self.cell[i] as usize;
+            let (cx, cy) = (c0 % n, c0 / n);
             for y in cy.saturating_sub(1)..=(cy + 1).min(n - 1) {
                 for x in cx.saturating_sub(1)..=(cx + 1).min(n - 1) {
                     let c = y * n + x;
-                    for &j in &list.order[list.start[c] as usize..list.start[c + 1] as usize] {
+                    for &j in &self.order[self.start[c] as usize..self.start[c + 1] as usize] {
                         let j = j as usize;
                         if j > i {
                             let d2 = dist2(points[j], p);
