@@ -6,7 +6,7 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use common::{kilobee, s, scenario, scratch, stderr};
+use common::{kilobee, run_without_trajectory, s, scenario, scratch, stderr};
 
 /// A 35-robot run of 30 windows with a pose per window, and its output directory.
 fn recorded_run(dir: &Path) -> PathBuf {
@@ -147,13 +147,7 @@ fn video_through_ffmpeg() {
 #[test]
 fn render_needs_a_trajectory() {
     let dir = scratch("no-trajectory");
-    let text = scenario("kilobots.toml")
-        .replace("replicates = 50", "replicates = 1")
-        .replace("steps = 200", "steps = 2")
-        .replace("transient = 50", "transient = 0");
-    std::fs::write(dir.join("run.toml"), text).unwrap();
-    let run = dir.join("run");
-    assert!(kilobee(&["run", s(&dir.join("run.toml")), "--out", s(&run), "-q"]).status.success());
+    let run = run_without_trajectory(&dir);
     let o = kilobee(&["render", s(&run), "--out", s(&dir.join("frames"))]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("set `[record] trajectory_every`"), "{}", stderr(&o));

@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{kilobee, s, scenario, scratch, stderr};
+use common::{kilobee, run_without_trajectory, s, scenario, scratch, stderr};
 use std::path::{Path, PathBuf};
 
 use kilobee_view::browser;
@@ -118,13 +118,7 @@ fn quenched_page_shows_fixed_agents() {
 #[test]
 fn view_needs_a_trajectory() {
     let dir = scratch("none");
-    let text = scenario("kilobots.toml")
-        .replace("replicates = 50", "replicates = 1")
-        .replace("steps = 200", "steps = 2")
-        .replace("transient = 50", "transient = 0");
-    std::fs::write(dir.join("run.toml"), text).unwrap();
-    let run = dir.join("run");
-    assert!(kilobee(&["run", s(&dir.join("run.toml")), "--out", s(&run), "-q"]).status.success());
+    let run = run_without_trajectory(&dir);
     let o = kilobee(&["view", s(&run)]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("set `[record] trajectory_every`"), "{}", stderr(&o));

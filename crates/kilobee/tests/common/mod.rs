@@ -28,3 +28,16 @@ pub fn s(p: &Path) -> &str {
 pub fn scenario(name: &str) -> String {
     std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios").join(name)).unwrap()
 }
+
+/// A two-window kilobots run recorded without a trajectory, in `dir/run`.
+pub fn run_without_trajectory(dir: &Path) -> PathBuf {
+    let text = scenario("kilobots.toml")
+        .replace("replicates = 50", "replicates = 1")
+        .replace("steps = 200", "steps = 2")
+        .replace("transient = 50", "transient = 0");
+    std::fs::write(dir.join("run.toml"), text).unwrap();
+    let run = dir.join("run");
+    let o = kilobee(&["run", s(&dir.join("run.toml")), "--out", s(&run), "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    run
+}
