@@ -61,6 +61,7 @@ pub struct ContactGroup {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Facts {
     pub level: String,
+    pub seed: u64,
     pub n: u64,
     pub k: usize,
     pub arena_radius: f64,
@@ -92,7 +93,14 @@ fn io_err(path: &Path) -> impl Fn(std::io::Error) -> ViewError + '_ {
     move |source| ViewError::Io { path: path.to_path_buf(), source }
 }
 
-fn facts(dir: &Path) -> Result<Facts, ViewError> {
+/// What a run's output directory says of itself, read from its scenario.toml
+/// as `kilobee run` wrote it (without building any robot program).
+///
+/// # Errors
+///
+/// [`ViewError::Input`] when there is no scenario.toml, it is not TOML, or
+/// the run is not at a spatial level.
+pub fn facts(dir: &Path) -> Result<Facts, ViewError> {
     let path = dir.join("scenario.toml");
     let text = std::fs::read_to_string(&path).map_err(|e| {
         ViewError::Input(format!("{}: {e} (view reads the output directory of `kilobee run`)", path.display()))
@@ -119,6 +127,7 @@ fn facts(dir: &Path) -> Result<Facts, ViewError> {
         .map(|a| a.iter().filter_map(|x| x.as_integer()).map(|x| x.max(0) as u64).collect())
         .unwrap_or_default();
     Ok(Facts {
+        seed: t.get("seed").and_then(|v| v.as_integer()).map_or(0, |s| s as u64),
         n: int("swarm", "n", 0),
         k,
         arena_radius: num("arena", "radius", 20.0),

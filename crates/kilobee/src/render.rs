@@ -10,6 +10,7 @@ use kilobee_run::output::{OutputDir, Row};
 use kilobee_video::frames;
 use kilobee_video::render::{RenderParams, Scene, render};
 use kilobee_video::trajectory::{Frame, TrajectoryError, for_each_frame};
+use kilobee_view::replay::Facts;
 use rayon::prelude::*;
 
 use crate::bad;
@@ -67,42 +68,15 @@ pub struct RenderArgs {
     threads: Option<usize>,
 }
 
-/// What render needs of a run's scenario.toml.
-struct RunFacts {
-    seed: u64,
-    radius: f64,
-    bot_diameter: f64,
-    window: u64,
-    trajectory_every: u64,
-}
-
-fn facts(dir: &Path) -> Result<RunFacts> {
-    let path = dir.join("scenario.toml");
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| bad(format!("{}: {e} (render reads the output directory of `kilobee run`)", path.display())))?;
-    let t: toml::Table = toml::from_str(&text).map_err(|e| bad(format!("{}: {}", path.display(), e.message())))?;
-    let get = |section: &str, key: &str| t.get(section).and_then(|s| s.get(key));
-    if t.get("level").and_then(|l| l.as_str()) != Some("kilobots") {
-        return Err(bad(format!("{}: level is not kilobots: render draws emulated robots", path.display())));
+fn facts(dir: &Path) -> Result<Facts> {
+    let f = kilobee_view::replay::facts(dir).map_err(|e| bad(e.to_string()))?;
+    if f.level != "kilobots" {
+        return Err(bad(format!(
+            "{}: level is not kilobots: render draws emulated robots",
+            dir.join("scenario.toml").display()
+        )));
     }
-    let num = |section: &str, key: &str| -> Result<f64> {
-        get(section, key)
-            .and_then(|v| v.as_float().or(v.as_integer().map(|i| i as f64)))
-            .ok_or_else(|| bad(format!("{}: {section}.{key} missing", path.display())))
-    };
-    let int = |section: &str, key: &str| -> Result<u64> {
-        get(section, key)
-            .and_then(|v| v.as_integer())
-            .and_then(|i| u64::try_from(i).ok())
-            .ok_or_else(|| bad(format!("{}: {section}.{key} missing", path.display())))
-    };
-    Ok(RunFacts {
-        seed: t.get("seed").and_then(|v| v.as_integer()).map_or(0, |s| s as u64),
-        radius: num("arena", "radius")?,
-        bot_diameter: num("arena", "bot_diameter")?,
-        window: int("decision", "window")?,
-        trajectory_every: int("record", "trajectory_every")?,
-    })
+    Ok(f)
 }
 
 /// The header of truth.csv: what a perfect counter sees.
@@ -111,7 +85,7 @@ pub const TRUTH_HEADER: &str = "window,frame,loop,red,green,blue,white,total";
 pub fn run(args: RenderArgs) -> Result<()> {
     let run = facts(&args.dir)?;
     let traj = args.dir.join("trajectory.csv");
-    if run.trajectory_every == 0 || !traj.exists() {
+    if run.every == 0 || !traj.exists() {
         return Err(bad(format!(
             "{} has no trajectory: set `[record] trajectory_every` (e.g. to the window, {}) in the scenario and run it again",
             args.dir.display(),
@@ -119,10 +93,10 @@ pub fn run(args: RenderArgs) -> Result<()> {
         )));
     }
     let every = args.every.unwrap_or(run.window);
-    if every == 0 || !every.is_multiple_of(run.trajectory_every) {
+    if every == 0 || !every.is_multiple_of(run.every) {
         return Err(bad(format!(
             "--every = {every}: allowed a multiple of the run's record.trajectory_every = {}",
-            run.trajectory_every
+            run.every
         )));
     }
     let params = RenderParams {
@@ -157,7 +131,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
             .par_iter()
             .enumerate()
             .map(|(i, f)| {
-                let scene = Scene { arena_radius: run.radius, bot_diameter: run.bot_diameter, robots: &f.robots };
+                let scene = Scene { arena_radius: run.arena_radius, bot_diameter: run.bot_diameter, robots: &f.robots };
                 let img = render(&scene, &params, seed, written + i as u64);
                 Ok(if args.quality == 0 { frames::png(&img)? } else { frames::jpeg(&img, args.quality)? })
             })
@@ -168,7 +142,8 @@ pub fn run(args: RenderArgs) -> Result<()> {
             let mut w = out.file(&name)?;
             w.write_all(&bytes?)?;
             w.flush()?;
-            let c = Scene { arena_radius: run.radius, bot_diameter: run.bot_diameter, robots: &f.robots }.counts();
+            let c =
+                Scene { arena_radius: run.arena_radius, bot_diameter: run.bot_diameter, robots: &f.robots }.counts();
             row.int(written).text(&name).int(f.loop_index);
             c.iter().for_each(|&k| {
                 row.int(k);
