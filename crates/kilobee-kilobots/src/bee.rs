@@ -100,6 +100,9 @@ impl Bee {
         self.walk.restart();
     }
 
+    // Once a window: kept out of line so that `tick` inlines into the loop.
+    #[cold]
+    #[inline(never)]
     fn end_of_window(&mut self, kilo: &mut Kilo) {
         let window = kilo.ticks() / self.settings.window - 1;
         if self.site != 0 {
@@ -153,6 +156,7 @@ impl Controller for Bee {
         self.to_boundary = (w - kilo.ticks() % w) % w;
     }
 
+    #[inline]
     fn tick(&mut self, kilo: &mut Kilo) {
         if self.to_boundary == 0 {
             if kilo.ticks() > 0 {

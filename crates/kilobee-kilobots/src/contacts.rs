@@ -32,7 +32,8 @@ pub struct ContactRecorder {
     mins: Vec<Vec<f64>>,
     /// Minima of pairs from lists replaced during this window, by robot ids.
     merged: Vec<HashMap<(u32, u32), f64>>,
-    built_at: f64,
+    /// Positions (by slot) at the last rebuild.
+    anchor: Vec<[f64; 2]>,
     /// The world's storage generation the slots refer to.
     generation: u64,
 }
@@ -52,7 +53,7 @@ impl ContactRecorder {
             ids: Vec::new(),
             mins: vec![Vec::new(); delta_t.len()],
             merged: vec![HashMap::new(); delta_t.len()],
-            built_at: f64::NEG_INFINITY,
+            anchor: Vec::new(),
             generation: u64::MAX,
         }
     }
@@ -88,7 +89,15 @@ impl ContactRecorder {
             m.clear();
             m.resize(self.pairs.len(), f64::INFINITY);
         }
-        self.built_at = world.moved();
+        self.anchor.clone_from(&world.bodies.pos);
+    }
+
+    /// Whether a robot moved more than half the skin since the last rebuild.
+    fn moved_half_skin(&self, world: &World) -> bool {
+        let limit = 0.25 * self.skin * self.skin;
+        let pos = &world.bodies.pos;
+        pos.len() != self.anchor.len()
+            || pos.iter().zip(&self.anchor).any(|(p, a)| (p[0] - a[0]).powi(2) + (p[1] - a[1]).powi(2) > limit)
     }
 
     /// Observes the world after loop `ticks`; at a window boundary returns the
@@ -103,7 +112,7 @@ impl ContactRecorder {
         if active.iter().any(|&a| a) {
             // Rebuild when robots may have left the cached reach, or when the
             // world renumbered its storage (cached slots are then stale).
-            if 2.0 * (world.moved() - self.built_at) > self.skin || self.generation != world.generation() {
+            if self.generation != world.generation() || self.moved_half_skin(world) {
                 self.rebuild(world);
             }
             let b = &world.bodies;

@@ -26,7 +26,6 @@ pub struct Medium {
     noise: f64,
     rng: StreamRng,
     inbox: Vec<(u32, Message, f64)>,
-    scratch: Vec<(u32, f64)>,
 }
 
 impl Medium {
@@ -36,7 +35,7 @@ impl Medium {
         for i in 0..n {
             by_phase[rng.random_range(0..period) as usize].push(i as u32);
         }
-        Medium { period, by_phase, range, success, noise, rng, inbox: Vec::new(), scratch: Vec::new() }
+        Medium { period, by_phase, range, success, noise, rng, inbox: Vec::new() }
     }
 
     /// Follows a storage reorder: `order[k]` is the old slot of new slot `k`.
@@ -75,25 +74,18 @@ impl Medium {
         let b = &world.bodies;
         let r2 = self.range * self.range;
         let (x, y) = (b.pos[sender][0], b.pos[sender][1]);
+        let (success, noise) = (self.success, self.noise);
+        let (rng, inbox) = (&mut self.rng, &mut self.inbox);
         // Candidates come in the cell list's order, fixed by the state.
-        let mut receivers = std::mem::take(&mut self.scratch);
         world.for_each_ir_candidate(sender, |j| {
             let (dx, dy) = (b.pos[j][0] - x, b.pos[j][1] - y);
             let d2 = dx * dx + dy * dy;
-            if d2 < r2 {
-                receivers.push((j as u32, d2));
+            if d2 >= r2 || kilobee_random::uniform(rng) >= success {
+                return;
             }
+            let z: f64 = if noise > 0.0 { StandardNormal.sample(rng) } else { 0.0 };
+            inbox.push((j as u32, message, (d2.sqrt() + noise * z).max(0.0)));
         });
-        for &(j, d2) in &receivers {
-            let u = kilobee_random::uniform(&mut self.rng);
-            if u >= self.success {
-                continue;
-            }
-            let z: f64 = if self.noise > 0.0 { StandardNormal.sample(&mut self.rng) } else { 0.0 };
-            self.inbox.push((j, message, (d2.sqrt() + self.noise * z).max(0.0)));
-        }
-        receivers.clear();
-        self.scratch = receivers;
     }
 
     /// Takes this loop's deliveries: `(receiver, message, distance estimate)`.

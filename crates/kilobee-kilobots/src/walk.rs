@@ -41,20 +41,28 @@ impl Walk {
     }
 
     /// The motion for this loop.
+    #[inline]
     pub fn tick<R: Rng + ?Sized>(&mut self, loops: &WalkLoops, rng: &mut R) -> Motion {
         if self.left == 0 {
-            if matches!(self.motion, Motion::Straight) {
-                let u = rng.next_u64();
-                self.motion = if u & 1 == 0 { Motion::Left } else { Motion::Right };
-                self.left = (if u & 2 == 0 { loops.short_turn } else { loops.long_turn }).min(u32::MAX as u64) as u32;
-            } else {
-                self.motion = Motion::Straight;
-                let t: f64 = Exp::new(1.0 / loops.straight_mean).expect("positive mean").sample(rng);
-                self.left = (t.round().min(u32::MAX as f64) as u32).max(1);
-            }
+            self.next_leg(loops, rng);
         }
         self.left -= 1;
         self.motion
+    }
+
+    /// A straight run ends in a turn, anything else in a straight run.
+    #[cold]
+    #[inline(never)]
+    fn next_leg<R: Rng + ?Sized>(&mut self, loops: &WalkLoops, rng: &mut R) {
+        if matches!(self.motion, Motion::Straight) {
+            let u = rng.next_u64();
+            self.motion = if u & 1 == 0 { Motion::Left } else { Motion::Right };
+            self.left = (if u & 2 == 0 { loops.short_turn } else { loops.long_turn }).min(u32::MAX as u64) as u32;
+        } else {
+            self.motion = Motion::Straight;
+            let t: f64 = Exp::new(1.0 / loops.straight_mean).expect("positive mean").sample(rng);
+            self.left = (t.round().min(u32::MAX as f64) as u32).max(1);
+        }
     }
 }
 

@@ -21,8 +21,8 @@ pub struct Bodies {
     pub head: Vec<[f64; 2]>,
     /// Forward step per loop, cm.
     pub step: Vec<f64>,
-    /// Per-loop rotation of a turning robot, `(cos, sin)` of its angle.
-    pub turn: Vec<(f64, f64)>,
+    /// Per-loop motion of a robot turning left; a right turn is its mirror image.
+    pub turn: Vec<Turn>,
     pub motion: Vec<Motion>,
     /// The robot id in each slot: storage is reordered along a space-filling
     /// curve from time to time, ids never change.
@@ -36,24 +36,23 @@ pub struct Bodies {
 }
 
 impl Bodies {
-    /// Projects robot `i` back inside the wall radius `w`; returns the correction.
+    /// Projects robot `i` back inside the wall radius `w`.
     #[inline]
-    fn confine(&mut self, i: usize, w: f64) -> f64 {
+    fn confine(&mut self, i: usize, w: f64) {
         let r2 = self.pos[i][0] * self.pos[i][0] + self.pos[i][1] * self.pos[i][1];
         if r2 <= w * w {
-            return 0.0;
+            return;
         }
-        let r = r2.sqrt();
-        self.pos[i][0] *= w / r;
-        self.pos[i][1] *= w / r;
-        r - w
+        let k = w / r2.sqrt();
+        self.pos[i][0] *= k;
+        self.pos[i][1] *= k;
     }
 
-    /// Records that robot `i` moved: checks it against its anchor.
+    /// Whether robot `i` is far enough from its anchor to make the lists stale.
     #[inline]
-    fn moved(&mut self, i: usize) {
+    fn far(&self, i: usize) -> bool {
         let (dx, dy) = (self.pos[i][0] - self.anchor[i][0], self.pos[i][1] - self.anchor[i][1]);
-        self.stale |= dx * dx + dy * dy > self.anchor_limit;
+        dx * dx + dy * dy > self.anchor_limit
     }
 
     pub fn len(&self) -> usize {
@@ -78,6 +77,33 @@ impl Bodies {
     }
 }
 
+/// One loop of a left turn, pivoting on the left rear leg, as complex
+/// numbers acting on the heading `h`: the heading becomes `(c + i s) h` and
+/// the centre moves by `(kx + i ky) h`. A right turn is the complex conjugate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Turn {
+    pub c: f64,
+    pub s: f64,
+    pub kx: f64,
+    pub ky: f64,
+}
+
+impl Turn {
+    /// A left turn by `angle` (radians) about the leg at `pivot` (body frame,
+    /// x forward, y to the left).
+    pub fn new(angle: f64, pivot: [f64; 2]) -> Self {
+        let (c, s) = (angle.cos(), angle.sin());
+        // The leg sits at p h (p = px + i py); turning about it moves the
+        // centre by (1 - rotation) p h.
+        let [px, py] = pivot;
+        let (ax, ay) = (1.0 - c, -s);
+        Turn { c, s, kx: ax * px - ay * py, ky: ax * py + ay * px }
+    }
+}
+
+/// Swarms of at least this many robots take the branch-free kinematics.
+pub const UNIFORM_FROM: usize = 256;
+
 const NONE: u32 = u32::MAX;
 
 /// `v` reordered so that element `k` is `v[order[k]]`.
@@ -98,71 +124,35 @@ pub fn morton(p: Point, r: f64, cell: f64) -> u64 {
     spread(p[0]) | (spread(p[1]) << 1)
 }
 
-/// Scratch of the contact relaxation: the pairs near contact with a linked
-/// list of them per robot, who was pushed in which pass, and how far each robot
-/// was pushed since the last full pass.
+/// Scratch of the contact relaxation: who was pushed in which pass.
 #[derive(Debug, Clone, Default)]
-struct Relaxation {
-    /// Pairs within the margin of contact at the last full pass.
-    near: Vec<(u32, u32)>,
-    /// Per robot, the first entry of its near pairs (valid when `head_epoch`
-    /// matches `epoch`); entry `e` is pair `e / 2`, and `next[e]` the robot's
-    /// following entry.
-    head: Vec<u32>,
-    head_epoch: Vec<u32>,
-    next: Vec<u32>,
-    epoch: u32,
+struct Passes {
     /// The pass in which each robot was last pushed.
     stamp: Vec<u32>,
     pass: u32,
-    /// Robots pushed in the previous and the current pass.
+    /// Robots pushed in the previous and the current pass, in push order.
     previous: Vec<u32>,
     current: Vec<u32>,
-    /// Push distance accumulated since the last full pass, and who has some.
-    acc: Vec<f64>,
-    touched: Vec<u32>,
-    acc_max: f64,
 }
 
-impl Relaxation {
+impl Passes {
     fn resize(&mut self, n: usize) {
         if self.stamp.len() != n {
             self.stamp = vec![NONE; n];
-            self.head = vec![NONE; n];
-            self.head_epoch = vec![NONE; n];
-            self.acc = vec![0.0; n];
+            self.previous = Vec::with_capacity(n);
+            self.current = Vec::with_capacity(n);
         }
     }
 
-    fn push(&mut self, i: usize, by: f64) {
-        if self.acc[i] == 0.0 {
-            self.touched.push(i as u32);
-        }
-        self.acc[i] += by;
-        self.acc_max = self.acc_max.max(self.acc[i]);
+    #[inline]
+    fn mark(&mut self, i: usize) {
         if self.stamp[i] != self.pass {
             self.stamp[i] = self.pass;
             self.current.push(i as u32);
         }
     }
 
-    fn reset_acc(&mut self) {
-        for &i in &self.touched {
-            self.acc[i as usize] = 0.0;
-        }
-        self.touched.clear();
-        self.acc_max = 0.0;
-    }
-
-    fn link(&mut self, robot: u32, entry: u32) {
-        let r = robot as usize;
-        let first = if self.head_epoch[r] == self.epoch { self.head[r] } else { NONE };
-        self.head[r] = entry;
-        self.head_epoch[r] = self.epoch;
-        self.next.push(first);
-    }
-
-    fn begin_pass(&mut self) {
+    fn begin(&mut self) {
         std::mem::swap(&mut self.previous, &mut self.current);
         self.current.clear();
         self.pass = self.pass.wrapping_add(1);
@@ -175,97 +165,50 @@ impl Relaxation {
 /// Contact geometry of one relaxation.
 #[derive(Debug, Clone, Copy)]
 struct Contact {
-    d: f64,
     wall: f64,
-    /// Pairs overlapping by at most this are left alone.
-    slack: f64,
-    /// Pairs within this of contact are near.
-    margin: f64,
+    /// Pairs closer than this (squared) overlap by more than the slack.
+    limit2: f64,
+    /// Centre distance a pushed pair is left at: contact plus the slack, so
+    /// that a walker pressing on a resting robot is pushed back every other
+    /// loop rather than every loop.
+    rest: f64,
 }
 
 /// Separates `(i, j)` if they overlap by more than the slack (half each along
 /// the line of centres, the wall pushing back at once); returns whether it did.
 #[inline(always)]
-fn resolve_pair(b: &mut Bodies, r: &mut Relaxation, c: Contact, ij: (usize, usize), sep: (f64, f64, f64)) -> bool {
-    // Overlap <= slack  <=>  r^2 >= (d - slack)^2: no square root for pairs
-    // resting in contact.
-    if sep.0 >= (c.d - c.slack) * (c.d - c.slack) {
+fn resolve_pair(b: &mut Bodies, p: &mut Passes, c: Contact, i: usize, j: usize) -> bool {
+    let dx = b.pos[j][0] - b.pos[i][0];
+    let dy = b.pos[j][1] - b.pos[i][1];
+    let r2 = dx * dx + dy * dy;
+    // No square root for pairs resting in contact.
+    if r2 >= c.limit2 {
         return false;
     }
-    push_apart(b, r, c, ij, sep);
+    push_apart(b, p, c, (i, j), (r2, dx, dy));
     true
 }
 
 #[inline(never)]
-fn push_apart(b: &mut Bodies, r: &mut Relaxation, c: Contact, (i, j): (usize, usize), (r2, dx, dy): (f64, f64, f64)) {
+fn push_apart(b: &mut Bodies, p: &mut Passes, c: Contact, (i, j): (usize, usize), (r2, dx, dy): (f64, f64, f64)) {
     let dist = r2.sqrt();
-    let half = 0.5 * (c.d - dist);
     // Coincident centres: separate along x.
-    let (ux, uy) = if dist > 1e-12 { (dx / dist, dy / dist) } else { (1.0, 0.0) };
+    let (ux, uy) = if dist > 1e-12 {
+        let inv = 1.0 / dist;
+        (dx * inv, dy * inv)
+    } else {
+        (1.0, 0.0)
+    };
+    let half = 0.5 * (c.rest - dist);
     b.pos[i][0] -= half * ux;
     b.pos[i][1] -= half * uy;
     b.pos[j][0] += half * ux;
     b.pos[j][1] += half * uy;
-    let back_i = b.confine(i, c.wall);
-    let back_j = b.confine(j, c.wall);
-    b.moved(i);
-    b.moved(j);
-    r.push(i, half + back_i);
-    r.push(j, half + back_j);
-}
-
-#[inline]
-fn separation(b: &Bodies, i: usize, j: usize) -> (f64, f64, f64) {
-    let dx = b.pos[j][0] - b.pos[i][0];
-    let dy = b.pos[j][1] - b.pos[i][1];
-    (dx * dx + dy * dy, dx, dy)
-}
-
-/// A full Gauss–Seidel pass over every cached pair; collects the near pairs
-/// and their per-robot lists. Returns whether anything moved.
-fn relax_full(b: &mut Bodies, r: &mut Relaxation, pairs: &[(u32, u32)], c: Contact) -> bool {
-    r.begin_pass();
-    r.near.clear();
-    r.next.clear();
-    r.epoch = r.epoch.wrapping_add(1);
-    let reach2 = (c.d + c.margin) * (c.d + c.margin);
-    let mut moved = false;
-    for &(i, j) in pairs {
-        let (r2, dx, dy) = separation(b, i as usize, j as usize);
-        if r2 >= reach2 {
-            continue;
-        }
-        r.near.push((i, j));
-        moved |= resolve_pair(b, r, c, (i as usize, j as usize), (r2, dx, dy));
-    }
-    // Per-robot lists only when partial passes will follow.
-    if moved {
-        for e in 0..r.near.len() {
-            let (i, j) = r.near[e];
-            r.link(i, 2 * e as u32);
-            r.link(j, 2 * e as u32 + 1);
-        }
-    }
-    moved
-}
-
-/// A partial pass: the near pairs of robots pushed in the previous pass.
-fn relax_partial(b: &mut Bodies, r: &mut Relaxation, c: Contact) -> bool {
-    r.begin_pass();
-    let mut moved = false;
-    let robots = std::mem::take(&mut r.previous);
-    for &robot in &robots {
-        let rb = robot as usize;
-        let mut e = if r.head_epoch[rb] == r.epoch { r.head[rb] } else { NONE };
-        while e != NONE {
-            let (i, j) = r.near[(e / 2) as usize];
-            let sep = separation(b, i as usize, j as usize);
-            moved |= resolve_pair(b, r, c, (i as usize, j as usize), sep);
-            e = r.next[e as usize];
-        }
-    }
-    r.previous = robots;
-    moved
+    b.confine(i, c.wall);
+    b.confine(j, c.wall);
+    b.stale |= b.far(i) | b.far(j);
+    p.mark(i);
+    p.mark(j);
 }
 
 /// The physics of one swarm: arena, bodies, cached neighbour lists.
@@ -275,7 +218,6 @@ pub struct World {
     /// Radius within which centres stay: arena radius minus half a diameter.
     pub wall: f64,
     pub diameter: f64,
-    pivot: [f64; 2],
     tolerance: f64,
     max_passes: u32,
     skin: f64,
@@ -283,19 +225,22 @@ pub struct World {
     ir_range: f64,
     /// Candidate contact pairs (closer than d + skin at the last rebuild).
     pairs: Vec<(u32, u32)>,
-    relaxation: Relaxation,
+    /// The same pairs per robot: the partners of robot i are
+    /// `partners[first[i]..first[i + 1]]`.
+    first: Vec<u32>,
+    partners: Vec<u32>,
+    scratch: Passes,
     /// Positions at the last rebuild binned in cells of side range + skin:
     /// the 3 x 3 cells around a sender hold every robot now within range.
     ir: CellList,
     /// The same in cells of side d + skin, for the contact pairs (kept to reuse its memory).
     contact_cells: CellList,
-    max_step: f64,
+    /// Swarm size from which the kinematics is branch-free (a field so that
+    /// tests can run both paths).
+    uniform_from: usize,
     rebuilds: u64,
     generation: u64,
     passes: u64,
-    /// Sum over loops of the largest distance any robot moved: a bound on how
-    /// far any robot went, for caches kept outside the world.
-    moved: f64,
 }
 
 impl World {
@@ -318,7 +263,7 @@ impl World {
             pos: positions.to_vec(),
             head: headings.iter().map(|h| [h.cos(), h.sin()]).collect(),
             step: speed.iter().map(|v| v * dt).collect(),
-            turn: turn_rate.iter().map(|w| ((w * dt).cos(), (w * dt).sin())).collect(),
+            turn: turn_rate.iter().map(|w| Turn::new(w * dt, params.robot.pivot)).collect(),
             motion: vec![Motion::Stop; n],
             ids: (0..n as u32).collect(),
             anchor: Vec::new(),
@@ -327,31 +272,24 @@ impl World {
             anchor_limit: (0.4 * params.collision.skin).powi(2),
             stale: true,
         };
-        let pivot_radius = params.robot.pivot[0].hypot(params.robot.pivot[1]);
-        let max_step = bodies
-            .step
-            .iter()
-            .copied()
-            .chain(turn_rate.iter().map(|w| w * dt * pivot_radius.max(1e-9)))
-            .fold(0.0, f64::max);
         let mut world = World {
             bodies,
             wall: arena_radius - 0.5 * diameter,
             diameter,
-            pivot: params.robot.pivot,
             tolerance: params.collision.tolerance,
             max_passes: params.collision.max_passes,
             skin: params.collision.skin,
             ir_range: params.ir.range,
             pairs: Vec::new(),
-            relaxation: Relaxation::default(),
+            first: Vec::new(),
+            partners: Vec::new(),
+            scratch: Passes::default(),
             ir: CellList::new(&[], 1.0),
             contact_cells: CellList::new(&[], 1.0),
-            max_step,
+            uniform_from: UNIFORM_FROM,
             rebuilds: 0,
             generation: 0,
             passes: 0,
-            moved: 0.0,
         };
         world.refresh_lists();
         world
@@ -363,11 +301,35 @@ impl World {
             return;
         }
         let pts = &self.bodies.pos;
+        let n = pts.len();
         self.pairs.clear();
         let pairs = &mut self.pairs;
         let reach = self.diameter + self.skin;
         self.contact_cells.rebuild(pts, reach);
         self.contact_cells.pairs(pts, reach, |i, j, _| pairs.push((i as u32, j as u32)));
+        // Per-robot partners (counting sort of both ends), in pair order.
+        self.first.clear();
+        self.first.resize(n + 1, 0);
+        for &(i, j) in &self.pairs {
+            self.first[i as usize + 1] += 1;
+            self.first[j as usize + 1] += 1;
+        }
+        for i in 0..n {
+            self.first[i + 1] += self.first[i];
+        }
+        self.partners.clear();
+        self.partners.resize(2 * self.pairs.len(), 0);
+        let fill = &mut self.scratch.stamp;
+        fill.clear();
+        fill.extend_from_slice(&self.first[..n]);
+        for &(i, j) in &self.pairs {
+            self.partners[fill[i as usize] as usize] = j;
+            fill[i as usize] += 1;
+            self.partners[fill[j as usize] as usize] = i;
+            fill[j as usize] += 1;
+        }
+        fill.clear();
+        fill.resize(n, NONE);
         self.ir.rebuild(pts, self.ir_range + self.skin);
         // Renormalise headings against slow rounding drift of the rotations:
         // one Newton step towards |h| = 1 (the drift is ~1e-16 per loop).
@@ -406,8 +368,13 @@ impl World {
         b.motion = permuted(&b.motion, order);
         b.ids = permuted(&b.ids, order);
         b.stale = true;
-        self.relaxation = Relaxation::default();
         self.generation += 1;
+    }
+
+    /// Forces the kinematics path: branch-free from `n` robots on.
+    #[cfg(test)]
+    pub(crate) fn set_uniform_from(&mut self, n: usize) {
+        self.uniform_from = n;
     }
 
     /// Relaxation passes run so far.
@@ -435,78 +402,121 @@ impl World {
     pub fn step(&mut self) {
         self.refresh_lists();
         self.kinematics();
-        let pushed = self.resolve_contacts();
-        self.moved += self.max_step + pushed;
+        self.resolve_contacts();
     }
 
-    /// Bound on the distance any robot has moved since the start (cm).
-    pub fn moved(&self) -> f64 {
-        self.moved
-    }
-
+    /// Moves every robot by its motion for one loop. Both paths give the
+    /// same bits: below [`UNIFORM_FROM`] robots the branch on each robot's
+    /// motion repeats from loop to loop and is predicted; in larger swarms it
+    /// is not, and every robot goes through the same arithmetic instead.
     fn kinematics(&mut self) {
+        let stale = if self.bodies.len() >= self.uniform_from {
+            self.kinematics_uniform()
+        } else {
+            self.kinematics_branching()
+        };
+        self.bodies.stale |= stale;
+    }
+
+    fn kinematics_branching(&mut self) -> bool {
         let wall = self.wall;
         let b = &mut self.bodies;
-        let [px, py] = self.pivot;
-        for i in 0..b.pos.len() {
-            let (hx, hy) = (b.head[i][0], b.head[i][1]);
+        let mut stale = false;
+        let n = b.pos.len();
+        // Equal lengths, stated once, spare the bounds checks in the loop.
+        assert!(b.head.len() == n && b.step.len() == n && b.turn.len() == n);
+        assert!(b.motion.len() == n && b.anchor.len() == n);
+        for i in 0..n {
+            let [hx, hy] = b.head[i];
             match b.motion[i] {
+                // Still confined and checked, as in the uniform path: a
+                // projection onto the wall may round just outside it.
                 Motion::Stop => {}
                 Motion::Straight => {
                     b.pos[i][0] += b.step[i] * hx;
                     b.pos[i][1] += b.step[i] * hy;
-                    b.confine(i, wall);
-                    b.moved(i);
                 }
                 turn => {
-                    // Rotate the centre and the heading about the pivot leg.
-                    let (c, s) = b.turn[i];
-                    let (s, side) = if turn == Motion::Left { (s, py) } else { (-s, -py) };
-                    // Pivot in world coordinates: body x along the heading, y to its left.
-                    let ox = px * hx - side * hy;
-                    let oy = px * hy + side * hx;
-                    let (rx, ry) = (-ox, -oy);
-                    b.pos[i][0] += ox + (c * rx - s * ry);
-                    b.pos[i][1] += oy + (s * rx + c * ry);
-                    b.head[i][0] = c * hx - s * hy;
-                    b.head[i][1] = s * hx + c * hy;
-                    b.confine(i, wall);
-                    b.moved(i);
+                    // The centre moves by k h and the heading turns by (c + i s),
+                    // mirrored (conjugated) for a right turn.
+                    let t = b.turn[i];
+                    let (s, ky) = if turn == Motion::Left { (t.s, t.ky) } else { (-t.s, -t.ky) };
+                    b.pos[i][0] += t.kx * hx - ky * hy;
+                    b.pos[i][1] += t.kx * hy + ky * hx;
+                    b.head[i] = [t.c * hx - s * hy, s * hx + t.c * hy];
                 }
             }
+            b.confine(i, wall);
+            stale |= b.far(i);
         }
+        stale
     }
 
-    /// Relaxation: push pairs overlapping by more than half the tolerance apart
-    /// until a pass moves nothing; that pass proves every listed pair is within
-    /// half the tolerance. Pairs farther than a margin (20 x tolerance) from
-    /// contact are skipped until some robot has been pushed half the margin
-    /// since the last full pass. Returns the largest accumulated push.
-    fn resolve_contacts(&mut self) -> f64 {
-        let c =
-            Contact { d: self.diameter, wall: self.wall, slack: 0.5 * self.tolerance, margin: 20.0 * self.tolerance };
-        let mut r = std::mem::take(&mut self.relaxation);
-        r.resize(self.bodies.len());
-        let mut pushed = 0.0f64;
-        let mut full = true;
-        for pass in 0..self.max_passes {
-            let moved = if full {
-                pushed = pushed.max(r.acc_max);
-                r.reset_acc();
-                relax_full(&mut self.bodies, &mut r, &self.pairs, c)
-            } else {
-                relax_partial(&mut self.bodies, &mut r, c)
-            };
-            if !moved {
-                self.passes += pass as u64 + 1;
-                break;
-            }
-            full = r.acc_max > 0.5 * (c.margin - c.slack);
+    /// The same motion without a branch: a stopped robot moves by exactly
+    /// zero, a straight one turns by exactly one, and the factors below are
+    /// 0, 1 or -1, so every product is the branching path's value.
+    fn kinematics_uniform(&mut self) -> bool {
+        // Per motion (`Motion as usize`): forward step on, turning on, turn sign.
+        const FORWARD: [f64; 4] = [0.0, 1.0, 0.0, 0.0];
+        const TURNING: [f64; 4] = [0.0, 0.0, 1.0, 1.0];
+        const SIGN: [f64; 4] = [0.0, 0.0, 1.0, -1.0];
+        let wall = self.wall;
+        let b = &mut self.bodies;
+        let mut stale = false;
+        let n = b.pos.len();
+        assert!(b.head.len() == n && b.step.len() == n && b.turn.len() == n);
+        assert!(b.motion.len() == n && b.anchor.len() == n);
+        for i in 0..n {
+            let m = b.motion[i] as usize;
+            let t = b.turn[i];
+            let [hx, hy] = b.head[i];
+            let kx = FORWARD[m] * b.step[i] + TURNING[m] * t.kx;
+            let ky = SIGN[m] * t.ky;
+            // 1 + (c - 1) is c exactly (c is near 1, so c - 1 is exact).
+            let c = 1.0 + TURNING[m] * (t.c - 1.0);
+            let s = SIGN[m] * t.s;
+            b.pos[i][0] += kx * hx - ky * hy;
+            b.pos[i][1] += kx * hy + ky * hx;
+            b.head[i] = [c * hx - s * hy, s * hx + c * hy];
+            b.confine(i, wall);
+            stale |= b.far(i);
         }
-        pushed = pushed.max(r.acc_max);
-        r.reset_acc();
-        self.relaxation = r;
-        pushed
+        stale
+    }
+
+    /// Relaxation (Gauss–Seidel): one pass over every cached pair, then
+    /// passes over the partners of the robots pushed in the pass before,
+    /// until a pass pushes nothing. That pass proves every cached pair is
+    /// within the slack (half the tolerance) of contact: each was checked
+    /// after its robots last moved.
+    fn resolve_contacts(&mut self) {
+        let slack = 0.5 * self.tolerance;
+        let c = Contact {
+            wall: self.wall,
+            limit2: (self.diameter - slack) * (self.diameter - slack),
+            rest: self.diameter + slack,
+        };
+        let b = &mut self.bodies;
+        let p = &mut self.scratch;
+        p.resize(b.len());
+        p.begin();
+        for &(i, j) in &self.pairs {
+            resolve_pair(b, p, c, i as usize, j as usize);
+        }
+        let mut passes = 1;
+        while !p.current.is_empty() && passes < self.max_passes {
+            p.begin();
+            let robots = std::mem::take(&mut p.previous);
+            for &i in &robots {
+                let i = i as usize;
+                for &j in &self.partners[self.first[i] as usize..self.first[i + 1] as usize] {
+                    resolve_pair(b, p, c, i, j as usize);
+                }
+            }
+            p.previous = robots;
+            passes += 1;
+        }
+        self.passes += passes as u64;
     }
 
     /// Largest overlap between any two robots now (brute force through the

@@ -76,20 +76,26 @@ impl CellList {
 
     /// Calls `f(j)` for every point `j != i` in the 3 x 3 cells around the cell
     /// of point `i`: a superset of the points within the cell side of it.
+    #[inline]
     pub fn for_each_candidate(&self, i: usize, mut f: impl FnMut(usize)) {
-        let c = self.cell[i] as usize;
-        let n = self.per_row;
-        let (cx, cy) = (c % n, c / n);
-        for y in cy.saturating_sub(1)..=(cy + 1).min(n - 1) {
-            for x in cx.saturating_sub(1)..=(cx + 1).min(n - 1) {
-                let cell = y * n + x;
-                for &j in &self.order[self.start[cell] as usize..self.start[cell + 1] as usize] {
-                    if j as usize != i {
-                        f(j as usize);
-                    }
+        for row in self.rows_around(self.cell[i] as usize) {
+            for &j in &self.order[row] {
+                if j as usize != i {
+                    f(j as usize);
                 }
             }
         }
+    }
+
+    /// The points of the 3 x 3 cells around cell `c` as (at most) three
+    /// ranges of `order`, one per row: the cells of a row are contiguous.
+    #[inline]
+    fn rows_around(&self, c: usize) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
+        let n = self.per_row;
+        let (cx, cy) = (c % n, c / n);
+        let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(n - 1));
+        (cy.saturating_sub(1)..=(cy + 1).min(n - 1))
+            .map(move |y| self.start[y * n + x0] as usize..self.start[y * n + x1 + 1] as usize)
     }
 
     fn cell_xy(&self, p: Point) -> (usize, usize) {
@@ -128,20 +134,14 @@ impl CellList {
             return;
         }
         let r2 = radius * radius;
-        let n = self.per_row;
         for (i, &p) in points.iter().enumerate() {
-            let c0 = self.cell[i] as usize;
-            let (cx, cy) = (c0 % n, c0 / n);
-            for y in cy.saturating_sub(1)..=(cy + 1).min(n - 1) {
-                for x in cx.saturating_sub(1)..=(cx + 1).min(n - 1) {
-                    let c = y * n + x;
-                    for &j in &self.order[self.start[c] as usize..self.start[c + 1] as usize] {
-                        let j = j as usize;
-                        if j > i {
-                            let d2 = dist2(points[j], p);
-                            if d2 < r2 {
-                                f(i, j, d2.sqrt());
-                            }
+            for row in self.rows_around(self.cell[i] as usize) {
+                for &j in &self.order[row] {
+                    let j = j as usize;
+                    if j > i {
+                        let d2 = dist2(points[j], p);
+                        if d2 < r2 {
+                            f(i, j, d2.sqrt());
                         }
                     }
                 }
