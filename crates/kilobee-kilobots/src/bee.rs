@@ -165,21 +165,11 @@ impl Controller for Bee {
             self.to_boundary = self.settings.window;
         }
         self.to_boundary -= 1;
-        let (motion, led) = match self.site {
-            0 => (Motion::Stop, Led::Red),
-            s => (
-                self.walk.tick(&self.settings.walk, kilo.rng()),
-                if s == 1 {
-                    Led::Green
-                } else if s == 2 {
-                    Led::Blue
-                } else {
-                    Led::White
-                },
-            ),
-        };
+        // A table, not a branch: the sites of neighbouring robots are random.
+        const LED: [Led; 4] = [Led::Red, Led::Green, Led::Blue, Led::White];
+        let motion = if self.site == 0 { Motion::Stop } else { self.walk.tick(&self.settings.walk, kilo.rng()) };
         kilo.set_motion(motion);
-        kilo.set_led(led);
+        kilo.set_led(LED[(self.site as usize).min(3)]);
     }
 
     fn message_tx(&mut self, kilo: &mut Kilo) -> Option<Message> {

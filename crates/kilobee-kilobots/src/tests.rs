@@ -67,36 +67,6 @@ fn turns_pivot_on_the_rear_leg_at_the_turn_rate() {
     assert!((p.loops(2.8) as f64 * p.robot.loop_s * 45.0 - 126.07).abs() < 0.01);
 }
 
-#[test]
-fn both_kinematics_paths_give_the_same_bits() {
-    // Robots stop, go straight and turn both ways (a new random motion every
-    // 40 loops); both paths must agree bit for bit over a run with
-    // collisions and wall contacts.
-    use rand::RngExt;
-    let params = Params::default();
-    let arena = Arena::new(16.0, 3.3).unwrap();
-    let run = |uniform_from: usize| {
-        let mut w = swarm::world(40, &arena, None, &params, 5, 0).unwrap();
-        w.set_uniform_from(uniform_from);
-        let mut rng = stream::rng(5, 0, 99);
-        let motions = [Motion::Stop, Motion::Straight, Motion::Left, Motion::Right];
-        for k in 0..4000 {
-            if k % 40 == 0 {
-                for m in w.bodies.motion.iter_mut() {
-                    *m = motions[rng.random_range(0..4)];
-                }
-            }
-            w.step();
-        }
-        let b = &w.bodies;
-        let bits = |v: &[[f64; 2]]| v.iter().flat_map(|p| [p[0].to_bits(), p[1].to_bits()]).collect::<Vec<u64>>();
-        (bits(&b.pos), bits(&b.head), w.passes())
-    };
-    let (branching, uniform) = (run(usize::MAX), run(0));
-    assert!(branching.2 > 4000, "robots collided");
-    assert!(branching == uniform, "the kinematics paths disagree");
-}
-
 proptest::proptest! {
     #![proptest_config(proptest::prelude::ProptestConfig::with_cases(12))]
     /// Walking robots never leave the arena, and no overlap exceeds the

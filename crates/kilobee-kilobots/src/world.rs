@@ -22,8 +22,12 @@ pub struct Bodies {
     /// Forward step per loop, cm.
     pub step: Vec<f64>,
     /// Per-loop motion of a robot turning left; a right turn is its mirror image.
-    pub turn: Vec<Turn>,
+    pub turn: Vec<Move>,
     pub motion: Vec<Motion>,
+    /// The motion the kinematics last applied to each robot, and its move
+    /// (recomputed only when the controller changes the motion).
+    applied: Vec<Motion>,
+    moves: Vec<Move>,
     /// The robot id in each slot: storage is reordered along a space-filling
     /// curve from time to time, ids never change.
     pub ids: Vec<u32>,
@@ -77,32 +81,40 @@ impl Bodies {
     }
 }
 
-/// One loop of a left turn, pivoting on the left rear leg, as complex
-/// numbers acting on the heading `h`: the heading becomes `(c + i s) h` and
-/// the centre moves by `(kx + i ky) h`. A right turn is the complex conjugate.
+/// One loop of a robot's motion as complex numbers acting on its heading
+/// `h`: the centre moves by `(kx + i ky) h` and the heading becomes
+/// `(c + i s) h`. Straight: `k` is the step and the rotation 1; stopped: `k`
+/// is 0. A right turn is the complex conjugate of the left one.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Turn {
-    pub c: f64,
-    pub s: f64,
+pub struct Move {
     pub kx: f64,
     pub ky: f64,
+    pub c: f64,
+    pub s: f64,
 }
 
-impl Turn {
+impl Move {
+    const STOP: Move = Move { kx: 0.0, ky: 0.0, c: 1.0, s: 0.0 };
+
+    fn straight(step: f64) -> Self {
+        Move { kx: step, ..Move::STOP }
+    }
+
     /// A left turn by `angle` (radians) about the leg at `pivot` (body frame,
     /// x forward, y to the left).
-    pub fn new(angle: f64, pivot: [f64; 2]) -> Self {
+    pub fn left_turn(angle: f64, pivot: [f64; 2]) -> Self {
         let (c, s) = (angle.cos(), angle.sin());
         // The leg sits at p h (p = px + i py); turning about it moves the
         // centre by (1 - rotation) p h.
         let [px, py] = pivot;
         let (ax, ay) = (1.0 - c, -s);
-        Turn { c, s, kx: ax * px - ay * py, ky: ax * py + ay * px }
+        Move { kx: ax * px - ay * py, ky: ax * py + ay * px, c, s }
+    }
+
+    fn mirrored(self) -> Self {
+        Move { ky: -self.ky, s: -self.s, ..self }
     }
 }
-
-/// Swarms of at least this many robots take the branch-free kinematics.
-pub const UNIFORM_FROM: usize = 256;
 
 const NONE: u32 = u32::MAX;
 
@@ -235,9 +247,6 @@ pub struct World {
     ir: CellList,
     /// The same in cells of side d + skin, for the contact pairs (kept to reuse its memory).
     contact_cells: CellList,
-    /// Swarm size from which the kinematics is branch-free (a field so that
-    /// tests can run both paths).
-    uniform_from: usize,
     rebuilds: u64,
     generation: u64,
     passes: u64,
@@ -263,8 +272,10 @@ impl World {
             pos: positions.to_vec(),
             head: headings.iter().map(|h| [h.cos(), h.sin()]).collect(),
             step: speed.iter().map(|v| v * dt).collect(),
-            turn: turn_rate.iter().map(|w| Turn::new(w * dt, params.robot.pivot)).collect(),
+            turn: turn_rate.iter().map(|w| Move::left_turn(w * dt, params.robot.pivot)).collect(),
             motion: vec![Motion::Stop; n],
+            applied: vec![Motion::Stop; n],
+            moves: vec![Move::STOP; n],
             ids: (0..n as u32).collect(),
             anchor: Vec::new(),
             // Rebuild at 0.4 skin rather than 0.5: the next loop's motion and
@@ -286,7 +297,6 @@ impl World {
             scratch: Passes::default(),
             ir: CellList::new(&[], 1.0),
             contact_cells: CellList::new(&[], 1.0),
-            uniform_from: UNIFORM_FROM,
             rebuilds: 0,
             generation: 0,
             passes: 0,
@@ -352,9 +362,11 @@ impl World {
     /// 8 cm cells: robots close in space end up close in memory.
     pub fn spatial_order(&self) -> Vec<u32> {
         let r = self.wall + self.diameter;
-        let mut order: Vec<u32> = (0..self.bodies.len() as u32).collect();
-        order.sort_by_key(|&k| morton(self.bodies.pos[k as usize], r, 8.0));
-        order
+        // (key, slot) pairs: each key computed once, ties in slot order.
+        let mut keyed: Vec<(u64, u32)> =
+            self.bodies.pos.iter().enumerate().map(|(k, &p)| (morton(p, r, 8.0), k as u32)).collect();
+        keyed.sort_unstable();
+        keyed.into_iter().map(|(_, k)| k).collect()
     }
 
     /// Moves the robot in old slot `order[k]` to slot `k`; neighbour lists are
@@ -366,15 +378,11 @@ impl World {
         b.step = permuted(&b.step, order);
         b.turn = permuted(&b.turn, order);
         b.motion = permuted(&b.motion, order);
+        b.applied = permuted(&b.applied, order);
+        b.moves = permuted(&b.moves, order);
         b.ids = permuted(&b.ids, order);
         b.stale = true;
         self.generation += 1;
-    }
-
-    /// Forces the kinematics path: branch-free from `n` robots on.
-    #[cfg(test)]
-    pub(crate) fn set_uniform_from(&mut self, n: usize) {
-        self.uniform_from = n;
     }
 
     /// Relaxation passes run so far.
@@ -405,83 +413,37 @@ impl World {
         self.resolve_contacts();
     }
 
-    /// Moves every robot by its motion for one loop. Both paths give the
-    /// same bits: below [`UNIFORM_FROM`] robots the branch on each robot's
-    /// motion repeats from loop to loop and is predicted; in larger swarms it
-    /// is not, and every robot goes through the same arithmetic instead.
+    /// Every robot goes through the same arithmetic, stopped or not (its
+    /// move is then exactly zero): no branch on the motion to mispredict in a
+    /// mixed swarm.
     fn kinematics(&mut self) {
-        let stale = if self.bodies.len() >= self.uniform_from {
-            self.kinematics_uniform()
-        } else {
-            self.kinematics_branching()
-        };
-        self.bodies.stale |= stale;
-    }
-
-    fn kinematics_branching(&mut self) -> bool {
         let wall = self.wall;
         let b = &mut self.bodies;
         let mut stale = false;
         let n = b.pos.len();
         // Equal lengths, stated once, spare the bounds checks in the loop.
-        assert!(b.head.len() == n && b.step.len() == n && b.turn.len() == n);
-        assert!(b.motion.len() == n && b.anchor.len() == n);
+        assert!(b.head.len() == n && b.step.len() == n && b.turn.len() == n && b.anchor.len() == n);
+        assert!(b.motion.len() == n && b.applied.len() == n && b.moves.len() == n);
         for i in 0..n {
-            let [hx, hy] = b.head[i];
-            match b.motion[i] {
-                // Still confined and checked, as in the uniform path: a
-                // projection onto the wall may round just outside it.
-                Motion::Stop => {}
-                Motion::Straight => {
-                    b.pos[i][0] += b.step[i] * hx;
-                    b.pos[i][1] += b.step[i] * hy;
-                }
-                turn => {
-                    // The centre moves by k h and the heading turns by (c + i s),
-                    // mirrored (conjugated) for a right turn.
-                    let t = b.turn[i];
-                    let (s, ky) = if turn == Motion::Left { (t.s, t.ky) } else { (-t.s, -t.ky) };
-                    b.pos[i][0] += t.kx * hx - ky * hy;
-                    b.pos[i][1] += t.kx * hy + ky * hx;
-                    b.head[i] = [t.c * hx - s * hy, s * hx + t.c * hy];
-                }
+            let motion = b.motion[i];
+            if motion != b.applied[i] {
+                b.applied[i] = motion;
+                b.moves[i] = match motion {
+                    Motion::Stop => Move::STOP,
+                    Motion::Straight => Move::straight(b.step[i]),
+                    Motion::Left => b.turn[i],
+                    Motion::Right => b.turn[i].mirrored(),
+                };
             }
-            b.confine(i, wall);
-            stale |= b.far(i);
-        }
-        stale
-    }
-
-    /// The same motion without a branch: a stopped robot moves by exactly
-    /// zero, a straight one turns by exactly one, and the factors below are
-    /// 0, 1 or -1, so every product is the branching path's value.
-    fn kinematics_uniform(&mut self) -> bool {
-        // Per motion (`Motion as usize`): forward step on, turning on, turn sign.
-        const FORWARD: [f64; 4] = [0.0, 1.0, 0.0, 0.0];
-        const TURNING: [f64; 4] = [0.0, 0.0, 1.0, 1.0];
-        const SIGN: [f64; 4] = [0.0, 0.0, 1.0, -1.0];
-        let wall = self.wall;
-        let b = &mut self.bodies;
-        let mut stale = false;
-        let n = b.pos.len();
-        assert!(b.head.len() == n && b.step.len() == n && b.turn.len() == n);
-        assert!(b.motion.len() == n && b.anchor.len() == n);
-        for i in 0..n {
-            let m = b.motion[i] as usize;
-            let t = b.turn[i];
+            let m = b.moves[i];
             let [hx, hy] = b.head[i];
-            let kx = FORWARD[m] * b.step[i] + TURNING[m] * t.kx;
-            let ky = SIGN[m] * t.ky;
-            // 1 + (c - 1) is c exactly (c is near 1, so c - 1 is exact).
-            let c = 1.0 + TURNING[m] * (t.c - 1.0);
-            let s = SIGN[m] * t.s;
-            b.pos[i][0] += kx * hx - ky * hy;
-            b.pos[i][1] += kx * hy + ky * hx;
-            b.head[i] = [c * hx - s * hy, s * hx + c * hy];
+            b.pos[i][0] += m.kx * hx - m.ky * hy;
+            b.pos[i][1] += m.kx * hy + m.ky * hx;
+            b.head[i] = [m.c * hx - m.s * hy, m.s * hx + m.c * hy];
             b.confine(i, wall);
             stale |= b.far(i);
         }
-        stale
+        b.stale |= stale;
     }
 
     /// Relaxation (Gauss–Seidel): one pass over every cached pair, then
