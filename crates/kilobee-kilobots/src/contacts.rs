@@ -28,8 +28,10 @@ pub struct ContactRecorder {
     pairs: Vec<(u32, u32)>,
     /// ... and as robot ids, `(smaller, larger)` (to report them).
     ids: Vec<(u32, u32)>,
-    /// Per delta_t, per cached pair: minimum distance this window.
+    /// Per delta_t, per cached pair: minimum squared distance this window.
     mins: Vec<Vec<f64>>,
+    /// Scratch: squared distance of each cached pair now.
+    dist2: Vec<f64>,
     /// Minima of pairs from lists replaced during this window, by robot ids.
     merged: Vec<HashMap<(u32, u32), f64>>,
     /// Positions (by slot) at the last rebuild.
@@ -52,6 +54,7 @@ impl ContactRecorder {
             pairs: Vec::new(),
             ids: Vec::new(),
             mins: vec![Vec::new(); delta_t.len()],
+            dist2: Vec::new(),
             merged: vec![HashMap::new(); delta_t.len()],
             anchor: Vec::new(),
             generation: u64::MAX,
@@ -60,10 +63,12 @@ impl ContactRecorder {
 
     fn flush(&mut self) {
         for (k, mins) in self.mins.iter_mut().enumerate() {
+            let r2 = self.r_max * self.r_max;
             for (p, m) in self.ids.iter().zip(mins.iter_mut()) {
-                if *m < self.r_max {
+                if *m < r2 {
+                    let d = m.sqrt();
                     let e = self.merged[k].entry(*p).or_insert(f64::INFINITY);
-                    *e = e.min(*m);
+                    *e = e.min(d);
                 }
                 *m = f64::INFINITY;
             }
@@ -108,20 +113,24 @@ impl ContactRecorder {
             return None;
         }
         let to_boundary = (self.window - ticks % self.window) % self.window;
-        let active: Vec<bool> = self.delta_t.iter().map(|&d| to_boundary < d || to_boundary == 0).collect();
-        if active.iter().any(|&a| a) {
+        let active = |d: u64| to_boundary < d || to_boundary == 0;
+        if self.delta_t.iter().any(|&d| active(d)) {
             // Rebuild when robots may have left the cached reach, or when the
             // world renumbered its storage (cached slots are then stale).
             if self.generation != world.generation() || self.moved_half_skin(world) {
                 self.rebuild(world);
             }
-            let b = &world.bodies;
-            for (idx, &(i, j)) in self.pairs.iter().enumerate() {
-                let d =
-                    (b.pos[j as usize][0] - b.pos[i as usize][0]).hypot(b.pos[j as usize][1] - b.pos[i as usize][1]);
-                for (k, &on) in active.iter().enumerate() {
-                    if on && d < self.mins[k][idx] {
-                        self.mins[k][idx] = d;
+            // Squared distances: the square root waits for the minimum.
+            let p = &world.bodies.pos;
+            self.dist2.clear();
+            self.dist2.extend(self.pairs.iter().map(|&(i, j)| {
+                let (a, b) = (p[i as usize], p[j as usize]);
+                (b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1])
+            }));
+            for (k, &d) in self.delta_t.iter().enumerate() {
+                if active(d) {
+                    for (m, &d2) in self.mins[k].iter_mut().zip(&self.dist2) {
+                        *m = m.min(d2);
                     }
                 }
             }

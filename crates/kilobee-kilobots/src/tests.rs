@@ -230,7 +230,7 @@ fn contact_networks_match_brute_force() {
                         let d = (first..=l)
                             .map(|t| {
                                 let p = &history[t as usize];
-                                (p[i][0] - p[j][0]).hypot(p[i][1] - p[j][1])
+                                ((p[i][0] - p[j][0]).powi(2) + (p[i][1] - p[j][1]).powi(2)).sqrt()
                             })
                             .fold(f64::INFINITY, f64::min);
                         if d < 8.0 {
