@@ -5,8 +5,8 @@
 //! every robot closer than the physical range receives it independently with
 //! probability `success`, with a distance estimate `true + N(0, noise^2)`
 //! (at least 0). All messages of a loop are then delivered in the order they
-//! were sent (senders by id; receivers in the cell list's order, which depends
-//! only on the state).
+//! were sent (senders in slot order; receivers in the cell list's order,
+//! which depends only on the state).
 
 use kilobee_random::stream::StreamRng;
 use rand::RngExt;
@@ -26,6 +26,8 @@ pub struct Medium {
     noise: f64,
     rng: StreamRng,
     inbox: Vec<(u32, Message, f64)>,
+    /// Receivers of one broadcast: (robot, squared distance).
+    scratch: Vec<(u32, f64)>,
 }
 
 impl Medium {
@@ -35,7 +37,7 @@ impl Medium {
         for i in 0..n {
             by_phase[rng.random_range(0..period) as usize].push(i as u32);
         }
-        Medium { period, by_phase, range, success, noise, rng, inbox: Vec::new() }
+        Medium { period, by_phase, range, success, noise, rng, inbox: Vec::new(), scratch: Vec::new() }
     }
 
     /// Follows a storage reorder: `order[k]` is the old slot of new slot `k`.
@@ -70,22 +72,35 @@ impl Medium {
     }
 
     /// Queues the deliveries of `message` sent by `sender`.
+    ///
+    /// The receivers in range are collected first, then each draws its
+    /// reception, then each received message its distance noise: the lists
+    /// are compacted without a branch on the (random) outcomes.
     pub fn broadcast(&mut self, world: &World, sender: usize, message: Message) {
         let b = &world.bodies;
         let r2 = self.range * self.range;
         let (x, y) = (b.pos[sender][0], b.pos[sender][1]);
-        let (success, noise) = (self.success, self.noise);
-        let (rng, inbox) = (&mut self.rng, &mut self.inbox);
-        // Candidates come in the cell list's order, fixed by the state.
+        let near = &mut self.scratch;
+        near.resize(b.len(), (0, 0.0));
+        let mut count = 0;
+        // Candidates come in the cell list's order, fixed by the state; they
+        // are distinct robots other than the sender, so fewer than N.
         world.for_each_ir_candidate(sender, |j| {
             let (dx, dy) = (b.pos[j][0] - x, b.pos[j][1] - y);
             let d2 = dx * dx + dy * dy;
-            if d2 >= r2 || kilobee_random::uniform(rng) >= success {
-                return;
-            }
-            let z: f64 = if noise > 0.0 { StandardNormal.sample(rng) } else { 0.0 };
-            inbox.push((j as u32, message, (d2.sqrt() + noise * z).max(0.0)));
+            near[count] = (j as u32, d2);
+            count += (d2 < r2) as usize;
         });
+        let mut kept = 0;
+        for k in 0..count {
+            let u = kilobee_random::uniform(&mut self.rng);
+            near[kept] = near[k];
+            kept += (u < self.success) as usize;
+        }
+        for &(j, d2) in &near[..kept] {
+            let z: f64 = if self.noise > 0.0 { StandardNormal.sample(&mut self.rng) } else { 0.0 };
+            self.inbox.push((j, message, (d2.sqrt() + self.noise * z).max(0.0)));
+        }
     }
 
     /// Takes this loop's deliveries: `(receiver, message, distance estimate)`.

@@ -1,10 +1,13 @@
 //! The physical world: robot bodies in a walled circular arena (data), and the
 //! physics pipeline that moves them and resolves contacts (algorithms).
 //!
-//! Headings are kept as unit vectors and turned by a per-robot rotation, so a
-//! loop needs no trigonometry. Contacts use neighbour lists cached with a skin
-//! (Verlet lists): pairs closer than `d + skin` are listed once, and the lists
-//! are rebuilt only after robots may have moved `skin / 2` in total.
+//! Headings are kept as unit vectors and a robot's motion as one complex
+//! multiply-add per loop, so a loop needs no trigonometry and no branch on
+//! the motion. Contacts use neighbour lists cached with a skin (Verlet
+//! lists): pairs closer than `d + skin` are listed once, with each robot's
+//! partners beside them, and the lists are rebuilt only after a robot has
+//! moved 0.4 of the skin. The same cell list, built at each rebuild, gives
+//! the IR medium its candidate receivers.
 
 use kilobee_space::{CellList, Point};
 
@@ -242,11 +245,10 @@ pub struct World {
     first: Vec<u32>,
     partners: Vec<u32>,
     scratch: Passes,
-    /// Positions at the last rebuild binned in cells of side range + skin:
-    /// the 3 x 3 cells around a sender hold every robot now within range.
-    ir: CellList,
-    /// The same in cells of side d + skin, for the contact pairs (kept to reuse its memory).
-    contact_cells: CellList,
+    /// Positions at the last rebuild binned in cells of side at least
+    /// d + skin: the contact pairs come from the 3 x 3 cells around each
+    /// robot, IR receivers from the cells within range + skin of a sender.
+    cells: CellList,
     rebuilds: u64,
     generation: u64,
     passes: u64,
@@ -295,8 +297,7 @@ impl World {
             first: Vec::new(),
             partners: Vec::new(),
             scratch: Passes::default(),
-            ir: CellList::new(&[], 1.0),
-            contact_cells: CellList::new(&[], 1.0),
+            cells: CellList::new(&[], 1.0),
             rebuilds: 0,
             generation: 0,
             passes: 0,
@@ -315,8 +316,8 @@ impl World {
         self.pairs.clear();
         let pairs = &mut self.pairs;
         let reach = self.diameter + self.skin;
-        self.contact_cells.rebuild(pts, reach);
-        self.contact_cells.pairs(pts, reach, |i, j, _| pairs.push((i as u32, j as u32)));
+        self.cells.rebuild(pts, reach);
+        self.cells.pairs(pts, reach, |i, j, _| pairs.push((i as u32, j as u32)));
         // Per-robot partners (counting sort of both ends), in pair order.
         self.first.clear();
         self.first.resize(n + 1, 0);
@@ -340,7 +341,6 @@ impl World {
         }
         fill.clear();
         fill.resize(n, NONE);
-        self.ir.rebuild(pts, self.ir_range + self.skin);
         // Renormalise headings against slow rounding drift of the rotations:
         // one Newton step towards |h| = 1 (the drift is ~1e-16 per loop).
         for h in &mut self.bodies.head {
@@ -398,7 +398,7 @@ impl World {
     /// Calls `f(j)` for every robot that may be within IR range of `i`
     /// (a superset: check the distance).
     pub fn for_each_ir_candidate(&self, i: usize, f: impl FnMut(usize)) {
-        self.ir.for_each_candidate(i, f);
+        self.cells.for_each_candidate_within(i, self.ir_range + self.skin, f);
     }
 
     /// Moves every robot by its motion for one loop, then resolves contacts.

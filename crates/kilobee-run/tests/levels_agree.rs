@@ -222,12 +222,13 @@ fn value_stability_of_a_kilobots_run() {
     assert_eq!(got, KILOBOTS_PINNED);
 }
 
-// Last changed by the faster relaxation (issue 14): pairs pushed apart are
-// left at the slack instead of exact contact, and Gauss-Seidel passes after
-// the first follow the pushed robots' cached partners. Against the previous
-// emulator at 200 replicates the stationary fractions agree within 1.6
-// combined standard errors (README, benchmarks).
-const KILOBOTS_PINNED: &str = "4,6,0.25,0.1,0.65 | 3.2587412587412588";
+// Last changed by the faster emulator (issue 14): pairs pushed apart are
+// left at the slack instead of exact contact, Gauss-Seidel passes after the
+// first follow the pushed robots' cached partners, and a broadcast draws
+// every receiver's reception before the distance noises, over candidates from
+// the contact cell list. Against the previous emulator the stationary
+// fractions agree within the combined standard errors (README, benchmarks).
+const KILOBOTS_PINNED: &str = "4,6,0.5,0.1,0.4 | 3.3862068965517245";
 
 /// Stationary mean of f_2 over windows `transient..windows` of each replicate,
 /// with its standard error over replicates.

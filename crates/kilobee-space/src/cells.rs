@@ -2,7 +2,8 @@ use crate::Point;
 
 /// A cell list over a fixed set of points: a square grid of cells of side at
 /// least the search radius, with the points of each cell stored contiguously
-/// (counting sort). A fixed-radius query looks at the 3 x 3 cells around a point.
+/// (counting sort). A fixed-radius query looks at the 3 x 3 cells around a
+/// point, a longer reach at the cells within it.
 ///
 /// At most ~4N cells are used (the side grows when the radius is tiny against
 /// the extent), so memory is O(N).
@@ -74,11 +75,14 @@ impl CellList {
         }
     }
 
-    /// Calls `f(j)` for every point `j != i` in the 3 x 3 cells around the cell
-    /// of point `i`: a superset of the points within the cell side of it.
+    /// Calls `f(j)` for every point `j != i` in the cells within `reach` of
+    /// the cell of point `i` (a square of `2 ceil(reach / side) + 1` cells a
+    /// side): a superset of the points that were within `reach` of point `i`.
+    /// Points come row by row, in the list's order.
     #[inline]
-    pub fn for_each_candidate(&self, i: usize, mut f: impl FnMut(usize)) {
-        for row in self.rows_around(self.cell[i] as usize) {
+    pub fn for_each_candidate_within(&self, i: usize, reach: f64, mut f: impl FnMut(usize)) {
+        let rings = ((reach / self.side).ceil() as usize).max(1);
+        for row in self.rows_within(self.cell[i] as usize, rings) {
             for &j in &self.order[row] {
                 if j as usize != i {
                     f(j as usize);
@@ -91,10 +95,16 @@ impl CellList {
     /// ranges of `order`, one per row: the cells of a row are contiguous.
     #[inline]
     fn rows_around(&self, c: usize) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
+        self.rows_within(c, 1)
+    }
+
+    /// The same for the cells up to `rings` away from `c`.
+    #[inline]
+    fn rows_within(&self, c: usize, rings: usize) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
         let n = self.per_row;
         let (cx, cy) = (c % n, c / n);
-        let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(n - 1));
-        (cy.saturating_sub(1)..=(cy + 1).min(n - 1))
+        let (x0, x1) = (cx.saturating_sub(rings), (cx + rings).min(n - 1));
+        (cy.saturating_sub(rings)..=(cy + rings).min(n - 1))
             .map(move |y| self.start[y * n + x0] as usize..self.start[y * n + x1 + 1] as usize)
     }
 
@@ -226,6 +236,29 @@ mod tests {
                 }
             }
             prop_assert_eq!(fast, slow);
+        }
+
+        /// Candidates within a reach larger than the cell side: every point
+        /// closer than the reach is among them, each once, never `i` itself.
+        #[test]
+        fn candidates_within_a_reach_cover_the_disc(
+            pts in prop::collection::vec((-30.0f64..30.0, -30.0f64..30.0), 1..120),
+            side in 0.5f64..10.0,
+            reach in 0.1f64..40.0,
+        ) {
+            let points: Vec<Point> = pts.iter().map(|&(x, y)| [x, y]).collect();
+            let list = CellList::new(&points, side);
+            for i in 0..points.len() {
+                let mut seen = vec![0u32; points.len()];
+                list.for_each_candidate_within(i, reach, |j| seen[j] += 1);
+                prop_assert_eq!(seen[i], 0);
+                for j in 0..points.len() {
+                    prop_assert!(seen[j] <= 1);
+                    if j != i && dist2(points[i], points[j]) < reach * reach {
+                        prop_assert_eq!(seen[j], 1, "point {} missed from {}", j, i);
+                    }
+                }
+            }
         }
     }
 }
