@@ -314,10 +314,9 @@ impl World {
         let pts = &self.bodies.pos;
         let n = pts.len();
         self.pairs.clear();
-        let pairs = &mut self.pairs;
         let reach = self.diameter + self.skin;
         self.cells.rebuild(pts, reach);
-        self.cells.pairs(pts, reach, |i, j, _| pairs.push((i as u32, j as u32)));
+        self.cells.pairs_into(pts, reach, &mut self.pairs);
         // Per-robot partners (counting sort of both ends), in pair order.
         self.first.clear();
         self.first.resize(n + 1, 0);

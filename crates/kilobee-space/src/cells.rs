@@ -94,13 +94,13 @@ impl CellList {
     /// The points of the 3 x 3 cells around cell `c` as (at most) three
     /// ranges of `order`, one per row: the cells of a row are contiguous.
     #[inline]
-    fn rows_around(&self, c: usize) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
+    fn rows_around(&self, c: usize) -> impl Iterator<Item = std::ops::Range<usize>> + Clone + '_ {
         self.rows_within(c, 1)
     }
 
     /// The same for the cells up to `rings` away from `c`.
     #[inline]
-    fn rows_within(&self, c: usize, rings: usize) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
+    fn rows_within(&self, c: usize, rings: usize) -> impl Iterator<Item = std::ops::Range<usize>> + Clone + '_ {
         let n = self.per_row;
         let (cx, cy) = (c % n, c / n);
         let (x0, x1) = (cx.saturating_sub(rings), (cx + rings).min(n - 1));
@@ -156,6 +156,37 @@ impl CellList {
                     }
                 }
             }
+        }
+    }
+
+    /// The pairs of [`CellList::pairs`], without their distances, appended
+    /// to `out` in the same order.
+    ///
+    /// Each candidate is written and kept by a count rather than a branch:
+    /// whether a neighbour is a pair is close to a coin toss, so a branch
+    /// would mispredict about every other candidate.
+    ///
+    /// # Complexity
+    ///
+    /// O(N + pairs examined).
+    pub fn pairs_into(&self, points: &[Point], radius: f64, out: &mut Vec<(u32, u32)>) {
+        if points.is_empty() || radius.is_nan() || radius <= 0.0 {
+            return;
+        }
+        let r2 = radius * radius;
+        let mut len = out.len();
+        for (i, &p) in points.iter().enumerate() {
+            let rows = self.rows_around(self.cell[i] as usize);
+            let candidates: usize = rows.clone().map(|row| row.len()).sum();
+            out.resize(len + candidates, (0, 0));
+            for row in rows {
+                for &j in &self.order[row] {
+                    let d2 = dist2(points[j as usize], p);
+                    out[len] = (i as u32, j);
+                    len += ((j as usize > i) & (d2 < r2)) as usize;
+                }
+            }
+            out.truncate(len);
         }
     }
 }
@@ -226,6 +257,12 @@ mod tests {
             let points: Vec<Point> = pts.iter().map(|&(x, y)| [x, y]).collect();
             let mut fast = Vec::new();
             CellList::pairs_within(&points, r, |i, j, _| fast.push((i, j)));
+            // pairs_into lists the same pairs in the same order, after what `out` held.
+            let mut listed = vec![(7, 7)];
+            CellList::new(&points, r).pairs_into(&points, r, &mut listed);
+            let unlisted: Vec<(u32, u32)> = fast.iter().map(|&(i, j)| (i as u32, j as u32)).collect();
+            prop_assert_eq!(&listed[1..], &unlisted[..]);
+            prop_assert_eq!(listed[0], (7, 7));
             fast.sort();
             let mut slow = Vec::new();
             for i in 0..points.len() {
