@@ -19,6 +19,10 @@ pub enum RunError {
     /// A robot program reported a state that is no site.
     #[error("replicate {replicate}: robot {robot} reports state {state}: allowed 0..={sites} (a program bug)")]
     State { replicate: u64, robot: u32, state: u8, sites: usize },
+    /// A C-controller scenario run before its program was built and loaded
+    /// (`kilobee_run::program`).
+    #[error("the scenario's C program (decision.program) was not loaded: call kilobee_run::program::load before the run")]
+    ProgramNotLoaded,
     /// The caller asked the run to stop (Ctrl-C from Python).
     #[error("interrupted")]
     Interrupted,

@@ -201,14 +201,14 @@ impl<'a> Sinks<'a> {
 /// As [`run_with`]; memory at most [`crate::run::CHUNK`] x 4 x [`SPILL`]
 /// bytes of spools with a spool directory, whatever the number of steps.
 pub fn write(scenario: &Scenario, sinks: &mut Sinks, progress: &(dyn Fn() + Sync)) -> Result<Summary, RunError> {
-    let k = scenario.model.k();
-    let kilobots = scenario.level == Level::Kilobots;
+    let k = scenario.model().k();
+    let kilobots = scenario.level() == Level::Kilobots;
     let wants = Wants {
         detections: kilobots && sinks.detections.is_some(),
-        trajectory: (kilobots || scenario.level == Level::Quenched)
+        trajectory: (kilobots || scenario.level() == Level::Quenched)
             && sinks.trajectory.is_some()
-            && scenario.record.trajectory_every > 0,
-        contacts: kilobots && sinks.contacts.is_some() && !scenario.record.contacts_delta_t.is_empty(),
+            && scenario.record().trajectory_every > 0,
+        contacts: kilobots && sinks.contacts.is_some() && !scenario.record().contacts_delta_t.is_empty(),
     };
     writeln!(sinks.timeseries, "{}", timeseries_header(k))?;
     if let Some(w) = sinks.detections.as_mut() {
@@ -250,15 +250,15 @@ pub fn write(scenario: &Scenario, sinks: &mut Sinks, progress: &(dyn Fn() + Sync
 /// The files a scenario's run writes, by name.
 pub fn file_names(scenario: &Scenario) -> Vec<&'static str> {
     let mut v = vec!["timeseries.csv"];
-    if scenario.level == Level::Quenched && scenario.record.trajectory_every > 0 {
+    if scenario.level() == Level::Quenched && scenario.record().trajectory_every > 0 {
         v.push("trajectory.csv");
     }
-    if scenario.level == Level::Kilobots {
+    if scenario.level() == Level::Kilobots {
         v.push("detections.csv");
-        if scenario.record.trajectory_every > 0 {
+        if scenario.record().trajectory_every > 0 {
             v.push("trajectory.csv");
         }
-        if !scenario.record.contacts_delta_t.is_empty() {
+        if !scenario.record().contacts_delta_t.is_empty() {
             v.push("contacts.csv");
         }
     }

@@ -30,7 +30,7 @@ pub fn canonical(scenario: &Scenario) -> String {
     let mut text = scenario.to_toml();
     // A C program's bytes depend on the contents of its files and their
     // neighbours, not only on their names.
-    let files = scenario.kilobots.decision.program.files();
+    let files = scenario.kilobots().decision.program.files();
     if !files.is_empty() {
         let source = kilobee_kilolib::compile::Source {
             files: files.into_iter().map(Into::into).collect(),
@@ -41,7 +41,7 @@ pub fn canonical(scenario: &Scenario) -> String {
             Err(e) => text.push_str(&format!("# program sources unreadable: {e}\n")),
         }
     }
-    if let Some(p) = &scenario.positions {
+    if let Some(p) = &scenario.positions() {
         text.push_str("# positions\n");
         for [x, y] in &p.points {
             push_f64(&mut text, *x);

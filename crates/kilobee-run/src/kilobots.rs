@@ -36,34 +36,34 @@ trait WithSwarm {
 
 /// Builds replicate `replicate`'s swarm with the scenario's controller and hands it to `job`.
 fn with_swarm<J: WithSwarm>(scenario: &Scenario, replicate: u64, job: J) -> Result<J::Out, RunError> {
-    let positions = scenario.positions.as_ref().map(|p| p.points.as_slice());
-    let p = &scenario.kilobots;
+    let positions = scenario.positions().as_ref().map(|p| p.points.as_slice());
+    let p = &scenario.kilobots();
     match p.decision.controller {
         ControllerKind::Bee => job.with(swarm::bees(
-            &scenario.model,
-            &scenario.swarm,
-            &scenario.arena,
+            &scenario.model(),
+            &scenario.swarm(),
+            &scenario.arena(),
             positions,
             p,
-            scenario.seed,
+            scenario.seed(),
             replicate,
         )?),
         ControllerKind::Walk => {
-            job.with(swarm::walkers(scenario.swarm.n(), &scenario.arena, positions, p, scenario.seed, replicate)?)
+            job.with(swarm::walkers(scenario.swarm().n(), &scenario.arena(), positions, p, scenario.seed(), replicate)?)
         }
         ControllerKind::C => {
-            let program = scenario.program.as_ref().expect("a C program is built with its scenario");
+            let program = scenario.program().ok_or(RunError::ProgramNotLoaded)?;
             let states = p.decision.led_states.to_array();
-            let initial = swarm::initial_states(&scenario.swarm, positions.is_some(), scenario.seed, replicate);
+            let initial = swarm::initial_states(&scenario.swarm(), positions.is_some(), scenario.seed(), replicate);
             job.with(swarm::programs(
-                scenario.swarm.n(),
-                &scenario.arena,
+                scenario.swarm().n(),
+                &scenario.arena(),
                 positions,
                 p,
-                scenario.seed,
+                scenario.seed(),
                 replicate,
                 |i| {
-                    CRobot::new(program.program.clone(), p.robot.loop_s, states).with_initial_state(initial[i as usize])
+                    CRobot::new(program.clone(), p.robot.loop_s, states).with_initial_state(initial[i as usize])
                 },
             )?)
         }
@@ -73,8 +73,8 @@ fn with_swarm<J: WithSwarm>(scenario: &Scenario, replicate: u64, job: J) -> Resu
 fn contact_plan(scenario: &Scenario, delta_t: &[u64]) -> ContactPlan {
     ContactPlan {
         delta_t: delta_t.to_vec(),
-        r_max: scenario.record.contacts_r_max,
-        skin: scenario.kilobots.collision.skin,
+        r_max: scenario.record().contacts_r_max,
+        skin: scenario.kilobots().collision.skin,
     }
 }
 
@@ -141,12 +141,12 @@ pub(crate) fn replicate<R: Recorder>(
         type Out = ReplicateStats;
         fn with<C: Recorded>(self, mut e: Emulator<C>) -> Result<ReplicateStats, RunError> {
             let s = self.scenario;
-            let k = s.model.k();
-            let record = &s.record;
+            let k = s.model().k();
+            let record = &s.record();
             let plan = Plan {
                 sites: k,
-                window: s.kilobots.decision.window,
-                windows: s.steps,
+                window: s.kilobots().decision.window,
+                windows: s.steps(),
                 trajectory_every: if self.wants.trajectory { record.trajectory_every } else { 0 },
                 contacts: self.wants.contacts.then(|| contact_plan(s, &record.contacts_delta_t)),
                 detections: true,
@@ -154,10 +154,10 @@ pub(crate) fn replicate<R: Recorder>(
             let mut adapter = Adapter {
                 recorder: self.recorder,
                 wants: self.wants,
-                n: s.swarm.n() as f64,
-                transient: s.transient,
+                n: s.swarm().n() as f64,
+                transient: s.transient(),
                 f: vec![0.0; k + 1],
-                stats: StationaryStats::new(k, s.model.best_site()),
+                stats: StationaryStats::new(k, s.model().best_site()),
                 detected: Moments::default(),
             };
             record::record(&mut e, &plan, &mut adapter).map_err(|e| match e {
@@ -189,7 +189,7 @@ pub fn contact_networks(scenario: &Scenario, replicate: u64, delta_t: &[u64]) ->
         fn with<C: Recorded>(self, mut e: Emulator<C>) -> Result<Self::Out, RunError> {
             let s = self.scenario;
             let plan = contact_plan(s, self.delta_t);
-            Ok(record::contact_networks(&mut e, s.kilobots.decision.window, s.steps, &plan, s.transient))
+            Ok(record::contact_networks(&mut e, s.kilobots().decision.window, s.steps(), &plan, s.transient()))
         }
     }
     with_swarm(scenario, replicate, Networks { scenario, delta_t })

@@ -50,6 +50,7 @@ pub mod fingerprint;
 pub mod kilobots;
 pub mod output;
 pub mod percolation;
+pub mod program;
 pub mod record;
 pub mod run;
 pub mod scenario;

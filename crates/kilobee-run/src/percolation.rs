@@ -285,14 +285,14 @@ impl Source for Recorded {
 /// When a swarm cannot be built.
 pub fn kilobot_sources(scenario: &crate::Scenario, delta_t: &[u64]) -> Result<Vec<Recorded>, crate::RunError> {
     use rayon::prelude::*;
-    let per_replicate: Vec<Vec<Vec<kilobee_kilobots::contacts::Network>>> = (0..scenario.replicates)
+    let per_replicate: Vec<Vec<Vec<kilobee_kilobots::contacts::Network>>> = (0..scenario.replicates())
         .into_par_iter()
         .map(|r| crate::kilobots::contact_networks(scenario, r, delta_t))
         .collect::<Result<_, _>>()?;
     Ok((0..delta_t.len())
         .map(|d| Recorded {
-            n: scenario.swarm.n() as usize,
-            radius: scenario.arena.radius(),
+            n: scenario.swarm().n() as usize,
+            radius: scenario.arena().radius(),
             networks: per_replicate.iter().flat_map(|rep| rep[d].iter().cloned()).collect(),
         })
         .collect())

@@ -95,18 +95,18 @@ pub struct Detected {
 impl Summary {
     fn new(scenario: &Scenario, stats: &StationaryStats, detected: &Moments) -> Self {
         Summary {
-            level: scenario.level.name(),
+            level: scenario.level().name(),
             kilobee_version: crate::VERSION,
-            seed: scenario.seed,
+            seed: scenario.seed(),
             replicates: stats.replicates(),
-            n: scenario.swarm.n(),
-            steps: scenario.steps,
-            transient: scenario.transient,
+            n: scenario.swarm().n(),
+            steps: scenario.steps(),
+            transient: scenario.transient(),
             samples: stats.samples(),
             stationary: Spread::fractions(stats),
             consensus: Spread::consensus(stats),
             outcomes: outcome_frequencies(stats),
-            detected: (scenario.level == Level::Kilobots).then(|| Detected {
+            detected: (scenario.level() == Level::Kilobots).then(|| Detected {
                 mean: detected.mean,
                 std: detected.std(),
                 count: detected.count,
@@ -124,22 +124,22 @@ fn stochastic<E: Engine, R: Recorder>(
     recorder: &mut R,
     mut observe: impl FnMut(u64, &E, &mut R) -> Result<(), RunError>,
 ) -> Result<ReplicateStats, RunError> {
-    let model = &scenario.model;
-    let mut rng = stream::rng(scenario.seed, replicate, stream::DYNAMICS);
+    let model = &scenario.model();
+    let mut rng = stream::rng(scenario.seed(), replicate, stream::DYNAMICS);
     let mut stats = StationaryStats::new(model.k(), model.best_site());
-    let n = scenario.swarm.n() as f64;
+    let n = scenario.swarm().n() as f64;
     let mut f = vec![0.0; model.k() + 1];
-    for step in 0..=scenario.steps {
+    for step in 0..=scenario.steps() {
         let counts = engine.counts();
         for (x, &c) in f.iter_mut().zip(counts) {
             *x = c as f64 / n;
         }
         recorder.fractions(step, &f)?;
         observe(step, &engine, recorder)?;
-        if step >= scenario.transient {
+        if step >= scenario.transient() {
             stats.push(&f, Outcome::classify(&counts[1..]));
         }
-        if step < scenario.steps {
+        if step < scenario.steps() {
             engine.step(&mut rng);
         }
     }
@@ -149,21 +149,21 @@ fn stochastic<E: Engine, R: Recorder>(
 
 /// The one mean-field trajectory, at every whole step.
 fn mean_field<R: Recorder>(scenario: &Scenario, recorder: &mut R) -> Result<ReplicateStats, RunError> {
-    let model = &scenario.model;
+    let model = &scenario.model();
     let mut stats = StationaryStats::new(model.k(), model.best_site());
     let mut failed = None;
-    let times = (0..=scenario.steps).map(|t| t as f64);
+    let times = (0..=scenario.steps()).map(|t| t as f64);
     // Every output time costs at least one step: the budget grows with them.
     let default = Dopri5::default();
-    let solver = Dopri5 { max_steps: default.max_steps.max(4 * scenario.steps as usize), ..default };
-    integrate_with(model, &scenario.swarm.initial_fractions(), times, &solver, |t, f| {
+    let solver = Dopri5 { max_steps: default.max_steps.max(4 * scenario.steps() as usize), ..default };
+    integrate_with(model, &scenario.swarm().initial_fractions(), times, &solver, |t, f| {
         let step = t as u64;
         if failed.is_none()
             && let Err(e) = recorder.fractions(step, f)
         {
             failed = Some(e);
         }
-        if step >= scenario.transient {
+        if step >= scenario.transient() {
             stats.push(f, Outcome::classify(&f[1..]));
         }
     })?;
@@ -186,24 +186,24 @@ pub fn replicate<R: Recorder>(
     wants: Wants,
     recorder: &mut R,
 ) -> Result<ReplicateStats, RunError> {
-    match scenario.level {
+    match scenario.level() {
         Level::MeanField => mean_field(scenario, recorder),
         Level::WellMixed => {
-            let engine = WellMixed::new(scenario.engine, &scenario.model, &scenario.swarm)?;
+            let engine = WellMixed::new(scenario.engine(), &scenario.model(), &scenario.swarm())?;
             stochastic(scenario, replicate, engine, recorder, |_, _, _| Ok(()))
         }
         Level::Quenched => {
             let placed;
-            let points = match &scenario.positions {
+            let points = match &scenario.positions() {
                 Some(given) => &given.points,
                 None => {
-                    let mut placement = stream::rng(scenario.seed, replicate, stream::PLACEMENT);
-                    placed = scenario.arena.place(scenario.swarm.n(), &mut placement)?;
+                    let mut placement = stream::rng(scenario.seed(), replicate, stream::PLACEMENT);
+                    placed = scenario.arena().place(scenario.swarm().n(), &mut placement)?;
                     &placed
                 }
             };
-            let engine = Quenched::new(&scenario.model, &scenario.swarm, Csr::within(points, scenario.r_int));
-            let every = if wants.trajectory { scenario.record.trajectory_every } else { 0 };
+            let engine = Quenched::new(&scenario.model(), &scenario.swarm(), Csr::within(points, scenario.r_int()));
+            let every = if wants.trajectory { scenario.record().trajectory_every } else { 0 };
             stochastic(scenario, replicate, engine, recorder, |step, engine, recorder| {
                 if every > 0 && step.is_multiple_of(every) {
                     for (i, (p, &s)) in points.iter().zip(engine.states()).enumerate() {
@@ -258,8 +258,8 @@ where
     M: Fn(u64) -> Result<R, RunError> + Sync,
     F: FnMut(u64, R, &ReplicateStats) -> Result<(), RunError>,
 {
-    let k = scenario.model.k();
-    let mut total = StationaryStats::new(k, scenario.model.best_site());
+    let k = scenario.model().k();
+    let mut total = StationaryStats::new(k, scenario.model().best_site());
     let mut detected = Moments::default();
     let ids: Vec<u64> = (0..scenario.effective_replicates()).collect();
     for chunk in ids.chunks(CHUNK) {
@@ -300,7 +300,7 @@ pub struct Run {
 ///
 /// Memory O(replicates x time points x k), plus the recordings asked for.
 pub fn run(scenario: &Scenario, wants: Wants, progress: &(dyn Fn() + Sync)) -> Result<Run, RunError> {
-    let (k, best) = (scenario.model.k(), scenario.model.best_site());
+    let (k, best) = (scenario.model().k(), scenario.model().best_site());
     let mut replicates = Vec::new();
     let summary = run_with(
         scenario,

@@ -40,6 +40,11 @@ fn parse(text: &str) -> Result<Scenario, ScenarioError> {
     Scenario::from_toml(text, "c.toml", &Overrides::default())
 }
 
+/// Parsed, then its program built and loaded (the step before a run).
+fn load(text: &str) -> Result<Scenario, ScenarioError> {
+    kilobee_run::program::load(parse(text)?)
+}
+
 fn outputs(s: &Scenario, threads: usize) -> (Vec<u8>, Vec<u8>) {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     pool.install(|| {
@@ -53,8 +58,12 @@ fn outputs(s: &Scenario, threads: usize) -> (Vec<u8>, Vec<u8>) {
 
 #[test]
 fn a_c_program_runs_in_parallel_replicates_with_identical_bytes() {
-    let s = parse(&scenario_text(&walk_c(), "defines = { STRAIGHT_MEAN_TICKS = 60 }")).unwrap();
-    assert!(s.program.is_some());
+    let parsed = parse(&scenario_text(&walk_c(), "defines = { STRAIGHT_MEAN_TICKS = 60 }")).unwrap();
+    assert!(parsed.program().is_none(), "parsing loads nothing");
+    let e = write(&parsed, &mut Sinks::timeseries(&mut Vec::new()), &|| {}).unwrap_err();
+    assert!(matches!(e, kilobee_run::RunError::ProgramNotLoaded), "{e}");
+    let s = kilobee_run::program::load(parsed).unwrap();
+    assert!(s.program().is_some());
     let one = outputs(&s, 1);
     assert!(one == outputs(&s, 3), "output depends on the thread count");
     // White LEDs count as uncommitted: f_0 = 1 at every window.
@@ -65,7 +74,7 @@ fn a_c_program_runs_in_parallel_replicates_with_identical_bytes() {
     assert!(traj.lines().skip(1).all(|l| l.ends_with(",white")));
     // The resolved scenario names the program by its absolute path and reads back.
     let again = Scenario::from_toml(&s.to_toml(), "/elsewhere/c.toml", &Overrides::default()).unwrap();
-    assert_eq!(again.kilobots.decision.program, s.kilobots.decision.program);
+    assert_eq!(again.kilobots().decision.program, s.kilobots().decision.program);
     assert!(s.to_toml().contains("STRAIGHT_MEAN_TICKS = 60"));
 }
 
@@ -75,17 +84,17 @@ fn bad_programs_are_input_errors_naming_the_problem() {
     std::fs::create_dir_all(&dir).unwrap();
     let broken = dir.join("broken.c");
     std::fs::write(&broken, "#include <kilolib.h>\nint main(void) { return undefined_name; }\n").unwrap();
-    let e = parse(&scenario_text(&broken, "")).unwrap_err();
+    let e = load(&scenario_text(&broken, "")).unwrap_err();
     assert!(matches!(e, ScenarioError::Program { .. }) && e.to_string().contains("undefined_name"), "{e}");
     let shared = dir.join("shared.c");
     std::fs::write(&shared, "#include <kilolib.h>\nuint8_t count;\nstatic void loop(void) { count++; }\nint main(void) { kilo_start(0, loop); return 0; }\n").unwrap();
-    let e = parse(&scenario_text(&shared, "")).unwrap_err().to_string();
+    let e = load(&scenario_text(&shared, "")).unwrap_err().to_string();
     assert!(e.contains("writable global `count`"), "{e}");
     let e = parse(&scenario_text(&walk_c(), "").replace("controller = \"c\"", "controller = \"bee\"")).unwrap_err();
     assert!(e.to_string().contains("decision.program") && e.to_string().contains("unset unless"), "{e}");
     let e = parse(&scenario_text(&walk_c(), "defines = { \"2BAD\" = 1 }")).unwrap_err();
     assert!(e.to_string().contains("decision.defines = 2BAD"), "{e}");
-    let e = parse(&scenario_text(&dir.join("missing.c"), "")).unwrap_err();
+    let e = load(&scenario_text(&dir.join("missing.c"), "")).unwrap_err();
     assert!(e.to_string().contains("missing.c"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -117,7 +126,7 @@ controller = "{controller}"
 {program}
 "#
     );
-    let s = parse(&text).unwrap();
+    let s = load(&text).unwrap();
     kilobee_run::run::run(&s, kilobee_run::Wants::default(), &|| {}).unwrap()
 }
 
@@ -158,4 +167,21 @@ fn the_c_bee_and_the_rust_bee_reach_the_same_stationary_state() {
             c.stationary.mean, c.stationary.sem, rust.stationary.mean, rust.stationary.sem
         );
     }
+}
+
+#[test]
+fn a_sweep_builds_and_loads_its_program_once() {
+    // 50 points over the model and the seed, one program: one build.
+    let text = scenario_text(&walk_c(), "defines = { STRAIGHT_MEAN_TICKS = 60 }")
+        + "[sweep]\n\"model.lambda\" = { from = 0.0, to = 0.98, step = 0.02 }\n";
+    let mut sweep = kilobee_run::sweep::Sweep::from_toml(&text, "c.toml", &Overrides::default()).unwrap();
+    assert_eq!(sweep.points.len(), 50);
+    assert!(sweep.points.iter().all(|p| p.scenario.program().is_none()));
+    assert_eq!(sweep.load_programs().unwrap(), 1);
+    let first = sweep.points[0].scenario.program().unwrap();
+    assert!(sweep.points.iter().all(|p| std::sync::Arc::ptr_eq(p.scenario.program().unwrap(), first)));
+    // A second define value is a second program.
+    let two = text.replace("[sweep]\n", "[sweep]\n\"decision.defines.STRAIGHT_MEAN_TICKS\" = [60, 90]\n");
+    let mut sweep = kilobee_run::sweep::Sweep::from_toml(&two, "c.toml", &Overrides::default()).unwrap();
+    assert_eq!((sweep.points.len(), sweep.load_programs().unwrap()), (100, 2));
 }

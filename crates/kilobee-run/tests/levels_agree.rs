@@ -60,7 +60,7 @@ fn large_well_mixed_swarm_matches_the_mean_field() {
                 let (steps, transient) = if dance == "fixed" { (2500, 1500) } else { (600, 200) };
                 let s = scenario("well-mixed", dance, pi, lambda, 1_000_000, 8, (steps, transient));
                 let summary = run(&s, Wants::default(), &|| {}).unwrap().summary;
-                let exact = stationary(&s.model);
+                let exact = stationary(&s.model());
                 let sem = summary.stationary.sem.clone().unwrap();
                 for (j, ((mean, exact), sem)) in summary.stationary.mean.iter().zip(&exact.f).zip(&sem).enumerate() {
                     let tol = 5.0 * sem + 1e-5;
@@ -80,7 +80,7 @@ fn large_well_mixed_swarm_matches_the_mean_field() {
 fn mean_field_level_is_the_ode_stationary_point() {
     let s = scenario("mean-field", "geometric", [0.3, 0.3], 0.6, 35, 1, (3000, 2500));
     let summary = run(&s, Wants::default(), &|| {}).unwrap().summary;
-    let exact = stationary(&s.model);
+    let exact = stationary(&s.model());
     for j in 0..3 {
         assert!((summary.stationary.mean[j] - exact.f[j]).abs() < 1e-8);
         assert!(summary.stationary.std[j] < 1e-8);
@@ -99,12 +99,8 @@ fn output_with_threads(s: &Scenario, threads: usize) -> (Vec<u8>, String) {
 #[test]
 fn output_is_identical_for_any_thread_count() {
     for engine_dance in [("counts", "fixed"), ("agents", "geometric")] {
-        let mut s = scenario("well-mixed", engine_dance.1, [0.3, 0.3], 0.6, 35, 150, (200, 50));
-        s.engine = if engine_dance.0 == "agents" {
-            kilobee_swarm::well_mixed::EngineKind::Agents
-        } else {
-            kilobee_swarm::well_mixed::EngineKind::Counts
-        };
+        let s = scenario("well-mixed", engine_dance.1, [0.3, 0.3], 0.6, 35, 150, (200, 50));
+        let s = s.edit([("swarm.engine", engine_dance.0.into())]).unwrap();
         let one = output_with_threads(&s, 1);
         let three = output_with_threads(&s, 3);
         assert!(one == three, "{engine_dance:?}: output differs between 1 and 3 threads");
@@ -113,13 +109,13 @@ fn output_is_identical_for_any_thread_count() {
 
 #[test]
 fn quenched_output_is_identical_for_any_thread_count() {
-    let mut s = scenario("quenched", "fixed", [0.3, 0.3], 0.6, 35, 100, (200, 50));
-    s.r_int = 6.5;
+    let s = scenario("quenched", "fixed", [0.3, 0.3], 0.6, 35, 100, (200, 50));
+    let s = s.edit([("network.r_int", 6.5.into())]).unwrap();
     let one = output_with_threads(&s, 1);
     let three = output_with_threads(&s, 3);
     assert!(one == three, "quenched output differs between 1 and 3 threads");
     // A different r_int changes the result: the network is really used.
-    s.r_int = 12.0;
+    let s = s.edit([("network.r_int", 12.0.into())]).unwrap();
     assert!(output_with_threads(&s, 2) != one);
 }
 

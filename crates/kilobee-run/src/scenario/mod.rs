@@ -1,0 +1,664 @@
+//! The scenario file: one TOML file drives every level.
+//!
+//! ```toml
+//! level = "well-mixed"        # mean-field | well-mixed | quenched
+//! seed = 7                    # default 1
+//! replicates = 100            # default 1
+//! [model]
+//! lambda = 0.6                # required
+//! dance = "geometric"         # or "fixed"; default "geometric"
+//! sites = [ { quality = 7, discovery = 0.3 }, { quality = 10, discovery = 0.3 } ]
+//! [swarm]
+//! n = 35                      # default 35
+//! initial = [5, 15, 15]       # agents in states 0, 1, .., k; default all uncommitted
+//! engine = "counts"           # or "agents"; default "counts"
+//! [time]
+//! steps = 300                 # default 300
+//! transient = 50              # default 50
+//! [arena]                     # spatial levels
+//! radius = 20.0               # cm, default 20; or `density` (per cm^2) and R follows from N
+//! bot_diameter = 3.3          # cm, default 3.3
+//! [network]
+//! r_int = 6.5                 # cm, default 6.5 (quenched: neighbours closer than this)
+//! # [arena] positions = "positions.csv": fixed x,y per agent (cm), relative to this file
+//! ```
+//!
+//! The kilobots level adds `[robot]`, `[ir]`, `[walk]`, `[decision]`,
+//! `[collision]` and `[record]` (see `kilobee_kilobots::params` for every field
+//! and default); `time.steps` and `time.transient` then count decision windows.
+//!
+//! Unknown keys are errors. [`Scenario::to_toml`] writes the resolved scenario
+//! (every default filled in, plus `kilobee_version`), which reads back to the
+//! same scenario.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use kilobee_kilobots::params::{ControllerKind, Params, ProgramFiles};
+use kilobee_kilolib::compile::Source;
+use kilobee_kilolib::program::Program;
+use kilobee_model::{Model, ParamError, Swarm};
+use kilobee_space::Arena;
+use kilobee_swarm::well_mixed::EngineKind;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+mod edit;
+mod file;
+mod positions;
+mod validate;
+
+pub use edit::set_path;
+pub use positions::Positions;
+
+use file::{FileArena, FileModel, FileNetwork, FileScenario, FileSite, FileSwarm, FileTime, Seed};
+
+/// Level of realism a run simulates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Level {
+    /// Galla's deterministic equations (one trajectory, no replicates).
+    MeanField,
+    /// N stochastic agents that all see the global fractions.
+    WellMixed,
+    /// N agents at fixed random positions that see their neighbours within r_int.
+    Quenched,
+    /// Emulated Kilobots that move, collide and exchange IR messages.
+    Kilobots,
+}
+
+impl Level {
+    /// The level's name in scenario files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Level::MeanField => "mean-field",
+            Level::WellMixed => "well-mixed",
+            Level::Quenched => "quenched",
+            Level::Kilobots => "kilobots",
+        }
+    }
+
+    /// The level of a name as [`Level::name`] writes it.
+    pub fn parse(name: &str) -> Option<Level> {
+        [Level::MeanField, Level::WellMixed, Level::Quenched, Level::Kilobots].into_iter().find(|l| l.name() == name)
+    }
+
+    /// Whether agents have positions (quenched and kilobots).
+    pub fn is_spatial(self) -> bool {
+        matches!(self, Level::Quenched | Level::Kilobots)
+    }
+}
+
+/// Largest replicate count a run accepts.
+pub const MAX_REPLICATES: u64 = 10_000_000;
+/// Largest step count a run accepts.
+pub const MAX_STEPS: u64 = 1_000_000_000;
+/// Largest swarm: fractions `n_j / N` stay exact in f64.
+pub const MAX_N: u64 = 1 << 50;
+
+/// Why a scenario could not be read.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ScenarioError {
+    /// Malformed TOML, an unknown key or a value of the wrong type.
+    #[error("{file}:{line}:{column}: {message}")]
+    Syntax { file: String, line: usize, column: usize, message: String },
+    /// A value outside its allowed range.
+    #[error("{file}: {error}")]
+    Param { file: String, error: ParamError },
+    /// A C program (`decision.program`) that cannot be built or loaded.
+    #[error("{file}: decision.program: {error}")]
+    Program { file: String, error: kilobee_kilolib::KilolibError },
+    /// A key or value problem found without a position in the file (for
+    /// example in a sweep point or an edit).
+    #[error("{file}: {message}")]
+    Invalid { file: String, message: String },
+    /// A file that could not be read (a run directory's scenario.toml).
+    #[error("{file}: {message}")]
+    Read { file: String, message: String },
+}
+
+/// Values given on the command line, which take precedence over the file.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Overrides {
+    pub level: Option<Level>,
+    pub seed: Option<u64>,
+    pub replicates: Option<u64>,
+}
+
+/// What a kilobots run records besides the fractions and detections.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Record {
+    /// Write every robot's position, heading and LED every this many loops
+    /// (`trajectory.csv`); 0 = no trajectory. Default 0. At the quenched
+    /// level: every agent's position and state every this many steps.
+    pub trajectory_every: u64,
+    /// Time-integrated contact networks of each window for these Delta_t
+    /// (loops, 0 = snapshot at the window end) in `contacts.csv`. Default none.
+    pub contacts_delta_t: Vec<u64>,
+    /// Contacts are recorded up to this distance, cm. Default 12.
+    pub contacts_r_max: f64,
+}
+
+impl Default for Record {
+    fn default() -> Self {
+        Record { trajectory_every: 0, contacts_delta_t: Vec::new(), contacts_r_max: 12.0 }
+    }
+}
+
+/// Which recordings a scenario's level makes, besides the fractions: the one
+/// place that decides it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Recordings {
+    /// Per-robot detections of each window (kilobots).
+    pub detections: bool,
+    /// Positions and LEDs (kilobots and quenched, `record.trajectory_every > 0`).
+    pub trajectory: bool,
+    /// Time-integrated contact networks (kilobots, `record.contacts_delta_t`).
+    pub contacts: bool,
+}
+
+/// A validated scenario with every default resolved.
+///
+/// Fields are read through accessors; changes go through [`Scenario::edit`]
+/// (or [`Scenario::with_seed`]), which validate again. Reading a scenario
+/// does no compilation: a C program is built and attached by
+/// [`crate::program::load`] before a run.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    level: Level,
+    seed: u64,
+    replicates: u64,
+    model: Model,
+    swarm: Swarm,
+    engine: EngineKind,
+    steps: u64,
+    transient: u64,
+    arena: Arena,
+    r_int: f64,
+    positions: Option<Positions>,
+    kilobots: Params,
+    record: Record,
+    /// The file it was read from, for messages.
+    origin: String,
+    /// Attached by [`crate::program::load`]; not part of the scenario's value.
+    program: Option<Arc<Program>>,
+}
+
+impl PartialEq for Scenario {
+    /// Equal values; where they were read from and whether a program is
+    /// attached do not count.
+    fn eq(&self, o: &Self) -> bool {
+        (self.level, self.seed, self.replicates, &self.model, &self.swarm, self.engine, self.steps, self.transient)
+            == (o.level, o.seed, o.replicates, &o.model, &o.swarm, o.engine, o.steps, o.transient)
+            && (&self.arena, self.r_int, &self.positions, &self.kilobots, &self.record)
+                == (&o.arena, o.r_int, &o.positions, &o.kilobots, &o.record)
+    }
+}
+
+/// The (line, column) of byte `offset` in `text`, both from 1.
+pub(crate) fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rfind('\n').map_or(before.len(), |i| before.len() - i - 1) + 1;
+    (line, column)
+}
+
+/// `text` as a TOML table, with a syntax error located in `file`.
+pub(crate) fn parse_table(text: &str, file: &str) -> Result<toml::Table, ScenarioError> {
+    toml::from_str(text).map_err(|e| {
+        let (line, column) = e.span().map_or((1, 1), |s| line_column(text, s.start));
+        ScenarioError::Syntax { file: file.to_string(), line, column, message: e.message().trim().to_string() }
+    })
+}
+
+impl Scenario {
+    /// Parses and validates a scenario; `file` names it in error messages and
+    /// locates relative paths. Nothing is compiled or loaded.
+    ///
+    /// # Errors
+    ///
+    /// [`ScenarioError::Syntax`] with line and column for malformed TOML,
+    /// unknown keys and wrong types; [`ScenarioError::Param`] naming the field,
+    /// value and allowed range for values out of range.
+    pub fn from_toml(text: &str, file: &str, overrides: &Overrides) -> Result<Self, ScenarioError> {
+        let raw: FileScenario = toml::from_str(text).map_err(|e| {
+            let (line, column) = e.span().map_or((1, 1), |s| line_column(text, s.start));
+            ScenarioError::Syntax { file: file.to_string(), line, column, message: e.message().trim().to_string() }
+        })?;
+        Self::from_raw(raw, file, overrides)
+    }
+
+    /// Parses and validates a scenario given as a TOML table (a sweep point);
+    /// `file` names it in messages and locates relative paths.
+    ///
+    /// # Errors
+    ///
+    /// [`ScenarioError::Invalid`] for unknown keys and wrong types,
+    /// [`ScenarioError::Param`] for values out of range.
+    pub fn from_table(table: toml::Table, file: &str, overrides: &Overrides) -> Result<Self, ScenarioError> {
+        let raw: FileScenario = toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| {
+            ScenarioError::Invalid { file: file.to_string(), message: e.message().trim().to_string() }
+        })?;
+        Self::from_raw(raw, file, overrides)
+    }
+
+    /// Reads `path` as a scenario file.
+    ///
+    /// # Errors
+    ///
+    /// [`ScenarioError::Read`] when the file cannot be read, otherwise as
+    /// [`Scenario::from_toml`].
+    pub fn from_file(path: &Path, overrides: &Overrides) -> Result<Self, ScenarioError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ScenarioError::Read { file: file.clone(), message: e.to_string() })?;
+        Self::from_toml(&text, &file, overrides)
+    }
+
+    /// The scenario of a run's output directory (`DIR/scenario.toml`, as
+    /// `kilobee run` wrote it): what the viewer, render and count read.
+    ///
+    /// # Errors
+    ///
+    /// [`ScenarioError::Read`] when there is no such file (naming
+    /// `kilobee run`), otherwise as [`Scenario::from_toml`].
+    pub fn from_run_dir(dir: &Path) -> Result<Self, ScenarioError> {
+        let path = dir.join("scenario.toml");
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(&path).map_err(|e| ScenarioError::Read {
+            file: file.clone(),
+            message: format!("{e} (an output directory of `kilobee run` has one)"),
+        })?;
+        Self::from_toml(&text, &file, &Overrides::default())
+    }
+
+    fn from_raw(raw: FileScenario, file: &str, overrides: &Overrides) -> Result<Self, ScenarioError> {
+        let dir = Path::new(file).parent().unwrap_or(Path::new("."));
+        let mut s = validate::resolve(raw, overrides, dir)
+            .map_err(|error| ScenarioError::Param { file: file.to_string(), error })?;
+        absolute_program_files(&mut s.kilobots.decision.program, dir);
+        s.origin = file.to_string();
+        Ok(s)
+    }
+
+    /// This scenario with the value at each dotted path (`model.lambda`,
+    /// `model.sites.0.discovery`, `record.trajectory_every`, ...) replaced,
+    /// validated again as a whole. Any attached program is dropped when the
+    /// program's files or defines change.
+    ///
+    /// # Errors
+    ///
+    /// [`ScenarioError::Invalid`] naming a path that does not fit the file's
+    /// layout, otherwise as [`Scenario::from_table`].
+    pub fn edit<'a>(&self, edits: impl IntoIterator<Item = (&'a str, toml::Value)>) -> Result<Self, ScenarioError> {
+        let mut table = self.to_table();
+        for (path, value) in edits {
+            set_path(&mut table, path, value)
+                .map_err(|m| ScenarioError::Invalid { file: self.origin.clone(), message: format!("{path}: {m}") })?;
+        }
+        let mut s = Self::from_table(table, &self.origin, &Overrides::default())?;
+        if s.program_source() == self.program_source() {
+            s.program = self.program.clone();
+        }
+        Ok(s)
+    }
+
+    /// This scenario with another seed (any u64: derived seeds of sweep
+    /// points and study runs use the whole range).
+    pub fn with_seed(&self, seed: u64) -> Self {
+        Scenario { seed, ..self.clone() }
+    }
+
+    /// The level simulated.
+    pub fn level(&self) -> Level {
+        self.level
+    }
+    /// The seed every random stream of the run derives from.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+    /// Replicates asked for (mean field always runs one trajectory: see
+    /// [`Scenario::effective_replicates`]).
+    pub fn replicates(&self) -> u64 {
+        self.replicates
+    }
+    /// Sites, lambda and the dance variant.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+    /// N and the initial state.
+    pub fn swarm(&self) -> &Swarm {
+        &self.swarm
+    }
+    /// The well-mixed engine.
+    pub fn engine(&self) -> EngineKind {
+        self.engine
+    }
+    /// Steps after the initial state: the run records steps 0..=steps
+    /// (decision windows at the kilobots level).
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+    /// Steps before `transient` are left out of the stationary statistics.
+    pub fn transient(&self) -> u64 {
+        self.transient
+    }
+    /// The arena of the spatial levels.
+    pub fn arena(&self) -> &Arena {
+        &self.arena
+    }
+    /// Interaction radius of the quenched level (cm).
+    pub fn r_int(&self) -> f64 {
+        self.r_int
+    }
+    /// Positions given in a file (every replicate uses them), or `None` for
+    /// random ones.
+    pub fn positions(&self) -> Option<&Positions> {
+        self.positions.as_ref()
+    }
+    /// Emulator parameters (kilobots level).
+    pub fn kilobots(&self) -> &Params {
+        &self.kilobots
+    }
+    /// Optional recordings.
+    pub fn record(&self) -> &Record {
+        &self.record
+    }
+    /// The file the scenario was read from.
+    pub fn origin(&self) -> &str {
+        &self.origin
+    }
+
+    /// Replicates actually run: mean field is deterministic and runs once.
+    pub fn effective_replicates(&self) -> u64 {
+        match self.level {
+            Level::MeanField => 1,
+            Level::WellMixed | Level::Quenched | Level::Kilobots => self.replicates,
+        }
+    }
+
+    /// The recordings this scenario's level and `[record]` table make.
+    pub fn recordings(&self) -> Recordings {
+        let kilobots = self.level == Level::Kilobots;
+        Recordings {
+            detections: kilobots,
+            trajectory: self.level.is_spatial() && self.record.trajectory_every > 0,
+            contacts: kilobots && !self.record.contacts_delta_t.is_empty(),
+        }
+    }
+
+    /// The C program this scenario runs (kilobots level, `decision.controller
+    /// = "c"`): its files, as absolute paths, and defines.
+    pub fn program_source(&self) -> Option<Source> {
+        let d = &self.kilobots.decision;
+        (self.level == Level::Kilobots && d.controller == ControllerKind::C).then(|| Source {
+            files: d.program.files().into_iter().map(Into::into).collect(),
+            defines: d.defines.iter().map(|(k, v)| (k.clone(), v.render())).collect(),
+        })
+    }
+
+    /// The loaded C program, once [`crate::program::load`] attached it.
+    pub fn program(&self) -> Option<&Arc<Program>> {
+        self.program.as_ref()
+    }
+
+    /// This scenario with `program` attached (see [`crate::program`]).
+    pub(crate) fn with_program(mut self, program: Arc<Program>) -> Self {
+        self.program = Some(program);
+        self
+    }
+
+    /// The resolved scenario as TOML, with the kilobee version.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(&self.to_file(true)).expect("a scenario always serialises")
+    }
+
+    /// The resolved scenario as a TOML table (without the version): what
+    /// [`Scenario::edit`] changes and [`Scenario::from_table`] reads back.
+    pub fn to_table(&self) -> toml::Table {
+        toml::Table::try_from(self.to_file(false)).expect("a scenario always serialises")
+    }
+
+    fn to_file(&self, version: bool) -> FileScenario {
+        FileScenario {
+            level: Some(self.level),
+            seed: Some(Seed(self.seed)),
+            replicates: Some(self.replicates),
+            kilobee_version: version.then(|| crate::VERSION.to_string()),
+            model: FileModel {
+                lambda: self.model.lambda(),
+                dance: Some(self.model.dance()),
+                sites: self
+                    .model
+                    .sites()
+                    .iter()
+                    .map(|s| FileSite { quality: s.quality, discovery: s.discovery })
+                    .collect(),
+            },
+            swarm: FileSwarm {
+                n: Some(self.swarm.n()),
+                initial: Some(self.swarm.initial().to_vec()),
+                engine: Some(self.engine),
+            },
+            time: FileTime { steps: Some(self.steps), transient: Some(self.transient) },
+            arena: FileArena {
+                radius: Some(self.arena.radius()),
+                density: None,
+                bot_diameter: Some(self.arena.bot_diameter()),
+                positions: self.positions.as_ref().map(|p| p.path.clone()),
+            },
+            network: FileNetwork { r_int: Some(self.r_int) },
+            robot: self.kilobots.robot,
+            ir: self.kilobots.ir,
+            walk: self.kilobots.walk,
+            decision: self.kilobots.decision.clone(),
+            collision: self.kilobots.collision,
+            record: self.record.clone(),
+        }
+    }
+}
+
+/// `decision.program`'s paths, made absolute from the scenario's directory
+/// (so a resolved scenario reads back from anywhere).
+fn absolute_program_files(program: &mut ProgramFiles, dir: &Path) {
+    let files = program.files();
+    if files.is_empty() {
+        return;
+    }
+    let shown = files
+        .iter()
+        .map(|f| {
+            let p = dir.join(f);
+            std::fs::canonicalize(&p).unwrap_or(p).display().to_string()
+        })
+        .collect();
+    *program = ProgramFiles::Many(shown);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use kilobee_model::Dance;
+
+    const STUDY: &str = r#"
+level = "well-mixed"
+seed = 7
+replicates = 100
+[model]
+lambda = 0.6
+dance = "geometric"
+sites = [ { quality = 7, discovery = 0.3 }, { quality = 10, discovery = 0.3 } ]
+[swarm]
+n = 35
+initial = [5, 15, 15]
+[time]
+steps = 300
+transient = 50
+"#;
+
+    fn parse(text: &str) -> Result<Scenario, ScenarioError> {
+        Scenario::from_toml(text, "s.toml", &Overrides::default())
+    }
+
+    #[test]
+    fn study_scenario_and_round_trip() {
+        let s = parse(STUDY).unwrap();
+        assert_eq!(s.replicates, 100);
+        assert_eq!(s.swarm.initial(), &[5, 15, 15]);
+        assert_eq!(s.engine, EngineKind::Counts);
+        let again = parse(&s.to_toml()).unwrap();
+        assert_eq!(again, s);
+        assert!(s.to_toml().contains("kilobee_version"));
+    }
+
+    #[test]
+    fn defaults() {
+        let s = parse("[model]\nlambda = 0.5\nsites = [{ quality = 7, discovery = 0.3 }]\n").unwrap();
+        assert_eq!((s.level, s.seed, s.replicates, s.steps, s.transient), (Level::WellMixed, 1, 1, 300, 50));
+        assert_eq!(s.swarm.initial(), &[35, 0]);
+        assert_eq!(s.model.dance(), Dance::Geometric);
+    }
+
+    #[test]
+    fn overrides_win() {
+        let o = Overrides { level: Some(Level::MeanField), seed: Some(9), replicates: Some(3) };
+        let s = Scenario::from_toml(STUDY, "s.toml", &o).unwrap();
+        assert_eq!((s.level, s.seed, s.replicates), (Level::MeanField, 9, 3));
+        assert_eq!(s.effective_replicates(), 1);
+        let o = Overrides { replicates: Some(0), ..Overrides::default() };
+        let e = Scenario::from_toml(STUDY, "s.toml", &o).unwrap_err();
+        assert_eq!(e.to_string(), "s.toml: replicates = 0: allowed [1, 10000000]");
+    }
+
+    #[test]
+    fn every_seed_reads_back() {
+        // Beyond i64::MAX (TOML's integers) a seed is written as a string.
+        for seed in [0, 7, i64::MAX as u64, i64::MAX as u64 + 1, u64::MAX] {
+            let o = Overrides { seed: Some(seed), ..Overrides::default() };
+            let s = Scenario::from_toml(STUDY, "s.toml", &o).unwrap();
+            assert_eq!(s.seed, seed);
+            let again = parse(&s.to_toml()).unwrap();
+            assert_eq!(again, s);
+            assert_eq!(s.with_seed(3).with_seed(seed), s);
+        }
+        assert!(parse(STUDY).unwrap().to_toml().contains("\nseed = 7\n"));
+        for bad in ["seed = -1", "seed = \"x\"", "seed = 1.5"] {
+            let e = parse(&STUDY.replace("seed = 7", bad)).unwrap_err();
+            assert!(e.to_string().contains("s.toml:3:") && e.to_string().contains("[0, 18446744073709551615]"), "{e}");
+        }
+    }
+
+    #[test]
+    fn edits_validate_again() {
+        let s = parse(STUDY).unwrap();
+        let e = s.edit([("model.lambda", 0.3.into()), ("time.steps", 400.into())]).unwrap();
+        assert_eq!((e.model.lambda(), e.steps, e.transient), (0.3, 400, 50));
+        assert_eq!(e.edit([("model.lambda", 0.6.into()), ("time.steps", 300.into())]).unwrap(), s);
+        // Edits apply together: an order that passes through an invalid state is fine.
+        let short = s.edit([("time.transient", 5.into()), ("time.steps", 10.into())]).unwrap();
+        assert_eq!((short.steps, short.transient), (10, 5));
+        let err = s.edit([("model.lambda", 1.5.into())]).unwrap_err();
+        assert_eq!(err.to_string(), "s.toml: model.lambda = 1.5: allowed [0, 1]");
+        let err = s.edit([("model.sites.4.quality", 3.into())]).unwrap_err();
+        assert_eq!(err.to_string(), "s.toml: model.sites.4.quality: index 4 of a list of 2");
+        let err = s.edit([("swarm.colour", 3.into())]).unwrap_err();
+        assert!(err.to_string().contains("colour"), "{err}");
+    }
+
+    #[test]
+    fn recordings_follow_the_level() {
+        let s = parse(STUDY).unwrap();
+        assert_eq!(s.recordings(), Recordings::default());
+        let s = s.edit([("record.trajectory_every", 10.into()), ("record.contacts_delta_t", vec![0].into())]).unwrap();
+        assert_eq!(s.recordings(), Recordings::default(), "well mixed: no positions");
+        let q = s.edit([("level", "quenched".into())]).unwrap();
+        assert_eq!(q.recordings(), Recordings { trajectory: true, ..Recordings::default() });
+        let k = s.edit([("level", "kilobots".into())]).unwrap();
+        assert_eq!(k.recordings(), Recordings { detections: true, trajectory: true, contacts: true });
+    }
+
+    #[test]
+    fn reading_a_c_scenario_compiles_nothing() {
+        // A program file that does not exist: the scenario still reads (the
+        // program is built by crate::program before a run, and fails there).
+        let text = STUDY.replace("\"well-mixed\"", "\"kilobots\"")
+            + "[decision]\ncontroller = \"c\"\nprogram = \"missing.c\"\ndefines = { LAMBDA = 60 }\n";
+        let s = Scenario::from_toml(&text, "/nowhere/s.toml", &Overrides::default()).unwrap();
+        let source = s.program_source().unwrap();
+        assert_eq!(source.files, vec![std::path::PathBuf::from("/nowhere/missing.c")]);
+        assert_eq!(source.defines, vec![("LAMBDA".to_string(), "60".to_string())]);
+        assert!(s.program().is_none());
+        let e = crate::program::load(s).unwrap_err();
+        assert!(matches!(e, ScenarioError::Program { .. }), "{e}");
+        assert!(e.to_string().starts_with("/nowhere/s.toml: decision.program: "), "{e}");
+    }
+
+    #[test]
+    fn a_run_directory_reads_back() {
+        let dir = tempfile::tempdir().unwrap();
+        let s = parse(STUDY).unwrap();
+        std::fs::write(dir.path().join("scenario.toml"), s.to_toml()).unwrap();
+        assert_eq!(Scenario::from_run_dir(dir.path()).unwrap(), s);
+        let e = Scenario::from_run_dir(&dir.path().join("none")).unwrap_err();
+        assert!(e.to_string().contains("an output directory of `kilobee run` has one"), "{e}");
+    }
+
+    #[test]
+    fn syntax_errors_point_at_the_line() {
+        let e = parse("level = \"well-mixed\"\n[model]\nlambda = \n").unwrap_err();
+        let ScenarioError::Syntax { line, .. } = e else { panic!("{e}") };
+        assert_eq!(line, 3);
+        let e = parse(&STUDY.replace("n = 35", "n = 35\ncolour = 3")).unwrap_err();
+        assert!(e.to_string().contains("s.toml:11:") && e.to_string().contains("colour"), "{e}");
+        let e = parse(&STUDY.replace("\"well-mixed\"", "\"quantum\"")).unwrap_err();
+        assert!(e.to_string().contains("s.toml:2:") && e.to_string().contains("mean-field"), "{e}");
+        let e = parse(&STUDY.replace("lambda = 0.6", "lambda = \"high\"")).unwrap_err();
+        assert!(e.to_string().contains("s.toml:6:"), "{e}");
+        assert!(!e.to_string().contains('\n'), "one line: {e}");
+    }
+
+    #[test]
+    fn positions_from_a_file() {
+        let dir = std::env::temp_dir().join(format!("kilobee-positions-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("pos.csv"), "x,y\n0,0\n3.3,0\n0,5\n").unwrap();
+        std::fs::write(dir.join("bad.csv"), "x,y\n0,0\n1,0\n0,5\n").unwrap();
+        let text = "level = \"quenched\"\n[model]\nlambda = 0.5\nsites = [{ quality = 7, discovery = 0.3 }]\n[swarm]\nn = 3\n[arena]\npositions = \"pos.csv\"\n";
+        let file = dir.join("s.toml");
+        let s = Scenario::from_toml(text, file.to_str().unwrap(), &Overrides::default()).unwrap();
+        assert_eq!(s.positions.as_ref().unwrap().points, vec![[0.0, 0.0], [3.3, 0.0], [0.0, 5.0]]);
+        // The resolved scenario names the file by an absolute path and reads back.
+        let again = Scenario::from_toml(&s.to_toml(), "/elsewhere/s.toml", &Overrides::default()).unwrap();
+        assert_eq!(again.positions, s.positions);
+        let e = Scenario::from_toml(&text.replace("pos.csv", "bad.csv"), file.to_str().unwrap(), &Overrides::default());
+        assert!(e.unwrap_err().to_string().contains("arena.positions rows 1 and 2"));
+        let e = Scenario::from_toml(&text.replace("n = 3", "n = 4"), file.to_str().unwrap(), &Overrides::default());
+        assert!(e.unwrap_err().to_string().contains("exactly swarm.n = 4"));
+        let e =
+            Scenario::from_toml(&text.replace("pos.csv", "missing.csv"), file.to_str().unwrap(), &Overrides::default());
+        assert!(e.unwrap_err().to_string().contains("arena.positions"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn range_errors_name_the_field() {
+        let cases = [
+            ("lambda = 0.6", "lambda = 1.6", "model.lambda = 1.6"),
+            ("quality = 7,", "quality = 0,", "model.sites.0.quality = 0"),
+            ("initial = [5, 15, 15]", "initial = [5, 15, 16]", "swarm.initial = [5, 15, 16]"),
+            ("transient = 50", "transient = 500", "time.transient = 500"),
+            ("steps = 300", "steps = 0", "time.steps = 0"),
+            ("n = 35", "n = 0", "swarm.n = 0"),
+        ];
+        for (from, to, expect) in cases {
+            let e = parse(&STUDY.replace(from, to)).unwrap_err();
+            assert!(matches!(e, ScenarioError::Param { .. }), "{e}");
+            assert!(e.to_string().contains(expect), "{e}");
+        }
+        let fixed = STUDY.replace("\"geometric\"", "\"fixed\"").replace("quality = 7,", "quality = 7.5,");
+        assert!(parse(&fixed).unwrap_err().to_string().contains("whole number"));
+        let huge = STUDY.replace("n = 35", "n = 2000000000").replace("initial = [5, 15, 15]", "engine = \"agents\"");
+        assert!(parse(&huge).unwrap_err().to_string().contains("swarm.engine"));
+    }
+}

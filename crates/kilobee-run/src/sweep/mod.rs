@@ -1,0 +1,340 @@
+//! Sweeps: one scenario file with a `[sweep]` table of axes over any
+//! parameter, keyed by its dotted path, run as point x replicate tasks.
+//!
+//! ```toml
+//! [sweep]
+//! "model.lambda" = [0.0, 0.3, 0.6, 0.9]
+//! "swarm.n" = { from = 5, to = 35, step = 5 }
+//! "model.sites.0.discovery" = [0.2, 0.3]
+//! "level" = ["well-mixed", "quenched"]
+//! ```
+//!
+//! Points are the Cartesian product of the axes, the first axis outermost.
+//! Point p runs with seed `stream::point_seed(seed, p)` and its replicates
+//! 0..R, so a task's result depends only on (seed, point, replicate): not on
+//! the order tasks run in, the thread count or the sharding. Each finished task
+//! is written atomically to `DIR/tasks/`, so a killed sweep resumes where it
+//! stopped, and shards run in separate directories merge into exactly the
+//! unsharded output. The tables are written as CSV and Parquet.
+//!
+//! A directory holds one sweep only: `DIR/sweep.json` records the resolved
+//! sweep (its axes, its first point's resolved scenario, the kilobee version)
+//! and its fingerprint, and every task file carries the fingerprint too. A
+//! rerun or merge into a directory of another scenario is refused with the
+//! first field that differs, before anything is written.
+
+use std::fs;
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+
+use kilobee_random::stream;
+use rayon::prelude::*;
+use thiserror::Error;
+
+use crate::output::AtomicFile;
+use crate::program::Programs;
+use crate::run::{RunError, replicate_stats};
+use crate::scenario::{Overrides, Scenario, ScenarioError, parse_table, set_path};
+
+mod axes;
+mod store;
+mod tables;
+
+use store::{Manifest, check_shard, read_task, task_path};
+use tables::write_tables;
+
+pub use store::{TaskResult, claim, save_copy};
+
+/// Most points a sweep may have.
+pub const MAX_POINTS: usize = 1_000_000;
+
+/// Why a sweep could not run.
+#[derive(Debug, Error)]
+pub enum SweepError {
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    #[error("{file}: sweep axis \"{path}\": {message}")]
+    Axis { file: String, path: String, message: String },
+    #[error("sweep point {point} ({values}): {error}")]
+    Point { point: usize, values: String, error: Box<ScenarioError> },
+    #[error(transparent)]
+    Run(#[from] RunError),
+    #[error("{0}")]
+    Io(#[from] io::Error),
+    #[error("{0}")]
+    Merge(String),
+    /// A directory holds results of another scenario (or of an unknown one).
+    #[error(
+        "{dir}: holds results of another scenario ({difference}); nothing was changed: use another output directory or remove this one"
+    )]
+    Stale { dir: String, difference: String },
+}
+
+impl SweepError {
+    /// Whether the user can fix it in the input (exit code 2).
+    pub fn is_input(&self) -> bool {
+        !matches!(self, SweepError::Io(_) | SweepError::Run(RunError::Io(_)))
+    }
+}
+
+/// One axis: a dotted path and its values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axis {
+    pub path: String,
+    pub values: Vec<toml::Value>,
+}
+
+/// A point of the sweep: its values (one per axis) and resolved scenario.
+#[derive(Debug, Clone)]
+pub struct Point {
+    pub values: Vec<toml::Value>,
+    pub scenario: Scenario,
+}
+
+/// A parsed sweep.
+#[derive(Debug, Clone)]
+pub struct Sweep {
+    pub axes: Vec<Axis>,
+    pub points: Vec<Point>,
+    /// The sweep's own seed (points derive theirs from it).
+    pub seed: u64,
+    pub replicates: u64,
+    /// Sites of every point (all points must have the same number).
+    pub k: usize,
+    manifest: Manifest,
+}
+
+impl Sweep {
+    /// Parses a scenario with a `[sweep]` table (none gives a single point).
+    ///
+    /// # Errors
+    ///
+    /// Malformed TOML (with line), bad axes, or an invalid point (naming it and
+    /// its values).
+    pub fn from_toml(text: &str, file: &str, overrides: &Overrides) -> Result<Self, SweepError> {
+        let mut base = parse_table(text, file)?;
+        let axes = axes::parse(file, base.remove("sweep"))?;
+        let mut points = Vec::with_capacity(axes::count(&axes));
+        for (p, values) in axes::product(&axes).enumerate() {
+            let mut table = base.clone();
+            for (axis, v) in axes.iter().zip(&values) {
+                set_path(&mut table, &axis.path, v.clone()).map_err(|m| SweepError::Axis {
+                    file: file.into(),
+                    path: axis.path.clone(),
+                    message: m,
+                })?;
+            }
+            let scenario = Scenario::from_table(table, file, overrides).map_err(|error| SweepError::Point {
+                point: p,
+                values: axes::shown(&axes, &values),
+                error: Box::new(error),
+            })?;
+            points.push(Point { values, scenario });
+        }
+        let first = &points[0].scenario;
+        let (seed, replicates, k) = (first.seed(), first.replicates(), first.model().k());
+        if let Some(p) = points.iter().position(|p| p.scenario.model().k() != k) {
+            return Err(SweepError::Merge(format!(
+                "sweep point {p} has {} sites, point 0 has {k}: allowed the same number",
+                points[p].scenario.model().k()
+            )));
+        }
+        let manifest = Manifest::new(&axes, &points);
+        for (i, p) in points.iter_mut().enumerate() {
+            p.scenario = p.scenario.with_seed(stream::point_seed(seed, i as u64));
+        }
+        Ok(Sweep { axes, points, seed, replicates, k, manifest })
+    }
+
+    /// Builds and loads the C program of every point that runs one, once per
+    /// distinct source (a sweep over anything but the program's files and
+    /// defines builds it once), and attaches it: the step before [`run`].
+    /// Returns how many programs were built and loaded.
+    ///
+    /// # Errors
+    ///
+    /// [`SweepError::Point`] naming the first point whose program cannot be
+    /// built or loaded.
+    pub fn load_programs(&mut self) -> Result<usize, SweepError> {
+        let mut programs = Programs::new();
+        for (p, point) in self.points.iter_mut().enumerate() {
+            if point.scenario.program_source().is_none() || point.scenario.program().is_some() {
+                continue;
+            }
+            point.scenario = programs.attach(point.scenario.clone()).map_err(|error| SweepError::Point {
+                point: p,
+                values: axes::shown(&self.axes, &point.values),
+                error: Box::new(error),
+            })?;
+        }
+        Ok(programs.builds())
+    }
+
+    /// The fingerprint every output of this sweep carries.
+    pub fn fingerprint(&self) -> &str {
+        &self.manifest.fingerprint
+    }
+
+    /// Tasks in order: point-major, then replicate.
+    pub fn tasks(&self) -> Vec<(usize, u64)> {
+        (0..self.points.len())
+            .flat_map(|p| (0..self.points[p].scenario.effective_replicates()).map(move |r| (p, r)))
+            .collect()
+    }
+}
+
+/// A shard `K/M`: tasks whose index `t` has `t % M == K - 1`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    pub index: usize,
+    pub count: usize,
+}
+
+impl Shard {
+    pub const ALL: Shard = Shard { index: 1, count: 1 };
+
+    /// Parses `K/M` with 1 <= K <= M.
+    pub fn parse(s: &str) -> Option<Shard> {
+        let (k, m) = s.split_once('/')?;
+        let (k, m) = (k.trim().parse().ok()?, m.trim().parse().ok()?);
+        (1 <= k && k <= m).then_some(Shard { index: k, count: m })
+    }
+
+    /// Whether task `t` (its index in [`Sweep::tasks`]) is this shard's.
+    pub fn has(self, t: usize) -> bool {
+        t % self.count == self.index - 1
+    }
+
+    /// This shard's tasks of `sweep`, in task order.
+    pub fn tasks(self, sweep: &Sweep) -> Vec<(usize, u64)> {
+        sweep.tasks().into_iter().enumerate().filter(|&(t, _)| self.has(t)).map(|(_, pr)| pr).collect()
+    }
+}
+
+/// What a call to [`run`] did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Progress {
+    pub done_before: usize,
+    pub ran: usize,
+    /// Whether every task of the sweep is now in the directory (then the
+    /// tables were written).
+    pub complete: bool,
+}
+
+/// Runs the shard's tasks not yet in `dir/tasks`, in parallel, persisting each
+/// atomically; when every task of the sweep is present, writes the tables.
+///
+/// # Errors
+///
+/// [`SweepError::Stale`] (before anything is written) when `dir` holds
+/// another sweep's output; otherwise when a task fails or files cannot be
+/// written.
+pub fn run(sweep: &Sweep, dir: &Path, shard: Shard, progress: &(dyn Fn() + Sync)) -> Result<Progress, SweepError> {
+    claim(sweep, dir)?;
+    let mine = shard.tasks(sweep);
+    let todo: Vec<(usize, u64)> = mine.iter().copied().filter(|&(p, r)| !task_path(dir, p, r).exists()).collect();
+    let done_before = mine.len() - todo.len();
+    todo.par_iter().try_for_each(|&(p, r)| -> Result<(), SweepError> {
+        let stats = replicate_stats(&sweep.points[p].scenario, r)?;
+        let result = TaskResult::new(sweep.fingerprint(), p, r, &stats);
+        let mut f = AtomicFile::create(task_path(dir, p, r))?;
+        serde_json::to_writer(f.writer(), &result).map_err(io::Error::other)?;
+        f.commit()?;
+        progress();
+        Ok(())
+    })?;
+    let complete = sweep.tasks().iter().all(|&(p, r)| task_path(dir, p, r).exists());
+    if complete {
+        write_tables(sweep, dir)?;
+    }
+    Ok(Progress { done_before, ran: todo.len(), complete })
+}
+
+/// Copies the task files of shard directories into `dir` and writes the tables.
+///
+/// # Errors
+///
+/// [`SweepError::Stale`] (before anything is written) when a shard or `dir`
+/// holds another sweep's output; otherwise when a task is missing from every
+/// directory, or files cannot be read or written.
+pub fn merge(sweep: &Sweep, dir: &Path, shards: &[PathBuf]) -> Result<(), SweepError> {
+    for s in shards {
+        check_shard(sweep, s)?;
+    }
+    claim(sweep, dir)?;
+    for (p, r) in sweep.tasks() {
+        let target = task_path(dir, p, r);
+        if target.exists() {
+            continue;
+        }
+        let shard = shards.iter().find(|s| task_path(s, p, r).exists()).ok_or_else(|| {
+            SweepError::Merge(format!(
+                "task point {p} replicate {r} is in none of the shard directories: run the missing shard first"
+            ))
+        })?;
+        read_task(sweep, shard, p, r)?;
+        let source = task_path(shard, p, r);
+        let mut f = AtomicFile::create(&target)?;
+        f.writer().write_all(&fs::read(&source)?)?;
+        f.commit()?;
+    }
+    write_tables(sweep, dir)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const BASE: &str = r#"
+level = "well-mixed"
+seed = 3
+replicates = 3
+[model]
+lambda = 0.6
+sites = [ { quality = 7, discovery = 0.3 }, { quality = 10, discovery = 0.3 } ]
+[time]
+steps = 60
+transient = 10
+"#;
+
+    fn sweep(extra: &str) -> Result<Sweep, SweepError> {
+        Sweep::from_toml(&format!("{BASE}{extra}"), "s.toml", &Overrides::default())
+    }
+
+    #[test]
+    fn axes_make_a_product_first_axis_outermost() {
+        let s = sweep("[sweep]\n\"model.lambda\" = [0.0, 0.5]\n\"swarm.n\" = { from = 5, to = 15, step = 5 }\n\"model.sites.0.discovery\" = [0.1]\n").unwrap();
+        assert_eq!(
+            s.axes.iter().map(|a| a.path.as_str()).collect::<Vec<_>>(),
+            ["model.lambda", "swarm.n", "model.sites.0.discovery"]
+        );
+        assert_eq!(s.points.len(), 6);
+        let p = &s.points[4].scenario;
+        assert_eq!((p.model().lambda(), p.swarm().n(), p.model().sites()[0].discovery), (0.5, 10, 0.1));
+        assert_eq!(s.tasks().len(), 18);
+        assert_ne!(s.points[0].scenario.seed(), s.points[1].scenario.seed());
+    }
+
+    #[test]
+    fn bad_axes_and_points_are_named() {
+        let e = sweep("[sweep]\n\"model.lambda\" = [0.5, 1.5]\n").unwrap_err();
+        assert!(
+            e.to_string().contains("sweep point 1 (model.lambda = 1.5)")
+                && e.to_string().contains("model.lambda = 1.5"),
+            "{e}"
+        );
+        let e = sweep("[sweep]\n\"model.sites.5.quality\" = [3]\n").unwrap_err();
+        assert!(e.to_string().contains("index 5 of a list of 2"), "{e}");
+        let e = sweep("[sweep]\n\"swarm.n\" = { from = 5, to = 1, step = 1 }\n").unwrap_err();
+        assert!(e.to_string().contains("from <= to"), "{e}");
+        let e = sweep("[sweep]\n\"model.colour\" = [1]\n").unwrap_err();
+        assert!(e.to_string().contains("colour"), "{e}");
+    }
+
+    #[test]
+    fn shards_parse() {
+        assert_eq!(Shard::parse("2/5"), Some(Shard { index: 2, count: 5 }));
+        assert_eq!(Shard::parse("0/5"), None);
+        assert_eq!(Shard::parse("6/5"), None);
+    }
+}
