@@ -126,7 +126,7 @@ fn edit(text: &str, file: &str, edits: Vec<(String, String)>) -> PyResult<String
     for (path, json) in edits {
         let v: serde_json::Value =
             serde_json::from_str(&json).map_err(|e| ScenarioError::new_err(format!("{path}: {e}")))?;
-        kilobee_run::sweep::set_path(&mut table, &path, json_to_toml(v, &path)?)
+        kilobee_run::scenario::set_path(&mut table, &path, json_to_toml(v, &path)?)
             .map_err(|m| ScenarioError::new_err(format!("{path}: {m}")))?;
     }
     toml::to_string(&table).map_err(|e| ScenarioError::new_err(e.to_string()))
@@ -242,12 +242,11 @@ fn run<'py>(
             "{file} has a [sweep] table: run it with kilobee.sweep(scenario, out=DIR)"
         )));
     }
-    let scenario = parse(text, file, None, seed, replicates)?;
+    let scenario = kilobee_run::program::load(parse(text, file, None, seed, replicates)?).map_err(scenario_error)?;
     let pool = pool(threads)?;
-    let kilobots = scenario.level == Level::Kilobots;
-    let wants =
-        Wants { detections: kilobots, trajectory: trajectory && scenario.record.trajectory_every > 0, contacts: false };
-    let (k, best) = (scenario.model.k(), scenario.model.best_site());
+    let made = scenario.recordings();
+    let wants = Wants { detections: made.detections, trajectory: trajectory && made.trajectory, contacts: false };
+    let (k, best) = (scenario.model().k(), scenario.model().best_site());
     let sc = scenario.clone();
     let result = interruptible(py, move |stop| {
         pool.install(|| {
@@ -277,12 +276,12 @@ fn run<'py>(
     let d = PyDict::new(py);
     d.set_item("summary", summary)?;
     d.set_item("k", k)?;
-    d.set_item("level", scenario.level.name())?;
+    d.set_item("level", scenario.level().name())?;
     let rows = c.ts_step.len();
     d.set_item("ts_replicate", PyArray1::from_vec(py, c.ts_replicate))?;
     d.set_item("ts_step", PyArray1::from_vec(py, c.ts_step))?;
     d.set_item("ts_f", PyArray1::from_vec(py, c.ts_f).reshape([rows, k + 1])?)?;
-    if kilobots {
+    if made.detections {
         let n = c.det[0].len();
         let [rep, window, robot, detected] = c.det;
         d.set_item("det_replicate", PyArray1::from_vec(py, rep))?;
@@ -425,7 +424,7 @@ fn sweep(
     let input = |e: SweepError| {
         if e.is_input() { ScenarioError::new_err(e.to_string()) } else { PyRuntimeError::new_err(e.to_string()) }
     };
-    let sw = Sweep::from_toml(text, file, &Overrides::default()).map_err(input)?;
+    let mut sw = Sweep::from_toml(text, file, &Overrides::default()).map_err(input)?;
     let shard = match shard {
         None => Shard::ALL,
         Some(s) => Shard::parse(s)
@@ -433,6 +432,7 @@ fn sweep(
     };
     let dir = Path::new(out).to_path_buf();
     claim(&sw, &dir).map_err(input)?;
+    sw.load_programs().map_err(input)?;
     save_copy(&dir, text).map_err(|e| PyRuntimeError::new_err(format!("writing {out}/sweep.toml: {e}")))?;
     let pool = pool(threads)?;
     let (points, replicates) = (sw.points.len(), sw.replicates);

@@ -70,12 +70,12 @@ pub(crate) fn kilobot_dynamics(out: &mut Out, runs: &LevelRuns) -> Result<(), Re
                 );
             }
             let s = &r.sim.scenario;
-            let window = s.kilobots.decision.window;
+            let window = s.kilobots().decision.window;
             let x_label =
-                format!("decision window ({window} loops = {:.2} s)", window as f64 * s.kilobots.robot.loop_s);
+                format!("decision window ({window} loops = {:.2} s)", window as f64 * s.kilobots().robot.loop_s);
             out.figure(
                 &format!("1_timeseries_{discovery}_lambda{}", r.lambda),
-                &format!("emulated robots, N = {}, {discovery} discovery, lambda = {}: fractions uncommitted (red), site 1 (green), site 2 (blue) per decision window; dots one run, lines the mean of {}", s.swarm.n(), r.lambda, reps.len()),
+                &format!("emulated robots, N = {}, {discovery} discovery, lambda = {}: fractions uncommitted (red), site 1 (green), site 2 (blue) per decision window; dots one run, lines the mean of {}", s.swarm().n(), r.lambda, reps.len()),
                 &figure(&format!("Emulated robots, {discovery}, lambda = {}", r.lambda), &x_label, "fraction of robots", series),
             )?;
             let (centres, p) = &r.sim.analysis.histograms;
@@ -110,7 +110,7 @@ pub(crate) fn kilobot_dynamics(out: &mut Out, runs: &LevelRuns) -> Result<(), Re
         "per window: mean and standard deviation over runs of f_0, f_1, f_2, and run 0 itself",
         &ts,
     )?;
-    let n = runs.select("symmetric", "kilobots").next().map_or(0, |r| r.sim.scenario.swarm.n());
+    let n = runs.select("symmetric", "kilobots").next().map_or(0, |r| r.sim.scenario.swarm().n());
     out.csv("1_kilobots_distributions", &format!("stationary P(f_j) on the bins k/{n}, after the transient"), &dist)?;
     Ok(())
 }
@@ -141,7 +141,7 @@ pub(crate) fn well_mixed_and_mean_field(out: &mut Out, study: Study) -> Result<(
     for ((discovery, scenario), sim) in DISCOVERY.iter().zip(&scenarios).zip(&sims) {
         let reps = &sim.series.replicates;
         let times: Vec<f64> = (0..reps[0].len()).map(|t| t as f64).collect();
-        let ode = integrate(&scenario.model, &scenario.swarm.initial_fractions(), &times, &Dopri5::default())?;
+        let ode = integrate(&scenario.model(), &scenario.swarm().initial_fractions(), &times, &Dopri5::default())?;
         let mut series = Vec::new();
         let mut stoch = vec![Vec::new(); 3];
         for (t, y) in ode.iter().enumerate() {
@@ -165,7 +165,7 @@ pub(crate) fn well_mixed_and_mean_field(out: &mut Out, study: Study) -> Result<(
         }
         out.figure(
             &format!("2_well_mixed_vs_ode_{discovery}"),
-            &format!("well-mixed swarm of {}, lambda = {}, {discovery} discovery (geometric dances): mean of {} realisations (dots; bars one standard deviation every 10 steps) against the integrated mean-field ODE (lines)", scenario.swarm.n(), scenario.model.lambda(), reps.len()),
+            &format!("well-mixed swarm of {}, lambda = {}, {discovery} discovery (geometric dances): mean of {} realisations (dots; bars one standard deviation every 10 steps) against the integrated mean-field ODE (lines)", scenario.swarm().n(), scenario.model().lambda(), reps.len()),
             &figure(&format!("Well mixed against the ODE, {discovery}"), "time step", "fraction of agents", series),
         )?;
     }

@@ -29,7 +29,7 @@ pub(crate) fn initial_conditions(out: &mut Out, study: Study) -> Result<(), Repr
     let more = stationary_names(2);
     let mut rows = Rows::new(&names(&["level", "initial", "index", "replicates"], &more));
     let mut series = Vec::new();
-    let lambda = sims[0].scenario.model.lambda();
+    let lambda = sims[0].scenario.model().lambda();
     let shown: Vec<String> =
         INITIAL.iter().enumerate().map(|(i, c)| format!("{}: {}/{}/{}", i + 1, c[0], c[1], c[2])).collect();
     let mut caption = format!(

@@ -119,7 +119,7 @@ pub(crate) fn levels_vs_lambda(out: &mut Out, runs: &LevelRuns) -> Result<(), Re
         let q_line = grid.iter().map(|&l| (l, mean_field(discovery, l).consensus, 0.0)).collect();
         qs.push(Series::new("Q, mean field", level_colour("mean-field"), q_line).with_style(Style::Dashed));
         let quenched = runs.select(discovery, "quenched").next().map(|r| &r.sim.scenario);
-        let (r_int, n) = quenched.map_or((f64::NAN, 0), |s| (s.r_int, s.swarm.n()));
+        let (r_int, n) = quenched.map_or((f64::NAN, 0), |s| (s.r_int(), s.swarm().n()));
         out.figure(
             &format!("3_f_vs_lambda_{discovery}"),
             &format!("{discovery} discovery: stationary <f_1> (green) and <f_2> (blue) against lambda for emulated robots, well-mixed and quenched (r_int = {r_int} cm) swarms of {n}, bars one standard deviation; dashed: mean field"),

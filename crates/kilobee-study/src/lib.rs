@@ -144,31 +144,13 @@ impl Study {
         tag: u64,
     ) -> Result<Scenario, ReproduceError> {
         let s = shipped(file);
-        let mut table: toml::Table =
-            toml::from_str(s.text).map_err(|e| ReproduceError::Shipped { file: s.path, message: e.to_string() })?;
-        for (path, value) in edits {
-            kilobee_run::sweep::set_path(&mut table, path, value.clone())
-                .map_err(|m| ReproduceError::Shipped { file: s.path, message: format!("{path}: {m}") })?;
-        }
+        let scenario = Scenario::from_toml(s.text, s.path, &Overrides::default())?;
+        let mut edits: Vec<(&str, toml::Value)> = edits.to_vec();
         if self.quick {
-            let level = table.get("level").and_then(|v| v.as_str()).unwrap_or("well-mixed").to_string();
-            let reps = table.get("replicates").and_then(|v| v.as_integer()).unwrap_or(1);
-            let quick_reps = if level == "kilobots" { 2 } else { 8 };
-            table.insert("replicates".into(), toml::Value::Integer(reps.min(quick_reps)));
-            if level == "kilobots" {
-                let time = table.entry("time").or_insert_with(|| toml::Value::Table(toml::Table::new()));
-                if let toml::Value::Table(t) = time {
-                    let transient = t.get("transient").and_then(|v| v.as_integer()).unwrap_or(0);
-                    let steps = t.get("steps").and_then(|v| v.as_integer()).unwrap_or(0);
-                    let transient = transient.min(20);
-                    t.insert("transient".into(), toml::Value::Integer(transient));
-                    t.insert("steps".into(), toml::Value::Integer(steps.min(transient + 40)));
-                }
-            }
+            edits.extend(quick_edits(&scenario.edit(edits.clone())?));
         }
-        let mut scenario = Scenario::from_table(table, s.path, &Overrides::default())?;
-        scenario.seed = stream::point_seed(scenario.seed, tag);
-        Ok(scenario)
+        let scenario = scenario.edit(edits)?;
+        Ok(scenario.with_seed(stream::point_seed(scenario.seed(), tag)))
     }
 
     /// Configurations of a percolation analysis.
@@ -180,6 +162,18 @@ impl Study {
     pub(crate) fn pick<T>(&self, full: T, quick: T) -> T {
         if self.quick { quick } else { full }
     }
+}
+
+/// Quick mode: few replicates, and short kilobots runs.
+fn quick_edits(s: &Scenario) -> Vec<(&'static str, toml::Value)> {
+    let kilobots = s.level() == kilobee_run::Level::Kilobots;
+    let mut edits = vec![("replicates", int(s.replicates().min(if kilobots { 2 } else { 8 })))];
+    if kilobots {
+        let transient = s.transient().min(20);
+        edits.push(("time.transient", int(transient)));
+        edits.push(("time.steps", int(s.steps().min(transient + 40))));
+    }
+    edits
 }
 
 /// A float as a TOML value.
@@ -241,8 +235,8 @@ pub(crate) fn simulate(scenario: &Scenario, detections: bool) -> Result<Sim, Rep
         }
         series.push(rep.series);
     }
-    let series = TimeSeries { replicates: series, n: Some(scenario.swarm.n()), left_out: 0 };
-    let analysis = analyse(&series, scenario.transient as usize, scenario.model.best_site(), 20);
+    let series = TimeSeries { replicates: series, n: Some(scenario.swarm().n()), left_out: 0 };
+    let analysis = analyse(&series, scenario.transient() as usize, scenario.model().best_site(), 20);
     Ok(Sim { scenario: scenario.clone(), series, analysis, detections: found })
 }
 

@@ -113,7 +113,7 @@ pub(crate) fn percolation(out: &mut Out, study: Study) -> Result<Thresholds, Rep
             .par_iter()
             .zip(sources.par_iter())
             .map(|(&dt, src)| {
-                let Ok(p) = run(src, src.networks.len() as u64, &radii(study), study.pick(200, 20), scenario.seed);
+                let Ok(p) = run(src, src.networks.len() as u64, &radii(study), study.pick(200, 20), scenario.seed());
                 Ok((n, dt, p))
             })
             .collect::<Result<_, ReproduceError>>()?;

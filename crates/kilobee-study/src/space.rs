@@ -51,7 +51,7 @@ pub(crate) fn quenched_radii(out: &mut Out, study: Study) -> Result<(), Reproduc
         row.extend([mf.f[1].into(), mf.f[2].into(), iso[1].into(), iso[2].into()]);
         rows.push(row);
     }
-    let (n, big_r) = (sims[0].scenario.swarm.n(), sims[0].scenario.arena.radius());
+    let (n, big_r) = (sims[0].scenario.swarm().n(), sims[0].scenario.arena().radius());
     out.csv("5_quenched_vs_lambda", &format!("quenched configurations (N = {n}, R = {big_r} cm, symmetric discovery): stationary fractions and Q per r_int and lambda, with the mean-field and isolated-agent values"), &rows)?;
     let grid: Vec<f64> = (0..=90).map(|i| i as f64 / 100.0).collect();
     let rs = radii(study);
@@ -96,9 +96,9 @@ pub(crate) fn quenched_radii(out: &mut Out, study: Study) -> Result<(), Reproduc
 /// The radius within which an agent hears others: the quenched level's
 /// r_int, the robots' acceptance distance.
 fn interaction_radius(s: &kilobee_run::Scenario) -> f64 {
-    match s.level {
-        kilobee_run::Level::Kilobots => s.kilobots.decision.max_distance,
-        _ => s.r_int,
+    match s.level() {
+        kilobee_run::Level::Kilobots => s.kilobots().decision.max_distance,
+        _ => s.r_int(),
     }
 }
 
@@ -186,8 +186,8 @@ pub(crate) fn density_and_range(
         .map(|((level, lambda, x, eta_ratio), sim)| Point6 { level, lambda, x, eta_ratio, sim })
         .collect();
     let q6 = by_n.iter().find(|p| p.level == "quenched").map(|p| &p.sim.scenario);
-    let (big_r, r_int) = q6.map_or((f64::NAN, f64::NAN), |s| (s.arena.radius(), s.r_int));
-    let n_r = by_r.first().map_or(0, |p| p.sim.scenario.swarm.n());
+    let (big_r, r_int) = q6.map_or((f64::NAN, f64::NAN), |s| (s.arena().radius(), s.r_int()));
+    let n_r = by_r.first().map_or(0, |p| p.sim.scenario.swarm().n());
     let more = stationary_names(2);
     for (name, x_name, points, caption) in [
         (
@@ -336,7 +336,7 @@ pub(crate) fn detections(out: &mut Out, runs: &[(u64, Sim)]) -> Result<(), Repro
         }
     }
     let s7 = runs.first().map(|(_, sim)| &sim.scenario);
-    let (big_r, lambda) = s7.map_or((f64::NAN, f64::NAN), |s| (s.arena.radius(), s.model.lambda()));
+    let (big_r, lambda) = s7.map_or((f64::NAN, f64::NAN), |s| (s.arena().radius(), s.model().lambda()));
     out.csv("7_detected_distribution", &format!("distinct robots detected per window by uncommitted robots (after the transient), emulated robots at R = {big_r} cm, lambda = {lambda}"), &dist)?;
     out.csv("7_detected_vs_n", "per N: detections counted, mean and standard deviation of distinct robots detected, the fraction of them dancing for each site, and the stationary f_j of the swarm", &summary)?;
     out.figure(

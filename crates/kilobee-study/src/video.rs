@@ -19,12 +19,12 @@ use super::{Out, ReproduceError, Rows, Study, figure, int};
 const QUALITY: u8 = 75;
 
 pub(crate) fn counting(out: &mut Out, study: Study) -> Result<(), ReproduceError> {
-    let mut scenario = study.scenario("scenarios/kilobots-symmetric.toml", &[("replicates", int(1))], 9_000)?;
-    let window = scenario.kilobots.decision.window;
-    scenario.record.trajectory_every = window;
+    let scenario = study.scenario("scenarios/kilobots-symmetric.toml", &[("replicates", int(1))], 9_000)?;
+    let window = scenario.kilobots().decision.window;
+    let scenario = scenario.edit([("record.trajectory_every", int(window))])?;
     let result = run(&scenario, Wants { trajectory: true, ..Wants::default() }, &|| {})?;
     let rep = &result.replicates[0];
-    let n = scenario.swarm.n();
+    let n = scenario.swarm().n();
     let mut robots: Vec<Vec<Robot>> = vec![Vec::new(); rep.series.len()];
     for p in &rep.trajectory {
         let class = led(p.led.name()).map_err(|m| ReproduceError::Shipped { file: "trajectory", message: m })?;
@@ -36,14 +36,14 @@ pub(crate) fn counting(out: &mut Out, study: Study) -> Result<(), ReproduceError
             led: class,
         });
     }
-    let (radius, d) = (scenario.arena.radius(), scenario.arena.bot_diameter());
+    let (radius, d) = (scenario.arena().radius(), scenario.arena().bot_diameter());
     let params = RenderParams::default();
     let config = Config::default();
     let encode = |k: usize| -> Result<kilobee_video::frames::RgbImage, ReproduceError> {
         let img = render(
             &Scene { arena_radius: radius, bot_diameter: d, robots: &robots[k] },
             &params,
-            scenario.seed,
+            scenario.seed(),
             k as u64,
         );
         let jpeg = frames::jpeg(&img, QUALITY)
@@ -99,7 +99,7 @@ pub(crate) fn counting(out: &mut Out, study: Study) -> Result<(), ReproduceError
     let (wd, ht) = (params.width, params.height);
     out.csv(
         "9_counting",
-        &format!("per window of one emulated run (N = {n}, symmetric discovery, lambda = {}): the emulator's fractions, the LEDs counted in its rendered frame ({wd}x{ht}, dark room, JPEG quality {QUALITY}), whether the frame was accepted (total = N) and the counted fractions", scenario.model.lambda()),
+        &format!("per window of one emulated run (N = {n}, symmetric discovery, lambda = {}): the emulator's fractions, the LEDs counted in its rendered frame ({wd}x{ht}, dark room, JPEG quality {QUALITY}), whether the frame was accepted (total = N) and the counted fractions", scenario.model().lambda()),
         &rows,
     )?;
     let mut err = Rows::new(&[

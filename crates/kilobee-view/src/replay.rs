@@ -4,6 +4,7 @@ use std::fs::File;
 use std::io::BufReader;
 use std::path::{Path, PathBuf};
 
+use kilobee_run::{Level, Scenario};
 use kilobee_video::trajectory::{TrajectoryError, for_each_frame};
 use serde::Serialize;
 use thiserror::Error;
@@ -93,53 +94,50 @@ fn io_err(path: &Path) -> impl Fn(std::io::Error) -> ViewError + '_ {
     move |source| ViewError::Io { path: path.to_path_buf(), source }
 }
 
+impl Facts {
+    /// What the page shows of a kilobots or quenched scenario.
+    ///
+    /// # Errors
+    ///
+    /// [`ViewError::Input`] at the other levels, which have no positions.
+    pub fn of(scenario: &Scenario, file: &str) -> Result<Facts, ViewError> {
+        let level = scenario.level();
+        let kilobots = level == Level::Kilobots;
+        if !level.is_spatial() {
+            return Err(ViewError::Input(format!(
+                "{file}: level `{}` has no positions to show: allowed a kilobots or quenched run",
+                level.name()
+            )));
+        }
+        let (p, record) = (scenario.kilobots(), scenario.record());
+        Ok(Facts {
+            level: level.name().to_string(),
+            seed: scenario.seed(),
+            n: scenario.swarm().n(),
+            k: scenario.model().k(),
+            arena_radius: scenario.arena().radius(),
+            bot_diameter: scenario.arena().bot_diameter(),
+            window: if kilobots { p.decision.window } else { 1 },
+            every: record.trajectory_every,
+            loop_s: if kilobots { p.robot.loop_s } else { 0.0 },
+            r_int: if kilobots { p.decision.max_distance } else { scenario.r_int() },
+            delta_t: record.contacts_delta_t.clone(),
+            contacts_r_max: record.contacts_r_max,
+        })
+    }
+}
+
 /// What a run's output directory says of itself, read from its scenario.toml
-/// as `kilobee run` wrote it (without building any robot program).
+/// by the one scenario reader (`kilobee_run::Scenario::from_run_dir`, which
+/// builds no robot program).
 ///
 /// # Errors
 ///
-/// [`ViewError::Input`] when there is no scenario.toml, it is not TOML, or
-/// the run is not at a spatial level.
+/// [`ViewError::Input`] when there is no scenario.toml, it is not a valid
+/// scenario, or the run is not at a spatial level.
 pub fn facts(dir: &Path) -> Result<Facts, ViewError> {
-    let path = dir.join("scenario.toml");
-    let text = std::fs::read_to_string(&path).map_err(|e| {
-        ViewError::Input(format!("{}: {e} (view reads the output directory of `kilobee run`)", path.display()))
-    })?;
-    let t: toml::Table =
-        toml::from_str(&text).map_err(|e| ViewError::Input(format!("{}: {}", path.display(), e.message())))?;
-    let get = |s: &str, k: &str| t.get(s).and_then(|v| v.get(k));
-    let num = |s: &str, k: &str, default: f64| {
-        get(s, k).and_then(|v| v.as_float().or(v.as_integer().map(|i| i as f64))).unwrap_or(default)
-    };
-    let int =
-        |s: &str, k: &str, default: u64| get(s, k).and_then(|v| v.as_integer()).map_or(default, |i| i.max(0) as u64);
-    let level = t.get("level").and_then(|v| v.as_str()).unwrap_or("").to_string();
-    if level != "kilobots" && level != "quenched" {
-        return Err(ViewError::Input(format!(
-            "{}: level `{level}` has no positions to show: allowed a kilobots or quenched run",
-            path.display()
-        )));
-    }
-    let kilobots = level == "kilobots";
-    let k = t.get("model").and_then(|m| m.get("sites")).and_then(|s| s.as_array()).map_or(2, Vec::len);
-    let delta_t = get("record", "contacts_delta_t")
-        .and_then(|v| v.as_array())
-        .map(|a| a.iter().filter_map(|x| x.as_integer()).map(|x| x.max(0) as u64).collect())
-        .unwrap_or_default();
-    Ok(Facts {
-        seed: t.get("seed").and_then(|v| v.as_integer()).map_or(0, |s| s as u64),
-        n: int("swarm", "n", 0),
-        k,
-        arena_radius: num("arena", "radius", 20.0),
-        bot_diameter: num("arena", "bot_diameter", 3.3),
-        window: if kilobots { int("decision", "window", 800) } else { 1 },
-        every: int("record", "trajectory_every", 0),
-        loop_s: if kilobots { num("robot", "loop_s", 0.0103) } else { 0.0 },
-        r_int: if kilobots { num("decision", "max_distance", 7.0) } else { num("network", "r_int", 7.0) },
-        delta_t,
-        contacts_r_max: num("record", "contacts_r_max", 12.0),
-        level,
-    })
+    let scenario = Scenario::from_run_dir(dir).map_err(|e| ViewError::Input(e.to_string()))?;
+    Facts::of(&scenario, &dir.join("scenario.toml").display().to_string())
 }
 
 fn quantise(x: f64) -> i16 {
@@ -284,4 +282,33 @@ fn read_detections(path: &Path, reps: &mut [ReplicateData]) -> Result<(), ViewEr
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use kilobee_run::Overrides;
+
+    /// The viewer reads a run directory through the one scenario reader: its
+    /// facts are those of the scenario `kilobee run` ran, defaults included.
+    #[test]
+    fn facts_are_the_scenario_run() {
+        let text = "level = \"quenched\"\nreplicates = 1\n[model]\nlambda = 0.6\nsites = [{ quality = 7, discovery = 0.3 }, { quality = 10, discovery = 0.3 }]\n[time]\nsteps = 5\ntransient = 1\n[record]\ntrajectory_every = 1\n";
+        for level in ["quenched", "kilobots"] {
+            let text = text.replace("quenched", level);
+            let scenario = Scenario::from_toml(&text, "v.toml", &Overrides::default()).unwrap();
+            let dir = tempfile::tempdir().unwrap();
+            let mut out = kilobee_run::output::OutputDir::create(dir.path()).unwrap();
+            kilobee_run::files::write_run(&scenario, &mut out, &|| {}).unwrap();
+            out.commit().unwrap();
+            let read = facts(dir.path()).unwrap();
+            assert_eq!(read, Facts::of(&scenario, "v.toml").unwrap());
+            // Defaults come from the scenario, not from the viewer.
+            let expect_r = if level == "quenched" { 6.5 } else { 7.0 };
+            assert_eq!((read.r_int, read.n, read.every, read.arena_radius), (expect_r, 35, 1, 20.0));
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let e = facts(dir.path()).unwrap_err().to_string();
+        assert!(e.contains("scenario.toml") && e.contains("kilobee run"), "{e}");
+    }
 }

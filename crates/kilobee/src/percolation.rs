@@ -97,18 +97,19 @@ fn run_kilobots(args: PercolationArgs) -> Result<()> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read scenario {file}: {e}")))?;
     let overrides = Overrides { level: Some(Level::Kilobots), seed: None, replicates: args.replicates };
-    let mut scenario = Scenario::from_toml(&text, &file, &overrides)?;
-    scenario.record.contacts_r_max = scenario.record.contacts_r_max.max(args.r_max);
-    if let Some(&dt) = args.delta_t.iter().find(|&&d| d > scenario.kilobots.decision.window) {
+    let scenario = Scenario::from_toml(&text, &file, &overrides)?;
+    let r_max = scenario.record().contacts_r_max.max(args.r_max);
+    let scenario = kilobee_run::program::load(scenario.edit([("record.contacts_r_max", r_max.into())])?)?;
+    if let Some(&dt) = args.delta_t.iter().find(|&&d| d > scenario.kilobots().decision.window) {
         return Err(bad(format!(
             "--delta-t = {dt}: allowed [0, decision.window = {}] loops",
-            scenario.kilobots.decision.window
+            scenario.kilobots().decision.window
         )));
     }
-    if scenario.transient >= scenario.steps {
+    if scenario.transient() >= scenario.steps() {
         return Err(bad(format!(
             "time.transient = {}: allowed below time.steps = {} so that some windows are analysed",
-            scenario.transient, scenario.steps
+            scenario.transient(), scenario.steps()
         )));
     }
     let radii = radius_grid(args.r_min, args.r_max, args.r_step);

@@ -57,7 +57,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     let file = args.scenario.display().to_string();
     let text = std::fs::read_to_string(&args.scenario).map_err(|e| bad(format!("cannot read scenario {file}: {e}")))?;
     let overrides = Overrides { level: args.level.map(Level::from), seed: args.seed, replicates: args.replicates };
-    let scenario = Scenario::from_toml(&text, &file, &overrides)?;
+    let scenario = kilobee_run::program::load(Scenario::from_toml(&text, &file, &overrides)?)?;
     crate::set_threads(args.threads)?;
 
     let replicates = scenario.effective_replicates();
@@ -71,7 +71,7 @@ pub fn run(args: RunArgs) -> Result<()> {
             .expect("valid template"),
     );
 
-    if scenario.program.as_ref().is_some_and(|p| p.program.obstacles_callback) {
+    if scenario.program().is_some_and(|p| p.obstacles_callback) {
         eprintln!(
             "note: the program's obstacles callback is not used: kilobee's arena wall (arena.radius) keeps robots in"
         );

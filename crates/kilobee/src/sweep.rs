@@ -52,7 +52,7 @@ fn input(e: SweepError) -> anyhow::Error {
 }
 
 pub fn sweep(args: SweepArgs) -> Result<()> {
-    let (text, sweep) = load(&args.scenario)?;
+    let (text, mut sweep) = load(&args.scenario)?;
     let shard = match &args.shard {
         None => Shard::ALL,
         Some(s) => Shard::parse(s).ok_or_else(|| bad(format!("--shard = {s}: allowed K/M with 1 <= K <= M")))?,
@@ -60,8 +60,8 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
     crate::set_threads(args.threads)?;
     claim(&sweep, &args.out).map_err(input)?;
     save_copy(&args.out, &text).with_context(|| format!("writing {}/sweep.toml", args.out.display()))?;
-    let tasks = sweep.tasks().len();
-    let mine = (0..tasks).filter(|t| t % shard.count == shard.index - 1).count() as u64;
+    sweep.load_programs().map_err(input)?;
+    let mine = shard.tasks(&sweep).len() as u64;
     let bar = if args.quiet {
         ProgressBar::hidden()
     } else {
