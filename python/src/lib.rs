@@ -376,17 +376,10 @@ fn percolation(
     threads: Option<usize>,
 ) -> PyResult<String> {
     let arena = kilobee_space::Arena::new(radius, bot_diameter).map_err(|e| PyValueError::new_err(e.to_string()))?;
-    if !(r_min.is_finite() && r_min >= 0.0 && r_max.is_finite() && r_max > r_min) {
-        return Err(PyValueError::new_err(format!("r_min = {r_min}, r_max = {r_max}: allowed 0 <= r_min < r_max")));
-    }
-    if !(r_step > 0.0 && (r_max - r_min) / r_step <= 1e6) {
-        return Err(PyValueError::new_err(format!("r_step = {r_step}: allowed > 0 with at most 10^6 radii")));
-    }
-    if configs == 0 {
-        return Err(PyValueError::new_err("configs = 0: allowed an integer >= 1"));
-    }
+    let value_error = |e: kilobee_model::ParamError| PyValueError::new_err(e.to_string());
+    let radii = kilobee_run::percolation::radii(r_min, r_max, r_step).map_err(value_error)?;
+    kilobee_run::percolation::check_configs(configs).map_err(value_error)?;
     let pool = pool(threads)?;
-    let radii = kilobee_network::percolation::radius_grid(r_min, r_max, r_step);
     let source = kilobee_run::percolation::QuenchedSource { arena, n, seed };
     let p = interruptible(py, move |_| {
         pool.install(|| kilobee_run::percolation::run(&source, configs, &radii, bootstrap, seed))
@@ -445,21 +438,12 @@ fn sweep(
 /// `kilobee analyse`, plus `histograms` (CSV text).
 #[pyfunction]
 fn analyse(text: &str, file: &str, n: Option<u64>, transient: usize, best: usize, bins: usize) -> PyResult<String> {
-    use kilobee_run::analyse::{analyse as run_analyse, histograms_csv, read_series};
-    if n == Some(0) || bins == 0 {
-        return Err(PyValueError::new_err("n and bins: allowed integers >= 1"));
-    }
+    use kilobee_run::analyse::{Options, analyse_checked, check_n, histograms_csv, read_series};
+    let value_error = |e: kilobee_model::ParamError| PyValueError::new_err(e.to_string());
+    let n = check_n(n).map_err(value_error)?;
+    let options = Options::new(transient, best, bins).map_err(value_error)?;
     let series = read_series(text, file, n).map_err(|e| PyValueError::new_err(e.to_string()))?;
-    let k = series.replicates[0][0].len() - 1;
-    if !(1..=k.max(1)).contains(&best) {
-        return Err(PyValueError::new_err(format!("best = {best}: allowed a site in [1, {k}]")));
-    }
-    let a = run_analyse(&series, transient, best, bins);
-    if a.samples == 0 {
-        return Err(PyValueError::new_err(format!(
-            "transient = {transient}: allowed fewer than the time points of the series"
-        )));
-    }
+    let a = analyse_checked(&series, &options).map_err(value_error)?;
     let mut v = serde_json::to_value(&a).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     v["histograms"] = histograms_csv(&a).into();
     Ok(v.to_string())

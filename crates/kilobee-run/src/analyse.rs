@@ -15,6 +15,7 @@ use std::collections::BTreeMap;
 use kilobee_analysis::{Histogram, jensen_shannon};
 use kilobee_model::Outcome;
 use kilobee_model::stats::StationaryStats;
+use kilobee_model::ParamError;
 use serde::Serialize;
 use thiserror::Error;
 
@@ -179,6 +180,57 @@ pub struct Analysis {
     /// Histogram bin centres and `P(f_j)` per state, from the transient on.
     #[serde(skip)]
     pub histograms: (Vec<f64>, Vec<Vec<f64>>),
+}
+
+/// What an analysis takes besides the series, checked: what `kilobee
+/// analyse` and the Python package take.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Options {
+    /// Time points left out at the start of each replicate.
+    pub transient: usize,
+    /// The best site (1-based) for the consensus Q.
+    pub best: usize,
+    /// Equal histogram bins on [0, 1] when N is unknown.
+    pub bins: usize,
+}
+
+impl Options {
+    /// # Errors
+    ///
+    /// A [`ParamError`] on `bins` when it is 0.
+    pub fn new(transient: usize, best: usize, bins: usize) -> Result<Self, ParamError> {
+        if bins == 0 {
+            return Err(ParamError::new("bins", 0, "an integer >= 1"));
+        }
+        Ok(Options { transient, best, bins })
+    }
+}
+
+/// The robots per experiment given for a series, checked.
+///
+/// # Errors
+///
+/// A [`ParamError`] on `n` when it is 0.
+pub fn check_n(n: Option<u64>) -> Result<Option<u64>, ParamError> {
+    if n == Some(0) { Err(ParamError::new("n", 0, "an integer >= 1")) } else { Ok(n) }
+}
+
+/// [`analyse`] with its options checked against the series.
+///
+/// # Errors
+///
+/// A [`ParamError`] on `best` when it is no site of the series, or on
+/// `transient` when it leaves no time point.
+pub fn analyse_checked(series: &Series, o: &Options) -> Result<Analysis, ParamError> {
+    let k = series.replicates[0][0].len() - 1;
+    if !(1..=k.max(1)).contains(&o.best) {
+        return Err(ParamError::new("best", o.best, format!("a site in [1, {k}]")));
+    }
+    let a = analyse(series, o.transient, o.best, o.bins);
+    if a.samples == 0 {
+        return Err(ParamError::new("transient", o.transient, "fewer than the time points of the series"));
+    }
+    Ok(a)
 }
 
 /// Stationary statistics from time point `transient` on, with `best` the best

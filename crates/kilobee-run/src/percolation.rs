@@ -7,6 +7,7 @@
 use std::io::{self, Write};
 
 use kilobee_network::percolation::{Distribution, Percolation, PowerLaw, Source, analyse, fit_power_law};
+use kilobee_model::ParamError;
 use kilobee_random::stream;
 use kilobee_space::{Arena, PlacementError};
 use serde::Serialize;
@@ -36,6 +37,32 @@ impl Source for QuenchedSource {
         let points = self.arena.place(self.n, &mut stream::rng(self.seed, index, stream::PLACEMENT))?;
         Ok(kilobee_network::candidate_edges(&points, r_max))
     }
+}
+
+/// The radii of a percolation analysis, `r_min, r_min + r_step, ..` up to
+/// `r_max`, checked: what `kilobee percolation` and the Python package take.
+///
+/// # Errors
+///
+/// A [`ParamError`] on `r_min` unless `0 <= r_min < r_max`, both finite,
+/// or on `r_step` unless it is positive and gives at most 10^6 radii.
+pub fn radii(r_min: f64, r_max: f64, r_step: f64) -> Result<Vec<f64>, ParamError> {
+    if !(r_min.is_finite() && r_min >= 0.0 && r_max.is_finite() && r_max > r_min) {
+        return Err(ParamError::new("r_min", r_min, format!("[0, r_max = {r_max}), both finite")));
+    }
+    if !(r_step > 0.0 && (r_max - r_min) / r_step <= 1e6) {
+        return Err(ParamError::new("r_step", r_step, "> 0 with at most 10^6 radii"));
+    }
+    Ok(kilobee_network::percolation::radius_grid(r_min, r_max, r_step))
+}
+
+/// Checks a configuration count.
+///
+/// # Errors
+///
+/// A [`ParamError`] on `configs` when it is 0.
+pub fn check_configs(configs: u64) -> Result<u64, ParamError> {
+    if configs == 0 { Err(ParamError::new("configs", 0, "an integer >= 1")) } else { Ok(configs) }
 }
 
 /// Analyses `configs` configurations of `source` with `bootstrap` resamples

@@ -5,10 +5,10 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use kilobee_run::analyse::{analyse, histograms_csv, read_series};
+use kilobee_run::analyse::{Options, analyse_checked, check_n, histograms_csv, read_series};
 use kilobee_run::output::OutputDir;
 
-use crate::bad;
+use crate::{bad, bad_param};
 
 #[derive(Debug, Args)]
 pub struct AnalyseArgs {
@@ -35,22 +35,15 @@ pub struct AnalyseArgs {
 pub fn run(args: AnalyseArgs) -> Result<()> {
     let file = args.file.display().to_string();
     let text = std::fs::read_to_string(&args.file).map_err(|e| bad(format!("cannot read {file}: {e}")))?;
-    if args.n == Some(0) || args.bins == 0 {
-        return Err(bad("--n and --bins: allowed integers >= 1"));
-    }
-    let series = read_series(&text, &file, args.n).map_err(|e| bad(e.to_string()))?;
+    const FLAGS: [&str; 4] = ["n", "bins", "best", "transient"];
+    let n = check_n(args.n).map_err(|e| bad_param(e, &FLAGS))?;
+    let options = Options::new(args.transient, args.best, args.bins).map_err(|e| bad_param(e, &FLAGS))?;
+    let series = read_series(&text, &file, n).map_err(|e| bad(e.to_string()))?;
     if series.left_out > 0 {
         let s = if series.left_out == 1 { "" } else { "s" };
         eprintln!("note: left out {} rejected frame{s} (accepted = false)", series.left_out);
     }
-    let k = series.replicates[0][0].len() - 1;
-    if !(1..=k.max(1)).contains(&args.best) {
-        return Err(bad(format!("--best = {}: allowed a site in [1, {k}]", args.best)));
-    }
-    let a = analyse(&series, args.transient, args.best, args.bins);
-    if a.samples == 0 {
-        return Err(bad(format!("--transient = {}: allowed fewer than the time points of the series", args.transient)));
-    }
+    let a = analyse_checked(&series, &options).map_err(|e| bad_param(e, &FLAGS))?;
     let json = serde_json::to_string_pretty(&a)?;
     if let Some(out) = &args.out {
         let mut dir = OutputDir::create(out).with_context(|| format!("creating {}", out.display()))?;

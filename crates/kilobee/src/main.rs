@@ -69,6 +69,33 @@ pub fn bad(msg: impl Into<String>) -> anyhow::Error {
     anyhow::Error::new(BadInput(msg.into()))
 }
 
+/// A library's check of a value given as a flag: `names` (the library's
+/// snake-case names) shown as the flags the user typed (`r_min` as `--r-min`).
+pub fn bad_param(e: kilobee_model::ParamError, names: &[&str]) -> anyhow::Error {
+    let text = e.to_string();
+    let mut message = String::with_capacity(text.len() + 8);
+    let mut word = String::new();
+    let flush = |word: &mut String, message: &mut String| {
+        if names.contains(&word.as_str()) {
+            message.push_str("--");
+            message.push_str(&word.replace('_', "-"));
+        } else {
+            message.push_str(word);
+        }
+        word.clear();
+    };
+    for c in text.chars() {
+        if c.is_ascii_alphanumeric() || c == '_' {
+            word.push(c);
+        } else {
+            flush(&mut word, &mut message);
+            message.push(c);
+        }
+    }
+    flush(&mut word, &mut message);
+    bad(message)
+}
+
 /// Applies `--threads` to rayon's global pool (default: all cores).
 pub fn set_threads(threads: Option<usize>) -> anyhow::Result<()> {
     match threads {

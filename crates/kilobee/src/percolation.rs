@@ -4,13 +4,12 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
-use kilobee_network::percolation::radius_grid;
 use kilobee_run::output::OutputDir;
 use kilobee_run::percolation::{QuenchedSource, ThresholdJson, kilobot_sources, run, write_analysis, write_scaling};
 use kilobee_run::{Level, Overrides, Scenario};
 use kilobee_space::Arena;
 
-use crate::bad;
+use crate::{bad, bad_param};
 use crate::mean_field::Format;
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -75,15 +74,12 @@ pub struct PercolationArgs {
     threads: Option<usize>,
 }
 
-fn check_common(args: &PercolationArgs) -> Result<()> {
-    if !(args.r_min.is_finite() && args.r_min >= 0.0 && args.r_max.is_finite() && args.r_max > args.r_min) {
-        return Err(bad(format!("--r-min = {}, --r-max = {}: allowed 0 <= r-min < r-max", args.r_min, args.r_max)));
-    }
-    if !(args.r_step > 0.0 && (args.r_max - args.r_min) / args.r_step <= 1e6) {
-        return Err(bad(format!("--r-step = {}: allowed > 0 with at most 10^6 radii", args.r_step)));
-    }
+/// The radii, checked, with `--threads` applied.
+fn check_common(args: &PercolationArgs) -> Result<Vec<f64>> {
+    let radii = kilobee_run::percolation::radii(args.r_min, args.r_max, args.r_step)
+        .map_err(|e| bad_param(e, &["r_min", "r_max", "r_step"]))?;
     crate::set_threads(args.threads)?;
-    Ok(())
+    Ok(radii)
 }
 
 /// `--source kilobots`: emulated robots' contact networks for each Delta_t.
@@ -93,7 +89,7 @@ fn run_kilobots(args: PercolationArgs) -> Result<()> {
             "--source kilobots needs a scenario file (kilobee percolation --source kilobots SCENARIO.toml ...)",
         ));
     };
-    check_common(&args)?;
+    let radii = check_common(&args)?;
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read scenario {file}: {e}")))?;
     let overrides = Overrides { level: Some(Level::Kilobots), seed: None, replicates: args.replicates };
@@ -112,7 +108,6 @@ fn run_kilobots(args: PercolationArgs) -> Result<()> {
             scenario.transient(), scenario.steps()
         )));
     }
-    let radii = radius_grid(args.r_min, args.r_max, args.r_step);
     let sources = kilobot_sources(&scenario, &args.delta_t)?;
     let mut out = OutputDir::create(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let mut rows = Vec::new();
@@ -165,10 +160,8 @@ pub fn run_percolation(args: PercolationArgs) -> Result<()> {
     if args.scenario.is_some() {
         return Err(bad("a scenario file is read only with --source kilobots"));
     }
-    if args.configs == 0 {
-        return Err(bad("--configs = 0: allowed an integer >= 1"));
-    }
-    check_common(&args)?;
+    kilobee_run::percolation::check_configs(args.configs).map_err(|e| bad_param(e, &["configs"]))?;
+    let radii = check_common(&args)?;
     let sizes = match &args.scaling {
         Some(s) if s.len() < 2 => return Err(bad(format!("--scaling = {s:?}: allowed at least two sizes"))),
         Some(s) => s.clone(),
@@ -179,7 +172,6 @@ pub fn run_percolation(args: PercolationArgs) -> Result<()> {
     }
     // Validate every arena before any work.
     let arenas: Vec<Arena> = sizes.iter().map(|&n| arena(&args, n)).collect::<Result<_>>()?;
-    let radii = radius_grid(args.r_min, args.r_max, args.r_step);
 
     let mut out = OutputDir::create(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let mut analyses = Vec::new();
