@@ -8,9 +8,9 @@
 //!
 //! - [`dopri5`]: an adaptive Dormand–Prince 5(4) integrator for any ODE;
 //! - [`ode`]: the equations above and their integration on a time grid;
-//! - [`stationary`]: the physical, linearly stable stationary point for any k;
+//! - [`stationary`](mod@stationary): the physical, linearly stable stationary point for any k;
 //! - [`stability`]: Jacobian eigenvalues (all real, via a secular equation);
-//! - [`crossover`]: the lambda where the stationary consensus changes sign;
+//! - [`crossover`](mod@crossover): the lambda where the stationary consensus changes sign;
 //! - [`phase`]: grids over (discovery, lambda) and crossover curves.
 //!
 //! # Example

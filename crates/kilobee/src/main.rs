@@ -25,6 +25,8 @@ struct Cli {
     command: Command,
 }
 
+// The doc comments are the help text clap prints: `<S>` there is literal, not HTML.
+#[allow(rustdoc::invalid_html_tags)]
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Run a scenario file at any level; write timeseries.csv, summary.json, scenario.toml.

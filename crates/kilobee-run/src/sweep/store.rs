@@ -115,7 +115,7 @@ pub fn save_copy(dir: &Path, text: &str) -> std::io::Result<()> {
 }
 
 /// Checks that `dir` is new or holds this sweep, and records the sweep there
-/// (`DIR/sweep.json`); [`run`] and [`merge`] call it first.
+/// (`DIR/sweep.json`); [`run`](super::run) and [`merge`](super::merge) call it first.
 ///
 /// # Errors
 ///
