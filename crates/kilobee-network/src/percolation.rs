@@ -136,17 +136,46 @@ pub fn analyse<S: Source, R: Rng + ?Sized>(
         .map(|c| Ok(sweep(n, &source.edges(c, r_max)?, radii)))
         .collect::<Result<_, S::Error>>()?;
     let r2 = source.radius().powi(2);
-    let points: Vec<Point> = radii
+    // eta = N r^2 / R^2, in this order of operations (values are pinned).
+    let eta = |r: f64| n as f64 * r * r / r2;
+    let points = averages(&per_config, radii, eta);
+    let threshold = threshold(&per_config, &points, radii, bootstrap, rng, eta);
+    let (sizes, degrees) = distributions_at(source, configs, r_max, threshold.r_star)?;
+    Ok(Percolation {
+        n,
+        radius: source.radius(),
+        configs,
+        points,
+        threshold,
+        cluster_sizes: distribution(&sizes),
+        degrees: distribution(&degrees),
+    })
+}
+
+/// The averages over configurations at each radius.
+fn averages(per_config: &[Vec<crate::Clusters>], radii: &[f64], eta: impl Fn(f64) -> f64) -> Vec<Point> {
+    radii
         .iter()
         .enumerate()
         .map(|(i, &r)| Point {
             r_int: r,
-            eta: n as f64 * r * r / r2,
+            eta: eta(r),
             mean_size: estimate(per_config.iter().map(|c| c[i].mean_size())),
             largest_fraction: estimate(per_config.iter().map(|c| c[i].largest_fraction())),
             mean_degree: estimate(per_config.iter().map(|c| c[i].mean_degree())),
         })
-        .collect();
+        .collect()
+}
+
+/// r* where <S> peaks, with its grid and bootstrap uncertainties.
+fn threshold<R: Rng + ?Sized>(
+    per_config: &[Vec<crate::Clusters>],
+    points: &[Point],
+    radii: &[f64],
+    bootstrap: usize,
+    rng: &mut R,
+    eta: impl Fn(f64) -> f64,
+) -> Threshold {
     let means: Vec<f64> = points.iter().map(|p| p.mean_size.mean).collect();
     let peak = argmax(&means);
     let spacing = |i: usize| {
@@ -156,7 +185,7 @@ pub fn analyse<S: Source, R: Rng + ?Sized>(
     };
     // The spread of the peak's radius over resampled configurations.
     let mut sums = vec![0.0; radii.len()];
-    let peaks = kilobee_analysis::bootstrap(configs as usize, bootstrap, rng, |pick| {
+    let peaks = kilobee_analysis::bootstrap(per_config.len(), bootstrap, rng, |pick| {
         sums.fill(0.0);
         for &c in pick {
             for (s, cl) in sums.iter_mut().zip(&per_config[c]) {
@@ -168,16 +197,19 @@ pub fn analyse<S: Source, R: Rng + ?Sized>(
     let bootstrap_err = Moments::of(peaks.iter().copied()).std();
     let r_star = radii[peak];
     let grid_err = spacing(peak);
-    let threshold = Threshold {
-        r_star,
-        r_star_err: grid_err.hypot(bootstrap_err),
-        grid_err,
-        bootstrap_err,
-        eta_star: n as f64 * r_star * r_star / r2,
-    };
+    Threshold { r_star, r_star_err: grid_err.hypot(bootstrap_err), grid_err, bootstrap_err, eta_star: eta(r_star) }
+}
 
-    // Distributions at r*: rebuild each configuration's graph up to r*.
-    let (sizes, degrees) = (0..configs)
+/// Cluster-size and degree counts over all configurations, each graph
+/// rebuilt up to `r_star`.
+fn distributions_at<S: Source>(
+    source: &S,
+    configs: u64,
+    r_max: f64,
+    r_star: f64,
+) -> Result<(Vec<u64>, Vec<u64>), S::Error> {
+    let n = source.n();
+    Ok((0..configs)
         .into_par_iter()
         .map(|c| {
             let edges = source.edges(c, r_max)?;
@@ -206,16 +238,7 @@ pub fn analyse<S: Source, R: Rng + ?Sized>(
             s.iter_mut().zip(cs).for_each(|(a, b)| *a += b);
             d.iter_mut().zip(cd).for_each(|(a, b)| *a += b);
             (s, d)
-        });
-    Ok(Percolation {
-        n,
-        radius: source.radius(),
-        configs,
-        points,
-        threshold,
-        cluster_sizes: distribution(&sizes),
-        degrees: distribution(&degrees),
-    })
+        }))
 }
 
 /// A power law `y = prefactor * x^exponent` fitted by least squares on logs.

@@ -14,8 +14,8 @@ use std::collections::BTreeMap;
 
 use kilobee_analysis::{Histogram, jensen_shannon};
 use kilobee_model::Outcome;
-use kilobee_model::stats::StationaryStats;
 use kilobee_model::ParamError;
+use kilobee_model::stats::StationaryStats;
 use serde::Serialize;
 use thiserror::Error;
 

@@ -21,7 +21,9 @@ pub enum RunError {
     State { replicate: u64, robot: u32, state: u8, sites: usize },
     /// A C-controller scenario run before its program was built and loaded
     /// (`kilobee_run::program`).
-    #[error("the scenario's C program (decision.program) was not loaded: call kilobee_run::program::load before the run")]
+    #[error(
+        "the scenario's C program (decision.program) was not loaded: call kilobee_run::program::load before the run"
+    )]
     ProgramNotLoaded,
     /// The caller asked the run to stop (Ctrl-C from Python).
     #[error("interrupted")]

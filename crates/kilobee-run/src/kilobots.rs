@@ -40,31 +40,29 @@ fn with_swarm<J: WithSwarm>(scenario: &Scenario, replicate: u64, job: J) -> Resu
     let p = &scenario.kilobots();
     match p.decision.controller {
         ControllerKind::Bee => job.with(swarm::bees(
-            &scenario.model(),
-            &scenario.swarm(),
-            &scenario.arena(),
+            scenario.model(),
+            scenario.swarm(),
+            scenario.arena(),
             positions,
             p,
             scenario.seed(),
             replicate,
         )?),
         ControllerKind::Walk => {
-            job.with(swarm::walkers(scenario.swarm().n(), &scenario.arena(), positions, p, scenario.seed(), replicate)?)
+            job.with(swarm::walkers(scenario.swarm().n(), scenario.arena(), positions, p, scenario.seed(), replicate)?)
         }
         ControllerKind::C => {
             let program = scenario.program().ok_or(RunError::ProgramNotLoaded)?;
             let states = p.decision.led_states.to_array();
-            let initial = swarm::initial_states(&scenario.swarm(), positions.is_some(), scenario.seed(), replicate);
+            let initial = swarm::initial_states(scenario.swarm(), positions.is_some(), scenario.seed(), replicate);
             job.with(swarm::programs(
                 scenario.swarm().n(),
-                &scenario.arena(),
+                scenario.arena(),
                 positions,
                 p,
                 scenario.seed(),
                 replicate,
-                |i| {
-                    CRobot::new(program.clone(), p.robot.loop_s, states).with_initial_state(initial[i as usize])
-                },
+                |i| CRobot::new(program.clone(), p.robot.loop_s, states).with_initial_state(initial[i as usize]),
             )?)
         }
     }

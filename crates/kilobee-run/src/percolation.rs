@@ -6,8 +6,8 @@
 
 use std::io::{self, Write};
 
-use kilobee_network::percolation::{Distribution, Percolation, PowerLaw, Source, analyse, fit_power_law};
 use kilobee_model::ParamError;
+use kilobee_network::percolation::{Distribution, Percolation, PowerLaw, Source, analyse, fit_power_law};
 use kilobee_random::stream;
 use kilobee_space::{Arena, PlacementError};
 use serde::Serialize;

@@ -189,7 +189,7 @@ pub fn replicate<R: Recorder>(
     match scenario.level() {
         Level::MeanField => mean_field(scenario, recorder),
         Level::WellMixed => {
-            let engine = WellMixed::new(scenario.engine(), &scenario.model(), &scenario.swarm())?;
+            let engine = WellMixed::new(scenario.engine(), scenario.model(), scenario.swarm())?;
             stochastic(scenario, replicate, engine, recorder, |_, _, _| Ok(()))
         }
         Level::Quenched => {
@@ -202,7 +202,7 @@ pub fn replicate<R: Recorder>(
                     &placed
                 }
             };
-            let engine = Quenched::new(&scenario.model(), &scenario.swarm(), Csr::within(points, scenario.r_int()));
+            let engine = Quenched::new(scenario.model(), scenario.swarm(), Csr::within(points, scenario.r_int()));
             let every = if wants.trajectory { scenario.record().trajectory_every } else { 0 };
             stochastic(scenario, replicate, engine, recorder, |step, engine, recorder| {
                 if every > 0 && step.is_multiple_of(every) {

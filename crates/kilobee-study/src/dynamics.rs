@@ -141,7 +141,7 @@ pub(crate) fn well_mixed_and_mean_field(out: &mut Out, study: Study) -> Result<(
     for ((discovery, scenario), sim) in DISCOVERY.iter().zip(&scenarios).zip(&sims) {
         let reps = &sim.series.replicates;
         let times: Vec<f64> = (0..reps[0].len()).map(|t| t as f64).collect();
-        let ode = integrate(&scenario.model(), &scenario.swarm().initial_fractions(), &times, &Dopri5::default())?;
+        let ode = integrate(scenario.model(), &scenario.swarm().initial_fractions(), &times, &Dopri5::default())?;
         let mut series = Vec::new();
         let mut stoch = vec![Vec::new(); 3];
         for (t, y) in ode.iter().enumerate() {

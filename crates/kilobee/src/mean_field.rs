@@ -232,107 +232,129 @@ fn cols(name: &str, from: usize, k: usize) -> String {
 
 pub fn run(cmd: MeanFieldCommand) -> Result<()> {
     match cmd {
-        MeanFieldCommand::Stationary { model, lambda, format } => {
-            let m = build_model(&model.quality, &model.discovery, lambda)?;
-            let s = stationary(&m);
-            let eig = stability::eigenvalues(&m, &s.f);
-            match format {
-                Format::Json => {
-                    let v =
-                        serde_json::json!({"f": s.f, "consensus": s.consensus, "stable": s.stable, "eigenvalues": eig});
-                    println!("{v}");
-                }
-                Format::Text => {
-                    for (j, f) in s.f.iter().enumerate() {
-                        println!("f_{j} = {f:.10}");
-                    }
-                    println!("Q   = {:.10} (best site {})", s.consensus, m.best_site());
-                    let eig: Vec<String> = eig.iter().map(|e| format!("{e:.6}")).collect();
-                    println!(
-                        "stable: {} (Jacobian eigenvalues {})",
-                        if s.stable { "yes" } else { "no" },
-                        eig.join(", ")
-                    );
-                }
-            }
-        }
-        MeanFieldCommand::Crossover { model, format } => {
-            let m = build_model(&model.quality, &model.discovery, 0.0)?;
-            let c = crossover(&m);
-            match format {
-                Format::Json => {
-                    println!("{}", serde_json::json!({"lambda_star": c.lambda_star(), "regime": c.regime().name()}))
-                }
-                Format::Text => match c.lambda_star() {
-                    Some(l) => println!("lambda* = {l:.10}"),
-                    None if c.regime() == Regime::AlwaysStrong => {
-                        println!("no crossover: Q > 0 for every lambda in [0, 1)")
-                    }
-                    None => println!("no crossover: Q <= 0 for every lambda in [0, 1)"),
-                },
-            }
-        }
+        MeanFieldCommand::Stationary { model, lambda, format } => print_stationary(&model, lambda, format),
+        MeanFieldCommand::Crossover { model, format } => print_crossover(&model, format),
         MeanFieldCommand::Integrate { model, lambda, initial, t_end, dt, rtol, out } => {
-            let m = build_model(&model.quality, &model.discovery, lambda)?;
-            if !(t_end.is_finite() && t_end >= 0.0) {
-                return Err(bad(format!("--t-end = {t_end}: allowed a finite number >= 0")));
-            }
-            if !(dt.is_finite() && dt > 0.0) || t_end / dt > 1e8 {
-                return Err(bad(format!("--dt = {dt}: allowed > 0 with at most 10^8 output times")));
-            }
-            if !(rtol > 0.0 && rtol < 1.0) {
-                return Err(bad(format!("--rtol = {rtol}: allowed (0, 1)")));
-            }
-            let initial =
-                initial.unwrap_or_else(|| std::iter::once(1.0).chain(std::iter::repeat_n(0.0, m.k())).collect());
-            let steps = (t_end / dt + 1e-9).floor() as usize;
-            let times: Vec<f64> = (0..=steps).map(|i| i as f64 * dt).collect();
-            let solver = Dopri5 { rtol, atol: rtol * 1e-2, ..Dopri5::default() };
-            let traj = integrate(&m, &initial, &times, &solver).map_err(|e| match e {
-                kilobee_meanfield::IntegrateError::Param(p) => bad(p.with_field("--initial").to_string()),
-                other => anyhow::Error::new(other),
-            })?;
-            let mut text = format!("t{}\n", cols("f", 0, m.k()));
-            for (t, f) in times.iter().zip(&traj) {
-                Row::new().float(*t).floats(f).append_to(&mut text);
-            }
-            emit(&out, &text)?;
+            integrate_to(&model, lambda, initial, (t_end, dt, rtol), &out)
         }
-        MeanFieldCommand::Phase { family, lambdas, out } => {
-            let (base, fam, s) = family.resolve()?;
-            let LambdaGrid { lambda_min, lambda_max, lambda_steps } = lambdas;
-            if !(0.0 <= lambda_min && lambda_min <= lambda_max && lambda_max <= 1.0) || lambda_steps == 0 {
-                return Err(bad(format!(
-                    "--lambda-min = {lambda_min}, --lambda-max = {lambda_max}, --lambda-steps = {lambda_steps}: allowed 0 <= min <= max <= 1 and steps >= 1"
-                )));
-            }
-            let grid =
-                phase::grid(&base, &fam, &s, &linspace(lambda_min, lambda_max, lambda_steps)).map_err(flag_error)?;
-            let k = base.k();
-            let mut text = format!("s,lambda{}{},consensus,stable\n", cols("pi", 1, k), cols("f", 0, k));
-            for p in grid {
-                let mut row = Row::new();
-                row.floats(&[p.s, p.lambda]).floats(&p.discovery).floats(&p.stationary.f);
-                row.float(p.stationary.consensus).int(p.stationary.stable).append_to(&mut text);
-            }
-            emit(&out, &text)?;
-        }
+        MeanFieldCommand::Phase { family, lambdas, out } => phase_to(&family, lambdas, &out),
         MeanFieldCommand::CrossoverCurve { family, site, qualities, out } => {
-            let (base, fam, s) = family.resolve()?;
-            let curve = phase::crossover_curve(&base, site, &qualities, &fam, &s)
-                .map_err(|e| if e.field == "site" { bad(e.with_field("--site").to_string()) } else { flag_error(e) })?;
-            let mut text = format!("quality,s{},lambda_star,regime\n", cols("pi", 1, base.k()));
-            for p in curve {
-                let mut row = Row::new();
-                row.floats(&[p.quality, p.s]).floats(&p.discovery);
-                match p.crossover.lambda_star() {
-                    Some(l) => row.float(l),
-                    None => row.text(""),
-                };
-                row.text(p.crossover.regime().name()).append_to(&mut text);
-            }
-            emit(&out, &text)?;
+            crossover_curve_to(&family, site, &qualities, &out)
         }
     }
+}
+
+/// `stationary`: the stationary point and its stability.
+fn print_stationary(model: &ModelArgs, lambda: f64, format: Format) -> Result<()> {
+    let m = build_model(&model.quality, &model.discovery, lambda)?;
+    let s = stationary(&m);
+    let eig = stability::eigenvalues(&m, &s.f);
+    match format {
+        Format::Json => {
+            let v = serde_json::json!({"f": s.f, "consensus": s.consensus, "stable": s.stable, "eigenvalues": eig});
+            println!("{v}");
+        }
+        Format::Text => {
+            for (j, f) in s.f.iter().enumerate() {
+                println!("f_{j} = {f:.10}");
+            }
+            println!("Q   = {:.10} (best site {})", s.consensus, m.best_site());
+            let eig: Vec<String> = eig.iter().map(|e| format!("{e:.6}")).collect();
+            println!("stable: {} (Jacobian eigenvalues {})", if s.stable { "yes" } else { "no" }, eig.join(", "));
+        }
+    }
+    Ok(())
+}
+
+/// `crossover`: lambda* of a model.
+fn print_crossover(model: &ModelArgs, format: Format) -> Result<()> {
+    let m = build_model(&model.quality, &model.discovery, 0.0)?;
+    let c = crossover(&m);
+    match format {
+        Format::Json => {
+            println!("{}", serde_json::json!({"lambda_star": c.lambda_star(), "regime": c.regime().name()}))
+        }
+        Format::Text => match c.lambda_star() {
+            Some(l) => println!("lambda* = {l:.10}"),
+            None if c.regime() == Regime::AlwaysStrong => {
+                println!("no crossover: Q > 0 for every lambda in [0, 1)")
+            }
+            None => println!("no crossover: Q <= 0 for every lambda in [0, 1)"),
+        },
+    }
+    Ok(())
+}
+
+/// `integrate`: the fractions over time; `(t_end, dt, rtol)`.
+fn integrate_to(
+    model: &ModelArgs,
+    lambda: f64,
+    initial: Option<Vec<f64>>,
+    (t_end, dt, rtol): (f64, f64, f64),
+    out: &Option<PathBuf>,
+) -> Result<()> {
+    let m = build_model(&model.quality, &model.discovery, lambda)?;
+    if !(t_end.is_finite() && t_end >= 0.0) {
+        return Err(bad(format!("--t-end = {t_end}: allowed a finite number >= 0")));
+    }
+    if !(dt.is_finite() && dt > 0.0) || t_end / dt > 1e8 {
+        return Err(bad(format!("--dt = {dt}: allowed > 0 with at most 10^8 output times")));
+    }
+    if !(rtol > 0.0 && rtol < 1.0) {
+        return Err(bad(format!("--rtol = {rtol}: allowed (0, 1)")));
+    }
+    let initial = initial.unwrap_or_else(|| std::iter::once(1.0).chain(std::iter::repeat_n(0.0, m.k())).collect());
+    let steps = (t_end / dt + 1e-9).floor() as usize;
+    let times: Vec<f64> = (0..=steps).map(|i| i as f64 * dt).collect();
+    let solver = Dopri5 { rtol, atol: rtol * 1e-2, ..Dopri5::default() };
+    let traj = integrate(&m, &initial, &times, &solver).map_err(|e| match e {
+        kilobee_meanfield::IntegrateError::Param(p) => bad(p.with_field("--initial").to_string()),
+        other => anyhow::Error::new(other),
+    })?;
+    let mut text = format!("t{}\n", cols("f", 0, m.k()));
+    for (t, f) in times.iter().zip(&traj) {
+        Row::new().float(*t).floats(f).append_to(&mut text);
+    }
+    emit(out, &text)?;
+    Ok(())
+}
+
+/// `phase`: stationary fractions over a family of discovery vectors and lambda.
+fn phase_to(family: &FamilyArgs, lambdas: LambdaGrid, out: &Option<PathBuf>) -> Result<()> {
+    let (base, fam, s) = family.resolve()?;
+    let LambdaGrid { lambda_min, lambda_max, lambda_steps } = lambdas;
+    if !(0.0 <= lambda_min && lambda_min <= lambda_max && lambda_max <= 1.0) || lambda_steps == 0 {
+        return Err(bad(format!(
+            "--lambda-min = {lambda_min}, --lambda-max = {lambda_max}, --lambda-steps = {lambda_steps}: allowed 0 <= min <= max <= 1 and steps >= 1"
+        )));
+    }
+    let grid = phase::grid(&base, &fam, &s, &linspace(lambda_min, lambda_max, lambda_steps)).map_err(flag_error)?;
+    let k = base.k();
+    let mut text = format!("s,lambda{}{},consensus,stable\n", cols("pi", 1, k), cols("f", 0, k));
+    for p in grid {
+        let mut row = Row::new();
+        row.floats(&[p.s, p.lambda]).floats(&p.discovery).floats(&p.stationary.f);
+        row.float(p.stationary.consensus).int(p.stationary.stable).append_to(&mut text);
+    }
+    emit(out, &text)?;
+    Ok(())
+}
+
+/// `crossover-curve`: lambda* against one site's quality.
+fn crossover_curve_to(family: &FamilyArgs, site: usize, qualities: &[f64], out: &Option<PathBuf>) -> Result<()> {
+    let (base, fam, s) = family.resolve()?;
+    let curve = phase::crossover_curve(&base, site, qualities, &fam, &s)
+        .map_err(|e| if e.field == "site" { bad(e.with_field("--site").to_string()) } else { flag_error(e) })?;
+    let mut text = format!("quality,s{},lambda_star,regime\n", cols("pi", 1, base.k()));
+    for p in curve {
+        let mut row = Row::new();
+        row.floats(&[p.quality, p.s]).floats(&p.discovery);
+        match p.crossover.lambda_star() {
+            Some(l) => row.float(l),
+            None => row.text(""),
+        };
+        row.text(p.crossover.regime().name()).append_to(&mut text);
+    }
+    emit(out, &text)?;
     Ok(())
 }

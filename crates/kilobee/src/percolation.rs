@@ -9,8 +9,8 @@ use kilobee_run::percolation::{QuenchedSource, ThresholdJson, kilobot_sources, r
 use kilobee_run::{Level, Overrides, Scenario};
 use kilobee_space::Arena;
 
-use crate::{bad, bad_param};
 use crate::mean_field::Format;
+use crate::{bad, bad_param};
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
 pub enum SourceArg {
@@ -105,7 +105,8 @@ fn run_kilobots(args: PercolationArgs) -> Result<()> {
     if scenario.transient() >= scenario.steps() {
         return Err(bad(format!(
             "time.transient = {}: allowed below time.steps = {} so that some windows are analysed",
-            scenario.transient(), scenario.steps()
+            scenario.transient(),
+            scenario.steps()
         )));
     }
     let sources = kilobot_sources(&scenario, &args.delta_t)?;

@@ -63,7 +63,11 @@ pub(super) fn parse(file: &str, table: Option<toml::Value>) -> Result<Vec<Axis>,
             }
         }
         Some(_) => {
-            return Err(SweepError::Axis { file: file.into(), path: "sweep".into(), message: "allowed a table".into() });
+            return Err(SweepError::Axis {
+                file: file.into(),
+                path: "sweep".into(),
+                message: "allowed a table".into(),
+            });
         }
     }
     let total = axes.iter().try_fold(1usize, |acc, a| acc.checked_mul(a.values.len()));
