@@ -89,6 +89,24 @@ impl Level {
     }
 }
 
+/// The study's two-site swarm, well mixed: q = 7 and 10, discovery 0.3 each,
+/// lambda = 0.6, N = 35 starting 5 / 15 / 15. The one scenario examples and
+/// tests start from ([`Scenario::example`]), changed with [`Scenario::edit`].
+pub const EXAMPLE: &str = r#"level = "well-mixed"
+seed = 7
+replicates = 100
+[model]
+lambda = 0.6
+dance = "geometric"
+sites = [ { quality = 7, discovery = 0.3 }, { quality = 10, discovery = 0.3 } ]
+[swarm]
+n = 35
+initial = [5, 15, 15]
+[time]
+steps = 300
+transient = 50
+"#;
+
 /// Largest replicate count a run accepts.
 pub const MAX_REPLICATES: u64 = 10_000_000;
 /// Largest step count a run accepts.
@@ -304,6 +322,17 @@ impl Scenario {
         Ok(s)
     }
 
+    /// [`EXAMPLE`], read.
+    ///
+    /// ```
+    /// let s = kilobee_run::Scenario::example().edit([("model.lambda", 0.3.into())])?;
+    /// assert_eq!((s.model().lambda(), s.swarm().n()), (0.3, 35));
+    /// # Ok::<(), kilobee_run::ScenarioError>(())
+    /// ```
+    pub fn example() -> Self {
+        Self::from_toml(EXAMPLE, "example.toml", &Overrides::default()).expect("the example scenario is valid")
+    }
+
     /// This scenario with another seed (any u64: derived seeds of sweep
     /// points and study runs use the whole range).
     pub fn with_seed(&self, seed: u64) -> Self {
@@ -481,21 +510,7 @@ mod tests {
     use super::*;
     use kilobee_model::Dance;
 
-    const STUDY: &str = r#"
-level = "well-mixed"
-seed = 7
-replicates = 100
-[model]
-lambda = 0.6
-dance = "geometric"
-sites = [ { quality = 7, discovery = 0.3 }, { quality = 10, discovery = 0.3 } ]
-[swarm]
-n = 35
-initial = [5, 15, 15]
-[time]
-steps = 300
-transient = 50
-"#;
+    const STUDY: &str = EXAMPLE;
 
     fn parse(text: &str) -> Result<Scenario, ScenarioError> {
         Scenario::from_toml(text, "s.toml", &Overrides::default())
@@ -545,7 +560,7 @@ transient = 50
         assert!(parse(STUDY).unwrap().to_toml().contains("\nseed = 7\n"));
         for bad in ["seed = -1", "seed = \"x\"", "seed = 1.5"] {
             let e = parse(&STUDY.replace("seed = 7", bad)).unwrap_err();
-            assert!(e.to_string().contains("s.toml:3:") && e.to_string().contains("[0, 18446744073709551615]"), "{e}");
+            assert!(e.to_string().contains("s.toml:2:") && e.to_string().contains("[0, 18446744073709551615]"), "{e}");
         }
     }
 
@@ -610,18 +625,18 @@ transient = 50
         let ScenarioError::Syntax { line, .. } = e else { panic!("{e}") };
         assert_eq!(line, 3);
         let e = parse(&STUDY.replace("n = 35", "n = 35\ncolour = 3")).unwrap_err();
-        assert!(e.to_string().contains("s.toml:11:") && e.to_string().contains("colour"), "{e}");
+        assert!(e.to_string().contains("s.toml:10:") && e.to_string().contains("colour"), "{e}");
         let e = parse(&STUDY.replace("\"well-mixed\"", "\"quantum\"")).unwrap_err();
-        assert!(e.to_string().contains("s.toml:2:") && e.to_string().contains("mean-field"), "{e}");
+        assert!(e.to_string().contains("s.toml:1:") && e.to_string().contains("mean-field"), "{e}");
         let e = parse(&STUDY.replace("lambda = 0.6", "lambda = \"high\"")).unwrap_err();
-        assert!(e.to_string().contains("s.toml:6:"), "{e}");
+        assert!(e.to_string().contains("s.toml:5:"), "{e}");
         assert!(!e.to_string().contains('\n'), "one line: {e}");
     }
 
     #[test]
     fn positions_from_a_file() {
-        let dir = std::env::temp_dir().join(format!("kilobee-positions-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let temp = tempfile::tempdir().unwrap();
+        let dir = temp.path();
         std::fs::write(dir.join("pos.csv"), "x,y\n0,0\n3.3,0\n0,5\n").unwrap();
         std::fs::write(dir.join("bad.csv"), "x,y\n0,0\n1,0\n0,5\n").unwrap();
         let text = "level = \"quenched\"\n[model]\nlambda = 0.5\nsites = [{ quality = 7, discovery = 0.3 }]\n[swarm]\nn = 3\n[arena]\npositions = \"pos.csv\"\n";
@@ -638,7 +653,6 @@ transient = 50
         let e =
             Scenario::from_toml(&text.replace("pos.csv", "missing.csv"), file.to_str().unwrap(), &Overrides::default());
         assert!(e.unwrap_err().to_string().contains("arena.positions"));
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

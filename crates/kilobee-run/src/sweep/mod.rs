@@ -285,20 +285,11 @@ pub fn merge(sweep: &Sweep, dir: &Path, shards: &[PathBuf]) -> Result<(), SweepE
 mod tests {
     use super::*;
 
-    const BASE: &str = r#"
-level = "well-mixed"
-seed = 3
-replicates = 3
-[model]
-lambda = 0.6
-sites = [ { quality = 7, discovery = 0.3 }, { quality = 10, discovery = 0.3 } ]
-[time]
-steps = 60
-transient = 10
-"#;
-
     fn sweep(extra: &str) -> Result<Sweep, SweepError> {
-        Sweep::from_toml(&format!("{BASE}{extra}"), "s.toml", &Overrides::default())
+        let edits =
+            [("seed", 3.into()), ("replicates", 3.into()), ("time.steps", 60.into()), ("time.transient", 10.into())];
+        let base = Scenario::example().edit(edits).unwrap().to_toml();
+        Sweep::from_toml(&format!("{base}{extra}"), "s.toml", &Overrides::default())
     }
 
     #[test]
