@@ -28,17 +28,10 @@ fn study_robots() -> Vec<Robot> {
     let mut seen = Collect::default();
     record(&mut e, &Plan { trajectory_every: 10 * w, detections: false, ..Plan::windows(2, w, 10) }, &mut seen)
         .unwrap();
-    let class = |l: kilobee_kilobots::controller::Led| match l.name() {
-        "red" => Some(Class::Red),
-        "green" => Some(Class::Green),
-        "blue" => Some(Class::Blue),
-        "white" => Some(Class::White),
-        _ => None,
-    };
     seen.poses
         .iter()
         .filter(|p| p.loop_index == 10 * w)
-        .map(|p| Robot { id: p.robot, x: p.x, y: p.y, heading: p.heading, led: class(p.led) })
+        .map(|p| Robot { id: p.robot, x: p.x, y: p.y, heading: p.heading, led: Class::of_led(p.led) })
         .collect()
 }
 

@@ -16,28 +16,9 @@ pub enum Motion {
     Right,
 }
 
-/// LED colour.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub enum Led {
-    #[default]
-    Off,
-    Red,
-    Green,
-    Blue,
-    White,
-}
-
-impl Led {
-    pub fn name(self) -> &'static str {
-        match self {
-            Led::Off => "off",
-            Led::Red => "red",
-            Led::Green => "green",
-            Led::Blue => "blue",
-            Led::White => "white",
-        }
-    }
-}
+/// LED colour: one type, with its names and the colour of a decision state,
+/// for the emulator, the files and the video counting ([`kilobee_format::led`]).
+pub use kilobee_format::Led;
 
 /// A Kilobot message: at most 9 payload bytes, like kilolib's `message_t`.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]

@@ -1,7 +1,8 @@
 //! Figures of kilobee: line plots with error bars and heat maps, written as SVG and PNG.
 //!
-//! Text is drawn with DejaVu Sans compiled into the binary (registered with
-//! plotters' `ab_glyph` backend), so figures need no system fonts.
+//! Text is drawn with DejaVu Sans compiled into the binary ([`kilobee_font`],
+//! registered with plotters' `ab_glyph` backend), so figures need no system
+//! fonts.
 //!
 //! # Example
 //!
@@ -29,8 +30,6 @@ use plotters::prelude::*;
 use plotters::style::FontStyle;
 use thiserror::Error;
 
-/// The bundled font (DejaVu Sans), for anything else kilobee writes text on.
-pub const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 const FAMILY: &str = "sans-serif";
 
 /// Why a figure could not be made.
@@ -115,7 +114,7 @@ fn register() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // The font is compiled in and known to be valid.
-        let _ = plotters::style::register_font(FAMILY, FontStyle::Normal, FONT);
+        let _ = plotters::style::register_font(FAMILY, FontStyle::Normal, kilobee_font::FONT);
     });
 }
 

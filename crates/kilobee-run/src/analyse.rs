@@ -117,7 +117,7 @@ pub fn read_series(text: &str, file: &str, n: Option<u64>) -> Result<Series, Ana
 }
 
 /// The columns of `kilobee count`'s counts.csv.
-pub const COUNTS_COLUMNS: [&str; 8] = ["window", "frame", "red", "green", "blue", "white", "total", "accepted"];
+pub use kilobee_format::columns::COUNTS_COLUMNS;
 
 /// counts.csv: red, green and blue per accepted frame, divided by N (or
 /// their sum); the frame name may be quoted.

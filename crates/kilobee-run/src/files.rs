@@ -1,12 +1,12 @@
 //! The files of a run: each record type serialised as CSV, streamed to disk
 //! while replicates run.
 //!
-//! | file | columns | when |
+//! | file | columns ([`kilobee_format::columns`]) | when |
 //! |---|---|---|
 //! | `timeseries.csv` | `replicate,step,f_0..f_k` | always |
 //! | `detections.csv` | `replicate,window,robot,detected,site_1..site_k` | kilobots |
-//! | `trajectory.csv` | `replicate,loop,robot,x,y,heading,led` | kilobots or quenched, `record.trajectory_every > 0` (quenched: `loop` is the step, heading 0, the LED the state's colour: 0 red, 1 green, 2 blue, 3 and above white) |
-//! | `contacts.csv` | `replicate,window,delta_t,i,j,distance` | kilobots, `record.contacts_delta_t` |
+//! | `trajectory.csv` | [`TRAJECTORY_HEADER`] | kilobots or quenched, `record.trajectory_every > 0` (quenched: `loop` is the step, heading 0, the LED the state's colour, [`kilobee_format::Led::of_state`]) |
+//! | `contacts.csv` | [`CONTACTS_HEADER`] | kilobots, `record.contacts_delta_t` |
 //!
 //! Each replicate in flight writes into its own [`Spool`]: memory up to
 //! [`SPILL`] bytes, then a temporary file beside the output. Spools are
@@ -17,35 +17,17 @@ use std::fs::{self, File};
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
+use kilobee_format::columns::{CONTACTS_HEADER, TRAJECTORY_HEADER, detections_header, timeseries_header};
+use kilobee_format::trajectory::{self, Robot};
+use kilobee_format::{OutputDir, Row};
+
 use crate::error::RunError;
-use crate::output::{OutputDir, Row};
 use crate::record::{Contact, Detection, Pose, Recorder, Wants};
 use crate::run::{Summary, run_with};
 use crate::scenario::{Level, Scenario};
 
 /// Bytes a spool keeps in memory before it moves to a file.
 pub const SPILL: usize = 256 * 1024;
-
-/// Header of `timeseries.csv`: `replicate,step,f_0,..,f_k`.
-pub fn timeseries_header(k: usize) -> String {
-    let mut h = String::from("replicate,step");
-    for s in 0..=k {
-        h.push_str(&format!(",f_{s}"));
-    }
-    h
-}
-
-/// Header of `detections.csv`.
-pub fn detections_header(k: usize) -> String {
-    let mut h = String::from("replicate,window,robot,detected");
-    for j in 1..=k {
-        h.push_str(&format!(",site_{j}"));
-    }
-    h
-}
-
-pub const TRAJECTORY_HEADER: &str = "replicate,loop,robot,x,y,heading,led";
-pub const CONTACTS_HEADER: &str = "replicate,window,delta_t,i,j,distance";
 
 /// One replicate's bytes for one file: in memory up to [`SPILL`] bytes, then
 /// in a temporary file of the spool directory (removed when dropped).
@@ -158,9 +140,8 @@ impl Recorder for CsvRecorder {
 
     fn pose(&mut self, p: &Pose) -> io::Result<()> {
         let Some(out) = self.trajectory.as_mut() else { return Ok(()) };
-        self.row.int(self.replicate).int(p.loop_index).int(p.robot).float(p.x).float(p.y).float(p.heading);
-        self.row.text(p.led.name());
-        self.row.write_to(out)
+        let robot = Robot { id: p.robot, x: p.x, y: p.y, heading: p.heading, led: p.led };
+        trajectory::push_row(&mut self.row, self.replicate, p.loop_index, &robot).write_to(out)
     }
 
     fn contact(&mut self, c: &Contact) -> io::Result<()> {

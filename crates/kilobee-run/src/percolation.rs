@@ -85,8 +85,7 @@ impl From<&Percolation> for ThresholdJson {
 }
 
 /// Header of the observables table.
-pub const TABLE_HEADER: &str =
-    "r_int,eta,mean_size,mean_size_se,largest_fraction,largest_fraction_se,mean_degree,mean_degree_se";
+pub use kilobee_format::columns::PERCOLATION_HEADER as TABLE_HEADER;
 
 fn table(p: &Percolation) -> String {
     let mut s = format!("{TABLE_HEADER}\n");

@@ -11,7 +11,7 @@ use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::types::Type;
 
-use crate::output::Row;
+use kilobee_format::Row;
 
 /// One column of a table.
 #[derive(Debug, Clone, PartialEq)]

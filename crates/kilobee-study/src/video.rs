@@ -6,11 +6,11 @@
 use kilobee_plot::{Series, Style, lighten, state_colour};
 use kilobee_run::record::Wants;
 use kilobee_run::run::run;
+use kilobee_video::colour::Class;
 use kilobee_video::count::{Config, Counter};
 use kilobee_video::frames;
 use kilobee_video::render::{RenderParams, Robot, Scene, render};
 use kilobee_video::roi::Roi;
-use kilobee_video::trajectory::led;
 use rayon::prelude::*;
 
 use super::{Out, ReproduceError, Rows, Study, figure, int};
@@ -27,13 +27,12 @@ pub(crate) fn counting(out: &mut Out, study: Study) -> Result<(), ReproduceError
     let n = scenario.swarm.n();
     let mut robots: Vec<Vec<Robot>> = vec![Vec::new(); rep.series.len()];
     for p in &rep.trajectory {
-        let class = led(p.led.name()).map_err(|m| ReproduceError::Shipped { file: "trajectory", message: m })?;
         robots[(p.loop_index / window) as usize].push(Robot {
             id: p.robot,
             x: p.x,
             y: p.y,
             heading: p.heading,
-            led: class,
+            led: Class::of_led(p.led),
         });
     }
     let (radius, d) = (scenario.arena.radius(), scenario.arena.bot_diameter());

@@ -121,8 +121,9 @@ pub fn calibrate(leds: &[Led], current: &Thresholds) -> Calibration {
         Ok(()) => proposed = candidate,
         Err(e) => notes.push(format!("hue clusters out of order ({e}): hue boundaries kept")),
     }
-    for (k, name) in ["red", "green", "blue"].into_iter().enumerate() {
+    for (k, class) in [Class::Red, Class::Green, Class::Blue].into_iter().enumerate() {
         if !present[k] {
+            let name = class.name();
             notes.push(format!("no {name} blobs: the boundaries next to {name} kept"));
         }
     }

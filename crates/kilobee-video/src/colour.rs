@@ -6,6 +6,7 @@
 //! chroma, so an overexposed white core (chroma 0) leaves the hue to the
 //! coloured halo around it, and no pixel needs a trigonometric function.
 
+use kilobee_format::Led;
 use serde::{Deserialize, Serialize};
 
 /// What an LED shows. The decision study reads red as uncommitted, green as
@@ -22,13 +23,24 @@ impl Class {
     /// Every class, in the column order of `counts.csv`.
     pub const ALL: [Class; 4] = [Class::Red, Class::Green, Class::Blue, Class::White];
 
-    pub fn name(self) -> &'static str {
+    /// The LED colour of the class.
+    pub fn led(self) -> Led {
         match self {
-            Class::Red => "red",
-            Class::Green => "green",
-            Class::Blue => "blue",
-            Class::White => "white",
+            Class::Red => Led::Red,
+            Class::Green => Led::Green,
+            Class::Blue => Led::Blue,
+            Class::White => Led::White,
         }
+    }
+
+    /// The class an LED is counted in (`None`: off).
+    pub fn of_led(led: Led) -> Option<Class> {
+        Class::ALL.into_iter().find(|c| c.led() == led)
+    }
+
+    /// The LED's name ([`Led::name`]).
+    pub fn name(self) -> &'static str {
+        self.led().name()
     }
 
     /// Index into `[red, green, blue, white]`.
@@ -186,6 +198,16 @@ mod tests {
         assert_eq!(t.class_of(&s), Class::Blue);
         assert!(s.saturation() > 0.3, "{}", s.saturation());
         assert_eq!(t.class_of(&sum(&[[250, 245, 255]; 50])), Class::White);
+    }
+
+    #[test]
+    fn classes_are_the_lit_leds() {
+        assert_eq!(Class::of_led(Led::Off), None);
+        for c in Class::ALL {
+            assert_eq!(Class::of_led(c.led()), Some(c));
+        }
+        let names: Vec<&str> = Class::ALL.iter().map(|c| c.name()).collect();
+        assert_eq!(names, ["red", "green", "blue", "white"]);
     }
 
     #[test]

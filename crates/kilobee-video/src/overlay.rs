@@ -63,7 +63,7 @@ fn ring(img: &mut RgbImage, x: f64, y: f64, r: f64, c: [u8; 3]) {
 
 /// Text in the bundled font, top-left corner at `(x, y)`, blended over the image.
 fn text(img: &mut RgbImage, x: f32, y: f32, size: f32, c: [u8; 3], s: &str) {
-    let Ok(font) = FontRef::try_from_slice(kilobee_plot::FONT) else { return };
+    let Ok(font) = FontRef::try_from_slice(kilobee_font::FONT) else { return };
     let scale = PxScale::from(size);
     let scaled = font.as_scaled(scale);
     let mut caret = x;

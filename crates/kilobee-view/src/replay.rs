@@ -4,7 +4,8 @@ use std::fs::File;
 use std::io::BufReader;
 use std::path::{Path, PathBuf};
 
-use kilobee_video::trajectory::{TrajectoryError, for_each_frame};
+use kilobee_format::Led;
+use kilobee_format::trajectory::{TrajectoryError, for_each_frame};
 use serde::Serialize;
 use thiserror::Error;
 
@@ -24,8 +25,8 @@ pub enum ViewError {
 
 /// Positions are stored in units of 0.01 cm (int16: +-327 cm).
 pub const XY_UNIT: f64 = 0.01;
-/// LED codes: 0 off, 1 red, 2 green, 3 blue, 4 white.
-pub const LEDS: [&str; 5] = ["off", "red", "green", "blue", "white"];
+/// LED names by code ([`Led::code`]: 0 off, 1 red, 2 green, 3 blue, 4 white).
+pub const LEDS: [&str; 5] = Led::NAMES;
 
 /// One replicate: every recorded frame of every robot, its fractions per
 /// time point, and the networks and detections when recorded.
@@ -193,7 +194,7 @@ pub fn read(dir: &Path) -> Result<Replay, ViewError> {
             r.heading
                 .push((b.heading.rem_euclid(std::f64::consts::TAU) / std::f64::consts::TAU * 256.0).floor().min(255.0)
                     as u8);
-            r.led.push(b.led.map_or(0, |c| c.index() as u8 + 1));
+            r.led.push(b.led.code());
         }
         Ok(())
     })?;

@@ -70,7 +70,7 @@ pub struct CountArgs {
 }
 
 /// The header of counts.csv.
-pub const COUNTS_HEADER: &str = "window,frame,red,green,blue,white,total,accepted";
+pub use kilobee_format::columns::COUNTS_HEADER;
 
 #[derive(Serialize)]
 struct Summary<'a> {

@@ -80,7 +80,7 @@ fn facts(dir: &Path) -> Result<Facts> {
 }
 
 /// The header of truth.csv: what a perfect counter sees.
-pub const TRUTH_HEADER: &str = "window,frame,loop,red,green,blue,white,total";
+pub use kilobee_format::columns::TRUTH_HEADER;
 
 pub fn run(args: RenderArgs) -> Result<()> {
     let run = facts(&args.dir)?;

@@ -1,0 +1,114 @@
+//! The columns of every CSV file kilobee writes and reads back, each header
+//! spelled once.
+//!
+//! | file | header | written by |
+//! |---|---|---|
+//! | `timeseries.csv` | [`timeseries_header`]: `replicate,step,f_0..f_k` | `kilobee run`, every level |
+//! | `detections.csv` | [`detections_header`]: `replicate,window,robot,detected,site_1..site_k` | `kilobee run`, kilobots |
+//! | `trajectory.csv` | [`TRAJECTORY_HEADER`] | `kilobee run`, kilobots and quenched ([`crate::trajectory`]) |
+//! | `contacts.csv` | [`CONTACTS_HEADER`] | `kilobee run`, kilobots |
+//! | `counts.csv` | [`COUNTS_HEADER`] | `kilobee count`, read by `kilobee analyse` |
+//! | `truth.csv` | [`TRUTH_HEADER`] | `kilobee render` |
+//! | `percolation.csv` | [`PERCOLATION_HEADER`] | `kilobee percolation` |
+
+/// A fixed header from one list of `$n` names: `$columns` the names (for
+/// readers), `$header` the first line of the file (for writers).
+macro_rules! fixed {
+    ($(#[$doc:meta])* $columns:ident, $header:ident: $n:literal = [$first:literal $(, $name:literal)* $(,)?]) => {
+        $(#[$doc])*
+        pub const $columns: [&str; $n] = [$first $(, $name)*];
+        #[doc = concat!("`", $first $(, ",", $name)*, "`: [`", stringify!($columns), "`] as the file's first line.")]
+        pub const $header: &str = concat!($first $(, ",", $name)*);
+    };
+}
+
+fixed! {
+    /// `trajectory.csv`: one row per robot per recorded loop (quenched: the
+    /// step, heading 0); `led` is a [`crate::Led`] name.
+    TRAJECTORY_COLUMNS, TRAJECTORY_HEADER: 7 = ["replicate", "loop", "robot", "x", "y", "heading", "led"]
+}
+
+fixed! {
+    /// `contacts.csv`: one row per link of each time-integrated network, the
+    /// smallest distance reached in cm.
+    CONTACTS_COLUMNS, CONTACTS_HEADER: 6 = ["replicate", "window", "delta_t", "i", "j", "distance"]
+}
+
+fixed! {
+    /// `counts.csv`: the LEDs counted in one frame per window, and whether the
+    /// frame's total was accepted.
+    COUNTS_COLUMNS, COUNTS_HEADER: 8 = ["window", "frame", "red", "green", "blue", "white", "total", "accepted"]
+}
+
+fixed! {
+    /// `truth.csv`: the LEDs drawn in each rendered frame.
+    TRUTH_COLUMNS, TRUTH_HEADER: 8 = ["window", "frame", "loop", "red", "green", "blue", "white", "total"]
+}
+
+fixed! {
+    /// `percolation.csv`: cluster observables against `r_int`, each with its
+    /// standard error.
+    PERCOLATION_COLUMNS, PERCOLATION_HEADER: 8 = [
+        "r_int",
+        "eta",
+        "mean_size",
+        "mean_size_se",
+        "largest_fraction",
+        "largest_fraction_se",
+        "mean_degree",
+        "mean_degree_se",
+    ]
+}
+
+/// Header of `timeseries.csv` for `k` sites: `replicate,step,f_0,..,f_k`.
+pub fn timeseries_header(k: usize) -> String {
+    let mut h = String::from("replicate,step");
+    for s in 0..=k {
+        h.push_str(&format!(",f_{s}"));
+    }
+    h
+}
+
+/// Header of `detections.csv` for `k` sites:
+/// `replicate,window,robot,detected,site_1,..,site_k`.
+pub fn detections_header(k: usize) -> String {
+    let mut h = String::from("replicate,window,robot,detected");
+    for j in 1..=k {
+        h.push_str(&format!(",site_{j}"));
+    }
+    h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn headers_as_written() {
+        // Pinned: scripts and notebooks read these files by column name.
+        assert_eq!(timeseries_header(2), "replicate,step,f_0,f_1,f_2");
+        assert_eq!(detections_header(2), "replicate,window,robot,detected,site_1,site_2");
+        assert_eq!(detections_header(0), "replicate,window,robot,detected");
+        assert_eq!(TRAJECTORY_HEADER, "replicate,loop,robot,x,y,heading,led");
+        assert_eq!(CONTACTS_HEADER, "replicate,window,delta_t,i,j,distance");
+        assert_eq!(COUNTS_HEADER, "window,frame,red,green,blue,white,total,accepted");
+        assert_eq!(TRUTH_HEADER, "window,frame,loop,red,green,blue,white,total");
+        assert_eq!(
+            PERCOLATION_HEADER,
+            "r_int,eta,mean_size,mean_size_se,largest_fraction,largest_fraction_se,mean_degree,mean_degree_se"
+        );
+    }
+
+    #[test]
+    fn columns_make_their_header() {
+        for (columns, header) in [
+            (&TRAJECTORY_COLUMNS[..], TRAJECTORY_HEADER),
+            (&CONTACTS_COLUMNS, CONTACTS_HEADER),
+            (&COUNTS_COLUMNS, COUNTS_HEADER),
+            (&TRUTH_COLUMNS, TRUTH_HEADER),
+            (&PERCOLATION_COLUMNS, PERCOLATION_HEADER),
+        ] {
+            assert_eq!(columns.join(","), header);
+        }
+    }
+}

@@ -1,0 +1,101 @@
+//! The LED colours of a Kilobot: one name and one code each, and the colour
+//! a decision state shows.
+//!
+//! Names are what `trajectory.csv` holds; codes (0 off, 1 red, 2 green,
+//! 3 blue, 4 white) are what the replay viewer stores per robot and frame.
+
+use std::str::FromStr;
+
+use thiserror::Error;
+
+/// LED colour.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
+pub enum Led {
+    #[default]
+    Off,
+    Red,
+    Green,
+    Blue,
+    White,
+}
+
+/// A name that is not an LED colour.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[error("led `{name}`: allowed {}", Led::NAMES.join(", "))]
+pub struct UnknownLed {
+    pub name: String,
+}
+
+impl Led {
+    /// Every colour, in code order.
+    pub const ALL: [Led; 5] = [Led::Off, Led::Red, Led::Green, Led::Blue, Led::White];
+    /// Every colour's name, in code order.
+    pub const NAMES: [&'static str; 5] = ["off", "red", "green", "blue", "white"];
+
+    /// The name written in `trajectory.csv`.
+    pub const fn name(self) -> &'static str {
+        Led::NAMES[self as usize]
+    }
+
+    /// 0 off, 1 red, 2 green, 3 blue, 4 white.
+    pub const fn code(self) -> u8 {
+        self as u8
+    }
+
+    /// The colour of a code, if it is one.
+    pub fn from_code(code: u8) -> Option<Led> {
+        Led::ALL.get(code as usize).copied()
+    }
+
+    /// The colour a robot in decision state `state` shows, as the study films
+    /// it: uncommitted (0) red, site 1 green, site 2 blue, 3 and above white.
+    #[inline]
+    pub fn of_state(state: u8) -> Led {
+        // A table, not a branch: neighbouring robots' states are random.
+        const BY_STATE: [Led; 4] = [Led::Red, Led::Green, Led::Blue, Led::White];
+        BY_STATE[(state as usize).min(3)]
+    }
+}
+
+impl FromStr for Led {
+    type Err = UnknownLed;
+
+    /// The colour of a name as [`Led::name`] writes it (exact, lower case).
+    fn from_str(name: &str) -> Result<Led, UnknownLed> {
+        Led::ALL.into_iter().find(|l| l.name() == name).ok_or_else(|| UnknownLed { name: name.into() })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_and_codes_round_trip() {
+        for (code, led) in Led::ALL.into_iter().enumerate() {
+            assert_eq!(led.code() as usize, code);
+            assert_eq!(Led::from_code(led.code()), Some(led));
+            assert_eq!(led.name().parse::<Led>(), Ok(led));
+        }
+        assert_eq!(Led::from_code(5), None);
+        // The names and codes files and pages hold: a change here breaks them.
+        assert_eq!(Led::NAMES, ["off", "red", "green", "blue", "white"]);
+        assert_eq!((Led::Off.code(), Led::White.code()), (0, 4));
+        assert_eq!(Led::default(), Led::Off);
+    }
+
+    #[test]
+    fn unknown_names_are_errors() {
+        let e = "purple".parse::<Led>().unwrap_err();
+        assert_eq!(e.to_string(), "led `purple`: allowed off, red, green, blue, white");
+        assert!("Red".parse::<Led>().is_err());
+        assert!(" red".parse::<Led>().is_err());
+    }
+
+    #[test]
+    fn states_show_red_green_blue_then_white() {
+        let shown: Vec<Led> = (0..=5).map(Led::of_state).collect();
+        assert_eq!(shown, [Led::Red, Led::Green, Led::Blue, Led::White, Led::White, Led::White]);
+        assert_eq!(Led::of_state(u8::MAX), Led::White);
+    }
+}

@@ -1,0 +1,11 @@
+#![doc = include_str!("../README.md")]
+
+pub mod columns;
+pub mod led;
+pub mod output;
+pub mod row;
+pub mod trajectory;
+
+pub use led::Led;
+pub use output::{AtomicFile, OutputDir};
+pub use row::Row;

@@ -1,0 +1,191 @@
+//! `trajectory.csv`: every robot's position, heading and LED at each recorded
+//! loop, written row by row and read back frame by frame.
+//!
+//! Rows are grouped by replicate, then loop, then robot id, as `kilobee run`
+//! writes them; the columns are [`TRAJECTORY_HEADER`].
+
+use std::io::BufRead;
+
+use thiserror::Error;
+
+use crate::columns::{TRAJECTORY_COLUMNS, TRAJECTORY_HEADER};
+use crate::led::Led;
+use crate::row::Row;
+
+/// Why a trajectory could not be read.
+#[derive(Debug, Error)]
+pub enum TrajectoryError {
+    #[error("{file}: {message}")]
+    Format { file: String, message: String },
+    #[error("{file}:{line}: {message}")]
+    Row { file: String, line: usize, message: String },
+    #[error("{file}: {source}")]
+    Io { file: String, source: std::io::Error },
+}
+
+/// One robot at one recorded loop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Robot {
+    pub id: u32,
+    /// Centre, cm from the arena centre.
+    pub x: f64,
+    pub y: f64,
+    /// Heading, radians.
+    pub heading: f64,
+    pub led: Led,
+}
+
+/// The robots of one recorded loop, in file order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    pub replicate: u64,
+    /// The loop (0-based; quenched: the step).
+    pub loop_index: u64,
+    pub robots: Vec<Robot>,
+}
+
+/// Puts one row of `trajectory.csv` into `row`, for the caller to write.
+pub fn push_row<'r>(row: &'r mut Row, replicate: u64, loop_index: u64, robot: &Robot) -> &'r mut Row {
+    row.int(replicate).int(loop_index).int(robot.id).float(robot.x).float(robot.y).float(robot.heading);
+    row.text(robot.led.name())
+}
+
+/// Calls `each` with every frame of `replicate` (of every replicate when
+/// `None`) in file order, holding one frame at a time. `file` names the
+/// source in errors.
+///
+/// # Errors
+///
+/// A wrong header or row, a read error, or what `each` returns.
+///
+/// # Complexity
+///
+/// One pass over the file; memory of one frame.
+pub fn for_each_frame<R: BufRead, E: From<TrajectoryError>>(
+    reader: R,
+    file: &str,
+    replicate: Option<u64>,
+    mut each: impl FnMut(Frame) -> Result<(), E>,
+) -> Result<(), E> {
+    let mut lines = reader.lines();
+    let io = |source| TrajectoryError::Io { file: file.into(), source };
+    let header = lines.next().transpose().map_err(io)?.unwrap_or_default();
+    if header.trim() != TRAJECTORY_HEADER {
+        return Err(TrajectoryError::Format {
+            file: file.into(),
+            message: format!("header `{header}`: allowed {TRAJECTORY_HEADER}"),
+        }
+        .into());
+    }
+    let mut current: Option<Frame> = None;
+    for (i, line) in lines.enumerate() {
+        let line = line.map_err(io)?;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let row = |message: String| TrajectoryError::Row { file: file.into(), line: i + 2, message };
+        let f: Vec<&str> = line.split(',').collect();
+        if f.len() != TRAJECTORY_COLUMNS.len() {
+            return Err(
+                row(format!("{} fields: allowed {} as in the header", f.len(), TRAJECTORY_COLUMNS.len())).into()
+            );
+        }
+        let int = |s: &str| s.trim().parse::<u64>().map_err(|_| row(format!("`{s}` is not a whole number")));
+        let num = |s: &str| s.trim().parse::<f64>().map_err(|_| row(format!("`{s}` is not a number")));
+        let rep = int(f[0])?;
+        if replicate.is_some_and(|r| r != rep) {
+            continue;
+        }
+        let loop_index = int(f[1])?;
+        let robot = Robot {
+            id: int(f[2])? as u32,
+            x: num(f[3])?,
+            y: num(f[4])?,
+            heading: num(f[5])?,
+            led: f[6].trim().parse::<Led>().map_err(|e| row(e.to_string()))?,
+        };
+        match current.as_mut() {
+            Some(fr) if fr.loop_index == loop_index && fr.replicate == rep => fr.robots.push(robot),
+            _ => {
+                if let Some(done) = current.take() {
+                    each(done)?;
+                }
+                current = Some(Frame { replicate: rep, loop_index, robots: vec![robot] });
+            }
+        }
+    }
+    if let Some(done) = current {
+        each(done)?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frames(text: &str, replicate: Option<u64>) -> Result<Vec<Frame>, TrajectoryError> {
+        let mut out = Vec::new();
+        for_each_frame::<_, TrajectoryError>(text.as_bytes(), "t.csv", replicate, |f| {
+            out.push(f);
+            Ok(())
+        })?;
+        Ok(out)
+    }
+
+    #[test]
+    fn frames_of_one_replicate() {
+        let text = "replicate,loop,robot,x,y,heading,led\n0,0,0,1.0,2.0,0.5,red\n0,0,1,3.0,4.0,0.1,off\n1,0,0,9.0,9.0,0.0,blue\n0,800,0,1.5,2.5,0.6,green\n0,800,1,3.5,4.5,0.2,white\n";
+        let one = frames(text, Some(0)).unwrap();
+        assert_eq!(one.len(), 2);
+        assert_eq!(one[1].loop_index, 800);
+        assert_eq!(one[0].robots[1].led, Led::Off);
+        assert_eq!(one[1].robots[1].led, Led::White);
+        let all: Vec<_> =
+            frames(text, None).unwrap().iter().map(|f| (f.replicate, f.loop_index, f.robots.len())).collect();
+        assert_eq!(all, vec![(0, 0, 2), (1, 0, 1), (0, 800, 2)]);
+    }
+
+    #[test]
+    fn written_rows_read_back() {
+        let mut text = format!("{TRAJECTORY_HEADER}\n");
+        let mut row = Row::new();
+        let mut written = Vec::new();
+        for (rep, l) in [(0u64, 0u64), (0, 400), (1, 0)] {
+            let robots: Vec<Robot> = (0..3u32)
+                .map(|id| Robot {
+                    id,
+                    x: 0.1 * id as f64 - 1.0 / 3.0,
+                    y: -2.5e-7 * l as f64,
+                    heading: std::f64::consts::TAU - 1e-12 * id as f64,
+                    led: Led::ALL[(id as usize + l as usize) % 5],
+                })
+                .collect();
+            for r in &robots {
+                push_row(&mut row, rep, l, r).append_to(&mut text);
+            }
+            written.push(Frame { replicate: rep, loop_index: l, robots });
+        }
+        assert_eq!(text.lines().nth(1), Some("0,0,0,-0.3333333333333333,-0.0,6.283185307179586,off"));
+        // Floats come back bit for bit.
+        assert_eq!(frames(&text, None).unwrap(), written);
+    }
+
+    #[test]
+    fn wrong_files_are_errors_with_their_line() {
+        let e = |text: &str| frames(text, Some(0)).unwrap_err().to_string();
+        let head = "replicate,loop,robot,x,y,heading,led\n";
+        assert_eq!(
+            e(&format!("{head}0,0,0,1.0,2.0,0.5,purple\n")),
+            "t.csv:2: led `purple`: allowed off, red, green, blue, white"
+        );
+        assert_eq!(e(&format!("{head}\n0,0,0,1.0,2.0\n")), "t.csv:3: 5 fields: allowed 7 as in the header");
+        assert_eq!(e(&format!("{head}0,x,0,1.0,2.0,0.5,red\n")), "t.csv:2: `x` is not a whole number");
+        assert_eq!(e(&format!("{head}0,0,0,1.0,y,0.5,red\n")), "t.csv:2: `y` is not a number");
+        assert_eq!(
+            e("replicate,step,f_0\n"),
+            "t.csv: header `replicate,step,f_0`: allowed replicate,loop,robot,x,y,heading,led"
+        );
+        assert!(frames("", None).is_err());
+    }
+}
