@@ -24,7 +24,7 @@ use kilobee_format::{OutputDir, Row};
 use crate::error::RunError;
 use crate::record::{Contact, Detection, Pose, Recorder, Wants};
 use crate::run::{Summary, run_with};
-use crate::scenario::{Level, Scenario};
+use crate::scenario::Scenario;
 
 /// Bytes a spool keeps in memory before it moves to a file.
 pub const SPILL: usize = 256 * 1024;
@@ -183,13 +183,11 @@ impl<'a> Sinks<'a> {
 /// bytes of spools with a spool directory, whatever the number of steps.
 pub fn write(scenario: &Scenario, sinks: &mut Sinks, progress: &(dyn Fn() + Sync)) -> Result<Summary, RunError> {
     let k = scenario.model().k();
-    let kilobots = scenario.level() == Level::Kilobots;
+    let made = scenario.recordings();
     let wants = Wants {
-        detections: kilobots && sinks.detections.is_some(),
-        trajectory: (kilobots || scenario.level() == Level::Quenched)
-            && sinks.trajectory.is_some()
-            && scenario.record().trajectory_every > 0,
-        contacts: kilobots && sinks.contacts.is_some() && !scenario.record().contacts_delta_t.is_empty(),
+        detections: made.detections && sinks.detections.is_some(),
+        trajectory: made.trajectory && sinks.trajectory.is_some(),
+        contacts: made.contacts && sinks.contacts.is_some(),
     };
     writeln!(sinks.timeseries, "{}", timeseries_header(k))?;
     if let Some(w) = sinks.detections.as_mut() {
@@ -230,17 +228,13 @@ pub fn write(scenario: &Scenario, sinks: &mut Sinks, progress: &(dyn Fn() + Sync
 
 /// The files a scenario's run writes, by name.
 pub fn file_names(scenario: &Scenario) -> Vec<&'static str> {
+    let made = scenario.recordings();
     let mut v = vec!["timeseries.csv"];
-    if scenario.level() == Level::Quenched && scenario.record().trajectory_every > 0 {
-        v.push("trajectory.csv");
-    }
-    if scenario.level() == Level::Kilobots {
-        v.push("detections.csv");
-        if scenario.record().trajectory_every > 0 {
-            v.push("trajectory.csv");
-        }
-        if !scenario.record().contacts_delta_t.is_empty() {
-            v.push("contacts.csv");
+    for (name, made) in
+        [("detections.csv", made.detections), ("trajectory.csv", made.trajectory), ("contacts.csv", made.contacts)]
+    {
+        if made {
+            v.push(name);
         }
     }
     v
