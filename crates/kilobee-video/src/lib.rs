@@ -40,11 +40,17 @@
 //! ```
 
 pub mod calibrate;
+pub mod camera;
 pub mod colour;
 pub mod count;
+pub mod count_batch;
 pub mod detect;
 pub mod frames;
+pub mod options;
 pub mod overlay;
 pub mod render;
+pub mod render_batch;
 pub mod roi;
+pub mod source;
+pub mod tally;
 pub mod trajectory;

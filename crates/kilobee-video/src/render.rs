@@ -15,6 +15,7 @@ use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::colour::Class;
+use crate::options::{OptionsError, check};
 
 /// One robot in a frame: centre and heading in the arena's frame (cm from
 /// its centre, y up, radians), and its LED (`None` when off).
@@ -89,32 +90,17 @@ impl RenderParams {
     /// # Errors
     ///
     /// The first field out of range, with the range.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), OptionsError> {
         let p = self;
-        if !(16..=16384).contains(&p.width) {
-            return Err(format!("width = {}: allowed [16, 16384] pixels", p.width));
+        check("width", p.width, (16..=16384).contains(&p.width), "[16, 16384] pixels")?;
+        check("height", p.height, (16..=16384).contains(&p.height), "[16, 16384] pixels")?;
+        if let Some(s) = p.scale {
+            check("scale", s, s.is_finite() && s > 0.0 && s <= 1000.0, "(0, 1000] pixels per cm")?;
         }
-        if !(16..=16384).contains(&p.height) {
-            return Err(format!("height = {}: allowed [16, 16384] pixels", p.height));
-        }
-        if let Some(s) = p.scale
-            && !(s.is_finite() && s > 0.0 && s <= 1000.0)
-        {
-            return Err(format!("scale = {s}: allowed (0, 1000] pixels per cm"));
-        }
-        if !(1.0..=200.0).contains(&p.led_size) {
-            return Err(format!("led_size = {}: allowed [1, 200] pixels", p.led_size));
-        }
-        if !(0.0..=20.0).contains(&p.blur) {
-            return Err(format!("blur = {}: allowed [0, 20] pixels", p.blur));
-        }
-        if !(0.0..=50.0).contains(&p.noise) {
-            return Err(format!("noise = {}: allowed [0, 50] grey levels", p.noise));
-        }
-        if !(0.0..=0.9).contains(&p.gradient) {
-            return Err(format!("gradient = {}: allowed [0, 0.9]", p.gradient));
-        }
-        Ok(())
+        check("led_size", p.led_size, (1.0..=200.0).contains(&p.led_size), "[1, 200] pixels")?;
+        check("blur", p.blur, (0.0..=20.0).contains(&p.blur), "[0, 20] pixels")?;
+        check("noise", p.noise, (0.0..=50.0).contains(&p.noise), "[0, 50] grey levels")?;
+        check("gradient", p.gradient, (0.0..=0.9).contains(&p.gradient), "[0, 0.9]")
     }
 
     /// Pixels per cm for an arena of `radius` cm.
@@ -155,125 +141,179 @@ fn led_gain(seed: u64, id: u32) -> f32 {
 ///
 /// O(pixels + robots x (body + glow area)).
 pub fn render(scene: &Scene, p: &RenderParams, seed: u64, frame: u64) -> RgbImage {
-    let (w, h) = (p.width as usize, p.height as usize);
-    let s = p.px_per_cm(scene.arena_radius);
-    let (ox, oy) = (0.5 * w as f64, 0.5 * h as f64);
-    let to_px = |x: f64, y: f64| (ox + x * s, oy - y * s);
-    let (floor, room, body) = if p.lights {
-        ([205.0f32, 203.0, 198.0], [90.0f32, 88.0, 85.0], [38.0f32, 38.0, 40.0])
-    } else {
-        ([9.0, 9.0, 10.0], [3.0, 3.0, 3.0], [16.0, 16.0, 17.0])
-    };
-    let edge = p.blur.max(0.5);
-    // Coverage of a disc of radius r at distance d, its edge blurred.
-    let cover = |d: f64, r: f64| -> f32 { (1.0 / (1.0 + (-1.7 * (r - d) / edge).exp())) as f32 };
+    let mut canvas = Canvas::new(scene, p);
+    canvas.floor(scene.arena_radius, p.lights);
+    canvas.bodies(scene, p);
+    canvas.leds(scene, p, seed);
+    canvas.expose(p, seed, frame)
+}
 
-    let mut buf = vec![0f32; 3 * w * h];
-    let ar = scene.arena_radius * s;
-    // The edge's blur matters only within a few pixels of the circle.
-    let (inner2, outer2) = ((ar - 6.0 * edge).max(0.0).powi(2), (ar + 6.0 * edge).powi(2));
-    for y in 0..h {
-        for x in 0..w {
-            let d2 = (x as f64 + 0.5 - ox).powi(2) + (y as f64 + 0.5 - oy).powi(2);
-            let c = if d2 <= inner2 {
-                1.0
-            } else if d2 >= outer2 {
-                0.0
-            } else {
-                cover(d2.sqrt(), ar)
-            };
-            let i = 3 * (y * w + x);
-            for k in 0..3 {
-                buf[i + k] = room[k] + c * (floor[k] - room[k]);
-            }
-        }
+/// Coverage of a disc of radius `r` at distance `d`, its edge blurred over `edge` pixels.
+fn cover(d: f64, r: f64, edge: f64) -> f32 {
+    (1.0 / (1.0 + (-1.7 * (r - d) / edge).exp())) as f32
+}
+
+/// Linear light, 3 channels a pixel, before the camera quantises it.
+struct Canvas {
+    w: usize,
+    h: usize,
+    buf: Vec<f32>,
+    /// Pixels per cm.
+    s: f64,
+    /// The arena's centre, pixels.
+    ox: f64,
+    oy: f64,
+    /// Width of a blurred edge, pixels.
+    edge: f64,
+}
+
+impl Canvas {
+    fn new(scene: &Scene, p: &RenderParams) -> Self {
+        let (w, h) = (p.width as usize, p.height as usize);
+        let s = p.px_per_cm(scene.arena_radius);
+        Canvas { w, h, buf: vec![0f32; 3 * w * h], s, ox: 0.5 * w as f64, oy: 0.5 * h as f64, edge: p.blur.max(0.5) }
     }
-    // Robot bodies.
-    let br = 0.5 * scene.bot_diameter * s;
-    let mut paint = |cx: f64, cy: f64, reach: f64, f: &mut dyn FnMut(f64, f64, &mut [f32])| {
+
+    fn to_px(&self, x: f64, y: f64) -> (f64, f64) {
+        (self.ox + x * self.s, self.oy - y * self.s)
+    }
+
+    /// Calls `f` with each pixel within `reach` of `(cx, cy)`: its offset
+    /// from there and its channels.
+    fn paint(&mut self, cx: f64, cy: f64, reach: f64, f: &mut dyn FnMut(f64, f64, &mut [f32])) {
+        let (w, h) = (self.w, self.h);
         let (x0, x1) = ((cx - reach).floor().max(0.0) as usize, ((cx + reach).ceil().max(0.0) as usize).min(w));
         let (y0, y1) = ((cy - reach).floor().max(0.0) as usize, ((cy + reach).ceil().max(0.0) as usize).min(h));
         for y in y0..y1 {
             for x in x0..x1 {
                 let i = 3 * (y * w + x);
-                f(x as f64 + 0.5 - cx, y as f64 + 0.5 - cy, &mut buf[i..i + 3]);
+                f(x as f64 + 0.5 - cx, y as f64 + 0.5 - cy, &mut self.buf[i..i + 3]);
             }
-        }
-    };
-    for r in scene.robots {
-        let (cx, cy) = to_px(r.x, r.y);
-        paint(cx, cy, br + 3.0 * edge, &mut |dx, dy, px| {
-            let c = cover((dx * dx + dy * dy).sqrt(), br);
-            for k in 0..3 {
-                px[k] += c * (body[k] - px[k]);
-            }
-        });
-        if p.lights && p.reflections && r.id % 3 == 0 {
-            // A specular highlight up-left on the body's shell.
-            let (hx, hy) = (cx - 0.35 * br, cy - 0.35 * br);
-            paint(hx, hy, 4.0, &mut |dx, dy, px| {
-                let g = (-(dx * dx + dy * dy) / (2.0 * (0.8f64.powi(2) + p.blur * p.blur))).exp() as f32;
-                px.iter_mut().for_each(|v| *v += 170.0 * g);
-            });
         }
     }
-    // LEDs, a little forward of the centre.
-    for r in scene.robots {
-        let Some(class) = r.led else { continue };
-        let (cx, cy) =
-            to_px(r.x + 0.12 * scene.bot_diameter * r.heading.cos(), r.y + 0.12 * scene.bot_diameter * r.heading.sin());
-        let rgb = led_rgb(class);
-        let gain = led_gain(seed, r.id);
-        if p.lights {
-            let rad = p.led_size / 3.0;
-            paint(cx, cy, rad + 3.0 * edge, &mut |dx, dy, px| {
-                let c = cover((dx * dx + dy * dy).sqrt(), rad) * (0.6 + 0.4 * gain);
+
+    /// The floor inside the arena's circle, the room outside it.
+    fn floor(&mut self, arena_radius: f64, lights: bool) {
+        let (floor, room) = if lights {
+            ([205.0f32, 203.0, 198.0], [90.0f32, 88.0, 85.0])
+        } else {
+            ([9.0, 9.0, 10.0], [3.0, 3.0, 3.0])
+        };
+        let ar = arena_radius * self.s;
+        // The edge's blur matters only within a few pixels of the circle.
+        let (inner2, outer2) = ((ar - 6.0 * self.edge).max(0.0).powi(2), (ar + 6.0 * self.edge).powi(2));
+        for y in 0..self.h {
+            for x in 0..self.w {
+                let d2 = (x as f64 + 0.5 - self.ox).powi(2) + (y as f64 + 0.5 - self.oy).powi(2);
+                let c = if d2 <= inner2 {
+                    1.0
+                } else if d2 >= outer2 {
+                    0.0
+                } else {
+                    cover(d2.sqrt(), ar, self.edge)
+                };
+                let i = 3 * (y * self.w + x);
                 for k in 0..3 {
-                    px[k] += c * (255.0 * rgb[k] - px[k]);
+                    self.buf[i + k] = room[k] + c * (floor[k] - room[k]);
+                }
+            }
+        }
+    }
+
+    /// Robot bodies, and with the lights on the specular highlights of some.
+    fn bodies(&mut self, scene: &Scene, p: &RenderParams) {
+        let body = if p.lights { [38.0f32, 38.0, 40.0] } else { [16.0, 16.0, 17.0] };
+        let br = 0.5 * scene.bot_diameter * self.s;
+        for r in scene.robots {
+            let (cx, cy) = self.to_px(r.x, r.y);
+            let edge = self.edge;
+            self.paint(cx, cy, br + 3.0 * edge, &mut |dx, dy, px| {
+                let c = cover((dx * dx + dy * dy).sqrt(), br, edge);
+                for k in 0..3 {
+                    px[k] += c * (body[k] - px[k]);
                 }
             });
-        } else {
-            let sigma2 = (p.led_size / 4.0).powi(2) + p.blur * p.blur;
-            let peak = 2.0 * gain;
-            let mut glow = |cx: f64, cy: f64, sigma2: f64, peak: f32| {
-                paint(cx, cy, 3.5 * sigma2.sqrt(), &mut |dx, dy, px| {
-                    let i = peak * (-(dx * dx + dy * dy) / (2.0 * sigma2)).exp() as f32;
-                    let bloom = 0.6 * (i - 0.8).max(0.0);
+            if p.lights && p.reflections && r.id % 3 == 0 {
+                // A specular highlight up-left on the body's shell.
+                let (hx, hy) = (cx - 0.35 * br, cy - 0.35 * br);
+                self.paint(hx, hy, 4.0, &mut |dx, dy, px| {
+                    let g = (-(dx * dx + dy * dy) / (2.0 * (0.8f64.powi(2) + p.blur * p.blur))).exp() as f32;
+                    px.iter_mut().for_each(|v| *v += 170.0 * g);
+                });
+            }
+        }
+    }
+
+    /// LEDs, a little forward of the centre: saturated spots with the lights
+    /// on, glows (and their faint floor reflections) in the dark.
+    fn leds(&mut self, scene: &Scene, p: &RenderParams, seed: u64) {
+        for r in scene.robots {
+            let Some(class) = r.led else { continue };
+            let (cx, cy) = self.to_px(
+                r.x + 0.12 * scene.bot_diameter * r.heading.cos(),
+                r.y + 0.12 * scene.bot_diameter * r.heading.sin(),
+            );
+            let rgb = led_rgb(class);
+            let gain = led_gain(seed, r.id);
+            if p.lights {
+                let rad = p.led_size / 3.0;
+                let edge = self.edge;
+                self.paint(cx, cy, rad + 3.0 * edge, &mut |dx, dy, px| {
+                    let c = cover((dx * dx + dy * dy).sqrt(), rad, edge) * (0.6 + 0.4 * gain);
                     for k in 0..3 {
-                        px[k] += 255.0 * (i * rgb[k] + bloom);
+                        px[k] += c * (255.0 * rgb[k] - px[k]);
                     }
                 });
-            };
-            glow(cx, cy, sigma2, peak);
-            if p.reflections {
-                // About 13 grey levels at most, as the faint reflections in
-                // kilocounter's sample frames (10-15 above the floor).
-                glow(cx + 1.3 * p.led_size, cy + 0.8 * p.led_size, 2.0 * sigma2, 0.025 * peak);
+            } else {
+                let sigma2 = (p.led_size / 4.0).powi(2) + p.blur * p.blur;
+                let peak = 2.0 * gain;
+                self.glow(cx, cy, sigma2, peak, rgb);
+                if p.reflections {
+                    // About 13 grey levels at most, as the faint reflections in
+                    // kilocounter's sample frames (10-15 above the floor).
+                    self.glow(cx + 1.3 * p.led_size, cy + 0.8 * p.led_size, 2.0 * sigma2, 0.025 * peak, rgb);
+                }
             }
         }
     }
-    // Illumination gradient (on the room's light, not the LEDs' own), noise, quantisation.
-    let mut rng = kilobee_random::stream::rng(seed, frame, kilobee_random::stream::CAMERA);
-    // Irwin-Hall: the sum of four uniform bytes, scaled to unit variance.
-    let unit = (p.noise / (4.0f64 * (256.0 * 256.0 - 1.0) / 12.0).sqrt()) as f32;
-    let mut img = RgbImage::new(p.width, p.height);
-    let out: &mut [u8] = &mut img;
-    for y in 0..h {
-        for x in 0..w {
-            let m = 1.0 - p.gradient as f32 * (x as f32 + 0.5) / w as f32;
-            let bits = (rng.next_u64() as u128) << 64 | rng.next_u64() as u128;
-            let i = 3 * (y * w + x);
+
+    /// A Gaussian glow of variance `sigma2` and height `peak`, blooming to white above 0.8.
+    fn glow(&mut self, cx: f64, cy: f64, sigma2: f64, peak: f32, rgb: [f32; 3]) {
+        self.paint(cx, cy, 3.5 * sigma2.sqrt(), &mut |dx, dy, px| {
+            let i = peak * (-(dx * dx + dy * dy) / (2.0 * sigma2)).exp() as f32;
+            let bloom = 0.6 * (i - 0.8).max(0.0);
             for k in 0..3 {
-                let q = (bits >> (32 * k)) as u32;
-                let n = ((q & 0xff) + ((q >> 8) & 0xff) + ((q >> 16) & 0xff) + (q >> 24)) as f32 - 510.0;
-                let v = buf[i + k];
-                // The room's light follows the gradient; in the dark the LEDs' own light does not.
-                let lit = if p.lights { v * m } else { v.min(30.0) * m + (v - 30.0).max(0.0) };
-                out[i + k] = (lit + unit * n).round().clamp(0.0, 255.0) as u8;
+                px[k] += 255.0 * (i * rgb[k] + bloom);
+            }
+        });
+    }
+
+    /// The camera's image: the illumination gradient (on the room's light,
+    /// not the LEDs' own), sensor noise and quantisation.
+    fn expose(&self, p: &RenderParams, seed: u64, frame: u64) -> RgbImage {
+        let (w, h, buf) = (self.w, self.h, &self.buf);
+        let mut rng = kilobee_random::stream::rng(seed, frame, kilobee_random::stream::CAMERA);
+        // Irwin-Hall: the sum of four uniform bytes, scaled to unit variance.
+        let unit = (p.noise / (4.0f64 * (256.0 * 256.0 - 1.0) / 12.0).sqrt()) as f32;
+        let mut img = RgbImage::new(p.width, p.height);
+        let out: &mut [u8] = &mut img;
+        for y in 0..h {
+            for x in 0..w {
+                let m = 1.0 - p.gradient as f32 * (x as f32 + 0.5) / w as f32;
+                let bits = (rng.next_u64() as u128) << 64 | rng.next_u64() as u128;
+                let i = 3 * (y * w + x);
+                for k in 0..3 {
+                    let q = (bits >> (32 * k)) as u32;
+                    let n = ((q & 0xff) + ((q >> 8) & 0xff) + ((q >> 16) & 0xff) + (q >> 24)) as f32 - 510.0;
+                    let v = buf[i + k];
+                    // The room's light follows the gradient; in the dark the LEDs' own light does not.
+                    let lit = if p.lights { v * m } else { v.min(30.0) * m + (v - 30.0).max(0.0) };
+                    out[i + k] = (lit + unit * n).round().clamp(0.0, 255.0) as u8;
+                }
             }
         }
+        img
     }
-    img
 }
 
 #[cfg(test)]

@@ -1,0 +1,149 @@
+//! Counting many frames: in chunks, each chunk in parallel, the results in
+//! frame order whatever the threads, overlays handed over as they are made.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use rayon::prelude::*;
+use thiserror::Error;
+
+use crate::count::{Config, Counter, FrameCount};
+use crate::frames::{self, FrameError};
+use crate::options::{OptionsError, check};
+use crate::overlay::overlay;
+use crate::roi::{Roi, RoiChoice};
+use crate::source::FrameSource;
+
+/// How frames are counted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CountOptions {
+    overlay_every: usize,
+    chunk: usize,
+}
+
+impl Default for CountOptions {
+    /// No overlays, chunks of 64 frames.
+    fn default() -> Self {
+        CountOptions { overlay_every: 0, chunk: 64 }
+    }
+}
+
+impl CountOptions {
+    /// An overlay of every `overlay_every`-th frame (0: none); `chunk` frames
+    /// decoded at a time, so memory holds at most one chunk's images. Neither
+    /// changes the counts.
+    ///
+    /// # Errors
+    ///
+    /// `chunk` below 1.
+    pub fn new(overlay_every: usize, chunk: usize) -> Result<Self, OptionsError> {
+        check("chunk", chunk, chunk >= 1, "an integer >= 1")?;
+        Ok(CountOptions { overlay_every, chunk })
+    }
+
+    /// Whether frame `i` gets an overlay.
+    fn overlays(&self, i: usize) -> bool {
+        self.overlay_every > 0 && i.is_multiple_of(self.overlay_every)
+    }
+}
+
+/// Why frames could not be counted.
+#[derive(Debug, Error)]
+pub enum CountError {
+    /// A frame that cannot be read or decoded.
+    #[error(transparent)]
+    Read(FrameError),
+    /// An overlay that could not be encoded as PNG.
+    #[error(transparent)]
+    Overlay(image::ImageError),
+    #[error("no frames to count")]
+    NoFrames,
+}
+
+/// The region to count in: `choice`, or the arena circle found in the first
+/// frame. The first frame is read either way, so an unreadable one is
+/// reported before any counting.
+///
+/// # Errors
+///
+/// No frames, or the first one unreadable.
+pub fn find_region<S: FrameSource + ?Sized>(source: &S, choice: RoiChoice) -> Result<Roi, CountError> {
+    if source.is_empty() {
+        return Err(CountError::NoFrames);
+    }
+    let first = source.read(0).map_err(CountError::Read)?;
+    Ok(match choice {
+        RoiChoice::Auto => Roi::detect(&first),
+        RoiChoice::Fixed(r) => r,
+    })
+}
+
+/// Counts every frame of `source` in `roi`, results in frame order. The
+/// PNG overlay of every `overlay_every`-th frame goes to `on_overlay` (frame
+/// number, bytes) as its chunk is done; `progress` hears (frames done, of
+/// all) after each frame, from the worker threads.
+///
+/// # Errors
+///
+/// A [`CountError`] (a frame unreadable, an overlay not encoded), or what
+/// `on_overlay` returns.
+///
+/// # Complexity
+///
+/// That of [`Counter::count`] per frame, spread over rayon's threads.
+pub fn count_frames<S, E>(
+    source: &S,
+    config: &Config,
+    roi: &Roi,
+    options: &CountOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    mut on_overlay: impl FnMut(usize, Vec<u8>) -> Result<(), E>,
+) -> Result<Vec<FrameCount>, E>
+where
+    S: FrameSource + ?Sized,
+    E: From<CountError>,
+{
+    let total = source.len();
+    let done = AtomicUsize::new(0);
+    let mut counted = Vec::with_capacity(total);
+    for start in (0..total).step_by(options.chunk) {
+        let chunk: Vec<(FrameCount, Option<Vec<u8>>)> = (start..(start + options.chunk).min(total))
+            .into_par_iter()
+            .map_init(
+                || Counter::new(config),
+                |counter, i| {
+                    let img = source.read(i).map_err(CountError::Read)?;
+                    let count = counter.count(&img, roi);
+                    let o = if options.overlays(i) {
+                        let drawn = overlay(&img, &count, roi, config.detect.led_size, &format!("window {i}"));
+                        Some(frames::png(&drawn).map_err(CountError::Overlay)?)
+                    } else {
+                        None
+                    };
+                    progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+                    Ok((count, o))
+                },
+            )
+            .collect::<Result<_, CountError>>()?;
+        for (i, (count, o)) in (start..).zip(chunk) {
+            if let Some(bytes) = o {
+                on_overlay(i, bytes)?;
+            }
+            counted.push(count);
+        }
+    }
+    Ok(counted)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chunks_of_at_least_one() {
+        assert_eq!(CountOptions::new(0, 0).unwrap_err().to_string(), "chunk = 0: allowed an integer >= 1");
+        assert!(CountOptions::new(10, 1).is_ok());
+        assert!(!CountOptions::default().overlays(0));
+        let every_third = CountOptions::new(3, 8).unwrap();
+        assert!(every_third.overlays(0) && every_third.overlays(6) && !every_third.overlays(7));
+    }
+}
