@@ -40,6 +40,11 @@ impl CountOptions {
         Ok(CountOptions { overlay_every, chunk })
     }
 
+    /// An overlay of every `overlay_every`-th frame (0: none), chunks of 64.
+    pub fn with_overlays(overlay_every: usize) -> Self {
+        CountOptions { overlay_every, ..Default::default() }
+    }
+
     /// Whether frame `i` gets an overlay.
     fn overlays(&self, i: usize) -> bool {
         self.overlay_every > 0 && i.is_multiple_of(self.overlay_every)
@@ -143,6 +148,7 @@ mod tests {
         assert_eq!(CountOptions::new(0, 0).unwrap_err().to_string(), "chunk = 0: allowed an integer >= 1");
         assert!(CountOptions::new(10, 1).is_ok());
         assert!(!CountOptions::default().overlays(0));
+        assert_eq!(CountOptions::with_overlays(5), CountOptions::new(5, 64).unwrap());
         let every_third = CountOptions::new(3, 8).unwrap();
         assert!(every_third.overlays(0) && every_third.overlays(6) && !every_third.overlays(7));
     }

@@ -7,11 +7,13 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use clap::Args;
 use kilobee_run::output::{OutputDir, Row};
+use kilobee_video::camera::{Arena, Camera};
 use kilobee_video::frames;
-use kilobee_video::render::{RenderParams, Scene, render};
-use kilobee_video::trajectory::{Frame, TrajectoryError, for_each_frame};
+use kilobee_video::render::RenderParams;
+use kilobee_video::render_batch::{
+    RenderError, RenderOptions, RenderedFrame, TRUTH_HEADER, assemble_video, render_trajectory,
+};
 use kilobee_view::replay::Facts;
-use rayon::prelude::*;
 
 use crate::bad;
 
@@ -79,9 +81,6 @@ fn facts(dir: &Path) -> Result<Facts> {
     Ok(f)
 }
 
-/// The header of truth.csv: what a perfect counter sees.
-pub const TRUTH_HEADER: &str = "window,frame,loop,red,green,blue,white,total";
-
 pub fn run(args: RenderArgs) -> Result<()> {
     let run = facts(&args.dir)?;
     let traj = args.dir.join("trajectory.csv");
@@ -93,12 +92,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
         )));
     }
     let every = args.every.unwrap_or(run.window);
-    if every == 0 || !every.is_multiple_of(run.every) {
-        return Err(bad(format!(
-            "--every = {every}: allowed a multiple of the run's record.trajectory_every = {}",
-            run.every
-        )));
-    }
+    let options = RenderOptions::new(every, run.every, args.replicate).map_err(|e| bad(e.as_flag()))?;
     let params = RenderParams {
         width: args.width,
         height: args.height,
@@ -110,78 +104,47 @@ pub fn run(args: RenderArgs) -> Result<()> {
         gradient: args.gradient,
         reflections: !args.no_reflections,
     };
-    params.validate().map_err(|e| bad(format!("--{}", e.replace('_', "-"))))?;
-    if args.quality > 100 {
-        return Err(bad(format!("--quality = {}: allowed [0, 100] (0 = PNG)", args.quality)));
-    }
+    let arena = Arena { radius: run.arena_radius, bot_diameter: run.bot_diameter };
+    let camera =
+        Camera::new(arena, params, args.quality, args.seed.unwrap_or(run.seed)).map_err(|e| bad(e.as_flag()))?;
     if args.video.is_some() {
         frames::ffmpeg_available().map_err(|e| bad(e.to_string()))?;
     }
     crate::set_threads(args.threads)?;
-    let seed = args.seed.unwrap_or(run.seed);
-    let ext = if args.quality == 0 { "png" } else { "jpg" };
 
     let mut out = OutputDir::create(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let mut truth = out.file("truth.csv")?;
     writeln!(truth, "{TRUTH_HEADER}")?;
-    let mut batch: Vec<Frame> = Vec::new();
-    let mut written = 0u64;
-    let mut flush = |batch: &mut Vec<Frame>, out: &mut OutputDir, truth: &mut dyn Write| -> Result<u64> {
-        let encoded: Vec<Result<Vec<u8>>> = batch
-            .par_iter()
-            .enumerate()
-            .map(|(i, f)| {
-                let scene = Scene { arena_radius: run.arena_radius, bot_diameter: run.bot_diameter, robots: &f.robots };
-                let img = render(&scene, &params, seed, written + i as u64);
-                Ok(if args.quality == 0 { frames::png(&img)? } else { frames::jpeg(&img, args.quality)? })
-            })
-            .collect();
-        let mut row = Row::new();
-        for (f, bytes) in batch.iter().zip(encoded) {
-            let name = format!("frame_{written:06}.{ext}");
-            let mut w = out.file(&name)?;
-            w.write_all(&bytes?)?;
-            w.flush()?;
-            let c =
-                Scene { arena_radius: run.arena_radius, bot_diameter: run.bot_diameter, robots: &f.robots }.counts();
-            row.int(written).text(&name).int(f.loop_index);
-            c.iter().for_each(|&k| {
-                row.int(k);
-            });
-            row.int(c.iter().sum::<u32>());
-            row.write_to(truth)?;
-            written += 1;
-        }
-        batch.clear();
-        Ok(written)
-    };
     let file = traj.display().to_string();
     let reader = BufReader::new(File::open(&traj).with_context(|| format!("opening {file}"))?);
-    let mut seen = false;
-    for_each_frame::<_, anyhow::Error>(reader, &file, Some(args.replicate), |f| {
-        seen = true;
-        if f.loop_index.is_multiple_of(every) {
-            batch.push(f);
-            if batch.len() == 64 {
-                flush(&mut batch, &mut out, &mut truth)?;
-            }
-        }
+    let mut row = Row::new();
+    let write = |f: RenderedFrame| -> Result<()> {
+        let mut w = out.file(&f.name)?;
+        w.write_all(&f.bytes)?;
+        w.flush()?;
+        row.int(f.index).text(&f.name).int(f.loop_index);
+        f.counts.iter().for_each(|&k| {
+            row.int(k);
+        });
+        row.int(f.total());
+        row.write_to(&mut truth)?;
         Ok(())
-    })
-    .map_err(|e| match e.downcast::<TrajectoryError>() {
-        Ok(t) => bad(t.to_string()),
+    };
+    let written = render_trajectory(reader, &file, &options, &camera, &|_| {}, write).map_err(|e| match e
+        .downcast::<RenderError>()
+    {
+        Ok(RenderError::Trajectory(t)) => bad(t.to_string()),
+        Ok(RenderError::NoReplicate { .. }) => bad(format!("--replicate = {}: not in {file}", args.replicate)),
+        Ok(e) => e.into(),
         Err(e) => e,
     })?;
-    let written = flush(&mut batch, &mut out, &mut truth)?;
-    if !seen {
-        return Err(bad(format!("--replicate = {}: not in {file}", args.replicate)));
-    }
     truth.flush()?;
     drop(truth);
     out.commit().with_context(|| format!("writing {}", args.out.display()))?;
+    let ext = camera.ext();
     println!("wrote {written} frames ({}x{}, {ext}) and truth.csv to {}", args.width, args.height, args.out.display());
     if let Some(video) = &args.video {
-        frames::assemble(&args.out, ext, 25.0, video)?;
+        assemble_video(&args.out, &camera, video)?;
         println!("wrote {}", video.display());
     }
     Ok(())
