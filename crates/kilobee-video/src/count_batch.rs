@@ -1,5 +1,33 @@
 //! Counting many frames: in chunks, each chunk in parallel, the results in
 //! frame order whatever the threads, overlays handed over as they are made.
+//!
+//! ```
+//! use kilobee_video::camera::{Arena, Camera};
+//! use kilobee_video::colour::Class;
+//! use kilobee_video::count::Config;
+//! use kilobee_video::count_batch::{CountError, CountOptions, count_frames, find_region};
+//! use kilobee_video::render::{RenderParams, Robot};
+//! use kilobee_video::roi::RoiChoice;
+//! use kilobee_video::source::RenderedFrames;
+//! use kilobee_video::tally::Acceptance;
+//!
+//! // Two frames of three robots, filmed as JPEG in memory.
+//! let robot = |id: u32, led| Robot { id, x: -6.0 + 6.0 * id as f64, y: 0.0, heading: 0.0, led: Some(led) };
+//! let robots = vec![
+//!     vec![robot(0, Class::Red), robot(1, Class::Green), robot(2, Class::Green)],
+//!     vec![robot(0, Class::Blue), robot(1, Class::Green), robot(2, Class::Blue)],
+//! ];
+//! let params = RenderParams { width: 640, height: 360, ..Default::default() };
+//! let camera = Camera::new(Arena { radius: 20.0, bot_diameter: 3.3 }, params, 75, 7)?;
+//! let frames = RenderedFrames::new(&camera, &robots);
+//! let roi = find_region(&frames, RoiChoice::Auto)?;
+//! let no_overlay = |_, _| Ok::<(), CountError>(());
+//! let counted = count_frames(&frames, &Config::default(), &roi, &CountOptions::default(), &|_, _| {}, no_overlay)?;
+//! assert_eq!(counted[0].counts, [1, 2, 0, 0]);
+//! assert_eq!(counted[1].counts, [0, 1, 2, 0]);
+//! assert!(counted.iter().all(|c| Acceptance::new(3, 0).unwrap().accepts(c)));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 

@@ -206,41 +206,8 @@ impl Detector {
         };
 
         // Candidate pixels.
-        self.mask.clear();
-        self.mask.resize((w * h) as usize, 0);
         let mut candidates = std::mem::take(&mut self.comp);
-        candidates.clear();
-        let chroma = p.chroma.ceil() as u8;
-        let mut threshold = vec![0u16; bw as usize];
-        for y in 0..h {
-            let (x0, x1) = roi.row_span(y, w);
-            let row = (y * w) as usize;
-            match lighting {
-                Lighting::Dark => {
-                    let by = (y / BLOCK) as usize;
-                    for (bx, t) in threshold.iter_mut().enumerate() {
-                        *t = self.background[by * bw as usize + bx] as u16 + p.contrast.ceil() as u16;
-                    }
-                    for x in x0..x1 {
-                        let i = row + x as usize;
-                        if value(px, i) as u16 >= threshold[(x / BLOCK) as usize] {
-                            self.mask[i] = 1;
-                            candidates.push(i as u32);
-                        }
-                    }
-                }
-                _ => {
-                    for x in x0..x1 {
-                        let i = row + x as usize;
-                        let (r, g, b) = (px[3 * i], px[3 * i + 1], px[3 * i + 2]);
-                        if r.max(g).max(b) - r.min(g).min(b) >= chroma {
-                            self.mask[i] = 1;
-                            candidates.push(i as u32);
-                        }
-                    }
-                }
-            }
-        }
+        self.mark_candidates(img, roi, lighting, &mut candidates);
 
         // Components, split at their peaks.
         let (min_area, max_area) = (p.min_area * p.disc(), p.max_area * p.disc());
@@ -273,6 +240,50 @@ impl Detector {
         }
         self.comp = candidates;
         Found { blobs, lighting, background }
+    }
+
+    /// Marks the pixels that may belong to an LED in the mask and lists
+    /// them in `candidates`: `contrast` above the block's background in the
+    /// dark, `chroma` with the lights on.
+    fn mark_candidates(&mut self, img: &RgbImage, roi: &Roi, lighting: Lighting, candidates: &mut Vec<u32>) {
+        let (w, h) = img.dimensions();
+        let px = img.as_raw();
+        let p = self.params;
+        let bw = w.div_ceil(BLOCK);
+        self.mask.clear();
+        self.mask.resize((w * h) as usize, 0);
+        candidates.clear();
+        let chroma = p.chroma.ceil() as u8;
+        let mut threshold = vec![0u16; bw as usize];
+        for y in 0..h {
+            let (x0, x1) = roi.row_span(y, w);
+            let row = (y * w) as usize;
+            match lighting {
+                Lighting::Dark => {
+                    let by = (y / BLOCK) as usize;
+                    for (bx, t) in threshold.iter_mut().enumerate() {
+                        *t = self.background[by * bw as usize + bx] as u16 + p.contrast.ceil() as u16;
+                    }
+                    for x in x0..x1 {
+                        let i = row + x as usize;
+                        if value(px, i) as u16 >= threshold[(x / BLOCK) as usize] {
+                            self.mask[i] = 1;
+                            candidates.push(i as u32);
+                        }
+                    }
+                }
+                _ => {
+                    for x in x0..x1 {
+                        let i = row + x as usize;
+                        let (r, g, b) = (px[3 * i], px[3 * i + 1], px[3 * i + 2]);
+                        if r.max(g).max(b) - r.min(g).min(b) >= chroma {
+                            self.mask[i] = 1;
+                            candidates.push(i as u32);
+                        }
+                    }
+                }
+            }
+        }
     }
 
     /// Flood fill from `start` over the mask (clearing it), into `comp`.

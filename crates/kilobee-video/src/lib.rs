@@ -16,6 +16,22 @@
 //! - [`render`] and [`trajectory`]: synthetic frames from a recorded run.
 //! - [`frames`]: PNG and JPEG files, and video through ffmpeg.
 //!
+//! The pipelines `kilobee count`, `kilobee render` and the study run:
+//!
+//! - [`source`]: frames to count ([`source::FrameSource`]): files, a video's
+//!   frames extracted by ffmpeg, or robots filmed in memory.
+//! - [`count_batch`]: the region from the first frame, then every frame
+//!   counted in chunks in parallel, in frame order, overlays handed over.
+//! - [`tally`]: accepted frames, counts.csv rows, the lighting class, summary.json.
+//! - [`camera`]: a [`camera::Camera`] draws and encodes frames of an arena.
+//! - [`render_batch`]: a trajectory's chosen loops drawn in batches, with
+//!   their truth.csv rows.
+//! - [`options`]: the [`options::OptionsError`] of every validated
+//!   constructor (field, value, what is allowed).
+//!
+//! They report progress through callbacks and return typed errors; the
+//! caller writes the files and prints.
+//!
 //! # Example
 //!
 //! ```
