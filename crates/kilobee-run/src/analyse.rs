@@ -23,14 +23,29 @@ use thiserror::Error;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum AnalyseError {
     #[error("{file}: {message}")]
-    Format { file: String, message: String },
+    /// The file as a whole: its columns, or no usable rows.
+    Format {
+        /// The file, as named by the caller.
+        file: String,
+        /// What is wrong, in words.
+        message: String,
+    },
     #[error("{file}:{line}: {message}")]
-    Row { file: String, line: usize, message: String },
+    /// One row (1-based line of the file).
+    Row {
+        /// The file, as named by the caller.
+        file: String,
+        /// The row's line, from 1 (the header is line 1).
+        line: usize,
+        /// What is wrong with it.
+        message: String,
+    },
 }
 
 /// Replicates of fractions per time point: `series[replicate][t] = [f_0..f_k]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Series {
+    /// `replicates[r][t][j]`: the fraction in state j (0 = uncommitted) at time point t.
     pub replicates: Vec<Vec<Vec<f64>>>,
     /// Agents per replicate when known (counts, or `n` given).
     pub n: Option<u64>,
@@ -167,13 +182,19 @@ fn read_counts(text: &str, file: &str, n: Option<u64>) -> Result<Series, Analyse
 /// The analysis of a series.
 #[derive(Debug, Clone, Serialize)]
 pub struct Analysis {
+    /// Replicates in the series.
     pub replicates: usize,
+    /// Time points analysed (from the transient on, over all replicates).
     pub samples: u64,
+    /// Time points left out at the start of each replicate.
     pub transient: usize,
     /// Frames left out because `kilobee count` rejected them.
     pub left_out: usize,
+    /// Stationary f_0..f_k: mean, standard deviation and standard error.
     pub stationary: crate::run::Spread<Vec<f64>>,
+    /// Stationary consensus Q = f_b - 2 max_{j != b} f_j.
     pub consensus: crate::run::Spread<f64>,
+    /// How often each outcome (strong_j, simple_j, draw) occurs, by name.
     pub outcomes: BTreeMap<String, f64>,
     /// Jensen–Shannon divergence between P(f_1) and P(f_2) (two sites), nats.
     pub jsd_f1_f2: Option<f64>,

@@ -9,16 +9,29 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum RunError {
     #[error("writing output: {0}")]
+    /// An output file could not be written.
     Io(#[from] io::Error),
     #[error("mean-field integration failed: {0}")]
+    /// The ODE integration failed (step size underflow or bad initial fractions).
     MeanField(#[from] kilobee_meanfield::IntegrateError),
     #[error(transparent)]
+    /// A value the scenario's checks could not see (for example a swarm the emulator cannot build).
     Param(#[from] kilobee_model::ParamError),
     #[error(transparent)]
+    /// Random positions could not be placed without overlap.
     Placement(#[from] PlacementError),
     /// A robot program reported a state that is no site.
     #[error("replicate {replicate}: robot {robot} reports state {state}: allowed 0..={sites} (a program bug)")]
-    State { replicate: u64, robot: u32, state: u8, sites: usize },
+    State {
+        /// The replicate it happened in.
+        replicate: u64,
+        /// The robot's id.
+        robot: u32,
+        /// The state it reported.
+        state: u8,
+        /// Sites of the model (states 0..=sites are allowed).
+        sites: usize,
+    },
     /// A C-controller scenario run before its program was built and loaded
     /// (`kilobee_run::program`).
     #[error(

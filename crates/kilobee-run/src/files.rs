@@ -99,9 +99,13 @@ impl Drop for Spool {
 pub struct CsvRecorder {
     replicate: u64,
     row: Row,
+    /// `timeseries.csv` rows of this replicate.
     pub timeseries: Spool,
+    /// `detections.csv` rows, when recorded.
     pub detections: Option<Spool>,
+    /// `trajectory.csv` rows, when recorded.
     pub trajectory: Option<Spool>,
+    /// `contacts.csv` rows, when recorded.
     pub contacts: Option<Spool>,
 }
 
@@ -154,9 +158,13 @@ impl Recorder for CsvRecorder {
 /// Where a run's files go. Every level writes `timeseries`; the kilobots
 /// level also writes the others that are given.
 pub struct Sinks<'a> {
+    /// Where `timeseries.csv` goes (always written).
     pub timeseries: &'a mut dyn Write,
+    /// Where `detections.csv` goes (kilobots), or nowhere.
     pub detections: Option<&'a mut dyn Write>,
+    /// Where `trajectory.csv` goes (kilobots, quenched), or nowhere.
     pub trajectory: Option<&'a mut dyn Write>,
+    /// Where `contacts.csv` goes (kilobots), or nowhere.
     pub contacts: Option<&'a mut dyn Write>,
     /// Directory for spill files, so long replicates are streamed to disk
     /// instead of held in memory; `None` keeps them in memory.

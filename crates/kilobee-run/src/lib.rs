@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Runs of kilobee: a scenario file in, tidy output files out, the same for
 //! every level.
 //!

@@ -17,8 +17,11 @@ use crate::output::{OutputDir, Row};
 /// Random non-overlapping configurations of `n` discs in `arena`.
 #[derive(Debug, Clone)]
 pub struct QuenchedSource {
+    /// The arena the discs are placed in.
     pub arena: Arena,
+    /// Discs per configuration.
     pub n: u64,
+    /// Configuration `c` is placed from `(seed, c, PLACEMENT)`, as replicate `c` of a quenched run.
     pub seed: u64,
 }
 
@@ -85,13 +88,21 @@ pub fn run<S: Source>(
 /// `threshold.json` and the JSON printed by `kilobee percolation`.
 #[derive(Debug, Clone, Serialize)]
 pub struct ThresholdJson {
+    /// The threshold r*, cm: where `<S>` peaks.
     pub r_star: f64,
+    /// Its uncertainty, cm: the grid and bootstrap errors combined.
     pub r_star_err: f64,
+    /// The coverage at the threshold, N r*^2 / R^2.
     pub eta_star: f64,
+    /// Half the grid spacing at r*, cm.
     pub grid_err: f64,
+    /// Standard deviation of r* over resampled configurations, cm.
     pub bootstrap_err: f64,
+    /// Agents per configuration.
     pub n: usize,
+    /// Arena radius, cm.
     pub radius: f64,
+    /// Configurations analysed.
     pub configs: u64,
 }
 
@@ -167,7 +178,9 @@ pub struct ScalingJson {
     pub exponent: f64,
     /// Its standard error from the fit residuals (`null` with two sizes).
     pub exponent_err: Option<f64>,
+    /// Prefactor A of `r*^2 = A N^b`, cm^2.
     pub prefactor: f64,
+    /// The threshold of each size, in the order given.
     pub points: Vec<ThresholdJson>,
 }
 
@@ -281,8 +294,11 @@ mod tests {
 /// configuration `c` is the `c`-th network.
 #[derive(Debug, Clone)]
 pub struct Recorded {
+    /// Robots per network.
     pub n: usize,
+    /// Arena radius, cm (for the coverage eta).
     pub radius: f64,
+    /// The networks, one per configuration.
     pub networks: Vec<kilobee_kilobots::contacts::Network>,
 }
 

@@ -16,8 +16,11 @@ use kilobee_format::Row;
 /// One column of a table.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Column {
+    /// Whole numbers.
     Int(Vec<i64>),
+    /// Numbers.
     Float(Vec<f64>),
+    /// Text.
     Text(Vec<String>),
 }
 
@@ -42,16 +45,20 @@ impl Column {
 /// Named columns of equal length.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Table {
+    /// Column names, in order.
     pub names: Vec<String>,
+    /// The columns, as long as each other.
     pub columns: Vec<Column>,
 }
 
 impl Table {
+    /// Appends a column named `name`.
     pub fn push(&mut self, name: impl Into<String>, column: Column) {
         self.names.push(name.into());
         self.columns.push(column);
     }
 
+    /// Rows: the length of the first column (0 without columns).
     pub fn rows(&self) -> usize {
         self.columns.first().map_or(0, Column::len)
     }

@@ -119,27 +119,59 @@ pub const MAX_N: u64 = 1 << 50;
 pub enum ScenarioError {
     /// Malformed TOML, an unknown key or a value of the wrong type.
     #[error("{file}:{line}:{column}: {message}")]
-    Syntax { file: String, line: usize, column: usize, message: String },
+    Syntax {
+        /// The file, as named by the caller.
+        file: String,
+        /// Line of the problem, from 1.
+        line: usize,
+        /// Column of the problem, from 1.
+        column: usize,
+        /// What the TOML reader found.
+        message: String,
+    },
     /// A value outside its allowed range.
     #[error("{file}: {error}")]
-    Param { file: String, error: ParamError },
+    Param {
+        /// The file, as named by the caller.
+        file: String,
+        /// The field, its value and the allowed range.
+        error: ParamError,
+    },
     /// A C program (`decision.program`) that cannot be built or loaded.
     #[error("{file}: decision.program: {error}")]
-    Program { file: String, error: kilobee_kilolib::KilolibError },
+    Program {
+        /// The scenario file.
+        file: String,
+        /// What the compiler or loader reported.
+        error: kilobee_kilolib::KilolibError,
+    },
     /// A key or value problem found without a position in the file (for
     /// example in a sweep point or an edit).
     #[error("{file}: {message}")]
-    Invalid { file: String, message: String },
+    Invalid {
+        /// The file, as named by the caller.
+        file: String,
+        /// What is wrong, naming the key.
+        message: String,
+    },
     /// A file that could not be read (a run directory's scenario.toml).
     #[error("{file}: {message}")]
-    Read { file: String, message: String },
+    Read {
+        /// The file.
+        file: String,
+        /// Why it could not be read.
+        message: String,
+    },
 }
 
 /// Values given on the command line, which take precedence over the file.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Overrides {
+    /// `--level`: the level to run instead of the file's.
     pub level: Option<Level>,
+    /// `--seed`: the seed instead of the file's.
     pub seed: Option<u64>,
+    /// `--replicates`: the replicate count instead of the file's.
     pub replicates: Option<u64>,
 }
 

@@ -12,6 +12,7 @@ use serde::Deserialize;
 pub struct Positions {
     /// The file, as an absolute path when it could be resolved.
     pub path: String,
+    /// `[x, y]` of each agent, cm from the arena centre.
     pub points: Vec<Point>,
 }
 

@@ -52,22 +52,47 @@ pub const MAX_POINTS: usize = 1_000_000;
 #[derive(Debug, Error)]
 pub enum SweepError {
     #[error(transparent)]
+    /// The scenario file itself (syntax, or a value of point 0).
     Scenario(#[from] ScenarioError),
     #[error("{file}: sweep axis \"{path}\": {message}")]
-    Axis { file: String, path: String, message: String },
+    /// An axis of the `[sweep]` table.
+    Axis {
+        /// The scenario file.
+        file: String,
+        /// The axis's dotted path.
+        path: String,
+        /// What is wrong with its values.
+        message: String,
+    },
     #[error("sweep point {point} ({values}): {error}")]
-    Point { point: usize, values: String, error: Box<ScenarioError> },
+    /// A point whose scenario is refused.
+    Point {
+        /// Its index in point order.
+        point: usize,
+        /// Its axis values, as `path = value, ...`.
+        values: String,
+        /// Why its scenario is refused.
+        error: Box<ScenarioError>,
+    },
     #[error(transparent)]
+    /// A task failed to run.
     Run(#[from] RunError),
     #[error("{0}")]
+    /// A file of the sweep's directory could not be read or written.
     Io(#[from] io::Error),
     #[error("{0}")]
+    /// Points that cannot be tabulated together, or a task missing from every shard.
     Merge(String),
     /// A directory holds results of another scenario (or of an unknown one).
     #[error(
         "{dir}: holds results of another scenario ({difference}); nothing was changed: use another output directory or remove this one"
     )]
-    Stale { dir: String, difference: String },
+    Stale {
+        /// The directory.
+        dir: String,
+        /// The first field that differs, in words.
+        difference: String,
+    },
 }
 
 impl SweepError {
@@ -80,24 +105,32 @@ impl SweepError {
 /// One axis: a dotted path and its values.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Axis {
+    /// Dotted path of the swept key, e.g. `model.sites.0.discovery`.
     pub path: String,
+    /// The values it takes, in order.
+    /// The point's value of each axis, in axis order.
     pub values: Vec<toml::Value>,
 }
 
 /// A point of the sweep: its values (one per axis) and resolved scenario.
 #[derive(Debug, Clone)]
 pub struct Point {
+    /// The point's value of each axis, in axis order.
     pub values: Vec<toml::Value>,
+    /// The point's scenario, validated, with its derived seed.
     pub scenario: Scenario,
 }
 
 /// A parsed sweep.
 #[derive(Debug, Clone)]
 pub struct Sweep {
+    /// The axes, in the file's key order.
     pub axes: Vec<Axis>,
+    /// The Cartesian product of the axes, the first axis outermost.
     pub points: Vec<Point>,
     /// The sweep's own seed (points derive theirs from it).
     pub seed: u64,
+    /// Replicates of every point.
     pub replicates: u64,
     /// Sites of every point (all points must have the same number).
     pub k: usize,
@@ -186,11 +219,14 @@ impl Sweep {
 /// A shard `K/M`: tasks whose index `t` has `t % M == K - 1`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Shard {
+    /// K, from 1.
     pub index: usize,
+    /// M, the number of shards.
     pub count: usize,
 }
 
 impl Shard {
+    /// Every task: no sharding.
     pub const ALL: Shard = Shard { index: 1, count: 1 };
 
     /// Parses `K/M` with 1 <= K <= M.
@@ -214,7 +250,9 @@ impl Shard {
 /// What a call to [`run`] did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Progress {
+    /// Tasks of the shard already in the directory.
     pub done_before: usize,
+    /// Tasks run by this call.
     pub ran: usize,
     /// Whether every task of the sweep is now in the directory (then the
     /// tables were written).

@@ -162,14 +162,21 @@ pub(super) fn check_shard(sweep: &Sweep, dir: &Path) -> Result<(), SweepError> {
 pub struct TaskResult {
     /// The sweep's fingerprint ([`Sweep::fingerprint`]).
     pub fingerprint: String,
+    /// The point's index.
     pub point: usize,
+    /// The replicate.
     pub replicate: u64,
+    /// Stationary mean of f_0..f_k.
     pub mean: Vec<f64>,
+    /// Stationary standard deviation of f_0..f_k over time.
     pub std: Vec<f64>,
+    /// Stationary mean of the consensus Q.
     pub consensus_mean: f64,
+    /// Its standard deviation over time.
     pub consensus_std: f64,
     /// Frequencies in the order of `kilobee_model::Outcome::all(k)`.
     pub outcomes: Vec<f64>,
+    /// Time points from the transient on.
     pub samples: u64,
 }
 
