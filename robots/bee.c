@@ -1,4 +1,4 @@
-/* bee.c: the study's decision controller (SPEC section 4) for Kilobots and
+/* bee.c: the study's decision controller (docs/emulator.md) for Kilobots and
  * kilobee's emulator. All robots share decision windows. A dancing robot
  * walks (persistent random walk) and advertises its site, LED green for site
  * 1 and blue for site 2. An uncommitted robot stops, LED red, and records the
