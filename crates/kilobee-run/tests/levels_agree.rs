@@ -24,27 +24,23 @@ fn scenario(
     (steps, transient): (u64, u64),
 ) -> Scenario {
     let third = n / 3;
-    let text = format!(
-        r#"
-level = "{level}"
-seed = 11
-replicates = {replicates}
-[model]
-lambda = {lambda}
-dance = "{dance}"
-sites = [ {{ quality = 7, discovery = {} }}, {{ quality = 10, discovery = {} }} ]
-[swarm]
-n = {n}
-initial = [{}, {third}, {third}]
-[time]
-steps = {steps}
-transient = {transient}
-"#,
-        pi[0],
-        pi[1],
-        n - 2 * third
-    );
-    Scenario::from_toml(&text, "test.toml", &Overrides::default()).unwrap()
+    let int = |x: u64| toml::Value::Integer(x as i64);
+    let initial = toml::Value::Array(vec![int(n - 2 * third), int(third), int(third)]);
+    Scenario::example()
+        .edit([
+            ("level", level.into()),
+            ("seed", 11.into()),
+            ("replicates", int(replicates)),
+            ("model.lambda", lambda.into()),
+            ("model.dance", dance.into()),
+            ("model.sites.0.discovery", pi[0].into()),
+            ("model.sites.1.discovery", pi[1].into()),
+            ("swarm.n", int(n)),
+            ("swarm.initial", initial),
+            ("time.steps", int(steps)),
+            ("time.transient", int(transient)),
+        ])
+        .unwrap()
 }
 
 #[test]
@@ -184,12 +180,11 @@ fn kilobots_outputs(s: &Scenario, threads: usize, spool: Option<&std::path::Path
 fn kilobots_outputs_are_identical_for_any_thread_count_and_spooling() {
     let s = kilobots_scenario("trajectory_every = 50\ncontacts_delta_t = [0, 100, 200]");
     let one = kilobots_outputs(&s, 1, None);
-    let dir = std::env::temp_dir().join(format!("kilobee-spool-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let three = kilobots_outputs(&s, 3, Some(&dir));
+    let temp = tempfile::tempdir().unwrap();
+    let dir = temp.path();
+    let three = kilobots_outputs(&s, 3, Some(dir));
     assert!(one == three, "kilobots outputs differ between 1 thread in memory and 3 threads spooled");
-    assert!(std::fs::read_dir(&dir).unwrap().next().is_none(), "spool files left behind");
-    std::fs::remove_dir_all(&dir).unwrap();
+    assert!(std::fs::read_dir(dir).unwrap().next().is_none(), "spool files left behind");
     let text = |i: usize| String::from_utf8(one[i].clone()).unwrap();
     assert_eq!(text(0).lines().count(), 1 + 5 * 7);
     assert!(text(1).starts_with("replicate,window,robot,detected,site_1,site_2\n"));

@@ -326,7 +326,10 @@ mod tests {
     fn sweep(extra: &str) -> Result<Sweep, SweepError> {
         let edits =
             [("seed", 3.into()), ("replicates", 3.into()), ("time.steps", 60.into()), ("time.transient", 10.into())];
-        let base = Scenario::example().edit(edits).unwrap().to_toml();
+        // All uncommitted, so that swarm.n can be swept.
+        let text = crate::scenario::EXAMPLE.replace("initial = [5, 15, 15]\n", "");
+        let base = Scenario::from_toml(&text, "s.toml", &Overrides::default()).unwrap().edit(edits).unwrap();
+        let base = base.to_toml().replace("initial = [35, 0, 0]\n", "");
         Sweep::from_toml(&format!("{base}{extra}"), "s.toml", &Overrides::default())
     }
 
