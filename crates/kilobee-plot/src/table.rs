@@ -44,22 +44,7 @@ pub fn figure_from_table(
     let num = |s: &str, what: &str| {
         s.parse::<f64>().map_err(|_| TableError(format!("`{s}` in column `{what}` is not a number")))
     };
-    let mut series: Vec<Series> = ycols
-        .iter()
-        .map(|(y, _, _)| {
-            let state = y.strip_prefix("f_").and_then(|j| j.parse::<usize>().ok());
-            Series {
-                label: match state {
-                    Some(0) => "f_0 (uncommitted)".to_string(),
-                    Some(j) => format!("f_{j} (site {j})"),
-                    None => y.clone(),
-                },
-                colour: state.map_or((0, 0, 0), state_colour),
-                points: Vec::new(),
-                style: Style::LinePoints,
-            }
-        })
-        .collect();
+    let mut series: Vec<Series> = ycols.iter().map(|(y, _, _)| empty_series(y)).collect();
     for rec in reader.records() {
         let rec = rec.map_err(|e| TableError(e.to_string()))?;
         if filt.iter().any(|&(i, v)| rec.get(i) != Some(v)) {
@@ -85,7 +70,30 @@ pub fn figure_from_table(
         "sem" => " (bars: standard error)",
         _ => " (bars: standard deviation over replicates)",
     };
-    let title = if filters.is_empty() {
+    let title = title(x, ys, filters);
+    let y_label =
+        if ys.iter().all(|y| y.starts_with("f_")) { "stationary fraction of agents" } else { "stationary value" };
+    Ok(Figure { title, x_label: x.to_string(), y_label: format!("{y_label}{err_note}"), series })
+}
+
+/// The line of quantity `y`, with no points yet: a state `f_j` in its colour.
+fn empty_series(y: &str) -> Series {
+    let state = y.strip_prefix("f_").and_then(|j| j.parse::<usize>().ok());
+    Series {
+        label: match state {
+            Some(0) => "f_0 (uncommitted)".to_string(),
+            Some(j) => format!("f_{j} (site {j})"),
+            None => y.to_string(),
+        },
+        colour: state.map_or((0, 0, 0), state_colour),
+        points: Vec::new(),
+        style: Style::LinePoints,
+    }
+}
+
+/// `ys against x`, then the filters.
+fn title(x: &str, ys: &[String], filters: &[(String, String)]) -> String {
+    if filters.is_empty() {
         format!("{} against {x}", ys.join(", "))
     } else {
         format!(
@@ -93,10 +101,7 @@ pub fn figure_from_table(
             ys.join(", "),
             filters.iter().map(|(c, v)| format!("{c} = {v}")).collect::<Vec<_>>().join(", ")
         )
-    };
-    let y_label =
-        if ys.iter().all(|y| y.starts_with("f_")) { "stationary fraction of agents" } else { "stationary value" };
-    Ok(Figure { title, x_label: x.to_string(), y_label: format!("{y_label}{err_note}"), series })
+    }
 }
 
 #[cfg(test)]

@@ -9,8 +9,8 @@ use kilobee_plot::{Series, Style, lighten, state_colour};
 use kilobee_random::stream;
 
 use super::{
-    DISCOVERY, Out, ReproduceError, Rows, Sim, Study, discovery_edits, f, figure, level_colour, names, simulate_all,
-    stationary_cells, stationary_names,
+    Columns, DISCOVERY, Drawn, Out, ReproduceError, Rows, Sim, Study, discovery_edits, f, figure, level_colour,
+    simulate_all, stationary_cells,
 };
 
 /// The levels compared, with their shipped files.
@@ -71,10 +71,17 @@ fn mean_field(discovery: &str, lambda: f64) -> kilobee_meanfield::stationary::St
 
 /// Section 3: `3_levels_vs_lambda.csv` and its figures.
 pub(crate) fn levels_vs_lambda(out: &mut Out, runs: &LevelRuns) -> Result<(), ReproduceError> {
-    let more = stationary_names(2);
-    let mut more_all = more.clone();
-    more_all.extend(["mean_field_f_1", "mean_field_f_2", "mean_field_q"].map(String::from));
-    let mut rows = Rows::new(&names(&["discovery", "level", "lambda", "replicates", "samples"], &more_all));
+    out.csv(
+        "3_levels_vs_lambda",
+        "stationary mean, standard deviation (over stationary windows) and standard error (over replicates) of f_0, f_1, f_2 and Q per level and lambda, with the mean field",
+        &level_rows(runs),
+    )?;
+    out.figures(&level_figures(runs))
+}
+
+fn level_rows(runs: &LevelRuns) -> Rows {
+    let columns = Columns::new(&["discovery", "level", "lambda", "replicates", "samples"]).stationary(2);
+    let mut rows = columns.fractions("mean_field_", 1..=2).then(&["mean_field_q"]).rows();
     for r in &runs.runs {
         let a = &r.sim.analysis;
         let mf = mean_field(r.discovery, r.lambda);
@@ -83,11 +90,12 @@ pub(crate) fn levels_vs_lambda(out: &mut Out, runs: &LevelRuns) -> Result<(), Re
         row.extend([mf.f[1].into(), mf.f[2].into(), mf.consensus.into()]);
         rows.push(row);
     }
-    out.csv(
-        "3_levels_vs_lambda",
-        "stationary mean, standard deviation (over stationary windows) and standard error (over replicates) of f_0, f_1, f_2 and Q per level and lambda, with the mean field",
-        &rows,
-    )?;
+    rows
+}
+
+/// Per discovery: stationary f_1 and f_2, then Q, against lambda at each level.
+fn level_figures(runs: &LevelRuns) -> Vec<Drawn> {
+    let mut drawn = Vec::new();
     for discovery in DISCOVERY {
         let mut fs = Vec::new();
         let mut qs = Vec::new();
@@ -120,18 +128,18 @@ pub(crate) fn levels_vs_lambda(out: &mut Out, runs: &LevelRuns) -> Result<(), Re
         qs.push(Series::new("Q, mean field", level_colour("mean-field"), q_line).with_style(Style::Dashed));
         let quenched = runs.select(discovery, "quenched").next().map(|r| &r.sim.scenario);
         let (r_int, n) = quenched.map_or((f64::NAN, 0), |s| (s.r_int(), s.swarm().n()));
-        out.figure(
-            &format!("3_f_vs_lambda_{discovery}"),
-            &format!("{discovery} discovery: stationary <f_1> (green) and <f_2> (blue) against lambda for emulated robots, well-mixed and quenched (r_int = {r_int} cm) swarms of {n}, bars one standard deviation; dashed: mean field"),
-            &figure(&format!("Stationary fractions, {discovery} discovery"), "interdependence lambda", "stationary fraction of robots", fs),
-        )?;
-        out.figure(
-            &format!("3_q_vs_lambda_{discovery}"),
-            &format!("{discovery} discovery: stationary consensus <Q> = <f_2 - 2 f_1> against lambda at each level, bars one standard deviation; dashed: mean field (Q > 0 is strong consensus)"),
-            &figure(&format!("Consensus, {discovery} discovery"), "interdependence lambda", "consensus Q = f_2 - 2 f_1", qs),
-        )?;
+        drawn.push(Drawn::new(
+            format!("3_f_vs_lambda_{discovery}"),
+            format!("{discovery} discovery: stationary <f_1> (green) and <f_2> (blue) against lambda for emulated robots, well-mixed and quenched (r_int = {r_int} cm) swarms of {n}, bars one standard deviation; dashed: mean field"),
+            figure(&format!("Stationary fractions, {discovery} discovery"), "interdependence lambda", "stationary fraction of robots", fs),
+        ));
+        drawn.push(Drawn::new(
+            format!("3_q_vs_lambda_{discovery}"),
+            format!("{discovery} discovery: stationary consensus <Q> = <f_2 - 2 f_1> against lambda at each level, bars one standard deviation; dashed: mean field (Q > 0 is strong consensus)"),
+            figure(&format!("Consensus, {discovery} discovery"), "interdependence lambda", "consensus Q = f_2 - 2 f_1", qs),
+        ));
     }
-    Ok(())
+    drawn
 }
 
 /// Stationary histograms of f_1 and f_2 per replicate (swarm binning).
@@ -178,56 +186,97 @@ fn jsd_with_interval(sim: &Sim, n: u64, transient: usize, seed: u64) -> (f64, f6
 
 /// Section 8: JSD between P(f_1) and P(f_2), and outcome frequencies, against lambda.
 pub(crate) fn divergence_and_outcomes(out: &mut Out, runs: &LevelRuns) -> Result<(), ReproduceError> {
-    let mut rows = Rows::new(&["discovery", "level", "lambda", "jsd", "jsd_low", "jsd_high"]);
-    let mut series: Vec<(&str, Vec<Series>)> = Vec::new();
-    for discovery in DISCOVERY {
-        let mut s = Vec::new();
-        for level in LEVELS {
-            let mut pts = Vec::new();
-            for (i, r) in runs.select(discovery, level).enumerate() {
-                let n = r.sim.series.n.unwrap_or(35);
-                let (jsd, lo, hi) = jsd_with_interval(&r.sim, n, r.sim.analysis.transient, 8000 + i as u64);
-                rows.push(vec![discovery.into(), level.into(), r.lambda.into(), jsd.into(), lo.into(), hi.into()]);
-                // Symmetric bar: half the interval's width.
-                pts.push((r.lambda, jsd, if hi.is_finite() { 0.5 * (hi - lo) } else { 0.0 }));
-            }
-            s.push(Series::new(level, level_colour(level), pts));
-        }
-        series.push((discovery, s));
-    }
+    let divergences = divergences(runs);
     out.csv(
         "8_jsd_vs_lambda",
         "Jensen-Shannon divergence (nats) between the stationary P(f_1) and P(f_2) (bins k/35), with a 95% bootstrap interval over replicates",
-        &rows,
+        &divergence_rows(&divergences),
     )?;
-    for (discovery, s) in series {
-        out.figure(
-            &format!("8_jsd_vs_lambda_{discovery}"),
-            &format!("{discovery} discovery: JSD between P(f_1) and P(f_2) against lambda per level (ln 2 = disjoint), bars half the 95% bootstrap interval"),
-            &figure(&format!("Divergence of P(f_1) and P(f_2), {discovery}"), "interdependence lambda", "JSD (nats)", s),
-        )?;
+    out.figures(&divergence_figures(&divergences))?;
+    out.csv(
+        "8_outcomes_vs_lambda",
+        "frequency of each outcome class over stationary windows per level and lambda",
+        &outcome_rows(runs),
+    )?;
+    out.figures(&outcome_figures(runs))
+}
+
+/// The JSD of one run with its 95% bootstrap interval.
+struct Divergence<'a> {
+    run: &'a LevelRun,
+    jsd: f64,
+    low: f64,
+    high: f64,
+}
+
+/// Every run's divergence, by discovery, level and lambda.
+fn divergences(runs: &LevelRuns) -> Vec<Divergence<'_>> {
+    let mut v = Vec::new();
+    for discovery in DISCOVERY {
+        for level in LEVELS {
+            for (i, run) in runs.select(discovery, level).enumerate() {
+                let n = run.sim.series.n.unwrap_or(35);
+                let (jsd, low, high) = jsd_with_interval(&run.sim, n, run.sim.analysis.transient, 8000 + i as u64);
+                v.push(Divergence { run, jsd, low, high });
+            }
+        }
     }
+    v
+}
+
+fn divergence_rows(divergences: &[Divergence]) -> Rows {
+    let mut rows = Rows::new(&["discovery", "level", "lambda", "jsd", "jsd_low", "jsd_high"]);
+    for d in divergences {
+        let r = d.run;
+        rows.push(vec![r.discovery.into(), r.level.into(), r.lambda.into(), d.jsd.into(), d.low.into(), d.high.into()]);
+    }
+    rows
+}
+
+fn divergence_figures(divergences: &[Divergence]) -> Vec<Drawn> {
+    let mut drawn = Vec::new();
+    for discovery in DISCOVERY {
+        let mut s = Vec::new();
+        for level in LEVELS {
+            let of = divergences.iter().filter(|d| d.run.discovery == discovery && d.run.level == level);
+            // Symmetric bar: half the interval's width.
+            let pts = of.map(|d| (d.run.lambda, d.jsd, if d.high.is_finite() { 0.5 * (d.high - d.low) } else { 0.0 }));
+            s.push(Series::new(level, level_colour(level), pts.collect()));
+        }
+        drawn.push(Drawn::new(
+            format!("8_jsd_vs_lambda_{discovery}"),
+            format!("{discovery} discovery: JSD between P(f_1) and P(f_2) against lambda per level (ln 2 = disjoint), bars half the 95% bootstrap interval"),
+            figure(&format!("Divergence of P(f_1) and P(f_2), {discovery}"), "interdependence lambda", "JSD (nats)", s),
+        ));
+    }
+    drawn
+}
+
+/// How often a run's stationary windows fall in outcome class `name`.
+fn frequency(r: &LevelRun, name: &str) -> f64 {
+    r.sim.analysis.outcomes.get(name).copied().unwrap_or(0.0)
+}
+
+fn outcome_rows(runs: &LevelRuns) -> Rows {
     let outcomes = Outcome::all(2);
     let mut rows = Rows::new(&["discovery", "level", "lambda", "outcome", "frequency"]);
     for r in &runs.runs {
         for o in &outcomes {
-            let freq = r.sim.analysis.outcomes.get(&o.to_string()).copied().unwrap_or(0.0);
-            rows.push(vec![r.discovery.into(), r.level.into(), r.lambda.into(), o.to_string().into(), freq.into()]);
+            let (name, freq) = (o.to_string(), frequency(r, &o.to_string()));
+            rows.push(vec![r.discovery.into(), r.level.into(), r.lambda.into(), name.into(), freq.into()]);
         }
     }
-    out.csv(
-        "8_outcomes_vs_lambda",
-        "frequency of each outcome class over stationary windows per level and lambda",
-        &rows,
-    )?;
+    rows
+}
+
+fn outcome_figures(runs: &LevelRuns) -> Vec<Drawn> {
     let (s2, s1) = (Outcome::Strong(2).to_string(), Outcome::Strong(1).to_string());
+    let mut drawn = Vec::new();
     for discovery in DISCOVERY {
         let mut s = Vec::new();
         for level in LEVELS {
             let pts = |name: &str| -> Vec<(f64, f64, f64)> {
-                runs.select(discovery, level)
-                    .map(|r| (r.lambda, r.sim.analysis.outcomes.get(name).copied().unwrap_or(0.0), 0.0))
-                    .collect()
+                runs.select(discovery, level).map(|r| (r.lambda, frequency(r, name), 0.0)).collect()
             };
             s.push(Series::new(format!("strong for site 2, {level}"), level_colour(level), pts(&s2)));
             s.push(
@@ -235,11 +284,11 @@ pub(crate) fn divergence_and_outcomes(out: &mut Out, runs: &LevelRuns) -> Result
                     .with_style(Style::Dashed),
             );
         }
-        out.figure(
-            &format!("8_outcomes_vs_lambda_{discovery}"),
-            &format!("{discovery} discovery: how often the stationary swarm shows a strong consensus for the better site 2 (solid) or the worse site 1 (dashed), per level; all classes in the CSV"),
-            &figure(&format!("Outcomes, {discovery} discovery"), "interdependence lambda", "frequency over stationary windows", s),
-        )?;
+        drawn.push(Drawn::new(
+            format!("8_outcomes_vs_lambda_{discovery}"),
+            format!("{discovery} discovery: how often the stationary swarm shows a strong consensus for the better site 2 (solid) or the worse site 1 (dashed), per level; all classes in the CSV"),
+            figure(&format!("Outcomes, {discovery} discovery"), "interdependence lambda", "frequency over stationary windows", s),
+        ));
     }
-    Ok(())
+    drawn
 }

@@ -12,10 +12,15 @@
 //! analysis and every file but runs few replicates and short runs (for CI and
 //! smoke tests).
 //!
-//! One file per group of analyses: `dynamics` (1, 2), `levels` (3 and the
-//! JSD and outcome parts of 8), `networks` (4 and the network parts of 8),
-//! `space` (5, 6, 7), `initial` (the initial-condition part of 8), `video`
-//! (9: LEDs counted in rendered frames); `out` writes the files and the index.
+//! One file per group of analyses: `dynamics` (1, and the well-mixed part of
+//! 2), `phase` (the mean-field parts of 2), `levels` (3 and the JSD and
+//! outcome parts of 8), `networks` (4 and the network parts of 8), `space`
+//! (5, 6), `detected` (7), `initial` (the initial-condition part of 8),
+//! `video` (9: LEDs counted in rendered frames). Each analysis runs its simulations into typed
+//! data, turns them into table rows, then into figures, and its entry
+//! function writes both. Shared by them: `sim` (running scenarios), `columns`
+//! (column lists that repeat), `look` (colours and figure helpers), `out`
+//! (the files and the index).
 //!
 //! # Example
 //!
@@ -26,7 +31,7 @@
 //! // The study's well-mixed swarm, as shipped: 35 agents, 100 replicates.
 //! let file = SHIPPED.iter().find(|s| s.path == "scenarios/well-mixed-symmetric.toml").unwrap();
 //! let scenario = Scenario::from_toml(file.text, file.path, &Overrides { replicates: Some(4), ..Overrides::default() })?;
-//! assert_eq!(scenario.swarm.n(), 35);
+//! assert_eq!(scenario.swarm().n(), 35);
 //! let result = run(&scenario, Wants::default(), &|| {})?;
 //! assert_eq!(result.replicates.len(), 4);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
@@ -42,29 +47,34 @@
 //! # Ok::<(), kilobee_study::ReproduceError>(())
 //! ```
 
+mod columns;
+mod detected;
 mod dynamics;
 mod initial;
 mod levels;
+mod look;
 mod networks;
 mod out;
+mod phase;
+mod sim;
 mod space;
 mod video;
 
-pub(crate) use out::{Cell, Out, Rows};
+pub(crate) use columns::{Columns, mean_std_cells, stationary_cells};
+pub(crate) use look::{figure, level_colour, list, shade};
+pub(crate) use out::{Cell, Drawn, Out, Rows};
+pub(crate) use sim::{Sim, simulate, simulate_all};
 
 use std::fs;
 use std::io;
 use std::path::Path;
 use std::time::Instant;
 
-use kilobee_plot::{Colour, Figure, PlotError, Series};
+use kilobee_plot::PlotError;
 use kilobee_random::stream;
-use rayon::prelude::*;
 use thiserror::Error;
 
-use kilobee_run::analyse::{Analysis, Series as TimeSeries, analyse};
-use kilobee_run::record::{Detection, Wants};
-use kilobee_run::run::{RunError, run};
+use kilobee_run::run::RunError;
 use kilobee_run::scenario::{Overrides, Scenario, ScenarioError};
 
 /// Why the reproduction stopped.
@@ -211,96 +221,6 @@ pub(crate) fn study_initial(n: u64) -> toml::Value {
     toml::Value::Array(vec![int(n - 2 * d), int(d), int(d)])
 }
 
-/// The runs of one scenario: every replicate's series, their analysis and,
-/// at the kilobots level when asked, every detection `(replicate, robot,
-/// detection)`.
-#[derive(Debug, Clone)]
-pub(crate) struct Sim {
-    /// The scenario run: captions read their numbers from it.
-    pub scenario: Scenario,
-    pub series: TimeSeries,
-    pub analysis: Analysis,
-    pub detections: Option<Vec<(u64, u32, Detection)>>,
-}
-
-/// Runs every replicate of `scenario` in memory.
-pub(crate) fn simulate(scenario: &Scenario, detections: bool) -> Result<Sim, ReproduceError> {
-    let wants = Wants { detections, ..Wants::default() };
-    let result = run(scenario, wants, &|| {})?;
-    let mut series = Vec::with_capacity(result.replicates.len());
-    let mut found = detections.then(Vec::new);
-    for rep in result.replicates {
-        if let Some(f) = found.as_mut() {
-            f.extend(rep.detections.into_iter().map(|(robot, d)| (rep.replicate, robot, d)));
-        }
-        series.push(rep.series);
-    }
-    let series = TimeSeries { replicates: series, n: Some(scenario.swarm().n()), left_out: 0 };
-    let analysis = analyse(&series, scenario.transient() as usize, scenario.model().best_site(), 20);
-    Ok(Sim { scenario: scenario.clone(), series, analysis, detections: found })
-}
-
-/// Runs many scenarios in parallel, results in input order.
-pub(crate) fn simulate_all(scenarios: &[Scenario], detections: bool) -> Result<Vec<Sim>, ReproduceError> {
-    scenarios.par_iter().map(|s| simulate(s, detections)).collect()
-}
-
-/// Appends the stationary columns of an analysis: `f_j_mean, f_j_std,
-/// f_j_sem` for each state, then the same for `q`.
-pub(crate) fn stationary_names(k: usize) -> Vec<String> {
-    let mut v = Vec::new();
-    for j in 0..=k {
-        for s in ["mean", "std", "sem"] {
-            v.push(format!("f_{j}_{s}"));
-        }
-    }
-    for s in ["mean", "std", "sem"] {
-        v.push(format!("q_{s}"));
-    }
-    v
-}
-
-pub(crate) fn stationary_cells(a: &Analysis) -> Vec<Cell> {
-    let mut v = Vec::new();
-    let sem = a.stationary.sem.clone().unwrap_or_else(|| vec![f64::NAN; a.stationary.mean.len()]);
-    for ((&m, &s), &e) in a.stationary.mean.iter().zip(&a.stationary.std).zip(&sem) {
-        v.extend([Cell::F(m), Cell::F(s), Cell::F(e)]);
-    }
-    v.extend([Cell::F(a.consensus.mean), Cell::F(a.consensus.std), Cell::F(a.consensus.sem.unwrap_or(f64::NAN))]);
-    v
-}
-
-/// Column names: fixed ones, then generated ones.
-pub(crate) fn names<'a>(fixed: &[&'a str], more: &'a [String]) -> Vec<&'a str> {
-    fixed.iter().copied().chain(more.iter().map(String::as_str)).collect()
-}
-
-/// A line figure.
-pub(crate) fn figure(title: &str, x: &str, y: &str, series: Vec<Series>) -> Figure {
-    Figure { title: title.into(), x_label: x.into(), y_label: y.into(), series }
-}
-
-/// Colours of the levels in figures that compare them.
-pub(crate) fn level_colour(level: &str) -> Colour {
-    match level {
-        "kilobots" => (20, 20, 20),
-        "well-mixed" => (255, 127, 14),
-        "quenched" => (148, 103, 189),
-        "mean-field" => (120, 120, 120),
-        _ => (140, 86, 75),
-    }
-}
-
-/// Numbers as a caption lists them: `0, 400, 800`.
-pub(crate) fn list<T: std::fmt::Display>(values: &[T]) -> String {
-    values.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", ")
-}
-
-/// Lightening of the `i`-th of `n` shades (darkest first).
-pub(crate) fn shade(i: usize, n: usize) -> f64 {
-    if n <= 1 { 0.0 } else { 0.6 * i as f64 / (n - 1) as f64 }
-}
-
 /// What a reproduction wrote.
 #[derive(Debug, Clone)]
 pub struct Report {
@@ -365,7 +285,7 @@ pub fn reproduce(dir: &Path, study: Study, progress: &dyn Fn(&str)) -> Result<Re
     })?;
     // Section 7 reads the emulated runs of section 6 (whose time it shares).
     step(&mut out, 7, "Distinct robots detected per window (runs timed in 6)", &mut |out| {
-        space::detections(out, &over_n)
+        detected::detections(out, &over_n)
     })?;
     step(&mut out, 8, "Scaling, degrees, JSD, outcomes, initial conditions", &mut |out| {
         networks::scaling_and_degrees(out, study, &thresholds)?;

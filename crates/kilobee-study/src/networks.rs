@@ -1,13 +1,13 @@
 //! Section 4 (clusters against r_int, quenched and emulated) and the network
 //! parts of section 8 (finite-size scaling of the threshold, degrees).
 
-use kilobee_network::percolation::{Percolation, fit_power_law, radius_grid};
+use kilobee_network::percolation::{Percolation, PowerLaw, fit_power_law, radius_grid};
 use kilobee_plot::{Series, Style, lighten, state_colour};
 use kilobee_random::stream;
 use kilobee_space::Arena;
 use rayon::prelude::*;
 
-use super::{Out, ReproduceError, Rows, Study, f, figure, int, level_colour};
+use super::{Cell, Columns, Drawn, Out, ReproduceError, Rows, Study, f, figure, int, level_colour};
 use kilobee_run::percolation::{QuenchedSource, kilobot_sources, run};
 
 /// The study's density: 35 robots in R = 20 cm.
@@ -31,6 +31,12 @@ impl Thresholds {
     /// r* of quenched configurations of `n` at the study's density.
     pub fn quenched_r_star(&self, n: u64) -> Option<f64> {
         self.quenched.iter().find(|(m, _)| *m == n).map(|(_, p)| p.threshold.r_star)
+    }
+
+    /// Every network: the quenched ones, then the emulated ones.
+    fn networks(&self) -> Vec<Network<'_>> {
+        let quenched = self.quenched.iter().map(|(_, p)| (None, p));
+        quenched.chain(self.kilobots.iter().map(|(_, dt, p)| (Some(*dt), p))).collect()
     }
 }
 
@@ -88,8 +94,34 @@ fn log_binned(sizes: &[(usize, u64, f64)]) -> Vec<(f64, f64)> {
 
 /// Section 4.
 pub(crate) fn percolation(out: &mut Out, study: Study) -> Result<Thresholds, ReproduceError> {
-    let sizes = [35u64, 492];
-    let quenched_runs: Vec<(u64, Percolation)> = sizes
+    let t = percolation_runs(study)?;
+    let all = t.networks();
+    let (curves, thresholds, sizes) = percolation_rows(&all);
+    out.csv("4_percolation", "mean cluster size <S> (largest excluded), S_max/N and <k> against r_int, mean and standard error over configurations (delta_t NaN: quenched)", &curves)?;
+    out.csv(
+        "4_thresholds",
+        "percolation threshold r* (peak of <S>) with its error (grid and bootstrap) and eta* = N r*^2 / R^2",
+        &thresholds,
+    )?;
+    out.csv("4_cluster_sizes", "cluster-size distribution P(s) at each network's threshold", &sizes)?;
+    for n in SIZES4 {
+        let of_n: Vec<Network> = all.iter().filter(|(_, p)| p.n as u64 == n).copied().collect();
+        out.figures(&percolation_figures(n, &of_n))?;
+    }
+    Ok(t)
+}
+
+/// Swarm sizes of section 4.
+const SIZES4: [u64; 2] = [35, 492];
+
+/// A network analysed: `None` for quenched configurations, else the
+/// emulated robots' integration window Delta_t.
+type Network<'a> = (Option<u64>, &'a Percolation);
+
+/// Quenched configurations and emulated robots' contact networks at the
+/// study's density, N = 35 and 492.
+fn percolation_runs(study: Study) -> Result<Thresholds, ReproduceError> {
+    let quenched_runs: Vec<(u64, Percolation)> = SIZES4
         .par_iter()
         .map(|&n| {
             let arena = Arena::with_density(n, study_density(), 3.3)?;
@@ -97,7 +129,7 @@ pub(crate) fn percolation(out: &mut Out, study: Study) -> Result<Thresholds, Rep
         })
         .collect::<Result<_, ReproduceError>>()?;
     let mut kilobots = Vec::new();
-    for (i, &n) in sizes.iter().enumerate() {
+    for (i, &n) in SIZES4.iter().enumerate() {
         let radius = (n as f64 / (std::f64::consts::PI * study_density())).sqrt();
         let mut edits = vec![
             ("swarm.n", int(n)),
@@ -119,155 +151,142 @@ pub(crate) fn percolation(out: &mut Out, study: Study) -> Result<Thresholds, Rep
             .collect::<Result<_, ReproduceError>>()?;
         kilobots.extend(analyses);
     }
-    let all: Vec<(Option<u64>, &Percolation)> =
-        quenched_runs.iter().map(|(_, p)| (None, p)).chain(kilobots.iter().map(|(_, dt, p)| (Some(*dt), p))).collect();
-    let mut curves = Rows::new(&[
-        "network",
-        "n",
-        "delta_t",
-        "r_int",
-        "eta",
-        "mean_size",
-        "mean_size_se",
-        "largest_fraction",
-        "largest_fraction_se",
-        "mean_degree",
-        "mean_degree_se",
-    ]);
-    let mut thresholds = Rows::new(&["network", "n", "delta_t", "configs", "r_star", "r_star_err", "eta_star"]);
-    let mut sizes_rows = Rows::new(&["network", "n", "delta_t", "s", "count", "p"]);
-    let dt_cell = |dt: Option<u64>| dt.map_or(f64::NAN, |d| d as f64);
-    for &(dt, p) in &all {
+    Ok(Thresholds { quenched: quenched_runs, kilobots })
+}
+
+/// The columns that name a network in tables.
+const NETWORK: [&str; 3] = ["network", "n", "delta_t"];
+
+/// The cells of [`NETWORK`] (`delta_t` NaN for quenched configurations).
+fn network_cells((dt, p): Network) -> Vec<Cell> {
+    vec![network_kind(dt).into(), p.n.into(), dt.map_or(f64::NAN, |d| d as f64).into()]
+}
+
+/// The curves against r_int, the thresholds and the cluster sizes of every network.
+fn percolation_rows(all: &[Network]) -> (Rows, Rows, Rows) {
+    let curves = Columns::new(&NETWORK).then(&["r_int", "eta", "mean_size", "mean_size_se"]);
+    let curves = curves.then(&["largest_fraction", "largest_fraction_se", "mean_degree", "mean_degree_se"]);
+    let mut curves = curves.rows();
+    let mut thresholds = Columns::new(&NETWORK).then(&["configs", "r_star", "r_star_err", "eta_star"]).rows();
+    let mut sizes = Columns::new(&NETWORK).then(&["s", "count", "p"]).rows();
+    for &network in all {
+        let p = network.1;
         for q in &p.points {
-            curves.push(vec![
-                network_kind(dt).into(),
-                p.n.into(),
-                dt_cell(dt).into(),
-                q.r_int.into(),
-                q.eta.into(),
-                q.mean_size.mean.into(),
-                q.mean_size.se.into(),
-                q.largest_fraction.mean.into(),
-                q.largest_fraction.se.into(),
-                q.mean_degree.mean.into(),
-                q.mean_degree.se.into(),
-            ]);
+            let mut row = network_cells(network);
+            row.extend([q.r_int.into(), q.eta.into(), q.mean_size.mean.into(), q.mean_size.se.into()]);
+            row.extend([q.largest_fraction.mean.into(), q.largest_fraction.se.into()]);
+            row.extend([q.mean_degree.mean.into(), q.mean_degree.se.into()]);
+            curves.push(row);
         }
         let t = &p.threshold;
-        thresholds.push(vec![
-            network_kind(dt).into(),
-            p.n.into(),
-            dt_cell(dt).into(),
-            p.configs.into(),
-            t.r_star.into(),
-            t.r_star_err.into(),
-            t.eta_star.into(),
-        ]);
+        let mut row = network_cells(network);
+        row.extend([p.configs.into(), t.r_star.into(), t.r_star_err.into(), t.eta_star.into()]);
+        thresholds.push(row);
         for &(s, c, prob) in &p.cluster_sizes {
-            sizes_rows.push(vec![
-                network_kind(dt).into(),
-                p.n.into(),
-                dt_cell(dt).into(),
-                s.into(),
-                c.into(),
-                prob.into(),
-            ]);
+            let mut row = network_cells(network);
+            row.extend([s.into(), c.into(), prob.into()]);
+            sizes.push(row);
         }
     }
-    out.csv("4_percolation", "mean cluster size <S> (largest excluded), S_max/N and <k> against r_int, mean and standard error over configurations (delta_t NaN: quenched)", &curves)?;
-    out.csv(
-        "4_thresholds",
-        "percolation threshold r* (peak of <S>) with its error (grid and bootstrap) and eta* = N r*^2 / R^2",
-        &thresholds,
-    )?;
-    out.csv("4_cluster_sizes", "cluster-size distribution P(s) at each network's threshold", &sizes_rows)?;
-    for n in sizes {
-        let of_n: Vec<(usize, Option<u64>, &Percolation)> =
-            all.iter().enumerate().filter(|(_, (_, p))| p.n as u64 == n).map(|(i, &(dt, p))| (i, dt, p)).collect();
-        let colour = |dt: Option<u64>| match dt {
-            None => level_colour("quenched"),
-            Some(d) => dt_colour(DELTA_T.iter().position(|&x| x == d).unwrap_or(0)),
-        };
-        let label = |dt: Option<u64>, p: &Percolation| {
-            format!("{} (r* = {:.2} +- {:.2} cm)", network_name(dt), p.threshold.r_star, p.threshold.r_star_err)
-        };
-        let mut s_series = Vec::new();
-        let mut m_series = Vec::new();
-        let mut p_series = Vec::new();
-        for &(_, dt, p) in &of_n {
-            s_series.push(
-                Series::new(
-                    label(dt, p),
-                    colour(dt),
-                    p.points.iter().map(|q| (q.r_int, q.mean_size.mean, q.mean_size.se)).collect(),
-                )
-                .with_style(Style::Line),
-            );
-            m_series.push(
-                Series::new(
-                    network_name(dt),
-                    colour(dt),
-                    p.points.iter().map(|q| (q.r_int, q.largest_fraction.mean, q.largest_fraction.se)).collect(),
-                )
-                .with_style(Style::Line),
-            );
-            let pts =
-                log_binned(&p.cluster_sizes).into_iter().map(|(s, prob)| (s.log10(), prob.log10(), 0.0)).collect();
-            p_series.push(Series::new(network_name(dt), colour(dt), pts).with_style(Style::Points));
-        }
-        // The continuum law P(s) ~ s^(-187/91), through the quenched P(1).
-        if let Some(&(_, _, p)) = of_n.iter().find(|(_, dt, _)| dt.is_none()) {
-            let p1 = p.cluster_sizes.iter().find(|c| c.0 == 1).map_or(1.0, |c| c.2);
-            let s_max = p.cluster_sizes.iter().map(|c| c.0).max().unwrap_or(1).max(2) as f64;
-            let law = (0..=20)
-                .map(|i| {
-                    let ls = s_max.log10() * i as f64 / 20.0;
-                    (ls, p1.log10() - 187.0 / 91.0 * ls, 0.0)
-                })
-                .collect();
-            p_series.push(Series::new("s^(-187/91)", (0, 0, 0), law).with_style(Style::Dashed));
-        }
-        let r = (n as f64 / (std::f64::consts::PI * study_density())).sqrt();
-        out.figure(
-            &format!("4_mean_size_n{n}"),
-            &format!("N = {n} in R = {r:.1} cm (n = {:.3} per cm^2): mean cluster size <S> against r_int, quenched and emulated robots integrated over delta_t = {} loops; bars one standard error; the peak is r*", study_density(), super::list(&DELTA_T)),
-            &figure(&format!("Mean cluster size, N = {n}"), "interaction radius r_int (cm)", "<S> (largest cluster excluded)", s_series),
-        )?;
-        out.figure(
-            &format!("4_largest_n{n}"),
-            &format!("N = {n}: largest cluster S_max / N against r_int for the same networks"),
-            &figure(&format!("Largest cluster, N = {n}"), "interaction radius r_int (cm)", "S_max / N", m_series),
-        )?;
-        out.figure(
-            &format!("4_cluster_sizes_n{n}"),
-            &format!("N = {n}: cluster-size distribution P(s) at each threshold (log-log, averaged over bins of width 2^(1/2); raw counts in the CSV) against the 2D percolation law s^(-187/91) (dashed)"),
-            &figure(&format!("Cluster sizes at r*, N = {n}"), "log10 cluster size s", "log10 P(s)", p_series),
-        )?;
+    (curves, thresholds, sizes)
+}
+
+/// The colour of a network: quenched purple, emulated in shades by Delta_t.
+fn network_colour(dt: Option<u64>) -> kilobee_plot::Colour {
+    match dt {
+        None => level_colour("quenched"),
+        Some(d) => dt_colour(DELTA_T.iter().position(|&x| x == d).unwrap_or(0)),
     }
-    Ok(Thresholds { quenched: quenched_runs, kilobots })
+}
+
+/// `y(point)` with its error against r_int, drawn as a line.
+fn against_r_int(
+    label: String,
+    (dt, p): Network,
+    y: impl Fn(&kilobee_network::percolation::Point) -> (f64, f64),
+) -> Series {
+    let pts = p
+        .points
+        .iter()
+        .map(|q| {
+            let (v, e) = y(q);
+            (q.r_int, v, e)
+        })
+        .collect();
+    Series::new(label, network_colour(dt), pts).with_style(Style::Line)
+}
+
+/// `<S>`, `S_max / N` and `P(s)` at the threshold of the networks of `n` robots.
+fn percolation_figures(n: u64, of_n: &[Network]) -> Vec<Drawn> {
+    let mut s_series = Vec::new();
+    let mut m_series = Vec::new();
+    let mut p_series = Vec::new();
+    for &(dt, p) in of_n {
+        let label =
+            format!("{} (r* = {:.2} +- {:.2} cm)", network_name(dt), p.threshold.r_star, p.threshold.r_star_err);
+        s_series.push(against_r_int(label, (dt, p), |q| (q.mean_size.mean, q.mean_size.se)));
+        m_series.push(against_r_int(network_name(dt), (dt, p), |q| (q.largest_fraction.mean, q.largest_fraction.se)));
+        let pts = log_binned(&p.cluster_sizes).into_iter().map(|(s, prob)| (s.log10(), prob.log10(), 0.0)).collect();
+        p_series.push(Series::new(network_name(dt), network_colour(dt), pts).with_style(Style::Points));
+    }
+    // The continuum law P(s) ~ s^(-187/91), through the quenched P(1).
+    if let Some(&(_, p)) = of_n.iter().find(|(dt, _)| dt.is_none()) {
+        let p1 = p.cluster_sizes.iter().find(|c| c.0 == 1).map_or(1.0, |c| c.2);
+        let s_max = p.cluster_sizes.iter().map(|c| c.0).max().unwrap_or(1).max(2) as f64;
+        let law = (0..=20)
+            .map(|i| {
+                let ls = s_max.log10() * i as f64 / 20.0;
+                (ls, p1.log10() - 187.0 / 91.0 * ls, 0.0)
+            })
+            .collect();
+        p_series.push(Series::new("s^(-187/91)", (0, 0, 0), law).with_style(Style::Dashed));
+    }
+    let r = (n as f64 / (std::f64::consts::PI * study_density())).sqrt();
+    vec![
+        Drawn::new(
+            format!("4_mean_size_n{n}"),
+            format!(
+                "N = {n} in R = {r:.1} cm (n = {:.3} per cm^2): mean cluster size <S> against r_int, quenched and emulated robots integrated over delta_t = {} loops; bars one standard error; the peak is r*",
+                study_density(),
+                super::list(&DELTA_T)
+            ),
+            figure(
+                &format!("Mean cluster size, N = {n}"),
+                "interaction radius r_int (cm)",
+                "<S> (largest cluster excluded)",
+                s_series,
+            ),
+        ),
+        Drawn::new(
+            format!("4_largest_n{n}"),
+            format!("N = {n}: largest cluster S_max / N against r_int for the same networks"),
+            figure(&format!("Largest cluster, N = {n}"), "interaction radius r_int (cm)", "S_max / N", m_series),
+        ),
+        Drawn::new(
+            format!("4_cluster_sizes_n{n}"),
+            format!(
+                "N = {n}: cluster-size distribution P(s) at each threshold (log-log, averaged over bins of width 2^(1/2); raw counts in the CSV) against the 2D percolation law s^(-187/91) (dashed)"
+            ),
+            figure(&format!("Cluster sizes at r*, N = {n}"), "log10 cluster size s", "log10 P(s)", p_series),
+        ),
+    ]
 }
 
 /// Section 8: finite-size scaling of the quenched threshold and degrees.
 pub(crate) fn scaling_and_degrees(out: &mut Out, study: Study, t: &Thresholds) -> Result<(), ReproduceError> {
-    let sizes = [35u64, 70, 140, 280, 492];
-    let mut analyses: Vec<(u64, Percolation)> = sizes
-        .par_iter()
-        .filter(|n| t.quenched.iter().all(|(m, _)| m != *n))
-        .map(|&n| {
-            let arena = Arena::with_density(n, study_density(), 3.3)?;
-            Ok((n, quenched(study, n, arena)?))
-        })
-        .collect::<Result<_, ReproduceError>>()?;
-    analyses.extend(t.quenched.iter().cloned());
-    analyses.sort_by_key(|(n, _)| *n);
+    finite_size_scaling(out, study, t)?;
+    degrees(out, t)?;
+    mean_degree(out, study, t)
+}
+
+/// Finite-size scaling of the quenched threshold r*^2 ~ N^b.
+fn finite_size_scaling(out: &mut Out, study: Study, t: &Thresholds) -> Result<(), ReproduceError> {
+    let analyses = scaling_runs(study, t)?;
     let fit = fit_power_law(&analyses.iter().map(|(n, p)| (*n as f64, p.threshold.r_star.powi(2))).collect::<Vec<_>>());
     let mut rows = Rows::new(&["n", "radius", "r_star", "r_star_err", "eta_star"]);
-    let mut pts = Vec::new();
     for (n, p) in &analyses {
         let th = &p.threshold;
         rows.push(vec![(*n).into(), p.radius.into(), th.r_star.into(), th.r_star_err.into(), th.eta_star.into()]);
-        let ln10 = std::f64::consts::LN_10;
-        pts.push(((*n as f64).log10(), (th.r_star * th.r_star).log10(), 2.0 * th.r_star_err / (th.r_star * ln10)));
     }
     out.csv(
         "8_scaling",
@@ -279,20 +298,53 @@ pub(crate) fn scaling_and_degrees(out: &mut Out, study: Study, t: &Thresholds) -
         ),
         &rows,
     )?;
-    let line = pts.iter().map(|&(x, _, _)| (x, fit.prefactor.log10() + fit.exponent * x, 0.0)).collect();
     out.figure(
         "8_scaling",
         &format!("finite-size scaling of the quenched threshold: log r*^2 against log N (bars one standard error), fit r*^2 ~ N^{:.3} (+- {:.3})", fit.exponent, fit.exponent_err),
-        &figure(
-            "Finite-size scaling of r*",
-            "log10 N",
-            "log10 r*^2 (cm^2)",
-            vec![
-                Series::new("quenched", level_colour("quenched"), pts).with_style(Style::Points),
-                Series::new(format!("fit, exponent {:.3}", fit.exponent), (0, 0, 0), line).with_style(Style::Line),
-            ],
-        ),
-    )?;
+        &scaling_figure(&analyses, &fit),
+    )
+}
+
+/// Quenched percolation at the study's density for N = 35 to 492, by N
+/// (those of section 4 reused).
+fn scaling_runs(study: Study, t: &Thresholds) -> Result<Vec<(u64, Percolation)>, ReproduceError> {
+    let sizes = [35u64, 70, 140, 280, 492];
+    let mut analyses: Vec<(u64, Percolation)> = sizes
+        .par_iter()
+        .filter(|n| t.quenched.iter().all(|(m, _)| m != *n))
+        .map(|&n| {
+            let arena = Arena::with_density(n, study_density(), 3.3)?;
+            Ok((n, quenched(study, n, arena)?))
+        })
+        .collect::<Result<_, ReproduceError>>()?;
+    analyses.extend(t.quenched.iter().cloned());
+    analyses.sort_by_key(|(n, _)| *n);
+    Ok(analyses)
+}
+
+fn scaling_figure(analyses: &[(u64, Percolation)], fit: &PowerLaw) -> kilobee_plot::Figure {
+    let ln10 = std::f64::consts::LN_10;
+    let pts: Vec<(f64, f64, f64)> = analyses
+        .iter()
+        .map(|(n, p)| {
+            let th = &p.threshold;
+            ((*n as f64).log10(), (th.r_star * th.r_star).log10(), 2.0 * th.r_star_err / (th.r_star * ln10))
+        })
+        .collect();
+    let line = pts.iter().map(|&(x, _, _)| (x, fit.prefactor.log10() + fit.exponent * x, 0.0)).collect();
+    figure(
+        "Finite-size scaling of r*",
+        "log10 N",
+        "log10 r*^2 (cm^2)",
+        vec![
+            Series::new("quenched", level_colour("quenched"), pts).with_style(Style::Points),
+            Series::new(format!("fit, exponent {:.3}", fit.exponent), (0, 0, 0), line).with_style(Style::Line),
+        ],
+    )
+}
+
+/// Degree distributions of quenched configurations at their threshold.
+fn degrees(out: &mut Out, t: &Thresholds) -> Result<(), ReproduceError> {
     let mut rows = Rows::new(&["n", "k", "count", "p"]);
     let mut series = Vec::new();
     for (i, (n, p)) in t.quenched.iter().enumerate() {
@@ -311,35 +363,26 @@ pub(crate) fn scaling_and_degrees(out: &mut Out, study: Study, t: &Thresholds) -
         "8_degrees",
         "degree distribution P(k) of quenched configurations at their threshold r*, N = 35 and N = 492",
         &figure("Degrees at the threshold", "degree k", "P(k)", series),
-    )?;
-    let mut rows = Rows::new(&["network", "n", "delta_t", "r_int", "mean_degree", "mean_degree_se", "bulk_estimate"]);
-    let mut series = Vec::new();
+    )
+}
+
+/// Mean degree against r_int at N = 35, against the bulk estimate n pi r^2.
+fn mean_degree(out: &mut Out, study: Study, t: &Thresholds) -> Result<(), ReproduceError> {
+    let of35: Vec<Network> = t.networks().into_iter().filter(|(_, p)| p.n == 35).collect();
     let density = study_density();
-    let of35 = t.quenched.iter().filter(|(n, _)| *n == 35).map(|(_, p)| (None, p));
-    let kb35 = t.kilobots.iter().filter(|(n, _, _)| *n == 35).map(|(_, dt, p)| (Some(*dt), p));
-    for (i, (dt, p)) in of35.chain(kb35).enumerate() {
-        for q in &p.points {
+    let mut rows = Columns::new(&NETWORK).then(&["r_int", "mean_degree", "mean_degree_se", "bulk_estimate"]).rows();
+    for &network in &of35 {
+        for q in &network.1.points {
+            let mut row = network_cells(network);
             let bulk = density * std::f64::consts::PI * q.r_int * q.r_int;
-            rows.push(vec![
-                network_kind(dt).into(),
-                p.n.into(),
-                dt.map_or(f64::NAN, |d| d as f64).into(),
-                q.r_int.into(),
-                q.mean_degree.mean.into(),
-                q.mean_degree.se.into(),
-                bulk.into(),
-            ]);
+            row.extend([q.r_int.into(), q.mean_degree.mean.into(), q.mean_degree.se.into(), bulk.into()]);
+            rows.push(row);
         }
-        let colour = if dt.is_none() { level_colour("quenched") } else { dt_colour(i - 1) };
-        series.push(
-            Series::new(
-                network_name(dt),
-                colour,
-                p.points.iter().map(|q| (q.r_int, q.mean_degree.mean, q.mean_degree.se)).collect(),
-            )
-            .with_style(Style::Line),
-        );
     }
+    let mut series: Vec<Series> = of35
+        .iter()
+        .map(|&(dt, p)| against_r_int(network_name(dt), (dt, p), |q| (q.mean_degree.mean, q.mean_degree.se)))
+        .collect();
     let bulk = radii(study).iter().map(|&r| (r, density * std::f64::consts::PI * r * r, 0.0)).collect();
     series.push(Series::new("n pi r_int^2 (no wall, no hard core)", (0, 0, 0), bulk).with_style(Style::Dashed));
     out.csv(
@@ -351,8 +394,7 @@ pub(crate) fn scaling_and_degrees(out: &mut Out, study: Study, t: &Thresholds) -
         "8_mean_degree",
         "N = 35: mean degree <k> against r_int, quenched and emulated contact networks; dashed the bulk estimate n pi r_int^2 (the wall lowers <k>, time integration raises it)",
         &figure("Mean degree, N = 35", "interaction radius r_int (cm)", "<k>", series),
-    )?;
-    Ok(())
+    )
 }
 
 #[cfg(test)]

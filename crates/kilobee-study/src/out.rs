@@ -58,8 +58,8 @@ pub(crate) struct Rows {
 }
 
 impl Rows {
-    pub fn new(names: &[&str]) -> Self {
-        Rows { names: names.iter().map(|s| s.to_string()).collect(), rows: Vec::new() }
+    pub fn new<S: AsRef<str>>(names: &[S]) -> Self {
+        Rows { names: names.iter().map(|s| s.as_ref().to_string()).collect(), rows: Vec::new() }
     }
 
     /// # Panics
@@ -101,6 +101,37 @@ impl Rows {
     }
 }
 
+/// A figure or heat map, saved as `stem.svg` and `stem.png`.
+pub(crate) trait Plot {
+    fn save(&self, stem: &Path) -> Result<(PathBuf, PathBuf), PlotError>;
+}
+
+impl Plot for Figure {
+    fn save(&self, stem: &Path) -> Result<(PathBuf, PathBuf), PlotError> {
+        Figure::save(self, stem)
+    }
+}
+
+impl Plot for Heatmap {
+    fn save(&self, stem: &Path) -> Result<(PathBuf, PathBuf), PlotError> {
+        Heatmap::save(self, stem)
+    }
+}
+
+/// A drawn figure waiting to be written: its file stem and caption.
+#[derive(Debug, Clone)]
+pub(crate) struct Drawn<P = Figure> {
+    pub name: String,
+    pub caption: String,
+    pub plot: P,
+}
+
+impl<P> Drawn<P> {
+    pub fn new(name: impl Into<String>, caption: impl Into<String>, plot: P) -> Self {
+        Drawn { name: name.into(), caption: caption.into(), plot }
+    }
+}
+
 #[derive(Debug, Clone)]
 pub(crate) struct Item {
     /// File stem (figure) or file name (CSV).
@@ -135,34 +166,24 @@ impl Out {
     /// Writes `name` (with `.csv`) atomically.
     pub fn csv(&mut self, name: &str, caption: &str, rows: &Rows) -> Result<(), ReproduceError> {
         let file = format!("{name}.csv");
-        let mut f = AtomicFile::create(self.dir.join(&file))?;
-        f.writer().write_all(rows.table().to_csv().as_bytes())?;
-        f.commit()?;
+        write(&self.dir.join(&file), rows.table().to_csv().as_bytes())?;
         self.current().items.push(Item { name: file, caption: caption.into(), figure: false });
         Ok(())
     }
 
-    fn publish(
-        &mut self,
-        name: &str,
-        caption: &str,
-        save: impl FnOnce(&Path) -> Result<(PathBuf, PathBuf), PlotError>,
-    ) -> Result<(), ReproduceError> {
+    /// Writes `name.svg` and `name.png` (drawn to temporary names, then renamed).
+    pub fn figure(&mut self, name: &str, caption: &str, plot: &impl Plot) -> Result<(), ReproduceError> {
         let temp = self.dir.join(format!(".{name}.tmp"));
-        let (svg, png) = save(&temp)?;
+        let (svg, png) = plot.save(&temp)?;
         fs::rename(svg, self.dir.join(format!("{name}.svg")))?;
         fs::rename(png, self.dir.join(format!("{name}.png")))?;
         self.current().items.push(Item { name: name.into(), caption: caption.into(), figure: true });
         Ok(())
     }
 
-    /// Writes `name.svg` and `name.png`.
-    pub fn figure(&mut self, name: &str, caption: &str, fig: &Figure) -> Result<(), ReproduceError> {
-        self.publish(name, caption, |p| fig.save(p))
-    }
-
-    pub fn heatmap(&mut self, name: &str, caption: &str, map: &Heatmap) -> Result<(), ReproduceError> {
-        self.publish(name, caption, |p| map.save(p))
+    /// Writes each figure in order.
+    pub fn figures<P: Plot>(&mut self, drawn: &[Drawn<P>]) -> Result<(), ReproduceError> {
+        drawn.iter().try_for_each(|d| self.figure(&d.name, &d.caption, &d.plot))
     }
 
     /// Every file listed in the index, in order.
@@ -216,16 +237,19 @@ impl Out {
             }
         }
         h.push_str("</body>\n</html>\n");
-        let mut f = AtomicFile::create(self.dir.join("index.html"))?;
-        f.writer().write_all(h.as_bytes())?;
-        f.commit()?;
+        write(&self.dir.join("index.html"), h.as_bytes())?;
         let mut rows = Rows::new(&["section", "title", "seconds"]);
         for s in &self.sections {
             rows.push(vec![s.number.into(), s.title.as_str().into(), s.seconds.into()]);
         }
-        let mut f = AtomicFile::create(self.dir.join("timings.csv"))?;
-        f.writer().write_all(rows.table().to_csv().as_bytes())?;
-        f.commit()?;
-        Ok(())
+        write(&self.dir.join("timings.csv"), rows.table().to_csv().as_bytes())
     }
+}
+
+/// Writes `bytes` to `path` atomically.
+fn write(path: &Path, bytes: &[u8]) -> Result<(), ReproduceError> {
+    let mut f = AtomicFile::create(path)?;
+    f.writer().write_all(bytes)?;
+    f.commit()?;
+    Ok(())
 }
