@@ -76,19 +76,27 @@ where
         .map_err(|e| e.to_string())
 }
 
-/// Draws a figure twice (SVG, then an RGB buffer saved as PNG).
-pub(crate) fn save_with(
-    stem: &Path,
-    svg_draw: impl FnOnce(DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String>,
-    png_draw: impl FnOnce(DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String>,
-) -> Result<(PathBuf, PathBuf), PlotError> {
+/// What can be drawn on a canvas: a line figure or a heat map.
+pub(crate) trait Draw {
+    /// Whether there is anything to draw.
+    fn check(&self) -> Result<(), PlotError>;
+
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static;
+}
+
+/// Draws `plot` twice (SVG, then an RGB buffer saved as PNG), as `stem.svg`
+/// and `stem.png`.
+pub(crate) fn save(plot: &impl Draw, stem: &Path) -> Result<(PathBuf, PathBuf), PlotError> {
+    plot.check()?;
     register();
     let svg = with_suffix(stem, "svg");
     let png = with_suffix(stem, "png");
-    svg_draw(SVGBackend::new(&svg, (WIDTH, HEIGHT)).into_drawing_area())
+    plot.draw(SVGBackend::new(&svg, (WIDTH, HEIGHT)).into_drawing_area())
         .map_err(|e| PlotError::Draw(svg.clone(), e))?;
     let mut buf = vec![0u8; (WIDTH * HEIGHT * 3) as usize];
-    png_draw(BitMapBackend::with_buffer(&mut buf, (WIDTH, HEIGHT)).into_drawing_area())
+    plot.draw(BitMapBackend::with_buffer(&mut buf, (WIDTH, HEIGHT)).into_drawing_area())
         .map_err(|e| PlotError::Draw(png.clone(), e))?;
     let img = image::RgbImage::from_raw(WIDTH, HEIGHT, buf)
         .ok_or_else(|| PlotError::Draw(png.clone(), "buffer size".into()))?;

@@ -7,7 +7,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::PlotError;
-use crate::canvas::{WIDTH, axes, frame, legend, save_with};
+use crate::canvas::{Draw, WIDTH, axes, frame, legend, save};
 use crate::colour::Scale;
 use crate::font::FAMILY;
 use crate::series::{Series, draw_series};
@@ -59,34 +59,6 @@ impl Heatmap {
         Ok(self.scale.range(lo, hi))
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String>
-    where
-        DB::ErrorType: 'static,
-    {
-        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
-        let (lo, hi) = self.value_range().map_err(|e| e.to_string())?;
-        root.fill(&WHITE).map_err(e)?;
-        let (left, right) = root.split_horizontally(WIDTH - 150);
-        let (xe, ye) = (edges(&self.x), edges(&self.y));
-        let mut chart = frame(&left, &self.title, xe[0]..xe[xe.len() - 1], ye[0]..ye[ye.len() - 1])?;
-        axes(&mut chart, &self.x_label, &self.y_label, false)?;
-        let cells = (0..self.y.len()).flat_map(|iy| (0..self.x.len()).map(move |ix| (ix, iy)));
-        chart
-            .draw_series(cells.filter(|&(ix, iy)| self.values[iy][ix].is_finite()).map(|(ix, iy)| {
-                let c = self.scale.colour(self.values[iy][ix], lo, hi);
-                Rectangle::new([(xe[ix], ye[iy]), (xe[ix + 1], ye[iy + 1])], RGBColor(c.0, c.1, c.2).filled())
-            }))
-            .map_err(e)?;
-        for s in &self.overlay {
-            draw_series(&mut chart, s)?;
-        }
-        if !self.overlay.is_empty() {
-            legend(&mut chart, SeriesLabelPosition::LowerRight)?;
-        }
-        self.colour_bar(&right, lo, hi)?;
-        root.present().map_err(e)
-    }
-
     /// The colour bar from `lo` to `hi`, labelled, on `area`.
     fn colour_bar<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, lo: f64, hi: f64) -> Result<(), String>
     where
@@ -124,8 +96,41 @@ impl Heatmap {
     /// When no value is finite, the grid and values disagree, or a file
     /// cannot be written.
     pub fn save(&self, stem: impl AsRef<Path>) -> Result<(PathBuf, PathBuf), PlotError> {
-        self.value_range()?;
-        save_with(stem.as_ref(), |root| self.draw(root), |root| self.draw(root))
+        save(self, stem.as_ref())
+    }
+}
+
+impl Draw for Heatmap {
+    fn check(&self) -> Result<(), PlotError> {
+        self.value_range().map(|_| ())
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        let (lo, hi) = self.value_range().map_err(|e| e.to_string())?;
+        root.fill(&WHITE).map_err(e)?;
+        let (left, right) = root.split_horizontally(WIDTH - 150);
+        let (xe, ye) = (edges(&self.x), edges(&self.y));
+        let mut chart = frame(&left, &self.title, xe[0]..xe[xe.len() - 1], ye[0]..ye[ye.len() - 1])?;
+        axes(&mut chart, &self.x_label, &self.y_label, false)?;
+        let cells = (0..self.y.len()).flat_map(|iy| (0..self.x.len()).map(move |ix| (ix, iy)));
+        chart
+            .draw_series(cells.filter(|&(ix, iy)| self.values[iy][ix].is_finite()).map(|(ix, iy)| {
+                let c = self.scale.colour(self.values[iy][ix], lo, hi);
+                Rectangle::new([(xe[ix], ye[iy]), (xe[ix + 1], ye[iy + 1])], RGBColor(c.0, c.1, c.2).filled())
+            }))
+            .map_err(e)?;
+        for s in &self.overlay {
+            draw_series(&mut chart, s)?;
+        }
+        if !self.overlay.is_empty() {
+            legend(&mut chart, SeriesLabelPosition::LowerRight)?;
+        }
+        self.colour_bar(&right, lo, hi)?;
+        root.present().map_err(e)
     }
 }
 

@@ -7,7 +7,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::PlotError;
-use crate::canvas::{axes, frame, legend, save_with};
+use crate::canvas::{Draw, axes, frame, legend, save};
 use crate::series::{Series, draw_series};
 
 /// A figure: labelled axes and a legend.
@@ -66,6 +66,21 @@ impl Figure {
         .map_or(SeriesLabelPosition::UpperLeft, |c| c.0)
     }
 
+    /// Writes `stem.svg` and `stem.png`.
+    ///
+    /// # Errors
+    ///
+    /// When there is nothing finite to plot or a file cannot be written.
+    pub fn save(&self, stem: impl AsRef<Path>) -> Result<(PathBuf, PathBuf), PlotError> {
+        save(self, stem.as_ref())
+    }
+}
+
+impl Draw for Figure {
+    fn check(&self) -> Result<(), PlotError> {
+        self.bounds().map(|_| ())
+    }
+
     fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String>
     where
         DB::ErrorType: 'static,
@@ -86,16 +101,6 @@ impl Figure {
         }
         legend(&mut chart, self.emptiest_corner(((x0, x1), (y0, y1))))?;
         root.present().map_err(|e| e.to_string())
-    }
-
-    /// Writes `stem.svg` and `stem.png`.
-    ///
-    /// # Errors
-    ///
-    /// When there is nothing finite to plot or a file cannot be written.
-    pub fn save(&self, stem: impl AsRef<Path>) -> Result<(PathBuf, PathBuf), PlotError> {
-        self.bounds()?;
-        save_with(stem.as_ref(), |root| self.draw(root), |root| self.draw(root))
     }
 }
 
