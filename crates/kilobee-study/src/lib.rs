@@ -16,11 +16,11 @@
 //! 2), `phase` (the mean-field parts of 2), `levels` (3 and the JSD and
 //! outcome parts of 8), `networks` (4 and the network parts of 8), `space`
 //! (5, 6), `detected` (7), `initial` (the initial-condition part of 8),
-//! `video` (9: LEDs counted in rendered frames). Each analysis runs its simulations into typed
-//! data, turns them into table rows, then into figures, and its entry
-//! function writes both. Shared by them: `sim` (running scenarios), `columns`
-//! (column lists that repeat), `look` (colours and figure helpers), `out`
-//! (the files and the index).
+//! `video` (9: LEDs counted in rendered frames). Each analysis runs its
+//! simulations into typed data, turns them into table rows, then into
+//! figures, and its entry function writes both. Shared by them: `sim`
+//! (running scenarios), `columns` (column lists that repeat), `look` (colours
+//! and figure helpers), `out` (the files and the index).
 //!
 //! # Example
 //!
