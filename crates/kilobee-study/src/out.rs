@@ -212,7 +212,7 @@ impl Out {
              <style>body{{font-family:sans-serif;max-width:1000px;margin:auto;padding:1em}}\
              figure{{margin:1.5em 0}}img{{max-width:100%;border:1px solid #ddd}}figcaption{{margin-top:.3em}}</style>\n\
              </head>\n<body>\n<h1>kilobee reproduce</h1>\n<p>kilobee {} &middot; mode: {} &middot; {:.1} s in total. \
-             The analyses of SPEC section 7; each figure links its SVG, each table its CSV.</p>\n",
+             The analyses of the study (docs/study.md in the kilobee repository); each figure links its SVG, each table its CSV.</p>\n",
             kilobee_run::VERSION,
             mode,
             total

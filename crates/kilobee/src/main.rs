@@ -50,7 +50,7 @@ enum Command {
     View(view::ViewArgs),
     /// A figure (SVG and PNG) of a sweep's points.csv: quantities against a swept axis.
     Plot(plot::PlotArgs),
-    /// Every analysis of the study (SPEC section 7): data, figures and DIR/index.html.
+    /// Every analysis of the study (docs/study.md): data, figures and DIR/index.html.
     Reproduce(reproduce::ReproduceArgs),
 }
 

@@ -1,4 +1,4 @@
-//! `kilobee reproduce --quick`: every analysis of SPEC section 7 writes its
+//! `kilobee reproduce --quick`: every analysis of docs/study.md writes its
 //! data and figures, the index lists them all, and the data do not depend on
 //! the thread count.
 
@@ -76,7 +76,7 @@ fn quick_reproduction_writes_every_listed_file_for_every_section() {
         assert!(of(".csv") >= 1 && of(".png") >= 1 && of(".svg") == of(".png"), "section {section}: {files:?}");
         assert!(index.contains(&format!("<h2>{section}. ")), "section {section} heading");
     }
-    // The figures named in SPEC 7 are there.
+    // The figures named in docs/study.md are there.
     for name in [
         "1_timeseries_asymmetric_lambda0.9.png",
         "1_distribution_symmetric.png",
