@@ -4,18 +4,18 @@
 
 use std::collections::BTreeMap;
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 use kilobee_meanfield::stationary;
 use kilobee_model::stats::Moments;
 use kilobee_model::{Dance, Model, Site};
 
-fn scratch(name: &str) -> PathBuf {
-    let p = std::env::temp_dir().join(format!("kilobee-reproduce-{name}-{}", std::process::id()));
-    let _ = fs::remove_dir_all(&p);
-    p
-}
+// Each test binary uses a part of the shared helpers.
+#[allow(dead_code)]
+mod common;
+use common::fresh as scratch;
+
 
 fn reproduce(dir: &Path, threads: &str) {
     let o = Command::new(env!("CARGO_BIN_EXE_kilobee"))

@@ -8,12 +8,37 @@ pub fn kilobee(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_kilobee")).args(args).output().expect("kilobee runs")
 }
 
-/// An empty scratch directory for one test.
-pub fn scratch(name: &str) -> PathBuf {
-    let p = std::env::temp_dir().join(format!("kilobee-test-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&p);
-    std::fs::create_dir_all(&p).unwrap();
-    p
+/// A path for one test's files inside a temporary directory that is
+/// removed when the value drops.
+pub struct Scratch {
+    _root: tempfile::TempDir,
+    path: PathBuf,
+}
+
+impl std::ops::Deref for Scratch {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl AsRef<Path> for Scratch {
+    fn as_ref(&self) -> &Path {
+        &self.path
+    }
+}
+
+/// `name`, not yet created (for commands that must make it themselves).
+pub fn fresh(name: &str) -> Scratch {
+    let root = tempfile::Builder::new().prefix("kilobee-test-").tempdir().unwrap();
+    Scratch { path: root.path().join(name), _root: root }
+}
+
+/// `name`, created empty.
+pub fn scratch(name: &str) -> Scratch {
+    let s = fresh(name);
+    std::fs::create_dir_all(&s.path).unwrap();
+    s
 }
 
 pub fn stderr(o: &Output) -> String {
