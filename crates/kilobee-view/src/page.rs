@@ -44,6 +44,8 @@ struct Rep {
 #[derive(Serialize)]
 struct Data<'a> {
     facts: &'a Facts,
+    /// LED names by code, for the page's robot details.
+    leds: &'a [&'a str],
     replicates: Vec<Rep>,
 }
 
@@ -74,7 +76,7 @@ pub fn page(replay: &Replay) -> String {
             edges: b64(replay.edges.get(i).map_or(&[][..], Vec::as_slice), u32::to_le_bytes),
         })
         .collect();
-    let json = serde_json::to_string(&Data { facts: &replay.facts, replicates }).unwrap_or_else(|_| "null".into());
+    let json = serde_json::to_string(&Data { facts: &replay.facts, leds: &kilobee_format::Led::NAMES, replicates }).unwrap_or_else(|_| "null".into());
     // Inside a <script>, "</" would end it.
     TEMPLATE.replacen(MARKER, &json.replace("</", "<\\/"), 1)
 }
