@@ -8,7 +8,6 @@ use kilobee_kilobots::record::{Collect, Plan, record};
 use kilobee_kilobots::swarm;
 use kilobee_model::{Dance, Model, Site, Swarm};
 use kilobee_space::Arena;
-use kilobee_video::colour::Class;
 use kilobee_video::count::{Config, Counter};
 use kilobee_video::frames;
 use kilobee_video::render::{RenderParams, Robot, Scene, render};
@@ -31,7 +30,7 @@ fn study_robots() -> Vec<Robot> {
     seen.poses
         .iter()
         .filter(|p| p.loop_index == 10 * w)
-        .map(|p| Robot { id: p.robot, x: p.x, y: p.y, heading: p.heading, led: Class::of_led(p.led) })
+        .map(|p| Robot { id: p.robot, x: p.x, y: p.y, heading: p.heading, led: p.led })
         .collect()
 }
 

@@ -7,7 +7,6 @@ use kilobee_plot::{Series, Style, lighten, state_colour};
 use kilobee_run::record::{Pose, Wants};
 use kilobee_run::run::run;
 use kilobee_video::camera::{Arena, Camera};
-use kilobee_video::colour::Class;
 use kilobee_video::count::{Config, FrameCount};
 use kilobee_video::count_batch::{CountError, CountOptions, count_frames, find_region};
 use kilobee_video::render::{RenderParams, Robot};
@@ -58,13 +57,12 @@ pub(crate) fn counting(out: &mut Out, study: Study) -> Result<(), ReproduceError
 fn per_window(trajectory: &[Pose], window: u64, windows: usize) -> Vec<Vec<Robot>> {
     let mut robots: Vec<Vec<Robot>> = vec![Vec::new(); windows];
     for p in trajectory {
-        let class = Class::of_led(p.led);
         robots[(p.loop_index / window) as usize].push(Robot {
             id: p.robot,
             x: p.x,
             y: p.y,
             heading: p.heading,
-            led: class,
+            led: p.led,
         });
     }
     robots

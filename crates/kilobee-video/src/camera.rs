@@ -105,7 +105,7 @@ mod tests {
 
     #[test]
     fn png_keeps_the_rendered_pixels_and_jpeg_loses_some() {
-        let robots = [Robot { id: 0, x: 0.0, y: 0.0, heading: 0.0, led: Some(Class::Green) }];
+        let robots = [Robot { id: 0, x: 0.0, y: 0.0, heading: 0.0, led: Class::Green.led() }];
         let p = RenderParams { width: 160, height: 120, ..Default::default() };
         let png = Camera::new(ARENA, p, 0, 3).unwrap();
         assert_eq!(png.ext(), "png");

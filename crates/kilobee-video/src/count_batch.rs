@@ -12,7 +12,7 @@
 //! use kilobee_video::tally::Acceptance;
 //!
 //! // Two frames of three robots, filmed as JPEG in memory.
-//! let robot = |id: u32, led| Robot { id, x: -6.0 + 6.0 * id as f64, y: 0.0, heading: 0.0, led: Some(led) };
+//! let robot = |id: u32, led| Robot { id, x: -6.0 + 6.0 * id as f64, y: 0.0, heading: 0.0, led: Class::led(led) };
 //! let robots = vec![
 //!     vec![robot(0, Class::Red), robot(1, Class::Green), robot(2, Class::Green)],
 //!     vec![robot(0, Class::Blue), robot(1, Class::Green), robot(2, Class::Blue)],

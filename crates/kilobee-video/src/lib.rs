@@ -46,7 +46,7 @@
 //!         x: -10.0 + 4.0 * i as f64,
 //!         y: 0.0,
 //!         heading: 0.0,
-//!         led: Some([Class::Red, Class::Green, Class::Blue][i as usize % 3]),
+//!         led: [Class::Red, Class::Green, Class::Blue][i as usize % 3].led(),
 //!     })
 //!     .collect();
 //! let scene = Scene { arena_radius: 20.0, bot_diameter: 3.3, robots: &robots };
@@ -69,4 +69,5 @@ pub mod render_batch;
 pub mod roi;
 pub mod source;
 pub mod tally;
-pub mod trajectory;
+/// `trajectory.csv` read frame by frame (the file and its reader live in kilobee-format).
+pub use kilobee_format::trajectory;

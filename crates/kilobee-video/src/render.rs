@@ -18,15 +18,8 @@ use crate::colour::Class;
 use crate::options::{OptionsError, check};
 
 /// One robot in a frame: centre and heading in the arena's frame (cm from
-/// its centre, y up, radians), and its LED (`None` when off).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Robot {
-    pub id: u32,
-    pub x: f64,
-    pub y: f64,
-    pub heading: f64,
-    pub led: Option<Class>,
-}
+/// its centre, y up, radians), and its LED: the trajectory file's robot.
+pub use kilobee_format::trajectory::Robot;
 
 /// What a frame shows.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -42,7 +35,7 @@ impl Scene<'_> {
     /// LEDs per class (red, green, blue, white), as a perfect counter sees them.
     pub fn counts(&self) -> [u32; 4] {
         let mut c = [0u32; 4];
-        self.robots.iter().filter_map(|r| r.led).for_each(|l| c[l.index()] += 1);
+        self.robots.iter().filter_map(|r| Class::of_led(r.led)).for_each(|l| c[l.index()] += 1);
         c
     }
 }
@@ -248,7 +241,7 @@ impl Canvas {
     /// on, glows (and their faint floor reflections) in the dark.
     fn leds(&mut self, scene: &Scene, p: &RenderParams, seed: u64) {
         for r in scene.robots {
-            let Some(class) = r.led else { continue };
+            let Some(class) = Class::of_led(r.led) else { continue };
             let (cx, cy) = self.to_px(
                 r.x + 0.12 * scene.bot_diameter * r.heading.cos(),
                 r.y + 0.12 * scene.bot_diameter * r.heading.sin(),
@@ -329,7 +322,13 @@ mod tests {
         ]
         .iter()
         .enumerate()
-        .map(|(i, &(x, y, led))| Robot { id: i as u32, x, y, heading: 0.3 * i as f64, led })
+        .map(|(i, &(x, y, led))| Robot {
+            id: i as u32,
+            x,
+            y,
+            heading: 0.3 * i as f64,
+            led: led.map_or(kilobee_format::Led::Off, Class::led),
+        })
         .collect()
     }
 

@@ -7,7 +7,6 @@
 //! within one LED size) for the colour confusion matrix, printed with
 //! `--nocapture`.
 
-use kilobee_kilobots::controller::Led as KiloLed;
 use kilobee_kilobots::params::Params;
 use kilobee_kilobots::record::{Collect, Plan, record};
 use kilobee_kilobots::swarm;
@@ -20,16 +19,6 @@ use kilobee_video::render::{RenderParams, Robot, Scene, led_pixel, render};
 use kilobee_video::roi::Roi;
 use rand::Rng;
 use rayon::prelude::*;
-
-fn class(l: KiloLed) -> Option<Class> {
-    match l {
-        KiloLed::Off => None,
-        KiloLed::Red => Some(Class::Red),
-        KiloLed::Green => Some(Class::Green),
-        KiloLed::Blue => Some(Class::Blue),
-        KiloLed::White => Some(Class::White),
-    }
-}
 
 /// The robots at every window boundary of an emulated bee run, and the
 /// emulator's own robots per state there.
@@ -51,7 +40,7 @@ fn emulate(n: u64, radius: f64, windows: u64, seed: u64) -> (Vec<Vec<Robot>>, Ve
             x: p.x,
             y: p.y,
             heading: p.heading,
-            led: class(p.led),
+            led: p.led,
         });
     }
     (frames, seen.windows)
@@ -110,7 +99,7 @@ fn count_frames(frames: &[Vec<Robot>], radius: f64, p: &RenderParams, quality: u
                 let off: u32 = (0..4).map(|i| truth[i].abs_diff(c.counts[i])).sum();
                 // Match detections to drawn LEDs, nearest first.
                 let leds: Vec<((f64, f64), Class)> =
-                    robots.iter().filter_map(|r| r.led.map(|l| (led_pixel(&scene, p, r), l))).collect();
+                    robots.iter().filter_map(|r| Class::of_led(r.led).map(|l| (led_pixel(&scene, p, r), l))).collect();
                 let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
                 for (i, (xy, _)) in leds.iter().enumerate() {
                     for (j, d) in c.leds.iter().enumerate() {
@@ -193,7 +182,7 @@ fn touching_robots_at_the_study_scale() {
         for r in -4i32..=4 {
             if (q + r).abs() <= 4 {
                 let (x, y) = (3.3 * (q as f64 + 0.5 * r as f64), 3.3 * 0.75f64.sqrt() * r as f64);
-                robots.push(Robot { id: robots.len() as u32, x, y, heading: 0.0, led: None });
+                robots.push(Robot { id: robots.len() as u32, x, y, heading: 0.0, led: kilobee_format::Led::Off });
             }
         }
     }
@@ -205,7 +194,7 @@ fn touching_robots_at_the_study_scale() {
                 .map(|r| {
                     let mut rng = kilobee_random::stream::rng(14, f, r.id as u64);
                     let heading = std::f64::consts::TAU * kilobee_random::uniform(&mut rng);
-                    Robot { heading, led: Some(Class::ALL[(rng.next_u64() % 4) as usize]), ..*r }
+                    Robot { heading, led: Class::ALL[(rng.next_u64() % 4) as usize].led(), ..*r }
                 })
                 .collect()
         })

@@ -133,7 +133,7 @@ fn chunking_does_not_change_counts_or_overlays() {
                     x: -12.0 + 4.0 * i as f64,
                     y: 3.0 * (k % 3) as f64,
                     heading: 0.0,
-                    led: Some([kilobee_video::colour::Class::Red, kilobee_video::colour::Class::Blue][i as usize % 2]),
+                    led: [kilobee_video::colour::Class::Red, kilobee_video::colour::Class::Blue][i as usize % 2].led(),
                 })
                 .collect()
         })

@@ -76,7 +76,8 @@ pub fn page(replay: &Replay) -> String {
             edges: b64(replay.edges.get(i).map_or(&[][..], Vec::as_slice), u32::to_le_bytes),
         })
         .collect();
-    let json = serde_json::to_string(&Data { facts: &replay.facts, leds: &kilobee_format::Led::NAMES, replicates }).unwrap_or_else(|_| "null".into());
+    let json = serde_json::to_string(&Data { facts: &replay.facts, leds: &kilobee_format::Led::NAMES, replicates })
+        .unwrap_or_else(|_| "null".into());
     // Inside a <script>, "</" would end it.
     TEMPLATE.replacen(MARKER, &json.replace("</", "<\\/"), 1)
 }

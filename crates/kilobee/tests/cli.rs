@@ -8,12 +8,9 @@ use std::process::Command;
 mod common;
 use common::{fresh as scratch, kilobee, stderr};
 
-
-
 fn scenarios() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios")
 }
-
 
 #[test]
 fn stationary_json_shape() {

@@ -16,7 +16,6 @@ use kilobee_model::{Dance, Model, Site};
 mod common;
 use common::fresh as scratch;
 
-
 fn reproduce(dir: &Path, threads: &str) {
     let o = Command::new(env!("CARGO_BIN_EXE_kilobee"))
         .args(["reproduce", "--quick", "--quiet", "--threads", threads, "--out"])
