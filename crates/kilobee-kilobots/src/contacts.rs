@@ -79,8 +79,10 @@ impl ContactRecorder {
         self.flush();
         let pairs = &mut self.pairs;
         pairs.clear();
-        CellList::pairs_within(&world.bodies.pos, self.r_max + self.skin, |i, j, _| pairs.push((i as u32, j as u32)));
-        let id = &world.bodies.ids;
+        CellList::pairs_within(world.bodies().positions(), self.r_max + self.skin, |i, j, _| {
+            pairs.push((i as u32, j as u32))
+        });
+        let id = world.bodies().ids();
         self.ids = self
             .pairs
             .iter()
@@ -94,13 +96,14 @@ impl ContactRecorder {
             m.clear();
             m.resize(self.pairs.len(), f64::INFINITY);
         }
-        self.anchor.clone_from(&world.bodies.pos);
+        self.anchor.clear();
+        self.anchor.extend_from_slice(world.bodies().positions());
     }
 
     /// Whether a robot moved more than half the skin since the last rebuild.
     fn moved_half_skin(&self, world: &World) -> bool {
         let limit = 0.25 * self.skin * self.skin;
-        let pos = &world.bodies.pos;
+        let pos = world.bodies().positions();
         pos.len() != self.anchor.len()
             || pos.iter().zip(&self.anchor).any(|(p, a)| (p[0] - a[0]).powi(2) + (p[1] - a[1]).powi(2) > limit)
     }
@@ -121,7 +124,7 @@ impl ContactRecorder {
                 self.rebuild(world);
             }
             // Squared distances: the square root waits for the minimum.
-            let p = &world.bodies.pos;
+            let p = world.bodies().positions();
             self.dist2.clear();
             self.dist2.extend(self.pairs.iter().map(|&(i, j)| {
                 let (a, b) = (p[i as usize], p[j as usize]);

@@ -1,12 +1,14 @@
 //! One emulated swarm, stepped loop by loop in a fixed order:
 //!
-//! 1. every controller's `tick`, in id order (it sets motors and LED);
+//! 1. every controller's `tick`, in slot order (it sets motors and LED);
 //! 2. the world: motion, then contact resolution;
-//! 3. the medium: due senders' `message_tx`, then every `message_rx`;
+//! 3. the medium: due senders' `message_tx` (in slot order), then every
+//!    `message_rx` (in the order sent);
 //! 4. the loop counter advances.
 
 use kilobee_random::stream::StreamRng;
 
+use crate::bodies::Bodies;
 use crate::controller::{Controller, Kilo, Led};
 use crate::medium::Medium;
 use crate::world::World;
@@ -29,7 +31,7 @@ impl<C: Controller> Emulator<C> {
     ///
     /// When the numbers of bodies, controllers and random streams differ.
     pub fn new(world: World, medium: Medium, controllers: Vec<C>, rngs: Vec<StreamRng>, reorder_every: u64) -> Self {
-        assert!(world.bodies.len() == controllers.len() && rngs.len() == controllers.len());
+        assert!(world.bodies().len() == controllers.len() && rngs.len() == controllers.len());
         let n = controllers.len();
         let mut e = Emulator { world, medium, controllers, rngs, leds: vec![Led::Off; n], ticks: 0, reorder_every };
         for i in 0..n {
@@ -41,11 +43,12 @@ impl<C: Controller> Emulator<C> {
 
     #[inline]
     fn kilo(&mut self, i: usize) -> (&mut C, Kilo<'_>) {
+        let b = self.world.bodies_mut();
         let kilo = Kilo {
-            uid: self.world.bodies.ids[i],
+            uid: b.ids[i],
             ticks: self.ticks,
             rng: &mut self.rngs[i],
-            motion: &mut self.world.bodies.motion[i],
+            motion: &mut b.motion[i],
             led: &mut self.leds[i],
         };
         (&mut self.controllers[i], kilo)
@@ -56,8 +59,13 @@ impl<C: Controller> Emulator<C> {
         self.ticks
     }
 
+    /// The robot bodies, by slot.
+    pub fn bodies(&self) -> &Bodies {
+        self.world.bodies()
+    }
+
     /// Controllers in storage (slot) order; the robot in slot `k` is
-    /// `world.bodies.ids[k]`.
+    /// `bodies().id(k)`.
     pub fn controllers(&self) -> &[C] {
         &self.controllers
     }
@@ -67,18 +75,19 @@ impl<C: Controller> Emulator<C> {
         &mut self.controllers
     }
 
+    /// The controllers (mutable) and the bodies, both by slot.
+    pub fn controllers_and_bodies(&mut self) -> (&mut [C], &Bodies) {
+        (&mut self.controllers, self.world.bodies())
+    }
+
     /// LEDs in slot order.
     pub fn leds(&self) -> &[Led] {
         &self.leds
     }
 
-    /// `slots[id]`: the slot of each robot id.
-    pub fn slots(&self) -> Vec<u32> {
-        let mut slots = vec![0u32; self.controllers.len()];
-        for (k, &id) in self.world.bodies.ids.iter().enumerate() {
-            slots[id as usize] = k as u32;
-        }
-        slots
+    /// `slots()[id]`: the slot of each robot id.
+    pub fn slots(&self) -> &[u32] {
+        self.world.bodies().slots()
     }
 
     /// Renumbers storage along a space-filling curve (ids unchanged).
@@ -88,7 +97,7 @@ impl<C: Controller> Emulator<C> {
         self.medium.permute(&order);
         self.controllers = reorder_vec(std::mem::take(&mut self.controllers), &order);
         self.rngs = reorder_vec(std::mem::take(&mut self.rngs), &order);
-        self.leds = crate::world::permuted(&self.leds, &order);
+        self.leds = crate::bodies::permuted(&self.leds, &order);
     }
 
     /// One controller loop for every robot.
@@ -98,7 +107,7 @@ impl<C: Controller> Emulator<C> {
         }
         // Zipped slices: one Kilo view per robot without bounds checks.
         let ticks = self.ticks;
-        let b = &mut self.world.bodies;
+        let b = self.world.bodies_mut();
         let views =
             self.controllers.iter_mut().zip(self.rngs.iter_mut()).zip(b.motion.iter_mut()).zip(self.leds.iter_mut());
         for ((((c, rng), motion), led), &uid) in views.zip(b.ids.iter()) {

@@ -3,9 +3,12 @@
 //!
 //! Parts, as in ARGoS, are separate and swappable, with a fixed step order
 //! (see [`emulator`]):
-//! - [`world`]: bodies (data) and the physics pipeline (straight motion and
-//!   pivoting on a rear leg, a rigid circular wall, overlap resolution with
-//!   cached neighbour lists);
+//! - [`bodies`]: the robot bodies, data only (positions, headings, per-robot
+//!   constants, slot <-> id maps), read through accessors;
+//! - [`world`]: the physics pipeline over them: [`kinematics`] (straight
+//!   motion and pivoting on a rear leg, a rigid circular wall) and
+//!   [`collision`] (overlap resolution with cached neighbour lists), each with
+//!   its own caches;
 //! - [`medium`]: the infrared channel (period and phase, range, success
 //!   probability, noisy distance);
 //! - [`controller`]: what a program sees ([`controller::Kilo`]: id, loop counter,
@@ -37,9 +40,12 @@
 //! ```
 
 pub mod bee;
+pub mod bodies;
+pub mod collision;
 pub mod contacts;
 pub mod controller;
 pub mod emulator;
+pub mod kinematics;
 pub mod medium;
 pub mod params;
 pub mod record;

@@ -1,7 +1,7 @@
 //! The infrared medium: who hears whom.
 //!
 //! Robot i broadcasts every `period` loops at its own random phase. After
-//! motion, each sender due this loop (in id order) is asked for its message;
+//! motion, each sender due this loop (in slot order) is asked for its message;
 //! every robot closer than the physical range receives it independently with
 //! probability `success`, with a distance estimate `true + N(0, noise^2)`
 //! (at least 0). All messages of a loop are then delivered in the order they
@@ -77,16 +77,16 @@ impl Medium {
     /// reception, then each received message its distance noise: the lists
     /// are compacted without a branch on the (random) outcomes.
     pub fn broadcast(&mut self, world: &World, sender: usize, message: Message) {
-        let b = &world.bodies;
+        let pos = world.bodies().positions();
         let r2 = self.range * self.range;
-        let (x, y) = (b.pos[sender][0], b.pos[sender][1]);
+        let (x, y) = (pos[sender][0], pos[sender][1]);
         let near = &mut self.scratch;
-        near.resize(b.len(), (0, 0.0));
+        near.resize(pos.len(), (0, 0.0));
         let mut count = 0;
         // Candidates come in the cell list's order, fixed by the state; they
         // are distinct robots other than the sender, so fewer than N.
         world.for_each_ir_candidate(sender, |j| {
-            let (dx, dy) = (b.pos[j][0] - x, b.pos[j][1] - y);
+            let (dx, dy) = (pos[j][0] - x, pos[j][1] - y);
             let d2 = dx * dx + dy * dy;
             near[count] = (j as u32, d2);
             count += (d2 < r2) as usize;

@@ -209,7 +209,7 @@ pub struct CollisionParams {
     /// Most relaxation passes per loop. Default 20.
     pub max_passes: u32,
     /// Extra reach of the cached neighbour lists, cm; they are rebuilt when a
-    /// robot may have moved half of it. Default 1: larger lists, fewer rebuilds.
+    /// robot has moved 0.4 of it. Default 1: larger lists, fewer rebuilds.
     pub skin: f64,
     /// Every this many loops robots are renumbered internally along a
     /// space-filling curve, keeping neighbours close in memory (ids and

@@ -1,6 +1,8 @@
 //! What an emulated run records, window by window, handed to an
 //! [`Observer`] as it happens (nothing is kept here, so a run of any length
-//! records in bounded memory).
+//! records in bounded memory). [`Observer`] is the one trait from the
+//! emulator to the files: kilobee-run's writers implement it (as its
+//! `Recorder`) and its other levels drive it too.
 //!
 //! [`record`] steps an [`Emulator`] through `windows` decision windows and
 //! reports, in this order for each loop `l` (0 is the state after the first
@@ -9,7 +11,7 @@
 //!    [`Plan::trajectory_every`];
 //! 2. [`Contact`]s of each time-integrated network whose window ends at `l`;
 //! 3. at a window boundary `l = w * window`: the robots per observed state
-//!    ([`Observer::window`]), then, from window 1 on, each uncommitted robot's
+//!    ([`Observer::counts`]), then, from window 1 on, each uncommitted robot's
 //!    [`Detection`] of the window that ended, by robot id.
 //!
 //! # Example
@@ -32,7 +34,8 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use std::convert::Infallible;
+use std::error::Error as StdError;
+use std::io;
 
 use thiserror::Error;
 
@@ -42,10 +45,21 @@ use crate::controller::{Controller, Led};
 use crate::emulator::Emulator;
 use crate::walk::WalkController;
 
+/// Why a robot's program stopped working (its own error type, boxed).
+pub type Fault = Box<dyn StdError + Send + Sync>;
+
 /// Robot programs whose per-window detections can be read out.
 pub trait Recorded: Controller {
     /// The detection of the window that just ended, if the robot was listening.
     fn detection(&mut self) -> Option<Detection>;
+
+    /// Why the program stopped working, if it did (taken once): a program
+    /// that cannot run (a C program whose library fails to load on a new
+    /// thread) stops its robot and reports it here, since the controller's
+    /// calls cannot return errors. Default: never.
+    fn fault(&mut self) -> Option<Fault> {
+        None
+    }
 }
 
 impl Recorded for Bee {
@@ -122,52 +136,108 @@ impl Plan {
     }
 }
 
-/// Receives what a run records, in time order.
-pub trait Observer {
-    type Error;
+/// `f_j = counts_j / N`, `N` the total of `counts`, into `f`: the one
+/// conversion of robots per state to fractions, at every level.
+pub fn fractions_into(counts: &[u64], f: &mut Vec<f64>) {
+    let n = counts.iter().sum::<u64>() as f64;
+    f.clear();
+    f.extend(counts.iter().map(|&c| c as f64 / n));
+}
 
-    /// Robots per observed state `0..=sites` at the boundary of window `w`.
-    fn window(&mut self, w: u64, counts: &[u64]) -> Result<(), Self::Error>;
+/// Receives what a run records, in time order; every record but the states
+/// is optional (the defaults drop it). Writers implement it for files, and
+/// the statistics wrap a writer in it (kilobee-run's `Tally`).
+pub trait Observer {
+    /// Robots per observed state `0..=sites` at time point `t` (here the
+    /// boundary of window `t`). By default handed on as fractions
+    /// ([`fractions_into`], [`Observer::fractions`]).
+    ///
+    /// # Errors
+    ///
+    /// When the record cannot be stored.
+    fn counts(&mut self, t: u64, counts: &[u64]) -> io::Result<()> {
+        let mut f = Vec::with_capacity(counts.len());
+        fractions_into(counts, &mut f);
+        self.fractions(t, &f)
+    }
+
+    /// `f_0..f_k` at time point `t`.
+    ///
+    /// # Errors
+    ///
+    /// When the record cannot be stored.
+    fn fractions(&mut self, _t: u64, _f: &[f64]) -> io::Result<()> {
+        Ok(())
+    }
 
     /// An uncommitted robot's detections over the window `d.window`.
-    fn detection(&mut self, _robot: u32, _d: &Detection) -> Result<(), Self::Error> {
+    ///
+    /// # Errors
+    ///
+    /// When the record cannot be stored.
+    fn detection(&mut self, _robot: u32, _d: &Detection) -> io::Result<()> {
         Ok(())
     }
 
-    fn pose(&mut self, _pose: &Pose) -> Result<(), Self::Error> {
+    /// A robot's pose at one loop.
+    ///
+    /// # Errors
+    ///
+    /// When the record cannot be stored.
+    fn pose(&mut self, _pose: &Pose) -> io::Result<()> {
         Ok(())
     }
 
-    fn contact(&mut self, _contact: &Contact) -> Result<(), Self::Error> {
+    /// A link of a time-integrated contact network.
+    ///
+    /// # Errors
+    ///
+    /// When the record cannot be stored.
+    fn contact(&mut self, _contact: &Contact) -> io::Result<()> {
         Ok(())
     }
 }
 
 /// Why a recording stopped.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum RecordError<E> {
+#[derive(Debug, Error)]
+pub enum RecordError {
     /// A program reported a state outside `0..=sites`.
     #[error("robot {robot} reports state {state}: allowed 0..={sites} (a program bug)")]
     State { robot: u32, state: u8, sites: usize },
+    /// A robot's program stopped working ([`Recorded::fault`]).
+    #[error("robot {robot}'s program failed: {fault}")]
+    Program { robot: u32, fault: Fault },
     #[error(transparent)]
-    Observer(E),
+    Observer(#[from] io::Error),
+}
+
+/// The first fault of a program in `e`, by slot, as an error.
+fn check_faults<C: Recorded>(e: &mut Emulator<C>) -> Result<(), RecordError> {
+    let (controllers, bodies) = e.controllers_and_bodies();
+    for (k, c) in controllers.iter_mut().enumerate() {
+        if let Some(fault) = c.fault() {
+            return Err(RecordError::Program { robot: bodies.id(k), fault });
+        }
+    }
+    Ok(())
 }
 
 /// Runs `e` for `plan.windows` windows and reports what it records to `obs`.
 ///
 /// # Errors
 ///
-/// [`RecordError::State`] when a program reports a state beyond the sites;
-/// [`RecordError::Observer`] when the observer fails.
+/// [`RecordError::State`] when a program reports a state beyond the sites,
+/// [`RecordError::Program`] when one stops working (seen at the next window
+/// boundary); [`RecordError::Observer`] when the observer fails.
 ///
 /// # Complexity
 ///
 /// The emulator's cost per loop, plus O(N) per pose frame and per window.
-pub fn record<C: Recorded, O: Observer>(
+pub fn record<C: Recorded, O: Observer + ?Sized>(
     e: &mut Emulator<C>,
     plan: &Plan,
     obs: &mut O,
-) -> Result<(), RecordError<O::Error>> {
+) -> Result<(), RecordError> {
     let window = plan.window;
     let mut contacts = plan
         .contacts
@@ -179,18 +249,18 @@ pub fn record<C: Recorded, O: Observer>(
     for l in 0..=plan.windows * window {
         e.step();
         if plan.trajectory_every > 0 && l % plan.trajectory_every == 0 {
-            let b = &e.world.bodies;
+            let b = e.bodies();
             for (id, &slot) in e.slots().iter().enumerate() {
                 let k = slot as usize;
                 let pose = Pose {
                     loop_index: l,
                     robot: id as u32,
-                    x: b.pos[k][0],
-                    y: b.pos[k][1],
+                    x: b.position(k)[0],
+                    y: b.position(k)[1],
                     heading: b.heading(k),
                     led: e.leds()[k],
                 };
-                obs.pose(&pose).map_err(RecordError::Observer)?;
+                obs.pose(&pose)?;
             }
         }
         if let Some((rec, delta_t)) = contacts.as_mut()
@@ -198,7 +268,7 @@ pub fn record<C: Recorded, O: Observer>(
         {
             for (net, &dt) in nets.iter().zip(delta_t.iter()) {
                 for &(i, j, distance) in net {
-                    obs.contact(&Contact { window: w, delta_t: dt, i, j, distance }).map_err(RecordError::Observer)?;
+                    obs.contact(&Contact { window: w, delta_t: dt, i, j, distance })?;
                 }
             }
         }
@@ -206,29 +276,30 @@ pub fn record<C: Recorded, O: Observer>(
             continue;
         }
         let w = l / window;
+        check_faults(e)?;
         counts.fill(0);
         for (k, c) in e.controllers().iter().enumerate() {
             let state = c.observed_state();
             match counts.get_mut(state as usize) {
                 Some(n) => *n += 1,
-                None => return Err(RecordError::State { robot: e.world.bodies.ids[k], state, sites: plan.sites }),
+                None => return Err(RecordError::State { robot: e.bodies().id(k), state, sites: plan.sites }),
             }
         }
-        obs.window(w, &counts).map_err(RecordError::Observer)?;
+        obs.counts(w, &counts)?;
         if w == 0 || !plan.detections {
             continue;
         }
         found.clear();
         // Controllers are in storage order; report by robot id.
-        let ids = e.world.bodies.ids.clone();
-        for (k, c) in e.controllers_mut().iter_mut().enumerate() {
+        let (controllers, bodies) = e.controllers_and_bodies();
+        for (k, c) in controllers.iter_mut().enumerate() {
             if let Some(d) = c.detection() {
-                found.push((ids[k], d));
+                found.push((bodies.id(k), d));
             }
         }
         found.sort_unstable_by_key(|f| f.0);
         for (robot, d) in &found {
-            obs.detection(*robot, d).map_err(RecordError::Observer)?;
+            obs.detection(*robot, d)?;
         }
     }
     Ok(())
@@ -245,24 +316,22 @@ pub struct Collect {
 }
 
 impl Observer for Collect {
-    type Error = Infallible;
-
-    fn window(&mut self, _w: u64, counts: &[u64]) -> Result<(), Infallible> {
+    fn counts(&mut self, _w: u64, counts: &[u64]) -> io::Result<()> {
         self.windows.push(counts.to_vec());
         Ok(())
     }
 
-    fn detection(&mut self, robot: u32, d: &Detection) -> Result<(), Infallible> {
+    fn detection(&mut self, robot: u32, d: &Detection) -> io::Result<()> {
         self.detections.push((robot, d.clone()));
         Ok(())
     }
 
-    fn pose(&mut self, pose: &Pose) -> Result<(), Infallible> {
+    fn pose(&mut self, pose: &Pose) -> io::Result<()> {
         self.poses.push(*pose);
         Ok(())
     }
 
-    fn contact(&mut self, contact: &Contact) -> Result<(), Infallible> {
+    fn contact(&mut self, contact: &Contact) -> io::Result<()> {
         self.contacts.push(*contact);
         Ok(())
     }
@@ -272,20 +341,27 @@ impl Observer for Collect {
 /// on, for each `delta_t`: `result[d][w - from_window]`, each network sorted
 /// by `(i, j)`.
 ///
+/// # Errors
+///
+/// [`RecordError::Program`] when a program stops working.
+///
 /// # Complexity
 ///
 /// As [`record`] with contacts only; memory O(windows x links).
-pub fn contact_networks<C: Controller>(
+pub fn contact_networks<C: Recorded>(
     e: &mut Emulator<C>,
     window: u64,
     windows: u64,
     plan: &ContactPlan,
     from_window: u64,
-) -> Vec<Vec<crate::contacts::Network>> {
+) -> Result<Vec<Vec<crate::contacts::Network>>, RecordError> {
     let mut rec = ContactRecorder::new(window, &plan.delta_t, plan.r_max, plan.skin);
     let mut out = vec![Vec::new(); plan.delta_t.len()];
     for l in 0..=windows * window {
         e.step();
+        if l % window == 0 {
+            check_faults(e)?;
+        }
         if let Some((w, nets)) = rec.observe(l, &e.world)
             && w >= from_window
         {
@@ -294,7 +370,7 @@ pub fn contact_networks<C: Controller>(
             }
         }
     }
-    out
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -334,6 +410,50 @@ mod tests {
         let e = record(&mut e, &Plan::windows(2, 10, 1), &mut Collect::default()).unwrap_err();
         assert!(matches!(e, RecordError::State { state: 3, sites: 2, .. }), "{e}");
         assert!(e.to_string().contains("state 3: allowed 0..=2"), "{e}");
+    }
+
+    /// A program that stops working in its first loop.
+    #[derive(Debug, Default)]
+    struct Faulty {
+        fault: Option<Fault>,
+    }
+
+    impl Controller for Faulty {
+        fn setup(&mut self, _: &mut Kilo) {}
+        fn tick(&mut self, kilo: &mut Kilo) {
+            if kilo.uid() == 2 && kilo.ticks() == 0 {
+                self.fault = Some("no library".into());
+            }
+        }
+        fn message_tx(&mut self, _: &mut Kilo) -> Option<Message> {
+            None
+        }
+        fn message_rx(&mut self, _: &mut Kilo, _: &Message, _: f64) {}
+        fn observed_state(&self) -> u8 {
+            0
+        }
+    }
+
+    impl Recorded for Faulty {
+        fn detection(&mut self) -> Option<Detection> {
+            None
+        }
+        fn fault(&mut self) -> Option<Fault> {
+            self.fault.take()
+        }
+    }
+
+    #[test]
+    fn a_program_that_stops_working_ends_the_recording_with_its_robot() {
+        let params = Params::default();
+        let mut e =
+            swarm::programs(4, &Arena::new(20.0, 3.3).unwrap(), None, &params, 1, 0, |_| Faulty::default()).unwrap();
+        let mut seen = Collect::default();
+        let e = record(&mut e, &Plan::windows(1, 10, 2), &mut seen).unwrap_err();
+        assert!(matches!(&e, RecordError::Program { robot: 2, .. }), "{e}");
+        assert_eq!(e.to_string(), "robot 2's program failed: no library");
+        // Seen at the first window boundary, before its states are recorded.
+        assert!(seen.windows.is_empty());
     }
 
     #[test]

@@ -26,15 +26,16 @@ fn lone_robot(p: &Params, heading: f64) -> World {
 fn straight_speed_matches_the_parameter() {
     let p = exact_params();
     let mut w = lone_robot(&p, 0.7);
-    w.bodies.motion[0] = Motion::Straight;
+    w.bodies_mut().motion[0] = Motion::Straight;
     let loops = 1000;
     for _ in 0..loops {
         w.step();
     }
-    let dist = w.bodies.pos[0][0].hypot(w.bodies.pos[0][1]);
+    let [x, y] = w.bodies().position(0);
+    let dist = x.hypot(y);
     let expect = p.robot.speed * p.robot.loop_s * loops as f64;
     assert!((dist - expect).abs() < 1e-9, "{dist} vs {expect}");
-    assert!((w.bodies.heading(0) - 0.7).abs() < 1e-12);
+    assert!((w.bodies().heading(0) - 0.7).abs() < 1e-12);
 }
 
 #[test]
@@ -42,12 +43,12 @@ fn turns_pivot_on_the_rear_leg_at_the_turn_rate() {
     let p = exact_params();
     for (motion, sign) in [(Motion::Left, 1.0), (Motion::Right, -1.0)] {
         let mut w = lone_robot(&p, 0.0);
-        w.bodies.motion[0] = motion;
+        w.bodies_mut().motion[0] = motion;
         let loops = p.loops(p.walk.short_turn);
         for _ in 0..loops {
             w.step();
         }
-        let turned = w.bodies.heading(0);
+        let turned = w.bodies().heading(0);
         let expect = sign * (p.robot.turn_rate * p.robot.loop_s * loops as f64).to_radians();
         assert!(
             (turned - expect).abs() < 1e-9,
@@ -58,9 +59,10 @@ fn turns_pivot_on_the_rear_leg_at_the_turn_rate() {
         // The pivot leg has not moved: it is at (px, +-py) in the initial frame.
         let [px, py] = p.robot.pivot;
         let (leg_x, leg_y) = (px, sign * py);
-        let (hx, hy) = (w.bodies.head[0][0], w.bodies.head[0][1]);
-        let now_x = w.bodies.pos[0][0] + px * hx - sign * py * hy;
-        let now_y = w.bodies.pos[0][1] + px * hy + sign * py * hx;
+        let [hx, hy] = w.bodies().direction(0);
+        let [x, y] = w.bodies().position(0);
+        let now_x = x + px * hx - sign * py * hy;
+        let now_y = y + px * hy + sign * py * hx;
         assert!((now_x - leg_x).abs() < 1e-9 && (now_y - leg_y).abs() < 1e-9);
     }
     // 2.8 s at 45 deg/s is the study's short turn of about 125 degrees.
@@ -79,9 +81,8 @@ proptest::proptest! {
         let mut e = swarm::walkers(n, &arena, None, &params, seed, 0).unwrap();
         for _ in 0..3000 {
             e.step();
-            let b = &e.world.bodies;
-            for i in 0..b.len() {
-                proptest::prop_assert!(b.pos[i][0].hypot(b.pos[i][1]) <= radius - 1.65 + 1e-9);
+            for &[x, y] in e.bodies().positions() {
+                proptest::prop_assert!(x.hypot(y) <= radius - 1.65 + 1e-9);
             }
             let overlap = e.world.max_overlap();
             proptest::prop_assert!(overlap <= params.collision.tolerance, "overlap {} at loop {}", overlap, e.ticks());
@@ -219,7 +220,7 @@ fn contact_networks_match_brute_force() {
     for l in 0..=3 * window {
         e.step();
         let slots = e.slots();
-        history.push(slots.iter().map(|&k| e.world.bodies.pos[k as usize]).collect());
+        history.push(slots.iter().map(|&k| e.bodies().position(k as usize)).collect());
         if let Some((w, nets)) = rec.observe(l, &e.world) {
             assert_eq!((w + 1) * window, l);
             for (net, dt) in nets.iter().zip([0u64, 50, 100]) {
@@ -258,12 +259,15 @@ fn renumbering_storage_keeps_robots_and_their_programs_together() {
     }
     let by_id = |e: &Emulator<crate::bee::Bee>| {
         let slots = e.slots();
-        slots.iter().map(|&k| (e.world.bodies.pos[k as usize], e.controllers()[k as usize].site())).collect::<Vec<_>>()
+        slots.iter().map(|&k| (e.bodies().position(k as usize), e.controllers()[k as usize].site())).collect::<Vec<_>>()
     };
     let before = by_id(&e);
     e.reorder();
     assert_eq!(by_id(&e), before);
-    let mut ids = e.world.bodies.ids.clone();
+    // The id -> slot map follows the slots.
+    let b = e.bodies();
+    assert!(b.ids().iter().enumerate().all(|(k, &id)| b.slot(id) == k && b.id(k) == id));
+    let mut ids = e.bodies().ids().to_vec();
     ids.sort_unstable();
     assert_eq!(ids, (0..35).collect::<Vec<u32>>());
 }

@@ -48,8 +48,7 @@ fn gradient() -> Arc<Program> {
 
 /// Robot `id`'s user data.
 fn userdata(e: &Emulator<CRobot>, id: u32) -> Vec<u8> {
-    let k = e.world.bodies.ids.iter().position(|&i| i == id).unwrap();
-    e.controllers()[k].userdata().to_vec()
+    e.controllers()[e.bodies().slot(id)].userdata().to_vec()
 }
 
 #[test]
@@ -66,9 +65,7 @@ fn a_hop_count_gradient_reaches_exactly_the_hop_distances() {
         assert_eq!((d[0], d[5]), (id as u8, 1), "robot {id}: {d:?}");
     }
     // The LED shows the parity of the hop count: red at the source.
-    let states: Vec<u8> = (0..10)
-        .map(|id| e.controllers()[e.world.bodies.ids.iter().position(|&i| i == id).unwrap()].observed_state())
-        .collect();
+    let states: Vec<u8> = (0..10).map(|id| e.controllers()[e.bodies().slot(id)].observed_state()).collect();
     assert_eq!(states, [0, 1, 2, 1, 2, 1, 2, 1, 2, 1]);
 }
 
@@ -136,8 +133,8 @@ fn the_walk_moves_every_robot_and_keeps_them_apart() {
     // centimetres even if it ends near where it started.
     let by_id = |e: &Emulator<CRobot>| {
         let mut p = vec![[0.0; 2]; 20];
-        for (k, &id) in e.world.bodies.ids.iter().enumerate() {
-            p[id as usize] = e.world.bodies.pos[k];
+        for (k, &id) in e.bodies().ids().iter().enumerate() {
+            p[id as usize] = e.bodies().position(k);
         }
         p
     };
@@ -150,8 +147,8 @@ fn the_walk_moves_every_robot_and_keeps_them_apart() {
         for i in 0..20 {
             path[i] += (now[i][0] - last[i][0]).hypot(now[i][1] - last[i][1]);
         }
-        for (k, &id) in e.world.bodies.ids.iter().enumerate() {
-            turned[id as usize] |= matches!(e.world.bodies.motion[k], Motion::Left | Motion::Right);
+        for (k, &id) in e.bodies().ids().iter().enumerate() {
+            turned[id as usize] |= matches!(e.bodies().motion(k), Motion::Left | Motion::Right);
         }
         last = now;
     }
@@ -272,10 +269,10 @@ fn bees_follow_the_beacon_and_leave_it_out_of_their_counts() {
         // to arrive.
         for _ in 0..=6 * 800 + 60 {
             e.step();
-            let ids = e.world.bodies.ids.clone();
-            for (k, c) in e.controllers_mut().iter_mut().enumerate() {
+            let (controllers, bodies) = e.controllers_and_bodies();
+            for (k, c) in controllers.iter_mut().enumerate() {
                 if let Some(d) = kilobee_kilobots::record::Recorded::detection(c) {
-                    found.push((ids[k], d));
+                    found.push((bodies.id(k), d));
                 }
             }
         }

@@ -1,22 +1,17 @@
 //! The kilobots level: builds each replicate's emulated swarm from the
 //! scenario and runs it through the emulator's recording
-//! (`kilobee_kilobots::record`), turning robots per state into fractions and
-//! statistics and passing detections, poses and contacts to a [`Recorder`].
+//! (`kilobee_kilobots::record`) straight into the replicate's [`Tally`]
+//! (the emulator's observer is this crate's [`crate::Recorder`]).
 
-use std::io;
-
-use kilobee_kilobots::bee::Detection;
 use kilobee_kilobots::contacts::Network;
 use kilobee_kilobots::emulator::Emulator;
 use kilobee_kilobots::params::ControllerKind;
-use kilobee_kilobots::record::{self, Contact, ContactPlan, Observer, Plan, Pose, RecordError, Recorded};
+use kilobee_kilobots::record::{self, ContactPlan, Plan, RecordError, Recorded};
 use kilobee_kilobots::swarm::{self, BuildError};
 use kilobee_kilolib::program::CRobot;
-use kilobee_model::Outcome;
-use kilobee_model::stats::{Moments, StationaryStats};
 
 use crate::error::RunError;
-use crate::record::{Recorder, ReplicateStats, Wants};
+use crate::record::{Recorder, Tally, Wants};
 use crate::scenario::Scenario;
 
 impl From<BuildError> for RunError {
@@ -25,6 +20,15 @@ impl From<BuildError> for RunError {
             BuildError::Param(p) => RunError::Param(p),
             BuildError::Placement(p) => RunError::Placement(p),
         }
+    }
+}
+
+/// A recording's error as the run's, in replicate `replicate`.
+fn run_error(replicate: u64, e: RecordError) -> RunError {
+    match e {
+        RecordError::State { robot, state, sites } => RunError::State { replicate, robot, state, sites },
+        RecordError::Program { robot, fault } => RunError::Program { replicate, robot, fault },
+        RecordError::Observer(io) => RunError::Io(io),
     }
 }
 
@@ -78,99 +82,41 @@ fn contact_plan(scenario: &Scenario, delta_t: &[u64]) -> ContactPlan {
     }
 }
 
-/// Counts to fractions and statistics; everything else to the recorder.
-struct Adapter<'a, R> {
-    recorder: &'a mut R,
-    wants: Wants,
-    n: f64,
-    transient: u64,
-    f: Vec<f64>,
-    stats: StationaryStats,
-    detected: Moments,
-}
-
-impl<R: Recorder> Observer for Adapter<'_, R> {
-    type Error = io::Error;
-
-    fn window(&mut self, w: u64, counts: &[u64]) -> io::Result<()> {
-        for (x, &c) in self.f.iter_mut().zip(counts) {
-            *x = c as f64 / self.n;
-        }
-        self.recorder.fractions(w, &self.f)?;
-        if w >= self.transient {
-            self.stats.push(&self.f, Outcome::classify(&counts[1..]));
-        }
-        Ok(())
-    }
-
-    fn detection(&mut self, robot: u32, d: &Detection) -> io::Result<()> {
-        if d.window >= self.transient {
-            self.detected.push(d.detected as f64);
-        }
-        if self.wants.detections { self.recorder.detection(robot, d) } else { Ok(()) }
-    }
-
-    fn pose(&mut self, pose: &Pose) -> io::Result<()> {
-        self.recorder.pose(pose)
-    }
-
-    fn contact(&mut self, contact: &Contact) -> io::Result<()> {
-        self.recorder.contact(contact)
-    }
-}
-
-/// Runs replicate `replicate` of a kilobots scenario into `recorder`.
+/// Runs replicate `replicate` of a kilobots scenario into `tally`.
 ///
 /// # Errors
 ///
 /// When the swarm cannot be built, a program reports a state beyond the
-/// sites, or the recorder fails.
+/// sites or stops working, or the recorder fails.
 pub(crate) fn replicate<R: Recorder>(
     scenario: &Scenario,
     replicate: u64,
     wants: Wants,
-    recorder: &mut R,
-) -> Result<ReplicateStats, RunError> {
-    struct Run<'a, R> {
+    tally: &mut Tally<'_, R>,
+) -> Result<(), RunError> {
+    struct Run<'a, 'b, R> {
         scenario: &'a Scenario,
         replicate: u64,
         wants: Wants,
-        recorder: &'a mut R,
+        tally: &'a mut Tally<'b, R>,
     }
-    impl<R: Recorder> WithSwarm for Run<'_, R> {
-        type Out = ReplicateStats;
-        fn with<C: Recorded>(self, mut e: Emulator<C>) -> Result<ReplicateStats, RunError> {
+    impl<R: Recorder> WithSwarm for Run<'_, '_, R> {
+        type Out = ();
+        fn with<C: Recorded>(self, mut e: Emulator<C>) -> Result<(), RunError> {
             let s = self.scenario;
-            let k = s.model.k();
             let record = &s.record;
             let plan = Plan {
-                sites: k,
+                sites: s.model.k(),
                 window: s.kilobots.decision.window,
                 windows: s.steps,
                 trajectory_every: if self.wants.trajectory { record.trajectory_every } else { 0 },
                 contacts: self.wants.contacts.then(|| contact_plan(s, &record.contacts_delta_t)),
                 detections: true,
             };
-            let mut adapter = Adapter {
-                recorder: self.recorder,
-                wants: self.wants,
-                n: s.swarm.n() as f64,
-                transient: s.transient,
-                f: vec![0.0; k + 1],
-                stats: StationaryStats::new(k, s.model.best_site()),
-                detected: Moments::default(),
-            };
-            record::record(&mut e, &plan, &mut adapter).map_err(|e| match e {
-                RecordError::State { robot, state, sites } => {
-                    RunError::State { replicate: self.replicate, robot, state, sites }
-                }
-                RecordError::Observer(io) => RunError::Io(io),
-            })?;
-            adapter.stats.end_replicate();
-            Ok(ReplicateStats { stationary: adapter.stats, detected: adapter.detected })
+            record::record(&mut e, &plan, self.tally).map_err(|e| run_error(self.replicate, e))
         }
     }
-    with_swarm(scenario, replicate, Run { scenario, replicate, wants, recorder })
+    with_swarm(scenario, replicate, Run { scenario, replicate, wants, tally })
 }
 
 /// The time-integrated contact networks of replicate `replicate` for each
@@ -178,10 +124,11 @@ pub(crate) fn replicate<R: Recorder>(
 ///
 /// # Errors
 ///
-/// When the swarm cannot be built.
+/// When the swarm cannot be built or a program stops working.
 pub fn contact_networks(scenario: &Scenario, replicate: u64, delta_t: &[u64]) -> Result<Vec<Vec<Network>>, RunError> {
     struct Networks<'a> {
         scenario: &'a Scenario,
+        replicate: u64,
         delta_t: &'a [u64],
     }
     impl WithSwarm for Networks<'_> {
@@ -189,8 +136,9 @@ pub fn contact_networks(scenario: &Scenario, replicate: u64, delta_t: &[u64]) ->
         fn with<C: Recorded>(self, mut e: Emulator<C>) -> Result<Self::Out, RunError> {
             let s = self.scenario;
             let plan = contact_plan(s, self.delta_t);
-            Ok(record::contact_networks(&mut e, s.kilobots.decision.window, s.steps, &plan, s.transient))
+            record::contact_networks(&mut e, s.kilobots.decision.window, s.steps, &plan, s.transient)
+                .map_err(|e| run_error(self.replicate, e))
         }
     }
-    with_swarm(scenario, replicate, Networks { scenario, delta_t })
+    with_swarm(scenario, replicate, Networks { scenario, replicate, delta_t })
 }

@@ -10,7 +10,6 @@
 use std::collections::BTreeMap;
 
 use kilobee_meanfield::{Dopri5, integrate_with};
-use kilobee_model::Outcome;
 use kilobee_model::stats::{Moments, StationaryStats};
 use kilobee_random::stream;
 use kilobee_space::Csr;
@@ -22,7 +21,7 @@ use serde::Serialize;
 
 pub use crate::error::RunError;
 use crate::kilobots;
-use crate::record::{Discard, Pose, Recorder, Replicate, ReplicateStats, Wants};
+use crate::record::{Discard, Pose, Recorder, Replicate, ReplicateStats, Tally, Wants};
 use crate::scenario::{Level, Scenario};
 use kilobee_kilobots::controller::Led;
 
@@ -115,6 +114,12 @@ impl Summary {
     }
 }
 
+/// The statistics of one replicate of `scenario` in front of `recorder`.
+fn tally<'a, R: Recorder>(scenario: &Scenario, recorder: &'a mut R, wants: Wants) -> Tally<'a, R> {
+    let model = &scenario.model;
+    Tally::new(recorder, model.k(), model.best_site(), scenario.transient, wants.detections)
+}
+
 /// Steps any stochastic engine, recording every step; `observe` sees the
 /// engine at every step before it moves on.
 fn stochastic<E: Engine, R: Recorder>(
@@ -122,56 +127,40 @@ fn stochastic<E: Engine, R: Recorder>(
     replicate: u64,
     mut engine: E,
     recorder: &mut R,
-    mut observe: impl FnMut(u64, &E, &mut R) -> Result<(), RunError>,
+    mut observe: impl FnMut(u64, &E, &mut Tally<'_, R>) -> Result<(), RunError>,
 ) -> Result<ReplicateStats, RunError> {
-    let model = &scenario.model;
     let mut rng = stream::rng(scenario.seed, replicate, stream::DYNAMICS);
-    let mut stats = StationaryStats::new(model.k(), model.best_site());
-    let n = scenario.swarm.n() as f64;
-    let mut f = vec![0.0; model.k() + 1];
+    let mut tally = tally(scenario, recorder, Wants::default());
     for step in 0..=scenario.steps {
-        let counts = engine.counts();
-        for (x, &c) in f.iter_mut().zip(counts) {
-            *x = c as f64 / n;
-        }
-        recorder.fractions(step, &f)?;
-        observe(step, &engine, recorder)?;
-        if step >= scenario.transient {
-            stats.push(&f, Outcome::classify(&counts[1..]));
-        }
+        tally.counts(step, engine.counts())?;
+        observe(step, &engine, &mut tally)?;
         if step < scenario.steps {
             engine.step(&mut rng);
         }
     }
-    stats.end_replicate();
-    Ok(ReplicateStats { stationary: stats, detected: Moments::default() })
+    Ok(tally.finish())
 }
 
 /// The one mean-field trajectory, at every whole step.
 fn mean_field<R: Recorder>(scenario: &Scenario, recorder: &mut R) -> Result<ReplicateStats, RunError> {
     let model = &scenario.model;
-    let mut stats = StationaryStats::new(model.k(), model.best_site());
+    let mut tally = tally(scenario, recorder, Wants::default());
     let mut failed = None;
     let times = (0..=scenario.steps).map(|t| t as f64);
     // Every output time costs at least one step: the budget grows with them.
     let default = Dopri5::default();
     let solver = Dopri5 { max_steps: default.max_steps.max(4 * scenario.steps as usize), ..default };
     integrate_with(model, &scenario.swarm.initial_fractions(), times, &solver, |t, f| {
-        let step = t as u64;
         if failed.is_none()
-            && let Err(e) = recorder.fractions(step, f)
+            && let Err(e) = tally.fractions(t as u64, f)
         {
             failed = Some(e);
-        }
-        if step >= scenario.transient {
-            stats.push(f, Outcome::classify(&f[1..]));
         }
     })?;
     if let Some(e) = failed {
         return Err(e.into());
     }
-    stats.end_replicate();
-    Ok(ReplicateStats { stationary: stats, detected: Moments::default() })
+    Ok(tally.finish())
 }
 
 /// Runs replicate `replicate` of `scenario` into `recorder` (the mean field's
@@ -220,7 +209,11 @@ pub fn replicate<R: Recorder>(
                 Ok(())
             })
         }
-        Level::Kilobots => kilobots::replicate(scenario, replicate, wants, recorder),
+        Level::Kilobots => {
+            let mut tally = tally(scenario, recorder, wants);
+            kilobots::replicate(scenario, replicate, wants, &mut tally)?;
+            Ok(tally.finish())
+        }
     }
 }
 
