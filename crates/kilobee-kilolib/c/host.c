@@ -9,7 +9,7 @@
 #include "kilolib.h"
 
 /* One robot's state as the emulator keeps it (the layout is shared with Rust:
- * kilobee-kilolib/src/program.rs). */
+ * kilobee-kilolib/src/program.rs, checked on load through kilobee_layout). */
 typedef struct {
     uint8_t left;
     uint8_t right;
@@ -25,6 +25,30 @@ typedef struct {
     uint16_t detected;
     uint16_t per_site[8];
 } kilobee_robot;
+
+/* Sizes and offsets of the structs shared with Rust, in the order of LAYOUT
+ * in program.rs, which compares them when the library is loaded. */
+const uint32_t kilobee_layout[] = {
+    sizeof(kilobee_robot),
+    offsetof(kilobee_robot, left),
+    offsetof(kilobee_robot, right),
+    offsetof(kilobee_robot, color),
+    offsetof(kilobee_robot, obstacles),
+    offsetof(kilobee_robot, initial),
+    offsetof(kilobee_robot, detection_ready),
+    offsetof(kilobee_robot, detection_sites),
+    offsetof(kilobee_robot, soft),
+    offsetof(kilobee_robot, hard),
+    offsetof(kilobee_robot, detection_window),
+    offsetof(kilobee_robot, detected),
+    offsetof(kilobee_robot, per_site),
+    sizeof(((kilobee_robot *)0)->per_site),
+    sizeof(message_t),
+    offsetof(message_t, data),
+    offsetof(message_t, type),
+    offsetof(message_t, crc),
+};
+const uint32_t kilobee_layout_len = sizeof(kilobee_layout) / sizeof(kilobee_layout[0]);
 
 uint16_t kilo_uid;
 volatile uint32_t kilo_ticks;

@@ -10,8 +10,13 @@
 //! - [`program`]: the library loaded once for every robot; writable globals
 //!   other than the user data are refused (robots would share them). Each
 //!   [`program::CRobot`] holds its robot's state and user data, switched in
-//!   before every call; each worker thread loads its own copy of the library,
-//!   so replicates run in parallel and multi-file Kilombo programs link as is.
+//!   before every call; each worker thread loads its own copy of the library
+//!   (robots find it by the thread's `ThreadId`), so replicates run in
+//!   parallel and multi-file Kilombo programs link as is. The sizes and
+//!   offsets of the structs `c/host.c` shares with Rust are compared on load
+//!   ([`KilolibError::Layout`]); a copy that cannot be made on a thread stops
+//!   the robot and ends the recording with the reason
+//!   ([`kilobee_kilobots::record::Recorded::fault`]).
 //!
 //! Mapping onto the emulator: both motors on = straight, only the left = turn
 //! left (pivoting on the left rear leg), only the right = turn right, none =
@@ -54,4 +59,13 @@ pub enum KilolibError {
     SharedGlobal { symbol: String },
     #[error("cannot load the compiled program: {message}")]
     Load { message: String },
+    /// The C runtime and Rust disagree on a struct they share (`c/host.c`
+    /// against `src/program.rs`).
+    #[error(
+        "the program's C runtime does not match kilobee: {item} is {c} there, {rust} in Rust (host.c and program.rs disagree, or the C compiler packs structs differently)"
+    )]
+    Layout { item: String, c: u64, rust: u64 },
+    /// A worker thread's copy of the library could not be made.
+    #[error("cannot copy the compiled program {file} for a worker thread: {message}")]
+    ThreadCopy { file: String, message: String },
 }

@@ -1,18 +1,21 @@
 //! A compiled program loaded once and shared by every robot, and the
 //! controller that runs it for one robot.
 
+use std::mem::{offset_of, size_of};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
+use std::thread::ThreadId;
 
 use kilobee_kilobots::bee::Detection;
 use kilobee_kilobots::controller::{Controller, Kilo, Led, Message, Motion};
-use kilobee_kilobots::record::Recorded;
+use kilobee_kilobots::record::{Fault, Recorded};
 use object::{Object, ObjectSection, ObjectSymbol, SectionKind, SymbolKind};
 use rand::Rng;
 
 use crate::KilolibError;
 
-/// One robot's state on the C side (`kilobee_robot` in `c/host.c`).
+/// One robot's state on the C side (`kilobee_robot` in `c/host.c`; the
+/// layout is checked on load against [`LAYOUT`]).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default)]
 struct RobotState {
@@ -38,6 +41,48 @@ struct CMessage {
     data: [u8; 9],
     kind: u8,
     crc: u16,
+}
+
+/// Sizes and offsets of the structs shared with C, in the order of
+/// `kilobee_layout` in `c/host.c`.
+const LAYOUT: [(&str, usize); 18] = [
+    ("sizeof(kilobee_robot)", size_of::<RobotState>()),
+    ("offsetof(kilobee_robot, left)", offset_of!(RobotState, left)),
+    ("offsetof(kilobee_robot, right)", offset_of!(RobotState, right)),
+    ("offsetof(kilobee_robot, color)", offset_of!(RobotState, color)),
+    ("offsetof(kilobee_robot, obstacles)", offset_of!(RobotState, obstacles)),
+    ("offsetof(kilobee_robot, initial)", offset_of!(RobotState, initial)),
+    ("offsetof(kilobee_robot, detection_ready)", offset_of!(RobotState, detection_ready)),
+    ("offsetof(kilobee_robot, detection_sites)", offset_of!(RobotState, detection_sites)),
+    ("offsetof(kilobee_robot, soft)", offset_of!(RobotState, soft)),
+    ("offsetof(kilobee_robot, hard)", offset_of!(RobotState, hard)),
+    ("offsetof(kilobee_robot, detection_window)", offset_of!(RobotState, detection_window)),
+    ("offsetof(kilobee_robot, detected)", offset_of!(RobotState, detected)),
+    ("offsetof(kilobee_robot, per_site)", offset_of!(RobotState, per_site)),
+    ("sizeof(kilobee_robot.per_site)", size_of::<[u16; 8]>()),
+    ("sizeof(message_t)", size_of::<CMessage>()),
+    ("offsetof(message_t, data)", offset_of!(CMessage, data)),
+    ("offsetof(message_t, type)", offset_of!(CMessage, kind)),
+    ("offsetof(message_t, crc)", offset_of!(CMessage, crc)),
+];
+
+/// Compares the layout a library's C runtime reports (`kilobee_layout`) with
+/// Rust's.
+///
+/// # Errors
+///
+/// [`KilolibError::Layout`] at the first size or offset that differs.
+fn check_layout(c: &[u32]) -> Result<(), KilolibError> {
+    if c.len() != LAYOUT.len() {
+        let (c, rust) = (c.len() as u64, LAYOUT.len() as u64);
+        return Err(KilolibError::Layout { item: "entries of kilobee_layout".into(), c, rust });
+    }
+    for (&(item, rust), &c) in LAYOUT.iter().zip(c) {
+        if u64::from(c) != rust as u64 {
+            return Err(KilolibError::Layout { item: item.into(), c: c.into(), rust: rust as u64 });
+        }
+    }
+    Ok(())
 }
 
 type Enter = unsafe extern "C" fn(*mut RobotState, *mut u8, u16, u32);
@@ -111,22 +156,37 @@ impl Drop for Instance {
 }
 
 impl Instance {
-    fn open(path: &Path) -> Result<(Instance, usize), libloading::Error> {
-        // SAFETY: the library was built by kilobee from the program and host.c,
-        // whose exported functions have exactly these signatures.
-        unsafe {
-            let library = libloading::Library::new(path)?;
+    /// Loads the library at `path` and checks the layout of the structs it
+    /// shares with Rust; returns it and the size of the program's user data.
+    ///
+    /// # Errors
+    ///
+    /// [`KilolibError::Load`] when it cannot be loaded or lacks an entry
+    /// point, [`KilolibError::Layout`] when its shared structs differ.
+    fn open(path: &Path) -> Result<(Instance, usize), KilolibError> {
+        let load = |e: libloading::Error| KilolibError::Load { message: e.to_string() };
+        // SAFETY: the library was built by kilobee from the program and host.c
+        // (loading runs only their initialisers), whose exported functions
+        // have exactly these signatures and whose kilobee_layout is an array
+        // of kilobee_layout_len u32 that lives as long as the library.
+        let (library, entry, size, layout) = unsafe {
+            let library = libloading::Library::new(path).map_err(load)?;
             let entry = Entry {
-                enter: *library.get::<Enter>(b"kilobee_enter\0")?,
-                setup: *library.get::<Call>(b"kilobee_setup\0")?,
-                tick: *library.get::<Enter>(b"kilobee_tick\0")?,
-                tx: *library.get::<Tx>(b"kilobee_tx\0")?,
-                tx_success: *library.get::<Call>(b"kilobee_tx_success\0")?,
-                rx: *library.get::<Rx>(b"kilobee_rx\0")?,
+                enter: *library.get::<Enter>(b"kilobee_enter\0").map_err(load)?,
+                setup: *library.get::<Call>(b"kilobee_setup\0").map_err(load)?,
+                tick: *library.get::<Enter>(b"kilobee_tick\0").map_err(load)?,
+                tx: *library.get::<Tx>(b"kilobee_tx\0").map_err(load)?,
+                tx_success: *library.get::<Call>(b"kilobee_tx_success\0").map_err(load)?,
+                rx: *library.get::<Rx>(b"kilobee_rx\0").map_err(load)?,
             };
-            let size = **library.get::<*const u32>(b"kilobee_userdata_size\0")?;
-            Ok((Instance { library: Some(library), entry, copy: None }, size as usize))
-        }
+            let size = **library.get::<*const u32>(b"kilobee_userdata_size\0").map_err(load)?;
+            let len = **library.get::<*const u32>(b"kilobee_layout_len\0").map_err(load)?;
+            let layout = *library.get::<*const u32>(b"kilobee_layout\0").map_err(load)?;
+            (library, entry, size, std::slice::from_raw_parts(layout, len as usize).to_vec())
+        };
+        // Before any entry point is called.
+        check_layout(&layout)?;
+        Ok((Instance { library: Some(library), entry, copy: None }, size as usize))
     }
 }
 
@@ -135,36 +195,45 @@ thread_local! {
     /// program's globals (the kilolib state, `mydata`, its callbacks) exist once
     /// per copy, so robots on different threads never share them.
     static INSTANCES: std::cell::RefCell<Vec<(PathBuf, Instance)>> = const { std::cell::RefCell::new(Vec::new()) };
-    /// Its address tells threads apart cheaply.
-    static THREAD_TAG: u8 = const { 0 };
+    /// This thread's id, read once. Ids, unlike thread-local addresses, are
+    /// never reused by a later thread of the process.
+    static THREAD: ThreadId = std::thread::current().id();
 }
 
-fn thread_tag() -> usize {
-    THREAD_TAG.with(|t| t as *const u8 as usize)
+fn this_thread() -> ThreadId {
+    THREAD.with(|t| *t)
 }
 
 /// The entry points of this thread's copy of the library at `path`, loading
 /// a copy (under a temporary name, removed once loaded) on first use.
-fn entry_for_this_thread(path: &Path) -> Entry {
+///
+/// # Errors
+///
+/// [`KilolibError::ThreadCopy`] when the copy cannot be written; as
+/// [`Instance::open`] when it cannot be loaded.
+fn entry_for_this_thread(path: &Path) -> Result<Entry, KilolibError> {
     INSTANCES.with(|all| {
         let mut all = all.borrow_mut();
         if let Some((_, i)) = all.iter().find(|(p, _)| p == path) {
-            return i.entry;
+            return Ok(i.entry);
         }
         static COPIES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
         let n = COPIES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let copy = path.with_file_name(format!(".thread.{}.{n}.so", std::process::id()));
         let opened = std::fs::copy(path, &copy)
-            .map_err(|e| e.to_string())
-            .and_then(|_| Instance::open(&copy).map_err(|e| e.to_string()));
-        let (mut instance, _) = opened.unwrap_or_else(|e| {
-            let _ = std::fs::remove_file(&copy);
-            panic!("loading a copy of {}: {e}", path.display())
-        });
+            .map_err(|e| KilolibError::ThreadCopy { file: path.display().to_string(), message: e.to_string() })
+            .and_then(|_| Instance::open(&copy));
+        let mut instance = match opened {
+            Ok((instance, _)) => instance,
+            Err(e) => {
+                let _ = std::fs::remove_file(&copy);
+                return Err(e);
+            }
+        };
         instance.copy = Some(copy);
         let entry = instance.entry;
         all.push((path.to_path_buf(), instance));
-        entry
+        Ok(entry)
     })
 }
 
@@ -197,11 +266,13 @@ impl Program {
     /// # Errors
     ///
     /// [`KilolibError::SharedGlobal`] for a writable global other than the
-    /// user data; [`KilolibError::Load`] when the library cannot be loaded.
+    /// user data; [`KilolibError::Load`] when the library cannot be loaded;
+    /// [`KilolibError::Layout`] when its C runtime lays out the structs it
+    /// shares with Rust differently.
     pub fn load(path: &Path) -> Result<Arc<Program>, KilolibError> {
         check_globals(path)?;
         remove_stale_copies(path);
-        let (probe, userdata_size) = Instance::open(path).map_err(|e| KilolibError::Load { message: e.to_string() })?;
+        let (probe, userdata_size) = Instance::open(path)?;
         // Boot a throwaway robot on this copy: main registers the callbacks.
         let mut state = RobotState::default();
         let mut userdata = vec![0u64; userdata_size.div_ceil(8).max(1)];
@@ -216,7 +287,9 @@ impl Program {
 pub struct CRobot {
     program: Arc<Program>,
     /// This thread's entry points, and the thread they belong to.
-    entry: Option<(usize, Entry)>,
+    entry: Option<(ThreadId, Entry)>,
+    /// Why the program stopped working on this robot (it then stands still).
+    fault: Option<KilolibError>,
     state: RobotState,
     /// The program's user data (8-byte aligned).
     userdata: Vec<u64>,
@@ -231,8 +304,12 @@ pub struct CRobot {
     detection: Option<Detection>,
 }
 
-// SAFETY: the robot owns its state; it calls the copy of the library that
-// belongs to the thread it runs on (looked up again after a move).
+// SAFETY: the robot owns its state and user data; the only thread-bound
+// things it holds are the entry points it cached, tagged with the ThreadId of
+// the thread whose copy of the library they belong to. ThreadIds are never
+// reused within a process, so on any other thread, or on a later thread after
+// that one ended and unloaded its copy, the tag differs and that thread's own
+// copy is looked up before any call.
 unsafe impl Send for CRobot {}
 
 impl CRobot {
@@ -244,6 +321,7 @@ impl CRobot {
         CRobot {
             program,
             entry: None,
+            fault: None,
             state: RobotState::default(),
             userdata: vec![0; words],
             loop_s,
@@ -275,17 +353,35 @@ impl CRobot {
     }
 
     /// The entry points of the copy of the library on this thread.
+    ///
+    /// # Errors
+    ///
+    /// As [`entry_for_this_thread`]; once failed, the same error again.
     #[inline]
-    fn entry(&mut self) -> Entry {
-        let tag = thread_tag();
+    fn entry(&mut self) -> Result<Entry, KilolibError> {
+        let thread = this_thread();
         match self.entry {
-            Some((t, e)) if t == tag => e,
-            _ => {
-                let e = entry_for_this_thread(&self.program.library);
-                self.entry = Some((tag, e));
-                e
-            }
+            Some((t, e)) if t == thread => Ok(e),
+            _ => self.load_entry(thread),
         }
+    }
+
+    #[cold]
+    fn load_entry(&mut self, thread: ThreadId) -> Result<Entry, KilolibError> {
+        if let Some(f) = &self.fault {
+            return Err(f.clone());
+        }
+        let e = entry_for_this_thread(&self.program.library)?;
+        self.entry = Some((thread, e));
+        Ok(e)
+    }
+
+    /// Keeps `e` as the robot's fault ([`Recorded::fault`]) and stops it: the
+    /// controller's calls cannot return errors.
+    #[cold]
+    fn fail(&mut self, e: KilolibError, kilo: &mut Kilo) {
+        self.fault.get_or_insert(e);
+        kilo.set_motion(Motion::Stop);
     }
 
     /// `kilo_ticks` at loop `loops`.
@@ -293,15 +389,20 @@ impl CRobot {
         (loops as f64 * self.loop_s * 31.0) as u32
     }
 
-    fn enter(&mut self, loops: u64) -> Entry {
+    /// Points this thread's copy of the program at this robot.
+    ///
+    /// # Errors
+    ///
+    /// As [`CRobot::entry`].
+    fn enter(&mut self, loops: u64) -> Result<Entry, KilolibError> {
         let ticks = self.ticks(loops);
-        let e = self.entry();
+        let e = self.entry()?;
         // SAFETY: the pointers are to this robot's own state and user data,
         // which outlive the call.
         unsafe {
             (e.enter)(&mut self.state, self.userdata.as_mut_ptr().cast(), self.uid as u16, ticks);
         }
-        e
+        Ok(e)
     }
 
     /// Motors, LED and any detection as the program left them.
@@ -330,6 +431,11 @@ impl Recorded for CRobot {
     fn detection(&mut self) -> Option<Detection> {
         self.detection.take()
     }
+
+    /// Why this thread's copy of the program could not be loaded, if so.
+    fn fault(&mut self) -> Option<Fault> {
+        self.fault.clone().map(|e| Box::new(e) as Fault)
+    }
 }
 
 /// The LED shown for an `RGB(r, g, b)` colour: off, white when all three
@@ -356,16 +462,23 @@ impl Controller for CRobot {
         let seed = kilo.rng().next_u64();
         self.state.soft = (seed as u32) | 1;
         self.state.hard = ((seed >> 32) as u32) | 1;
-        let e = self.enter(kilo.ticks());
-        // SAFETY: entered above.
+        let e = match self.enter(kilo.ticks()) {
+            Ok(e) => e,
+            Err(f) => return self.fail(f, kilo),
+        };
+        // SAFETY: entered above: the program's state points at this robot.
         unsafe { (e.setup)() };
         self.leave(kilo);
     }
 
     fn tick(&mut self, kilo: &mut Kilo) {
         let ticks = self.ticks(kilo.ticks());
-        let e = self.entry();
-        // SAFETY: the pointers are to this robot's own state and user data.
+        let e = match self.entry() {
+            Ok(e) => e,
+            Err(f) => return self.fail(f, kilo),
+        };
+        // SAFETY: the pointers are to this robot's own state and user data,
+        // which outlive the call.
         unsafe {
             (e.tick)(&mut self.state, self.userdata.as_mut_ptr().cast(), self.uid as u16, ticks);
         }
@@ -373,22 +486,34 @@ impl Controller for CRobot {
     }
 
     fn message_tx(&mut self, kilo: &mut Kilo) -> Option<Message> {
-        let e = self.enter(kilo.ticks());
+        let e = match self.enter(kilo.ticks()) {
+            Ok(e) => e,
+            Err(f) => {
+                self.fail(f, kilo);
+                return None;
+            }
+        };
         // SAFETY: entered above; a non-null result points to a message_t.
         let m = unsafe { (e.tx)() };
         if m.is_null() {
             return None;
         }
-        // SAFETY: checked non-null; message_t is 12 packed bytes.
+        // SAFETY: checked non-null; message_t is 12 packed bytes (its layout
+        // checked on load).
         self.outbox = unsafe { std::ptr::read_unaligned(m) };
         // The medium sends every message it is given.
+        // SAFETY: still entered on this robot (tx returned); the callback
+        // takes no arguments.
         unsafe { (e.tx_success)() };
         self.leave(kilo);
         Some(Message { data: self.outbox.data })
     }
 
     fn message_rx(&mut self, kilo: &mut Kilo, message: &Message, distance: f64) {
-        let e = self.enter(kilo.ticks());
+        let e = match self.enter(kilo.ticks()) {
+            Ok(e) => e,
+            Err(f) => return self.fail(f, kilo),
+        };
         let mut m = CMessage { data: message.data, kind: 0, crc: 0 };
         let mm = (distance * 10.0).ceil().clamp(0.0, u16::MAX as f64) as u16;
         // SAFETY: entered above; `m` lives through the call.
@@ -405,5 +530,23 @@ impl Controller for CRobot {
             Led::White => 4,
         };
         self.led_states[i]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_layout_check_names_the_first_size_or_offset_that_differs() {
+        let rust: Vec<u32> = LAYOUT.iter().map(|&(_, v)| v as u32).collect();
+        assert_eq!(check_layout(&rust), Ok(()));
+        let mut wrong = rust.clone();
+        wrong[8] += 2;
+        let item = "offsetof(kilobee_robot, soft)".to_string();
+        let expect = KilolibError::Layout { item, c: u64::from(rust[8]) + 2, rust: u64::from(rust[8]) };
+        assert_eq!(check_layout(&wrong), Err(expect));
+        let e = check_layout(&rust[..17]).unwrap_err();
+        assert!(matches!(e, KilolibError::Layout { c: 17, rust: 18, .. }), "{e}");
     }
 }

@@ -7,6 +7,7 @@ use std::sync::Arc;
 use kilobee_kilobots::controller::{Controller, Motion};
 use kilobee_kilobots::emulator::Emulator;
 use kilobee_kilobots::params::Params;
+use kilobee_kilobots::record::{Collect, Plan, RecordError, record};
 use kilobee_kilobots::swarm;
 use kilobee_kilolib::KilolibError;
 use kilobee_kilolib::compile::{Source, build};
@@ -119,6 +120,93 @@ fn two_threads_running_the_same_program_do_not_disturb_each_other() {
     });
     assert_eq!(a, alone);
     assert_eq!(b, alone);
+}
+
+#[test]
+fn a_swarm_handed_from_thread_to_thread_runs_each_thread_s_own_copy() {
+    // Each thread loads its own copy of the library and unloads it when the
+    // thread ends; the next thread may be given the same thread-local
+    // storage. Robots moved there must look their thread's copy up again
+    // rather than call into the unloaded one, and run as if never moved.
+    let points: Vec<[f64; 2]> = (0..10).map(|i| [-27.0 + 6.0 * i as f64, 0.0]).collect();
+    let program = gradient();
+    let by_id = |e: &Emulator<CRobot>| (0..10).map(|id| userdata(e, id)).collect::<Vec<_>>();
+    let mut alone = still_swarm(&program, &points, 3);
+    for _ in 0..600 {
+        alone.step();
+    }
+    let mut e = still_swarm(&program, &points, 3);
+    for _ in 0..6 {
+        e = std::thread::spawn(move || {
+            for _ in 0..100 {
+                e.step();
+            }
+            e
+        })
+        .join()
+        .unwrap();
+    }
+    assert_eq!(by_id(&e), by_id(&alone));
+}
+
+#[test]
+fn a_program_whose_library_cannot_be_copied_for_a_thread_stops_the_recording() {
+    // Each thread runs its own copy of the library, made on first use: with
+    // the library gone after loading, the first robot's setup cannot make
+    // one, and the recording ends with the reason instead of a panic.
+    let file = scratch(
+        "vanishing",
+        "#include <kilolib.h>\nstatic void loop(void) { set_motors(1, 1); }\nint main(void) { kilo_start(0, loop); return 0; }\n",
+    );
+    let lib = build(&Source { files: vec![file], defines: vec![] }).unwrap();
+    let program = Program::load(&lib).unwrap();
+    std::fs::remove_file(&lib).unwrap();
+    let mut e = still_swarm(&program, &[[0.0, 0.0], [8.0, 0.0]], 1);
+    let err = record(&mut e, &Plan::windows(2, 10, 1), &mut Collect::default()).unwrap_err();
+    let RecordError::Program { robot, fault } = &err else { panic!("{err}") };
+    assert_eq!(*robot, 0);
+    let fault = fault.downcast_ref::<KilolibError>();
+    assert!(
+        matches!(fault, Some(KilolibError::ThreadCopy { file, .. }) if *file == lib.display().to_string()),
+        "{err}"
+    );
+    // Its robots stand still rather than run the program (it drives straight).
+    assert!((0..2).all(|k| e.bodies().motion(k) == Motion::Stop));
+}
+
+#[test]
+fn a_runtime_whose_shared_struct_differs_from_rust_s_is_refused_on_load() {
+    // host.c with one more per-site count than program.rs: the struct keeps
+    // its size (padding) and every offset, only the array grows.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let host = std::fs::read_to_string(root.join("c/host.c")).unwrap();
+    let changed = host.replace("uint16_t per_site[8];", "uint16_t per_site[9];");
+    assert_ne!(changed, host);
+    let program = scratch(
+        "layout",
+        "#include <kilolib.h>\nstatic void loop(void) {}\nint main(void) { kilo_start(0, loop); return 0; }\n",
+    );
+    let dir = program.parent().unwrap();
+    let lib = dir.join("layout.so");
+    // Built as compile::build does, with the given runtime.
+    let build_with = |host: &str| {
+        std::fs::write(dir.join("host.c"), host).unwrap();
+        let cc = std::env::var("CC").ok().filter(|c| !c.trim().is_empty()).unwrap_or_else(|| "cc".into());
+        let out = std::process::Command::new(cc)
+            .args(["-std=gnu11", "-O2", "-fPIC", "-shared", "-w", "-DSIMULATOR", "-DKILOBEE_HOST", "-I"])
+            .arg(root.join("c/include"))
+            .arg(&program)
+            .arg(dir.join("host.c"))
+            .arg("-o")
+            .arg(&lib)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        Program::load(&lib)
+    };
+    let e = build_with(&changed).unwrap_err();
+    assert_eq!(e, KilolibError::Layout { item: "sizeof(kilobee_robot.per_site)".into(), c: 18, rust: 16 }, "{e}");
+    assert!(build_with(&host).is_ok(), "the unchanged runtime loads");
 }
 
 #[test]
