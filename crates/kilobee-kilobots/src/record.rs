@@ -53,10 +53,10 @@ pub trait Recorded: Controller {
     /// The detection of the window that just ended, if the robot was listening.
     fn detection(&mut self) -> Option<Detection>;
 
-    /// Why the program stopped working, if it did (taken once): a program
-    /// that cannot run (a C program whose library fails to load on a new
-    /// thread) stops its robot and reports it here, since the controller's
-    /// calls cannot return errors. Default: never.
+    /// Why the program stopped working, if it did (asked at every window
+    /// boundary): a program that cannot run (a C program whose library fails
+    /// to load on a new thread) stops its robot and reports it here, since
+    /// the controller's calls cannot return errors. Default: never.
     fn fault(&mut self) -> Option<Fault> {
         None
     }
