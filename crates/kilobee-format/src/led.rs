@@ -33,11 +33,13 @@ impl Led {
     pub const NAMES: [&'static str; 5] = ["off", "red", "green", "blue", "white"];
 
     /// The name written in `trajectory.csv`.
+    #[inline]
     pub const fn name(self) -> &'static str {
         Led::NAMES[self as usize]
     }
 
     /// 0 off, 1 red, 2 green, 3 blue, 4 white.
+    #[inline]
     pub const fn code(self) -> u8 {
         self as u8
     }

@@ -165,11 +165,9 @@ impl Controller for Bee {
             self.to_boundary = self.settings.window;
         }
         self.to_boundary -= 1;
-        // A table, not a branch: the sites of neighbouring robots are random.
-        const LED: [Led; 4] = [Led::Red, Led::Green, Led::Blue, Led::White];
         let motion = if self.site == 0 { Motion::Stop } else { self.walk.tick(&self.settings.walk, kilo.rng()) };
         kilo.set_motion(motion);
-        kilo.set_led(LED[(self.site as usize).min(3)]);
+        kilo.set_led(Led::of_state(self.site));
     }
 
     fn message_tx(&mut self, kilo: &mut Kilo) -> Option<Message> {

@@ -38,6 +38,16 @@ pub enum RunError {
         "the scenario's C program (decision.program) was not loaded: call kilobee_run::program::load before the run"
     )]
     ProgramNotLoaded,
+    /// A robot program stopped working (a C program's library failed to load).
+    #[error("replicate {replicate}: robot {robot}'s program failed: {fault}")]
+    Program {
+        /// The replicate it happened in.
+        replicate: u64,
+        /// The robot's id.
+        robot: u32,
+        /// What went wrong.
+        fault: kilobee_kilobots::record::Fault,
+    },
     /// The caller asked the run to stop (Ctrl-C from Python).
     #[error("interrupted")]
     Interrupted,
