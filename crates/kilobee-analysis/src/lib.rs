@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Analysis of kilobee time series, for simulations and real robots alike.
 //!
 //! - [`Histogram`]: distributions `P(f)` of a fraction, binned either on the
@@ -84,11 +85,14 @@ impl Histogram {
         }
     }
 
+    /// Number of values added to each bin, in bin order (see [`Histogram::centres`]).
     pub fn counts(&self) -> &[u64] {
         &self.counts
     }
 
+    /// Number of values added (NaN excluded).
     pub fn total(&self) -> u64 {
+
         self.counts.iter().sum()
     }
 

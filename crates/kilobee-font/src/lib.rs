@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 #![doc = include_str!("../README.md")]
 
 /// DejaVu Sans (TrueType), compiled in. A static, not a const, so that every

@@ -17,6 +17,7 @@ pub enum Crossover {
 }
 
 impl Crossover {
+    /// The crossover `lambda*` when there is one ([`Crossover::At`]), else `None`.
     pub fn lambda_star(self) -> Option<f64> {
         match self {
             Crossover::At(l) => Some(l),
@@ -37,10 +38,14 @@ impl Crossover {
 /// The case of a [`Crossover`] without its lambda, for tables and output.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Regime {
+    /// [`Crossover::At`]: `Q` changes sign at some `lambda*` in `[0, 1)`.
     Crossover,
+    /// [`Crossover::AlwaysStrong`]: `Q > 0` at every lambda.
     AlwaysStrong,
+    /// [`Crossover::NeverStrong`]: `Q <= 0` at every lambda in `[0, 1)`.
     NeverStrong,
 }
+
 
 impl Regime {
     /// `crossover`, `always-strong` or `never-strong`.

@@ -6,13 +6,25 @@ use thiserror::Error;
 /// Why an integration stopped early.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum OdeError {
+    /// An output time (first value) is not finite or comes before the previous
+    /// output time or the start time (second value).
     #[error("output times must be finite, increasing and not before the start time (got {0} after {1})")]
     Times(f64, f64),
     #[error("step size underflow at t = {0}: the system is too stiff for an explicit method")]
+    /// The step size shrank to rounding level at time `t` (the value) without
+    /// meeting the tolerances.
     StepUnderflow(f64),
     #[error("more than {max} steps before t = {t}; raise max_steps or loosen the tolerances")]
-    MaxSteps { max: usize, t: f64 },
+    /// More than [`Dopri5::max_steps`] step attempts were needed.
+    MaxSteps {
+        /// The limit, [`Dopri5::max_steps`].
+        max: usize,
+        /// Time reached when the limit was hit.
+        t: f64,
+    },
     #[error("the solution is not finite at t = {0}")]
+    /// The solution or its error estimate became NaN or infinite at time `t`
+    /// (the value).
     NonFinite(f64),
 }
 
@@ -38,8 +50,11 @@ impl Default for Dopri5 {
 /// Counters of one integration.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct OdeStats {
+    /// Steps that met the tolerances and advanced the solution.
     pub accepted: usize,
+    /// Step attempts thrown away and retried with a smaller step.
     pub rejected: usize,
+
 }
 
 const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Mean field: Galla's deterministic equations for the expected fractions,
 //!
 //! ```text

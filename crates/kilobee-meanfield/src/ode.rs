@@ -12,10 +12,14 @@ use crate::dopri5::{Dopri5, OdeError};
 /// Why a mean-field integration could not run.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum IntegrateError {
+    /// The initial fractions are invalid (wrong length, outside [0, 1], or
+    /// not adding up to 1).
     #[error(transparent)]
     Param(#[from] ParamError),
+    /// The solver stopped early.
     #[error(transparent)]
     Ode(#[from] OdeError),
+
 }
 
 /// Right-hand side for `y = [f_1..f_k]`.

@@ -14,16 +14,20 @@ use crate::stationary::{Stationary, stationary};
 /// `pi_j(s) = offset_j + s * weight_j`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Family {
+    /// `offset_j`: the discovery of site j at `s = 0`, one per site.
     pub offset: Vec<f64>,
+    /// `weight_j`: how fast site j's discovery grows with `s`, one per site.
     pub weights: Vec<f64>,
 }
 
 impl Family {
-    /// Both sites discovered equally: `pi_j = s`.
+    /// Every one of the `k` sites discovered equally: `pi_j = s`.
     pub fn symmetric(k: usize) -> Self {
         Family { offset: vec![0.0; k], weights: vec![1.0; k] }
     }
 
+    /// The discoveries `pi_j(s)` of the family at scale `s`, one per site
+    /// (unchecked; see [`Family::check`]).
     pub fn discovery(&self, s: f64) -> Vec<f64> {
         self.offset.iter().zip(&self.weights).map(|(o, w)| o + s * w).collect()
     }
@@ -74,9 +78,13 @@ pub fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
 /// One point of a phase grid.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PhasePoint {
+    /// Discovery scale `s` of the family.
     pub s: f64,
+    /// Interdependence lambda.
     pub lambda: f64,
+    /// Discoveries `pi_j(s)`, one per site.
     pub discovery: Vec<f64>,
+    /// The mean-field stationary state at this point.
     pub stationary: Stationary,
 }
 
@@ -104,10 +112,15 @@ pub fn grid(model: &Model, family: &Family, s: &[f64], lambdas: &[f64]) -> Resul
 /// One point of a crossover curve.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CurvePoint {
+    /// Quality `q` (mean dance steps) given to the varied site.
     pub quality: f64,
+    /// Discovery scale `s` of the family.
     pub s: f64,
+    /// Discoveries `pi_j(s)`, one per site.
     pub discovery: Vec<f64>,
+    /// Where the consensus changes sign along lambda at this point.
     pub crossover: Crossover,
+
 }
 
 /// `lambda*` against the discovery scale `s`, for each quality of site `site`

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! The decision rule of kilobee: a simplified List–Elsholtz–Seeley model of scout
 //! bees choosing a nest site, shared by every level of realism.
 //!

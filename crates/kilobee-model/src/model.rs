@@ -21,6 +21,8 @@ pub enum Dance {
 }
 
 impl Dance {
+    /// The variant's name in scenario files and outputs: `"fixed"` or
+    /// `"geometric"` (the serde spelling).
     pub fn name(self) -> &'static str {
         match self {
             Dance::Fixed => "fixed",
@@ -39,6 +41,8 @@ pub struct Site {
 }
 
 impl Site {
+    /// A site of quality `quality` (mean dance steps) and self-discovery
+    /// probability `discovery` per step; unchecked until [`Model::new`].
     pub fn new(quality: f64, discovery: f64) -> Self {
         Site { quality, discovery }
     }
@@ -116,6 +120,7 @@ impl Model {
         Ok(Model { sites, lambda, dance })
     }
 
+    /// The candidate sites; site j (1-based) is `sites()[j - 1]`.
     pub fn sites(&self) -> &[Site] {
         &self.sites
     }
@@ -125,11 +130,15 @@ impl Model {
         self.sites.len()
     }
 
+    /// Interdependence `lambda` in [0, 1]: the weight of recruitment by
+    /// dancers against self-discovery.
     pub fn lambda(&self) -> f64 {
         self.lambda
     }
 
+    /// How long a dance lasts (fixed or geometric).
     pub fn dance(&self) -> Dance {
+
         self.dance
     }
 

@@ -9,12 +9,15 @@ use crate::{Outcome, consensus};
 /// Running mean and sum of squared deviations (Welford), mergeable (Chan et al.).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Moments {
+    /// Number of samples pushed or merged in.
     pub count: u64,
+    /// Running mean of the samples; 0 when `count` is 0.
     pub mean: f64,
     m2: f64,
 }
 
 impl Moments {
+    /// Adds one sample `x` (Welford's update).
     pub fn push(&mut self, x: f64) {
         self.count += 1;
         let d = x - self.mean;
@@ -22,6 +25,8 @@ impl Moments {
         self.m2 += d * (x - self.mean);
     }
 
+    /// Combines another set of samples into these (Chan et al.), as if its
+    /// samples had been pushed after ours.
     pub fn merge(&mut self, other: &Moments) {
         if other.count == 0 {
             return;
@@ -86,6 +91,7 @@ impl StationaryStats {
         }
     }
 
+    /// Number of sites `k` (the statistics cover `k + 1` fractions).
     pub fn k(&self) -> usize {
         self.fractions.len() - 1
     }
@@ -136,12 +142,17 @@ impl StationaryStats {
         self.replicate_consensus.count
     }
 
+    /// Stationary mean of each fraction `f_0..f_k` over all time points and
+    /// replicates.
     pub fn mean(&self) -> Vec<f64> {
         self.fractions.iter().map(|m| m.mean).collect()
     }
 
+    /// Standard deviation of each fraction `f_0..f_k` over all time points
+    /// and replicates (the spread of the stationary state, not an error bar).
     pub fn std(&self) -> Vec<f64> {
-        self.fractions.iter().map(Moments::std).collect()
+        self.fractions
+.iter().map(Moments::std).collect()
     }
 
     /// Standard error of the stationary mean of each fraction, from the spread of

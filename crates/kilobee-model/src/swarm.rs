@@ -37,13 +37,19 @@ impl Swarm {
     }
 
     /// All `n` agents uncommitted.
+    ///
+    /// # Errors
+    ///
+    /// When `n` is 0.
     pub fn uncommitted(n: u64, k: usize) -> Result<Self, ParamError> {
         let mut initial = vec![0; k + 1];
         initial[0] = n;
         Swarm::new(n, initial, k)
     }
 
+    /// Number of agents `n` (at least 1).
     pub fn n(&self) -> u64 {
+
         self.n
     }
 

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Communication networks: who can hear whom, and how clusters grow with the
 //! interaction radius (SPEC section 6).
 //!

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Space for the spatial levels of kilobee: where agents are and who is close.
 //!
 //! - [`Arena`]: a circular arena of radius R holding discs of diameter d, and

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Stochastic engines of kilobee: swarms of agents that follow the decision rule
 //! step by step, synchronously (every agent updates from the state at time t).
 //!

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! LED colours of Kilobots in camera frames.
 //!
 //! With real robots the swarm's state is read from video: one frame per

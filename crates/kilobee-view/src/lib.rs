@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! A replay viewer for kilobee runs: [`replay::read`] takes the output
 //! directory of a kilobots run recorded with `[record] trajectory_every`
 //! (or a quenched run, whose agents stay put) and [`page::page`] turns it
