@@ -92,7 +92,6 @@ impl Histogram {
 
     /// Number of values added (NaN excluded).
     pub fn total(&self) -> u64 {
-
         self.counts.iter().sum()
     }
 

@@ -46,7 +46,6 @@ pub enum Regime {
     NeverStrong,
 }
 
-
 impl Regime {
     /// `crossover`, `always-strong` or `never-strong`.
     pub fn name(self) -> &'static str {

@@ -54,7 +54,6 @@ pub struct OdeStats {
     pub accepted: usize,
     /// Step attempts thrown away and retried with a smaller step.
     pub rejected: usize,
-
 }
 
 const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];

@@ -19,7 +19,6 @@ pub enum IntegrateError {
     /// The solver stopped early.
     #[error(transparent)]
     Ode(#[from] OdeError),
-
 }
 
 /// Right-hand side for `y = [f_1..f_k]`.

@@ -120,7 +120,6 @@ pub struct CurvePoint {
     pub discovery: Vec<f64>,
     /// Where the consensus changes sign along lambda at this point.
     pub crossover: Crossover,
-
 }
 
 /// `lambda*` against the discovery scale `s`, for each quality of site `site`

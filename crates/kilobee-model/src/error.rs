@@ -18,8 +18,7 @@ pub struct ParamError {
 impl ParamError {
     /// An error for parameter `field` holding `value`, with the allowed range
     /// or set in words (`allowed`), as shown to the user.
-    pub fn new(
-field: impl Into<String>, value: impl ToString, allowed: impl Into<String>) -> Self {
+    pub fn new(field: impl Into<String>, value: impl ToString, allowed: impl Into<String>) -> Self {
         ParamError { field: field.into(), value: value.to_string(), allowed: allowed.into() }
     }
 

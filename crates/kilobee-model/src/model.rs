@@ -138,7 +138,6 @@ impl Model {
 
     /// How long a dance lasts (fixed or geometric).
     pub fn dance(&self) -> Dance {
-
         self.dance
     }
 

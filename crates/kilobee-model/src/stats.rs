@@ -151,8 +151,7 @@ impl StationaryStats {
     /// Standard deviation of each fraction `f_0..f_k` over all time points
     /// and replicates (the spread of the stationary state, not an error bar).
     pub fn std(&self) -> Vec<f64> {
-        self.fractions
-.iter().map(Moments::std).collect()
+        self.fractions.iter().map(Moments::std).collect()
     }
 
     /// Standard error of the stationary mean of each fraction, from the spread of

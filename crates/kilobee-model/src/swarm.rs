@@ -49,7 +49,6 @@ impl Swarm {
 
     /// Number of agents `n` (at least 1).
     pub fn n(&self) -> u64 {
-
         self.n
     }
 

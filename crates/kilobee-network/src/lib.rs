@@ -29,7 +29,10 @@ use petgraph::unionfind::UnionFind;
 /// Cluster observables of one graph of `n` nodes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Clusters {
+    /// Number of nodes `N`.
     pub n: usize,
+    /// Number of undirected edges `E` (each edge given counts once, even
+    /// inside a cluster).
     pub edges: usize,
     /// Size of the largest cluster, S_max.
     pub largest: usize,
@@ -81,6 +84,7 @@ pub struct Growing {
 }
 
 impl Growing {
+    /// `n` isolated nodes, no edges.
     pub fn new(n: usize) -> Self {
         Growing { sets: UnionFind::new(n), size: vec![1; n], largest: n.min(1), sum_squares: n as u64, edges: 0 }
     }
@@ -100,6 +104,7 @@ impl Growing {
         self.largest = self.largest.max((sa + sb) as usize);
     }
 
+    /// The cluster observables of the edges added so far.
     pub fn clusters(&self) -> Clusters {
         Clusters { n: self.size.len(), edges: self.edges, largest: self.largest, sum_squares: self.sum_squares }
     }

@@ -15,6 +15,7 @@ use crate::{Growing, sweep};
 /// Where configurations come from: weighted edge lists (edge present at radius
 /// r when its length is below r).
 pub trait Source: Sync {
+    /// Why a configuration could not be made.
     type Error: std::error::Error + Send;
 
     /// Nodes per configuration.
@@ -34,7 +35,9 @@ pub trait Source: Sync {
 /// Mean and standard error over configurations.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Estimate {
+    /// Mean over configurations.
     pub mean: f64,
+    /// Standard error of the mean (0 with a single configuration).
     pub se: f64,
 }
 
@@ -46,6 +49,7 @@ fn estimate(values: impl Iterator<Item = f64>) -> Estimate {
 /// Averaged observables at one radius.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Point {
+    /// Interaction radius `r_int` (the source's length unit, cm for arenas).
     pub r_int: f64,
     /// `eta = N r_int^2 / R^2`.
     pub eta: f64,
@@ -60,6 +64,8 @@ pub struct Point {
 /// The percolation threshold: where the configuration-averaged `<S>` peaks.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Threshold {
+    /// `r*`: the radius of the grid where the averaged `<S>` is largest (the
+    /// first on ties).
     pub r_star: f64,
     /// Combined uncertainty `sqrt(grid^2 + bootstrap^2)`.
     pub r_star_err: f64,
@@ -77,10 +83,15 @@ pub type Distribution = Vec<(usize, u64, f64)>;
 /// The whole analysis of one source.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Percolation {
+    /// Nodes per configuration `N`.
     pub n: usize,
+    /// System radius `R` of the source.
     pub radius: f64,
+    /// Number of configurations averaged.
     pub configs: u64,
+    /// The averaged observables at each radius of the grid, ascending.
     pub points: Vec<Point>,
+    /// Where `<S>` peaks, with its uncertainties.
     pub threshold: Threshold,
     /// Cluster-size distribution `P(s) = n(s) / n_total` at `r*`, over all configurations.
     pub cluster_sizes: Distribution,
@@ -244,9 +255,11 @@ fn distributions_at<S: Source>(
 /// A power law `y = prefactor * x^exponent` fitted by least squares on logs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PowerLaw {
+    /// Exponent `b`: the slope of `log y` against `log x`.
     pub exponent: f64,
     /// Standard error of the exponent from the fit residuals (NaN with 2 points).
     pub exponent_err: f64,
+    /// Prefactor `A = exp(intercept)`.
     pub prefactor: f64,
 }
 
@@ -271,7 +284,8 @@ pub fn fit_power_law(points: &[(f64, f64)]) -> PowerLaw {
     PowerLaw { exponent: b, exponent_err: err, prefactor: a.exp() }
 }
 
-/// `n` radii from `lo` to `hi` in steps of `step` (`hi` included when on the grid).
+/// Radii `lo, lo + step, ..` up to `hi` (`hi` included when on the grid, within
+/// 1e-9 of a step).
 pub fn radius_grid(lo: f64, hi: f64, step: f64) -> Vec<f64> {
     let count = ((hi - lo) / step + 1e-9).floor() as usize + 1;
     (0..count).map(|i| lo + i as f64 * step).collect()

@@ -21,11 +21,35 @@ pub enum PlacementError {
     #[error(
         "cannot place {n} discs of diameter {d} cm in an arena of radius {radius} cm: they would cover {fraction:.3} of it, above the random-packing limit {RSA_JAMMING}"
     )]
-    TooDense { n: u64, radius: f64, d: f64, fraction: f64 },
+    /// The discs would cover more than [`RSA_JAMMING`] of the arena: refused
+    /// before any attempt.
+    TooDense {
+        /// Discs requested.
+        n: u64,
+        /// Arena radius, cm.
+        radius: f64,
+        /// Disc diameter, cm.
+        d: f64,
+        /// Fraction of the arena's area the discs would cover, `n (d/2)^2 / R^2`.
+        fraction: f64,
+    },
     #[error(
         "gave up placing {n} discs of diameter {d} cm in an arena of radius {radius} cm after {attempts} attempts ({placed} placed): lower the density"
     )]
-    Stuck { n: u64, radius: f64, d: f64, attempts: u64, placed: u64 },
+    /// Random sequential addition ran out of its budget of
+    /// [`ATTEMPTS_PER_DISC`] x n attempts before placing every disc.
+    Stuck {
+        /// Discs requested.
+        n: u64,
+        /// Arena radius, cm.
+        radius: f64,
+        /// Disc diameter, cm.
+        d: f64,
+        /// Attempts made (the whole budget).
+        attempts: u64,
+        /// Discs placed when it gave up.
+        placed: u64,
+    },
 }
 
 /// A rigid circular arena of radius `radius` holding discs of diameter `d`.
@@ -36,6 +60,9 @@ pub struct Arena {
 }
 
 impl Arena {
+    /// An arena of radius `radius` cm for discs (robots) of diameter
+    /// `bot_diameter` cm.
+    ///
     /// # Errors
     ///
     /// When `radius` or `bot_diameter` is not a finite positive number, or the
@@ -66,10 +93,12 @@ impl Arena {
         Arena::new((n as f64 / (std::f64::consts::PI * density)).sqrt(), bot_diameter)
     }
 
+    /// Arena radius `R`, cm.
     pub fn radius(&self) -> f64 {
         self.radius
     }
 
+    /// Disc (robot) diameter `d`, cm.
     pub fn bot_diameter(&self) -> f64 {
         self.bot_diameter
     }

@@ -54,6 +54,7 @@ impl Csr {
         self.offsets.len() - 1
     }
 
+    /// Whether there are no nodes.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
@@ -63,10 +64,20 @@ impl Csr {
         self.indices.len() / 2
     }
 
+    /// The neighbours of node `i`, ascending.
+    ///
+    /// # Panics
+    ///
+    /// When `i >= len()`.
     pub fn neighbours(&self, i: usize) -> &[u32] {
         &self.indices[self.offsets[i] as usize..self.offsets[i + 1] as usize]
     }
 
+    /// Number of neighbours of node `i`.
+    ///
+    /// # Panics
+    ///
+    /// When `i >= len()`.
     pub fn degree(&self, i: usize) -> usize {
         (self.offsets[i + 1] - self.offsets[i]) as usize
     }

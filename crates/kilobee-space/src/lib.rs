@@ -21,7 +21,9 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+/// The arena, its positions and random placement ([`Arena`], [`PlacementError`], [`Point`]).
 pub mod arena;
+
 mod cells;
 mod csr;
 
