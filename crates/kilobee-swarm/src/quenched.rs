@@ -28,6 +28,9 @@ pub struct Quenched {
 }
 
 impl Quenched {
+    /// A quenched swarm whose agent `i` hears the agents in
+    /// `neighbours.neighbours(i)`; states start as in [`Swarm::states_by_rank`].
+    ///
     /// # Panics
     ///
     /// When the neighbour list does not have `swarm.n()` nodes.
@@ -48,6 +51,7 @@ impl Quenched {
         }
     }
 
+    /// The fixed neighbour lists (who hears whom).
     pub fn neighbours(&self) -> &Csr {
         &self.neighbours
     }

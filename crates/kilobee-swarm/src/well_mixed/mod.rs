@@ -31,6 +31,7 @@ pub enum EngineKind {
 }
 
 impl EngineKind {
+    /// The name in scenario files and outputs: `"agents"` or `"counts"`.
     pub fn name(self) -> &'static str {
         match self {
             EngineKind::Agents => "agents",
@@ -42,11 +43,15 @@ impl EngineKind {
 /// Either well-mixed engine behind one type.
 #[derive(Debug, Clone)]
 pub enum WellMixed {
+    /// The per-agent engine ([`EngineKind::Agents`]).
     Agents(Agents),
+    /// The engine on counts ([`EngineKind::Counts`]).
     Counts(Counts),
 }
 
 impl WellMixed {
+    /// The engine of kind `kind` for `model`, starting from `swarm`'s initial counts.
+    ///
     /// # Errors
     ///
     /// With [`EngineKind::Agents`], when `swarm.n` exceeds [`MAX_AGENTS`].
