@@ -11,11 +11,16 @@ use thiserror::Error;
 /// LED colour.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
 pub enum Led {
+    /// Dark (code 0, the default): a robot that shows nothing.
     #[default]
     Off,
+    /// Code 1: what an uncommitted robot shows ([`Led::of_state`]).
     Red,
+    /// Code 2: what a robot dancing for site 1 shows.
     Green,
+    /// Code 3: what a robot dancing for site 2 shows.
     Blue,
+    /// Code 4: what a robot dancing for site 3 or above shows.
     White,
 }
 
@@ -23,6 +28,7 @@ pub enum Led {
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
 #[error("led `{name}`: allowed {}", Led::NAMES.join(", "))]
 pub struct UnknownLed {
+    /// The name as given.
     pub name: String,
 }
 

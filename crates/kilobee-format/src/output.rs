@@ -37,6 +37,7 @@ impl OutputDir {
         Ok(OutputDir { dir, created, pending: Vec::new(), committed: false })
     }
 
+    /// The directory, as given to [`OutputDir::create`].
     pub fn path(&self) -> &Path {
         &self.dir
     }
@@ -125,6 +126,9 @@ pub struct AtomicFile {
 }
 
 impl AtomicFile {
+    /// Starts writing `path`: the bytes go to `.NAME.tmp` beside it until
+    /// [`AtomicFile::commit`].
+    ///
     /// # Errors
     ///
     /// When the temporary file cannot be created.
@@ -135,6 +139,7 @@ impl AtomicFile {
         Ok(AtomicFile { temp, target, writer })
     }
 
+    /// The buffered writer of the temporary file.
     pub fn writer(&mut self) -> &mut BufWriter<File> {
         self.writer.as_mut().expect("not committed")
     }

@@ -19,6 +19,7 @@ impl Default for Row {
 }
 
 impl Row {
+    /// An empty line.
     pub fn new() -> Self {
         Row { line: String::new(), empty: true }
     }
@@ -31,12 +32,15 @@ impl Row {
         &mut self.line
     }
 
+    /// Appends a field written by `Display` as is: integers, and any value
+    /// whose text needs no quoting.
     pub fn int(&mut self, v: impl std::fmt::Display) -> &mut Self {
         use std::fmt::Write as _;
         let _ = write!(self.sep(), "{v}");
         self
     }
 
+    /// Appends a float field in its shortest round-trip form ([`push_f64`]).
     pub fn float(&mut self, v: f64) -> &mut Self {
         push_f64(self.sep(), v);
         self
@@ -50,6 +54,8 @@ impl Row {
         self
     }
 
+    /// Appends a text field, quoted (with quotes doubled) when it holds a
+    /// comma, quote or line break.
     pub fn text(&mut self, s: &str) -> &mut Self {
         let line = self.sep();
         if s.contains([',', '"', '\n', '\r']) {

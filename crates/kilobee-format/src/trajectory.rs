@@ -15,32 +15,57 @@ use crate::row::Row;
 /// Why a trajectory could not be read.
 #[derive(Debug, Error)]
 pub enum TrajectoryError {
+    /// The file as a whole is wrong: its header is not [`TRAJECTORY_HEADER`].
     #[error("{file}: {message}")]
-    Format { file: String, message: String },
+    Format {
+        /// The file, as named by the caller.
+        file: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// One row is wrong: field count, a number, or an LED name.
     #[error("{file}:{line}: {message}")]
-    Row { file: String, line: usize, message: String },
+    Row {
+        /// The file, as named by the caller.
+        file: String,
+        /// Line number in the file, 1-based (the header is line 1).
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// Reading the file failed.
     #[error("{file}: {source}")]
-    Io { file: String, source: std::io::Error },
+    Io {
+        /// The file, as named by the caller.
+        file: String,
+        /// The read error.
+        source: std::io::Error,
+    },
 }
 
 /// One robot at one recorded loop.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Robot {
+    /// Robot id, as in the `robot` column.
     pub id: u32,
-    /// Centre, cm from the arena centre.
+    /// Centre's x, cm from the arena centre.
     pub x: f64,
+    /// Centre's y, cm from the arena centre.
     pub y: f64,
     /// Heading, radians.
     pub heading: f64,
+    /// The colour its LED shows at this loop.
     pub led: Led,
 }
 
 /// The robots of one recorded loop, in file order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Frame {
+    /// Replicate the frame belongs to (0-based).
     pub replicate: u64,
     /// The loop (0-based; quenched: the step).
     pub loop_index: u64,
+    /// Every robot of the loop, in file order (by id as `kilobee run` writes).
     pub robots: Vec<Robot>,
 }
 

@@ -67,6 +67,9 @@ impl Engine for Quenched {
         &self.counts
     }
 
+    /// One synchronous step: every agent updates from its neighbours' states
+    /// at time t.
+    ///
     /// # Complexity
     ///
     /// O(N + edges) per step.
