@@ -14,13 +14,17 @@ use crate::count::Led;
 /// One colour's blobs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Cluster {
+    /// The colour these blobs were assigned to.
     pub class: Class,
+    /// Number of blobs in the cluster.
     pub blobs: usize,
-    /// Circular mean and standard deviation of the hue, degrees.
+    /// Circular mean of the blobs' hues, degrees in `[0, 360)`.
     pub hue: f64,
+    /// Circular standard deviation of the blobs' hues, degrees.
     pub hue_sd: f64,
+    /// Mean of the blobs' saturations, `[0, 1]` ([`ColourSum::saturation`](crate::colour::ColourSum::saturation)).
     pub saturation: f64,
-    /// Mean of `max(r, g, b)` over the blobs' pixels.
+    /// Mean of `max(r, g, b)` over the blobs' pixels, 0-255.
     pub value: f64,
 }
 
@@ -29,6 +33,8 @@ pub struct Cluster {
 pub struct Calibration {
     /// Red, green, blue, white (those with blobs).
     pub clusters: Vec<Cluster>,
+    /// The thresholds to use: `current` with every boundary the blobs could
+    /// place moved.
     pub proposed: Thresholds,
     /// Why a default was kept, if one was.
     pub notes: Vec<String>,

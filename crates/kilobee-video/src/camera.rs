@@ -10,7 +10,9 @@ use crate::render::{RenderParams, Robot, Scene, render};
 /// The arena a camera films, cm.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Arena {
+    /// Arena radius, cm (> 0).
     pub radius: f64,
+    /// Robot diameter, cm (> 0).
     pub bot_diameter: f64,
 }
 
@@ -42,6 +44,7 @@ impl Camera {
         Ok(Camera { arena, params, quality, seed })
     }
 
+    /// How its frames are drawn: size, scale and noise.
     pub fn params(&self) -> &RenderParams {
         &self.params
     }

@@ -13,9 +13,16 @@ use serde::{Deserialize, Serialize};
 /// site 1 and blue as site 2; the detection experiment also uses white.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Class {
+    /// Hue from [`Thresholds::blue_red`] round to [`Thresholds::red_green`]
+    /// (uncommitted in the study).
     Red,
+    /// Hue between [`Thresholds::red_green`] and [`Thresholds::green_blue`]
+    /// (site 1).
     Green,
+    /// Hue between [`Thresholds::green_blue`] and [`Thresholds::blue_red`]
+    /// (site 2).
     Blue,
+    /// Saturation below [`Thresholds::white_saturation`], whatever the hue.
     White,
 }
 
@@ -73,6 +80,7 @@ pub struct ColourSum {
 const SQRT3_2: f64 = 0.866_025_403_784_438_6;
 
 impl ColourSum {
+    /// Adds one pixel's opponent vector and value.
     #[inline]
     pub fn add(&mut self, [r, g, b]: [u8; 3]) {
         let (r, g, b) = (r as f64, g as f64, b as f64);

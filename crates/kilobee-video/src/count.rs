@@ -21,7 +21,9 @@ use crate::roi::Roi;
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Config {
+    /// How blobs are found (`[detect]`).
     pub detect: DetectParams,
+    /// How blobs are classed by colour (`[colour]`).
     pub colour: Thresholds,
 }
 
@@ -37,6 +39,8 @@ impl Config {
         Ok(c)
     }
 
+    /// Checks every value against its range.
+    ///
     /// # Errors
     ///
     /// The first value out of range, naming its key.
@@ -54,20 +58,25 @@ impl Config {
 /// An LED found and classified.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Led {
+    /// Where the LED is, how big and its colour sum.
     pub blob: Blob,
+    /// Its colour class under the [`Thresholds`].
     pub class: Class,
 }
 
 /// The LEDs of one frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrameCount {
+    /// Every LED found, in detection order.
     pub leds: Vec<Led>,
     /// LEDs per class: red, green, blue, white.
     pub counts: [u32; 4],
+    /// Dark room or lights on, as the detector judged the frame.
     pub lighting: Lighting,
 }
 
 impl FrameCount {
+    /// LEDs of every class.
     pub fn total(&self) -> u32 {
         self.counts.iter().sum()
     }
@@ -86,6 +95,8 @@ pub struct Counter {
 }
 
 impl Counter {
+    /// A counter with `config`'s detection parameters and thresholds
+    /// (validated beforehand, e.g. by [`Config::from_toml`]).
     pub fn new(config: &Config) -> Self {
         Counter { detector: Detector::new(config.detect), colour: config.colour }
     }

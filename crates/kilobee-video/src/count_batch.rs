@@ -88,6 +88,7 @@ pub enum CountError {
     /// An overlay that could not be encoded as PNG.
     #[error(transparent)]
     Overlay(image::ImageError),
+    /// The source holds no frames.
     #[error("no frames to count")]
     NoFrames,
 }

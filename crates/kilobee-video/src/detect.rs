@@ -43,6 +43,7 @@ pub enum Lighting {
 }
 
 impl Lighting {
+    /// The name in config files and outputs: `auto`, `dark` or `lit`.
     pub fn name(self) -> &'static str {
         match self {
             Lighting::Auto => "auto",
@@ -101,6 +102,10 @@ impl Default for DetectParams {
 }
 
 impl DetectParams {
+    /// Checks every field against its range: `led_size` [1, 200], `contrast`
+    /// [1, 254], `peak` [`contrast`, 255], `chroma` [1, 255], `min_area`
+    /// [0, 100], `max_area` above `min_area`, `separation` [0, 10], `split` [0, 1].
+    ///
     /// # Errors
     ///
     /// The first field outside its range, with the range.
@@ -143,10 +148,12 @@ impl DetectParams {
 /// One LED found in a frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Blob {
-    /// Brightness-weighted centre, pixels (pixel centres at `i + 0.5`).
+    /// Brightness-weighted centre's x, pixels from the left edge (pixel
+    /// centres at `i + 0.5`).
     pub x: f64,
+    /// Brightness-weighted centre's y, pixels from the top edge.
     pub y: f64,
-    /// Pixels.
+    /// Number of pixels in the blob.
     pub area: u32,
     /// Brightest `max(r, g, b)`.
     pub peak: u8,
@@ -157,6 +164,7 @@ pub struct Blob {
 /// The blobs of a frame and what the detector decided about it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Found {
+    /// The LED blobs that passed the filters.
     pub blobs: Vec<Blob>,
     /// Dark or lit (never auto).
     pub lighting: Lighting,
@@ -169,6 +177,7 @@ const BLOCK: u32 = 32;
 /// A detector: its parameters and reusable buffers (one per thread).
 #[derive(Debug, Clone, Default)]
 pub struct Detector {
+    /// How it finds blobs (checked by [`DetectParams::validate`] beforehand).
     pub params: DetectParams,
     mask: Vec<u8>,
     stack: Vec<u32>,
@@ -182,6 +191,7 @@ fn value(px: &[u8], i: usize) -> u8 {
 }
 
 impl Detector {
+    /// A detector with `params` and empty buffers (they grow with the first frame).
     pub fn new(params: DetectParams) -> Self {
         Detector { params, ..Default::default() }
     }

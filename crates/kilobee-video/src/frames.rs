@@ -10,16 +10,35 @@ use thiserror::Error;
 /// Why frames could not be read or written.
 #[derive(Debug, Error)]
 pub enum FrameError {
+    /// A frame file that could not be decoded as an image.
     #[error("{path}: {source}")]
-    Image { path: String, source: image::ImageError },
+    Image {
+        /// The frame file.
+        path: String,
+        /// The decoder's error.
+        source: image::ImageError,
+    },
+    /// `ffmpeg` is not on the PATH (needed for video only).
     #[error(
         "ffmpeg not found: install it (Debian: apt-get install ffmpeg), or extract the frames yourself and pass them as FRAME..."
     )]
     NoFfmpeg,
+    /// `ffmpeg` ran and failed.
     #[error("ffmpeg failed on {path}: {message}")]
-    Ffmpeg { path: String, message: String },
+    Ffmpeg {
+        /// The video read or written.
+        path: String,
+        /// The last line ffmpeg wrote to stderr.
+        message: String,
+    },
+    /// A file or directory could not be opened or listed.
     #[error("{path}: {source}")]
-    Io { path: String, source: std::io::Error },
+    Io {
+        /// The file or directory (`ffmpeg` when it could not be started).
+        path: String,
+        /// The I/O error.
+        source: std::io::Error,
+    },
 }
 
 /// Reads a PNG or JPEG frame as 8-bit RGB.

@@ -16,6 +16,7 @@ pub struct OptionsError {
 }
 
 impl OptionsError {
+    /// The error for `field` holding `value`, with what is allowed in words.
     pub fn new(field: &'static str, value: impl std::fmt::Display, allowed: impl Into<String>) -> Self {
         OptionsError { field, value: value.to_string(), allowed: allowed.into() }
     }

@@ -21,10 +21,17 @@ use crate::options::{OptionsError, check};
 /// its centre, y up, radians), and its LED (`None` when off).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Robot {
+    /// Robot id: it fixes the brightness of the robot's LED (and, lit, which
+    /// bodies shine), the same in every frame.
     pub id: u32,
+    /// Centre's x, cm from the arena centre.
     pub x: f64,
+    /// Centre's y, cm from the arena centre (up in the frame).
     pub y: f64,
+    /// Heading, radians from the x axis, counter-clockwise; the LED sits a
+    /// little forward of the centre.
     pub heading: f64,
+    /// The LED's colour class, `None` when off.
     pub led: Option<Class>,
 }
 
@@ -35,6 +42,7 @@ pub struct Scene<'a> {
     pub arena_radius: f64,
     /// Robot diameter, cm.
     pub bot_diameter: f64,
+    /// The robots drawn, in drawing order.
     pub robots: &'a [Robot],
 }
 
@@ -51,8 +59,10 @@ impl Scene<'_> {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RenderParams {
-    /// Frame size, pixels. Default 1920 x 1080 (the study's camera).
+    /// Frame width, pixels, in [16, 16384]. Default 1920 (the study's camera:
+    /// 1920 x 1080).
     pub width: u32,
+    /// Frame height, pixels, in [16, 16384]. Default 1080.
     pub height: u32,
     /// Pixels per cm. Default (`None`): the arena fills 95% of the height.
     pub scale: Option<f64>,
@@ -87,6 +97,10 @@ impl Default for RenderParams {
 }
 
 impl RenderParams {
+    /// Checks every field against its range: `width` and `height` [16, 16384],
+    /// `scale` (0, 1000], `led_size` [1, 200], `blur` [0, 20], `noise` [0, 50],
+    /// `gradient` [0, 0.9].
+    ///
     /// # Errors
     ///
     /// The first field out of range, with the range.

@@ -58,10 +58,12 @@ pub struct RenderedFrame {
     pub loop_index: u64,
     /// LEDs drawn: red, green, blue, white.
     pub counts: [u32; 4],
+    /// The encoded frame (PNG or JPEG, as the camera stores it).
     pub bytes: Vec<u8>,
 }
 
 impl RenderedFrame {
+    /// LEDs drawn of every class (lit robots).
     pub fn total(&self) -> u32 {
         self.counts.iter().sum()
     }
@@ -70,12 +72,20 @@ impl RenderedFrame {
 /// Why a run's frames could not be drawn.
 #[derive(Debug, Error)]
 pub enum RenderError {
+    /// The trajectory could not be read (header, row or I/O).
     #[error(transparent)]
     Trajectory(#[from] TrajectoryError),
+    /// A frame could not be encoded.
     #[error(transparent)]
     Encode(image::ImageError),
+    /// The trajectory has no row of the chosen replicate.
     #[error("replicate {replicate}: not in {file}")]
-    NoReplicate { replicate: u64, file: String },
+    NoReplicate {
+        /// The replicate asked for.
+        replicate: u64,
+        /// The trajectory, as named by the caller.
+        file: String,
+    },
 }
 
 /// The file name of frame `index`.

@@ -13,7 +13,14 @@ pub enum Roi {
     /// Every pixel.
     Full,
     /// The disc of centre `(cx, cy)` and radius `r`, pixels.
-    Circle { cx: f64, cy: f64, r: f64 },
+    Circle {
+        /// Centre's column, pixels from the left edge (pixel centres at `i + 0.5`).
+        cx: f64,
+        /// Centre's row, pixels from the top edge.
+        cy: f64,
+        /// Radius, pixels.
+        r: f64,
+    },
 }
 
 impl Roi {
@@ -156,7 +163,9 @@ impl fmt::Display for Roi {
 /// How the region is chosen on the command line: `auto`, `full` or `CX,CY,R`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum RoiChoice {
+    /// `auto`: the arena found in the first frame ([`Roi::detect`]).
     Auto,
+    /// `full` or `CX,CY,R`: this region for every frame.
     Fixed(Roi),
 }
 

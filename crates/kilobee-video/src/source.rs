@@ -14,8 +14,10 @@ use crate::render::Robot;
 
 /// Frames in window order, read one at a time (from any thread).
 pub trait FrameSource: Sync {
+    /// Number of frames (windows).
     fn len(&self) -> usize;
 
+    /// Whether there are no frames.
     fn is_empty(&self) -> bool {
         self.len() == 0
     }
@@ -38,6 +40,7 @@ pub struct FrameFiles {
 }
 
 impl FrameFiles {
+    /// The files `paths`, counted in the order given (one window each).
     pub fn new(paths: Vec<PathBuf>) -> Self {
         FrameFiles { paths }
     }
@@ -81,18 +84,31 @@ impl VideoOptions {
 /// Why frames could not be taken from a video.
 #[derive(Debug, Error)]
 pub enum VideoError {
+    /// The video file (the value) does not exist.
     #[error("{}: no such file", .0.display())]
     NoSuchFile(PathBuf),
     /// ffmpeg is not installed ([`FrameError::NoFfmpeg`]).
     #[error(transparent)]
     Unavailable(FrameError),
+    /// The hidden folder for the extracted frames could not be created.
     #[error("creating {}", dir.display())]
-    TempDir { dir: PathBuf, source: std::io::Error },
+    TempDir {
+        /// The folder.
+        dir: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
     /// ffmpeg's own failure, or the folder of its frames unreadable.
     #[error(transparent)]
     Extract(FrameError),
+    /// ffmpeg extracted no frame: the video ends before `start`.
     #[error("{}: no frames after {start} s", video.display())]
-    NoFrames { video: PathBuf, start: f64 },
+    NoFrames {
+        /// The video.
+        video: PathBuf,
+        /// The start time asked for, seconds.
+        start: f64,
+    },
 }
 
 /// Frames extracted from a video by ffmpeg into a hidden folder, removed

@@ -21,6 +21,8 @@ pub struct Acceptance {
 }
 
 impl Acceptance {
+    /// Believe a frame whose total is `n` robots within `tolerance`.
+    ///
     /// # Errors
     ///
     /// `n` below 1.
@@ -29,14 +31,17 @@ impl Acceptance {
         Ok(Acceptance { n, tolerance })
     }
 
+    /// Number of robots `n` (at least 1).
     pub fn n(&self) -> u32 {
         self.n
     }
 
+    /// LEDs more or fewer than `n` a believed frame may show.
     pub fn tolerance(&self) -> u32 {
         self.tolerance
     }
 
+    /// Whether `count`'s total is `n` within the tolerance.
     pub fn accepts(&self, count: &FrameCount) -> bool {
         count.accepted(self.n, self.tolerance)
     }
@@ -45,12 +50,15 @@ impl Acceptance {
 /// One row of counts.csv.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct CountRow {
+    /// The decision window: the frame's position in its source, from 0.
     pub window: usize,
     /// The frame's name in its source.
     pub frame: String,
     /// Red, green, blue, white.
     pub counts: [u32; 4],
+    /// LEDs of every class.
     pub total: u32,
+    /// Whether the total is believed ([`Acceptance::accepts`]).
     pub accepted: bool,
 }
 
@@ -73,8 +81,11 @@ pub fn count_rows<'a, S: FrameSource + ?Sized>(
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum LightingClass {
+    /// No frame lit (also when there are no frames).
     Dark,
+    /// Every frame lit.
     Lit,
+    /// Some frames dark, some lit.
     Mixed,
 }
 
@@ -95,19 +106,29 @@ impl LightingClass {
 /// summary.json: what was counted, with what, and how fast.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary<'a> {
+    /// Robots a believed frame shows ([`Acceptance::n`]).
     pub n: u32,
+    /// The tolerance on the total ([`Acceptance::tolerance`]).
     pub tolerance: u32,
+    /// Frames counted.
     pub frames: usize,
+    /// Frames whose total was believed.
     pub accepted: usize,
+    /// Frames whose total was not, `frames - accepted`.
     pub rejected: usize,
     /// Windows of the rejected frames.
     pub rejected_windows: Vec<usize>,
     /// Mean LEDs per accepted frame: red, green, blue, white.
     pub mean_counts: [f64; 4],
+    /// The region counted in.
     pub roi: Roi,
+    /// The light the frames were filmed in.
     pub lighting: LightingClass,
+    /// The detection and colour settings used.
     pub config: &'a Config,
+    /// Wall-clock time of the counting, seconds.
     pub seconds: f64,
+    /// `frames / seconds`.
     pub frames_per_second: f64,
 }
 

@@ -11,9 +11,11 @@ use crate::render::Robot;
 /// The robots of one recorded loop.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Frame {
+    /// Replicate the frame belongs to (0-based).
     pub replicate: u64,
     /// The loop (0-based).
     pub loop_index: u64,
+    /// Every robot of the loop, in file order.
     pub robots: Vec<Robot>,
 }
 
