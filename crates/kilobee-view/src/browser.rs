@@ -11,10 +11,17 @@ use thiserror::Error;
 /// Why the browser could not run.
 #[derive(Debug, Error)]
 pub enum BrowserError {
+    /// No Chromium on the PATH and none at `KILOBEE_CHROMIUM`.
     #[error("chromium not found: install it (Debian: apt-get install chromium) or set KILOBEE_CHROMIUM to its path")]
     Missing,
+    /// Chromium could not start, exited with an error, or wrote no screenshot.
     #[error("chromium failed on {page}: {message}")]
-    Failed { page: String, message: String },
+    Failed {
+        /// The page's `file://` URL with its fragment.
+        page: String,
+        /// The last line Chromium wrote to stderr, or why it could not start.
+        message: String,
+    },
 }
 
 /// The browser to run.

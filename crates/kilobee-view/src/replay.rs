@@ -16,12 +16,27 @@ pub enum ViewError {
     /// Something the user can fix (a missing recording, a wrong directory).
     #[error("{0}")]
     Input(String),
+    /// trajectory.csv could not be read (header, row or I/O).
     #[error(transparent)]
     Trajectory(#[from] TrajectoryError),
+    /// A file could not be opened.
     #[error("{path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// A field of timeseries.csv, contacts.csv or detections.csv is not a number.
     #[error("{path}:{line}: {message}")]
-    Row { path: PathBuf, line: usize, message: String },
+    Row {
+        /// The file.
+        path: PathBuf,
+        /// Line number in the file, 1-based (the header is line 1).
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
 }
 
 /// Positions are stored in units of 0.01 cm (int16: +-327 cm).
@@ -33,6 +48,7 @@ pub const LEDS: [&str; 5] = Led::NAMES;
 /// time point, and the networks and detections when recorded.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ReplicateData {
+    /// Replicate number (0-based), as in the run's files.
     pub replicate: u64,
     /// The loop (kilobots) or step (quenched) of each frame.
     pub loops: Vec<u32>,
@@ -53,7 +69,9 @@ pub struct ReplicateData {
 /// The links of one time-integrated network.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ContactGroup {
+    /// The decision window the network ends at.
     pub window: u32,
+    /// Index of its integration time in [`Facts::delta_t`] (not the time itself).
     pub delta_t: u32,
     /// `(i, j, distance in XY_UNITs)` flattened.
     pub links: Vec<u16>,
@@ -62,14 +80,22 @@ pub struct ContactGroup {
 /// What the page needs of a run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Facts {
+    /// The level's name: `kilobots` or `quenched`.
     pub level: String,
+    /// The run's seed.
     pub seed: u64,
+    /// Number of robots `N`.
     pub n: u64,
+    /// Number of sites `k`.
     pub k: usize,
+    /// Arena radius, cm.
     pub arena_radius: f64,
+    /// Robot diameter, cm.
     pub bot_diameter: f64,
     /// Loops per decision window (kilobots), 1 (quenched: steps).
     pub window: u64,
+    /// `[record] trajectory_every`: loops (kilobots) or steps (quenched)
+    /// between recorded frames; 0 when not recorded.
     pub every: u64,
     /// Seconds per loop (kilobots), 0 otherwise.
     pub loop_s: f64,
@@ -85,7 +111,9 @@ pub struct Facts {
 /// A whole run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Replay {
+    /// The run's scenario, as the page needs it.
     pub facts: Facts,
+    /// Every replicate in trajectory.csv, in file order.
     pub replicates: Vec<ReplicateData>,
     /// Quenched: the proximity network at r_int, `(i, j)` flattened (fixed positions).
     pub edges: Vec<Vec<u32>>,
