@@ -23,7 +23,6 @@
 
 /// The arena, its positions and random placement ([`Arena`], [`PlacementError`], [`Point`]).
 pub mod arena;
-
 mod cells;
 mod csr;
 

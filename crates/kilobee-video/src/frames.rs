@@ -31,7 +31,7 @@ pub enum FrameError {
         /// The last line ffmpeg wrote to stderr.
         message: String,
     },
-    /// A file or directory could not be opened or listed.
+    /// A file or directory could not be opened, read or listed.
     #[error("{path}: {source}")]
     Io {
         /// The file or directory (`ffmpeg` when it could not be started).

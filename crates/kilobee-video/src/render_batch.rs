@@ -63,7 +63,7 @@ pub struct RenderedFrame {
 }
 
 impl RenderedFrame {
-    /// LEDs drawn of every class (lit robots).
+    /// LEDs drawn, of every class (the robots whose LED is on).
     pub fn total(&self) -> u32 {
         self.counts.iter().sum()
     }

@@ -101,7 +101,7 @@ pub enum VideoError {
     /// ffmpeg's own failure, or the folder of its frames unreadable.
     #[error(transparent)]
     Extract(FrameError),
-    /// ffmpeg extracted no frame: the video ends before `start`.
+    /// ffmpeg extracted no frame: the video has none after `start`.
     #[error("{}: no frames after {start} s", video.display())]
     NoFrames {
         /// The video.

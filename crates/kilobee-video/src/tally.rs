@@ -126,7 +126,7 @@ pub struct Summary<'a> {
     pub lighting: LightingClass,
     /// The detection and colour settings used.
     pub config: &'a Config,
-    /// Wall-clock time of the counting, seconds.
+    /// Time the counting took, seconds, as the caller measured it.
     pub seconds: f64,
     /// `frames / seconds`.
     pub frames_per_second: f64,

@@ -69,7 +69,7 @@ pub struct ReplicateData {
 /// The links of one time-integrated network.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ContactGroup {
-    /// The decision window the network ends at.
+    /// The decision window whose last `delta_t` loops the network integrates.
     pub window: u32,
     /// Index of its integration time in [`Facts::delta_t`] (not the time itself).
     pub delta_t: u32,
