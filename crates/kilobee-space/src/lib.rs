@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Space for the spatial levels of kilobee: where agents are and who is close.
 //!
 //! - [`Arena`]: a circular arena of radius R holding discs of diameter d, and
@@ -20,6 +21,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+/// The arena, its positions and random placement ([`Arena`], [`PlacementError`], [`Point`]).
 pub mod arena;
 mod cells;
 mod csr;

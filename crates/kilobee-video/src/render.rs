@@ -28,6 +28,7 @@ pub struct Scene<'a> {
     pub arena_radius: f64,
     /// Robot diameter, cm.
     pub bot_diameter: f64,
+    /// The robots drawn, in drawing order.
     pub robots: &'a [Robot],
 }
 
@@ -44,8 +45,10 @@ impl Scene<'_> {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RenderParams {
-    /// Frame size, pixels. Default 1920 x 1080 (the study's camera).
+    /// Frame width, pixels, in [16, 16384]. Default 1920 (the study's camera:
+    /// 1920 x 1080).
     pub width: u32,
+    /// Frame height, pixels, in [16, 16384]. Default 1080.
     pub height: u32,
     /// Pixels per cm. Default (`None`): the arena fills 95% of the height.
     pub scale: Option<f64>,
@@ -80,6 +83,10 @@ impl Default for RenderParams {
 }
 
 impl RenderParams {
+    /// Checks every field against its range: `width` and `height` [16, 16384],
+    /// `scale` (0, 1000], `led_size` [1, 200], `blur` [0, 20], `noise` [0, 50],
+    /// `gradient` [0, 0.9].
+    ///
     /// # Errors
     ///
     /// The first field out of range, with the range.
