@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! The Kilobot emulator of kilobee (SPEC section 4): robots that move, collide
 //! and talk over short-range infrared, running kilolib-style programs.
 //!

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Kilobot programs written in C against the kilolib API (and Kilombo's
 //! additions) run in kilobee's emulator, unchanged.
 //!

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Figures of kilobee: line plots with error bars and heat maps, written as SVG and PNG.
 //!
 //! Text is drawn with DejaVu Sans compiled into the binary ([`kilobee_font`],

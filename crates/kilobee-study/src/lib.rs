@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! The study: every analysis of the honeybee-rule Kilobot study
 //! (docs/study.md, sections 1 to 9) with the study's own parameters, written as data (CSV) and
 //! figures (SVG + PNG) with an `index.html` that shows them all. This is
