@@ -18,12 +18,16 @@ use kilobee_model::stats::{Moments, StationaryStats};
 /// `record.trajectory_every > 0`, contacts `record.contacts_delta_t`.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Wants {
+    /// Every uncommitted robot's detections of each window.
     pub detections: bool,
+    /// Every robot's position, heading and LED every `record.trajectory_every` loops.
     pub trajectory: bool,
+    /// The time-integrated contact networks of each window.
     pub contacts: bool,
 }
 
 impl Wants {
+    /// Every recording the scenario asks for.
     pub const ALL: Wants = Wants { detections: true, trajectory: true, contacts: true };
 }
 
@@ -124,13 +128,17 @@ impl<R: Recorder + ?Sized> Recorder for Tally<'_, R> {
 /// One replicate held in memory.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Replicate {
+    /// Its index, from 0.
     pub replicate: u64,
     /// `f_0..f_k` per time point, from time point 0.
     pub series: Vec<Vec<f64>>,
     /// `(robot, detection)` per uncommitted robot and window.
     pub detections: Vec<(u32, Detection)>,
+    /// Poses, when the trajectory was wanted.
     pub trajectory: Vec<Pose>,
+    /// Contact links, when contacts were wanted.
     pub contacts: Vec<Contact>,
+    /// Its stationary statistics.
     pub stats: ReplicateStats,
 }
 

@@ -32,7 +32,9 @@ pub const CHUNK: usize = 64;
 /// Mean, standard deviation and standard error of a set of quantities.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Spread<T> {
+    /// Mean.
     pub mean: T,
+    /// Standard deviation over the pooled time points.
     pub std: T,
     /// Standard error of the mean from the spread of replicate time averages;
     /// `null` with a single replicate.
@@ -61,12 +63,19 @@ pub fn outcome_frequencies(stats: &StationaryStats) -> BTreeMap<String, f64> {
 /// `summary.json`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
+    /// The level's name.
     pub level: &'static str,
+    /// The kilobee that ran it.
     pub kilobee_version: &'static str,
+    /// The scenario's seed.
     pub seed: u64,
+    /// Replicates run.
     pub replicates: u64,
+    /// Agents (robots) per replicate.
     pub n: u64,
+    /// Steps (windows at the kilobots level) after the initial state.
     pub steps: u64,
+    /// Steps left out of the stationary statistics.
     pub transient: u64,
     /// Stationary time points pooled over replicates.
     pub samples: u64,
@@ -85,7 +94,9 @@ pub struct Summary {
 /// Mean and standard deviation of the distinct robots detected.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Detected {
+    /// Mean distinct robots detected.
     pub mean: f64,
+    /// Their standard deviation.
     pub std: f64,
     /// Detections (uncommitted robot x window) counted.
     pub count: u64,
@@ -273,6 +284,7 @@ where
 /// A whole run held in memory.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Run {
+    /// What `summary.json` holds.
     pub summary: Summary,
     /// Every replicate in order (one for the mean field).
     pub replicates: Vec<Replicate>,
