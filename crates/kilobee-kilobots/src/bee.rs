@@ -1,4 +1,4 @@
-//! The honeybee decision controller on a robot (SPEC section 4).
+//! The honeybee decision controller on a robot (docs/emulator.md, the bee controller).
 //!
 //! All robots share decision windows of `window` loops (synchronised clocks).
 //! A dancer walks and advertises its site (LED green for site 1, blue for site
@@ -32,13 +32,20 @@ pub struct Detection {
 /// Shared settings of every bee controller in a swarm.
 #[derive(Debug, Clone)]
 pub struct BeeSettings {
+    /// The decision rule: commitment probabilities and dance durations.
     pub model: Model,
+    /// Decision window, loops (`decision.window`).
     pub window: u64,
+    /// Messages with an estimated distance above this are ignored, cm
+    /// (`decision.max_distance`).
     pub max_distance: f64,
+    /// The random walk a dancer follows, in loops.
     pub walk: WalkLoops,
 }
 
 impl BeeSettings {
+    /// The settings of `model` with the window, distance filter and walk of
+    /// `params`, shared by every robot of the swarm.
     pub fn new(model: &Model, params: &Params) -> Arc<Self> {
         Arc::new(BeeSettings {
             model: model.clone(),

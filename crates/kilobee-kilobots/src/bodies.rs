@@ -88,10 +88,12 @@ impl Bodies {
         }
     }
 
+    /// Number of robots.
     pub fn len(&self) -> usize {
         self.pos.len()
     }
 
+    /// Whether the swarm has no robot.
     pub fn is_empty(&self) -> bool {
         self.pos.is_empty()
     }

@@ -7,8 +7,10 @@ use kilobee_random::stream::StreamRng;
 /// The calibrated motor settings of a Kilobot: both motors, one, or none.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub enum Motion {
+    /// Both motors off: the robot stands still (the default).
     #[default]
     Stop,
+    /// Both motors on: forward at the robot's speed.
     Straight,
     /// Counter-clockwise: the right motor on, pivoting on the left rear leg.
     Left,
@@ -23,6 +25,8 @@ pub use kilobee_format::Led;
 /// A Kilobot message: at most 9 payload bytes, like kilolib's `message_t`.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Message {
+    /// The payload (kilolib's `message_t.data`; its `type` and `crc` are not
+    /// modelled: every message arrives intact or not at all).
     pub data: [u8; 9],
 }
 
@@ -53,10 +57,13 @@ impl Kilo<'_> {
         self.rng
     }
 
+    /// Sets the motors for this loop and the following ones, until set again
+    /// (`set_motors` with the calibrated values).
     pub fn set_motion(&mut self, motion: Motion) {
         *self.motion = motion;
     }
 
+    /// Sets the LED colour (`set_color`), kept until set again.
     pub fn set_led(&mut self, led: Led) {
         *self.led = led;
     }
@@ -66,6 +73,7 @@ impl Kilo<'_> {
 /// every loop `tick`; after motion, `message_tx` when the robot's broadcast
 /// timer fires and `message_rx` for every message received.
 pub trait Controller: Send {
+    /// Called once, before the first loop (kilolib's `setup`).
     fn setup(&mut self, kilo: &mut Kilo);
 
     /// One pass of the controller loop.

@@ -15,7 +15,9 @@ use crate::world::World;
 
 /// A swarm of robots running controllers of type `C`.
 pub struct Emulator<C: Controller> {
+    /// The physics: arena, bodies, kinematics and contact solver.
     pub world: World,
+    /// The infrared channel: broadcast schedule, range, success and noise.
     pub medium: Medium,
     controllers: Vec<C>,
     rngs: Vec<StreamRng>,

@@ -13,9 +13,13 @@ use crate::controller::Motion;
 /// is 0. A right turn is the complex conjugate of the left one.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Move {
+    /// Centre displacement along the heading, cm per loop.
     pub kx: f64,
+    /// Centre displacement to the left of the heading, cm per loop.
     pub ky: f64,
+    /// Cosine of the heading's rotation per loop.
     pub c: f64,
+    /// Sine of the heading's rotation per loop (> 0 turns left).
     pub s: f64,
 }
 

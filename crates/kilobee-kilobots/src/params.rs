@@ -1,5 +1,5 @@
 //! Parameters of the emulator, in the units of the scenario file (cm, seconds,
-//! degrees) with the defaults of SPEC section 4, and their conversion to
+//! degrees) with their defaults (docs/parameters.md), and their conversion to
 //! controller loops.
 
 use kilobee_model::ParamError;
@@ -67,9 +67,11 @@ impl Default for IrParams {
 pub struct WalkParams {
     /// Mean of the exponential straight-run duration, s. Default 3.8.
     pub straight_mean: f64,
-    /// Duration of a short turn, s. Default 2.8 (about 125 degrees).
+    /// Duration of a short turn, s. Default 2.8 (272 loops: about 126 degrees
+    /// at the default turning rate).
     pub short_turn: f64,
-    /// Duration of a long turn, s. Default 5.8 (about 251 degrees).
+    /// Duration of a long turn, s. Default 5.8 (563 loops: about 261 degrees
+    /// at the default turning rate).
     pub long_turn: f64,
 }
 
@@ -98,13 +100,18 @@ pub enum ControllerKind {
 #[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum ProgramFiles {
+    /// No program (the default); any other value needs
+    /// `decision.controller = "c"`.
     #[default]
     None,
+    /// A single C file: `program = "bee.c"`.
     One(String),
+    /// Several files of one program: `program = ["main.c", "util.c"]`.
     Many(Vec<String>),
 }
 
 impl ProgramFiles {
+    /// The files as a list, in the order given (empty for [`ProgramFiles::None`]).
     pub fn files(&self) -> Vec<String> {
         match self {
             ProgramFiles::None => Vec::new(),
@@ -122,9 +129,14 @@ impl ProgramFiles {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum Define {
+    /// An integer, passed as written: `-DN=42`.
     Int(i64),
+    /// A floating-point number, written so that it reads back exactly
+    /// (`-DX=0.5`, `-DX=1.0`).
     Float(f64),
+    /// A boolean, passed as 1 (true) or 0 (false).
     Bool(bool),
+    /// Text, passed as is (a C string literal needs its own quotes).
     Text(String),
 }
 
@@ -146,10 +158,15 @@ impl Define {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LedStates {
+    /// State counted for a robot with its LED off. Default 0 (uncommitted).
     pub off: u8,
+    /// State counted for a red LED. Default 0 (uncommitted).
     pub red: u8,
+    /// State counted for a green LED. Default 1 (site 1).
     pub green: u8,
+    /// State counted for a blue LED. Default 2 (site 2).
     pub blue: u8,
+    /// State counted for a white LED. Default 0 (uncommitted).
     pub white: u8,
 }
 
@@ -224,13 +241,18 @@ impl Default for CollisionParams {
     }
 }
 
-/// Every emulator parameter.
+/// Every emulator parameter, one field per table of the scenario file.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Params {
+    /// `[robot]`: loop duration, speed, turning and their spread.
     pub robot: RobotParams,
+    /// `[ir]`: the infrared medium.
     pub ir: IrParams,
+    /// `[walk]`: the persistent random walk.
     pub walk: WalkParams,
+    /// `[decision]`: the controller and its decision window.
     pub decision: DecisionParams,
+    /// `[collision]`: the contact solver.
     pub collision: CollisionParams,
 }
 
@@ -243,6 +265,15 @@ fn non_negative(field: &str, x: f64) -> Result<(), ParamError> {
 }
 
 impl Params {
+    /// Checks every field against its allowed range (docs/parameters.md):
+    /// durations, speeds, turning rates, `collision.tolerance` and
+    /// `collision.skin` finite and `> 0`; spreads, `ir.range`,
+    /// `ir.distance_noise` and `decision.max_distance` finite and `>= 0`;
+    /// `robot.pivot` within 3 cm of the centre; `ir.period` at most 10^6
+    /// loops; `ir.success` in `[0, 1]`; `decision.window` in `[1, 10^8]`
+    /// loops; `decision.program` set exactly when the controller is `c`;
+    /// define names C identifiers; `collision.max_passes` in `[1, 1000]`.
+    ///
     /// # Errors
     ///
     /// The first field out of range, named as in the scenario file.
@@ -309,7 +340,7 @@ impl Params {
         Ok(())
     }
 
-    /// Seconds to loops, at least one.
+    /// Seconds to loops of `robot.loop_s`: `max(1, round(seconds / loop_s))`.
     pub fn loops(&self, seconds: f64) -> u64 {
         ((seconds / self.robot.loop_s).round() as u64).max(1)
     }
@@ -320,7 +351,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn defaults_follow_the_spec() {
+    fn defaults_convert_to_the_documented_loops() {
         let p = Params::default();
         assert!(p.validate().is_ok());
         assert_eq!(p.loops(p.ir.period), 47);

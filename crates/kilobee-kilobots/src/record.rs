@@ -79,23 +79,29 @@ impl Recorded for WalkController {
 pub struct Pose {
     /// The loop (0-based).
     pub loop_index: u64,
+    /// The robot's id.
     pub robot: u32,
-    /// Centre, cm from the arena centre.
+    /// Centre, cm from the arena centre: x coordinate.
     pub x: f64,
+    /// Centre, cm from the arena centre: y coordinate.
     pub y: f64,
-    /// Heading, radians.
+    /// Heading, radians in (-pi, pi], counter-clockwise from the x axis.
     pub heading: f64,
+    /// The LED colour its program set.
     pub led: Led,
 }
 
 /// One link of a time-integrated contact network.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Contact {
+    /// The decision window (0-based) whose last `delta_t` loops the network
+    /// covers.
     pub window: u64,
     /// Loops integrated (0 = the snapshot at the window's end).
     pub delta_t: u64,
-    /// Robot ids, `i < j`.
+    /// The smaller robot id of the pair.
     pub i: u32,
+    /// The larger robot id of the pair (`i < j`).
     pub j: u32,
     /// Smallest centre distance reached, cm.
     pub distance: f64,
@@ -203,10 +209,23 @@ pub trait Observer {
 pub enum RecordError {
     /// A program reported a state outside `0..=sites`.
     #[error("robot {robot} reports state {state}: allowed 0..={sites} (a program bug)")]
-    State { robot: u32, state: u8, sites: usize },
+    State {
+        /// The robot's id.
+        robot: u32,
+        /// The state it reported.
+        state: u8,
+        /// Sites of the decision rule ([`Plan::sites`]).
+        sites: usize,
+    },
     /// A robot's program stopped working ([`Recorded::fault`]).
     #[error("robot {robot}'s program failed: {fault}")]
-    Program { robot: u32, fault: Fault },
+    Program {
+        /// The robot's id.
+        robot: u32,
+        /// Why its program stopped.
+        fault: Fault,
+    },
+    /// The observer could not store a record.
     #[error(transparent)]
     Observer(#[from] io::Error),
 }
@@ -310,8 +329,11 @@ pub fn record<C: Recorded, O: Observer + ?Sized>(
 pub struct Collect {
     /// Robots per state, per window.
     pub windows: Vec<Vec<u64>>,
+    /// `(robot id, detection)`, window by window, by robot id within a window.
     pub detections: Vec<(u32, Detection)>,
+    /// Poses in the order recorded: frame by frame, by robot id.
     pub poses: Vec<Pose>,
+    /// Links of the contact networks, in the order recorded.
     pub contacts: Vec<Contact>,
 }
 

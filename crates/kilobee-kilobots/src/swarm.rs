@@ -20,8 +20,11 @@ use crate::world::World;
 /// Why a swarm could not be built.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum BuildError {
+    /// A parameter out of its allowed range ([`Params::validate`]).
     #[error(transparent)]
     Param(#[from] ParamError),
+    /// Random positions could not be placed (the swarm too dense for the
+    /// arena).
     #[error(transparent)]
     Placement(#[from] PlacementError),
 }

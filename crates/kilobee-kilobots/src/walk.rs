@@ -1,5 +1,5 @@
-//! The persistent random walk of SPEC section 4, as a controller part and as a
-//! controller of its own.
+//! The persistent random walk (docs/emulator.md), as a controller part and as
+//! a controller of its own.
 
 use rand::Rng;
 use rand_distr::{Distribution, Exp};
@@ -10,12 +10,18 @@ use crate::params::Params;
 /// Walk durations in loops.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WalkLoops {
+    /// Mean of the exponential straight run, loops (not rounded: each run is
+    /// rounded to whole loops, at least one).
     pub straight_mean: f64,
+    /// Duration of a short turn, loops (272 by default).
     pub short_turn: u64,
+    /// Duration of a long turn, loops (563 by default).
     pub long_turn: u64,
 }
 
 impl WalkLoops {
+    /// The walk of `p.walk` converted to loops of `p.robot.loop_s`
+    /// ([`Params::loops`] for the turns).
     pub fn new(p: &Params) -> Self {
         WalkLoops {
             straight_mean: p.walk.straight_mean / p.robot.loop_s,
@@ -74,6 +80,8 @@ pub struct WalkController {
 }
 
 impl WalkController {
+    /// A walker with the walk of `params`, starting a straight run at its
+    /// first loop (LED white, set in `setup`).
     pub fn new(params: &Params) -> Self {
         let mut walk = Walk::default();
         walk.restart();

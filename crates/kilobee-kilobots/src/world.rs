@@ -39,6 +39,11 @@ pub struct World {
 }
 
 impl World {
+    /// The world of robots at `positions` (cm from the centre) with
+    /// `headings` (radians), each with its own `speed` (cm/s) and `turn_rate`
+    /// (radians/s), in an arena of `arena_radius` cm, with the loop, pivot
+    /// and collision settings of `params`.
+    ///
     /// # Panics
     ///
     /// When the lengths of `positions`, `headings`, `speed` and `turn_rate` differ.
@@ -86,6 +91,7 @@ impl World {
         self.wall
     }
 
+    /// Robot (disc) diameter, cm.
     pub fn diameter(&self) -> f64 {
         self.diameter
     }

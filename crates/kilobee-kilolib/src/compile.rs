@@ -27,6 +27,8 @@ const CFLAGS: [&str; 8] =
 /// A program to build: its files and `-D` defines.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub struct Source {
+    /// The program's files: `.c` files are compiled, and each file's
+    /// directory is searched for includes (so a header may be listed too).
     pub files: Vec<PathBuf>,
     /// `(NAME, value)` pairs, passed as `-DNAME=value`.
     pub defines: Vec<(String, String)>,

@@ -16,17 +16,29 @@ use crate::series::{Series, draw_series};
 /// line series on top (for example a crossover curve).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Heatmap {
+    /// Caption above the map; also names the map in [`PlotError::Empty`].
     pub title: String,
+    /// Label under the horizontal axis (the quantity along `x`).
     pub x_label: String,
+    /// Label beside the vertical axis (the quantity along `y`).
     pub y_label: String,
     /// Label of the colour bar.
     pub value_label: String,
-    /// Cell centres along x and y (increasing).
+    /// Cell centres along x (increasing), one per column of `values`. Cell
+    /// edges lie midway between centres; the outer cells are as wide as their
+    /// neighbours, and a lone cell is 1 wide. The axis spans the edges.
     pub x: Vec<f64>,
+    /// Cell centres along y (increasing), one per row of `values`; edges as
+    /// for `x`.
     pub y: Vec<f64>,
-    /// `values[iy][ix]`.
+    /// `values[iy][ix]`: `y.len()` rows of `x.len()` values. Non-finite values
+    /// leave their cell blank and do not count towards the colour range.
     pub values: Vec<Vec<f64>>,
+    /// How values map to colours; the colour bar spans the finite values
+    /// (symmetric about 0 for [`Scale::Diverging`]).
     pub scale: Scale,
+    /// Lines drawn over the cells in the map's coordinates (for example a
+    /// crossover curve), with a legend in the lower right; empty for none.
     pub overlay: Vec<Series>,
 }
 

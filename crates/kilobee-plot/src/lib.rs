@@ -46,8 +46,12 @@ use thiserror::Error;
 /// Why a figure could not be made.
 #[derive(Debug, Error)]
 pub enum PlotError {
+    /// Drawing or saving the file at the path failed; the message says why.
     #[error("drawing {0}: {1}")]
     Draw(PathBuf, String),
+    /// Nothing to draw: no finite point or value, an empty grid, or heat-map
+    /// values whose shape does not match the grid. Names the figure by its
+    /// title. Nothing is written.
     #[error("nothing to plot: {0}")]
     Empty(String),
 }

@@ -13,9 +13,15 @@ use crate::series::{Series, draw_series};
 /// A figure: labelled axes and a legend.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Figure {
+    /// Caption above the plot; also names the figure in [`PlotError::Empty`].
     pub title: String,
+    /// Label under the horizontal axis (the swept or time axis, with units).
     pub x_label: String,
+    /// Label beside the vertical axis (the plotted quantity, with units).
     pub y_label: String,
+    /// The lines, drawn in order with their error bars, one legend entry each.
+    /// The axes span every finite point and its bar, padded by 5% on each side;
+    /// the legend goes in the corner that hides the fewest points.
     pub series: Vec<Series>,
 }
 

@@ -23,9 +23,15 @@ pub enum Style {
 /// One line: `(x, y, error)` points, drawn with error bars of +- error.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Series {
+    /// Text of the series' legend entry.
     pub label: String,
+    /// Colour of the line, markers and error bars.
     pub colour: Colour,
+    /// `(x, y, error)`, joined in the order given. Points with a non-finite x
+    /// or y are skipped; a bar of +- error is drawn where the error is finite
+    /// and above 0 (NaN for none). Heat-map overlays draw no bars.
     pub points: Vec<(f64, f64, f64)>,
+    /// How the points are drawn; [`Style::LinePoints`] from [`Series::new`].
     pub style: Style,
 }
 

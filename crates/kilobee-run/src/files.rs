@@ -290,7 +290,7 @@ mod tests {
     #[test]
     fn timeseries_shape() {
         let mut buf = Vec::new();
-        let s = write(&scenario(""), &mut Sinks::timeseries(&mut buf), &|| {}).unwrap();
+        let s = write(&scenario("well-mixed"), &mut Sinks::timeseries(&mut buf), &|| {}).unwrap();
         let text = String::from_utf8(buf).unwrap();
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines[0], "replicate,step,f_0,f_1,f_2");
@@ -299,7 +299,7 @@ mod tests {
         assert!(lines.last().unwrap().starts_with("4,20,"));
         assert_eq!(s.samples, 5 * 16);
         // The same values as the run kept in memory.
-        let mem = crate::run::run(&scenario(""), Wants::default(), &|| {}).unwrap();
+        let mem = crate::run::run(&scenario("well-mixed"), Wants::default(), &|| {}).unwrap();
         assert_eq!(mem.summary, s);
         for (line, f) in lines[1..].iter().zip(mem.replicates.iter().flat_map(|r| &r.series)) {
             let got: Vec<f64> = line.split(',').skip(2).map(|x| x.parse().unwrap()).collect();

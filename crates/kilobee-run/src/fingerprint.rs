@@ -101,10 +101,6 @@ pub fn first_difference(old: &str, new: &str) -> Option<(String, String, String)
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Overrides;
-
-    const TEXT: &str =
-        "[model]\nlambda = 0.5\nsites = [{ quality = 7, discovery = 0.3 }, { quality = 10, discovery = 0.3 }]\n";
 
     #[test]
     fn sha256_of_a_known_text() {
@@ -114,9 +110,8 @@ mod tests {
 
     #[test]
     fn a_changed_field_changes_the_fingerprint_and_is_named() {
-        let a = Scenario::from_toml(TEXT, "a.toml", &Overrides::default()).unwrap();
-        let b =
-            Scenario::from_toml(&TEXT.replace("quality = 10", "quality = 2"), "a.toml", &Overrides::default()).unwrap();
+        let a = Scenario::example();
+        let b = a.edit([("model.sites.1.quality", 2.0.into())]).unwrap();
         assert_eq!(sha256_hex(&canonical(&a)), sha256_hex(&canonical(&a.clone())));
         assert_ne!(sha256_hex(&canonical(&a)), sha256_hex(&canonical(&b)));
         let d = first_difference(&a.to_toml(), &b.to_toml()).unwrap();

@@ -319,19 +319,16 @@ pub fn run(scenario: &Scenario, wants: Wants, progress: &(dyn Fn() + Sync)) -> R
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::scenario::Overrides;
 
-    /// A small well-mixed scenario (5 replicates of 20 steps) with `extra` keys.
-    pub(crate) fn scenario(extra: &str) -> Scenario {
-        let text = format!(
-            "seed = 3\nreplicates = 5\n{extra}\n[model]\nlambda = 0.6\nsites = [{{ quality = 7, discovery = 0.3 }}, {{ quality = 10, discovery = 0.3 }}]\n[swarm]\ninitial = [5, 15, 15]\n[time]\nsteps = 20\ntransient = 5\n"
-        );
-        Scenario::from_toml(&text, "t.toml", &Overrides::default()).unwrap()
+    /// The example swarm at `level`, small: 5 replicates of 20 steps.
+    pub(crate) fn scenario(level: &str) -> Scenario {
+        let edits = [("seed", 3.into()), ("replicates", 5.into()), ("time.steps", 20.into()), ("time.transient", 5.into())];
+        Scenario::example().edit(edits.into_iter().chain([("level", level.into())])).unwrap()
     }
 
     #[test]
     fn replicates_in_memory() {
-        let r = run(&scenario(""), Wants::default(), &|| {}).unwrap();
+        let r = run(&scenario("well-mixed"), Wants::default(), &|| {}).unwrap();
         assert_eq!(r.replicates.len(), 5);
         let first = &r.replicates[0];
         assert_eq!(first.series.len(), 21);
@@ -349,12 +346,12 @@ pub(crate) mod tests {
         let mut merged = StationaryStats::new(2, 2);
         r.replicates.iter().for_each(|x| merged.merge(&x.stats.stationary));
         assert_eq!(s.stationary, Spread::fractions(&merged));
-        assert_eq!(replicate_stats(&scenario(""), 3).unwrap(), r.replicates[3].stats.stationary);
+        assert_eq!(replicate_stats(&scenario("well-mixed"), 3).unwrap(), r.replicates[3].stats.stationary);
     }
 
     #[test]
     fn mean_field_runs_once() {
-        let r = run(&scenario("level = \"mean-field\""), Wants::default(), &|| {}).unwrap();
+        let r = run(&scenario("mean-field"), Wants::default(), &|| {}).unwrap();
         assert_eq!(r.summary.replicates, 1);
         assert_eq!(r.summary.stationary.sem, None);
         assert_eq!(r.replicates.len(), 1);

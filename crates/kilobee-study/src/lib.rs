@@ -81,23 +81,42 @@ use kilobee_run::scenario::{Overrides, Scenario, ScenarioError};
 /// Why the reproduction stopped.
 #[derive(Debug, Error)]
 pub enum ReproduceError {
+    /// A shipped scenario file that does not load, or an edit of it (a swept
+    /// value, or quick mode's cuts) that does not apply.
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
+    /// A simulation run of a scenario failed.
     #[error(transparent)]
     Run(#[from] RunError),
+    /// A figure could not be drawn or saved.
     #[error(transparent)]
     Plot(#[from] PlotError),
+    /// The output directory or a file in it (a table, the index, a figure
+    /// renamed into place) could not be written.
     #[error("{0}")]
     Io(#[from] io::Error),
+    /// Integrating the mean-field ODE (section 2, against the well-mixed
+    /// runs) failed.
     #[error(transparent)]
     MeanField(#[from] kilobee_meanfield::IntegrateError),
+    /// An arena built for quenched networks (sections 4, 6, 8) has an
+    /// invalid radius, density or robot diameter.
     #[error(transparent)]
     Param(#[from] kilobee_model::ParamError),
+    /// Quenched configurations could not be placed in their arena without
+    /// overlap.
     #[error(transparent)]
     Placement(#[from] kilobee_space::PlacementError),
-    /// A shipped scenario file that does not parse, or an edit that does not apply.
+    /// A step outside the scenario and run APIs failed: today only section 9,
+    /// with `file` `"frame"`, when its camera, acceptance rule or frame
+    /// counting cannot be set up or run.
     #[error("{file}: {message}")]
-    Shipped { file: &'static str, message: String },
+    Shipped {
+        /// What failed (`"frame"`: section 9's rendered camera frames).
+        file: &'static str,
+        /// Why, as the underlying error displays it.
+        message: String,
+    },
     /// The quenched percolation found no threshold for this swarm size.
     #[error("no quenched percolation threshold at N = {0}")]
     NoThreshold(u64),
@@ -106,10 +125,14 @@ pub enum ReproduceError {
     Missing(&'static str),
 }
 
-/// A shipped scenario file: its path in the repository and its text.
+/// A shipped scenario file: its path in this crate and its text.
 #[derive(Debug, Clone, Copy)]
 pub struct Shipped {
+    /// Path relative to this crate's directory, for example
+    /// `scenarios/symmetric.toml`: the name analyses look the file up by and
+    /// the one scenario errors cite.
     pub path: &'static str,
+    /// The file's TOML text, compiled in.
     pub text: &'static str,
 }
 
@@ -142,6 +165,12 @@ pub(crate) const DISCOVERY: [&str; 2] = ["symmetric", "asymmetric"];
 /// Full or quick.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Study {
+    /// Quick mode: every analysis and every file, but at most 8 replicates
+    /// per scenario (2 for emulated robots), emulated runs cut to a
+    /// `time.transient` of at most 20 and at most 40 steps after it, at most
+    /// 60 quenched percolation configurations, and coarser grids (lambda,
+    /// discovery, r_int, N); for CI and smoke tests, not for conclusions.
+    /// `false` runs the shipped parameters.
     pub quick: bool,
 }
 
@@ -229,6 +258,8 @@ pub struct Report {
     pub files: Vec<String>,
     /// `(section, title, seconds)` per analysis.
     pub timings: Vec<(usize, String, f64)>,
+    /// Wall-clock seconds of every analysis together (the index is written
+    /// after).
     pub seconds: f64,
 }
 

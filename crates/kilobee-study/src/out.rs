@@ -164,6 +164,10 @@ impl Out {
     }
 
     /// Writes `name` (with `.csv`) atomically.
+    ///
+    /// # Errors
+    ///
+    /// [`ReproduceError::Io`] when the file cannot be written.
     pub fn csv(&mut self, name: &str, caption: &str, rows: &Rows) -> Result<(), ReproduceError> {
         let file = format!("{name}.csv");
         write(&self.dir.join(&file), rows.table().to_csv().as_bytes())?;
@@ -172,6 +176,11 @@ impl Out {
     }
 
     /// Writes `name.svg` and `name.png` (drawn to temporary names, then renamed).
+    ///
+    /// # Errors
+    ///
+    /// [`ReproduceError::Plot`] when the figure cannot be drawn or saved,
+    /// [`ReproduceError::Io`] when a file cannot be renamed into place.
     pub fn figure(&mut self, name: &str, caption: &str, plot: &impl Plot) -> Result<(), ReproduceError> {
         let temp = self.dir.join(format!(".{name}.tmp"));
         let (svg, png) = plot.save(&temp)?;
@@ -181,7 +190,11 @@ impl Out {
         Ok(())
     }
 
-    /// Writes each figure in order.
+    /// Writes each figure in order, stopping at the first that fails.
+    ///
+    /// # Errors
+    ///
+    /// As [`Out::figure`].
     pub fn figures<P: Plot>(&mut self, drawn: &[Drawn<P>]) -> Result<(), ReproduceError> {
         drawn.iter().try_for_each(|d| self.figure(&d.name, &d.caption, &d.plot))
     }

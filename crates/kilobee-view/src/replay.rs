@@ -316,22 +316,21 @@ fn read_detections(path: &Path, reps: &mut [ReplicateData]) -> Result<(), ViewEr
 #[cfg(test)]
 mod tests {
     use super::*;
-    use kilobee_run::Overrides;
 
     /// The viewer reads a run directory through the one scenario reader: its
     /// facts are those of the scenario `kilobee run` ran, defaults included.
     #[test]
     fn facts_are_the_scenario_run() {
-        let text = "level = \"quenched\"\nreplicates = 1\n[model]\nlambda = 0.6\nsites = [{ quality = 7, discovery = 0.3 }, { quality = 10, discovery = 0.3 }]\n[time]\nsteps = 5\ntransient = 1\n[record]\ntrajectory_every = 1\n";
         for level in ["quenched", "kilobots"] {
-            let text = text.replace("quenched", level);
-            let scenario = Scenario::from_toml(&text, "v.toml", &Overrides::default()).unwrap();
+            let edits = [("replicates", 1.into()), ("time.steps", 5.into()), ("time.transient", 1.into())];
+            let more = [("level", level.into()), ("record.trajectory_every", 1.into())];
+            let scenario = Scenario::example().edit(edits.into_iter().chain(more)).unwrap();
             let dir = tempfile::tempdir().unwrap();
             let mut out = kilobee_run::output::OutputDir::create(dir.path()).unwrap();
             kilobee_run::files::write_run(&scenario, &mut out, &|| {}).unwrap();
             out.commit().unwrap();
             let read = facts(dir.path()).unwrap();
-            assert_eq!(read, Facts::of(&scenario, "v.toml").unwrap());
+            assert_eq!(read, Facts::of(&scenario, "example.toml").unwrap());
             // Defaults come from the scenario, not from the viewer.
             let expect_r = if level == "quenched" { 6.5 } else { 7.0 };
             assert_eq!((read.r_int, read.n, read.every, read.arena_radius), (expect_r, 35, 1, 20.0));
