@@ -322,7 +322,8 @@ pub(crate) mod tests {
 
     /// The example swarm at `level`, small: 5 replicates of 20 steps.
     pub(crate) fn scenario(level: &str) -> Scenario {
-        let edits = [("seed", 3.into()), ("replicates", 5.into()), ("time.steps", 20.into()), ("time.transient", 5.into())];
+        let edits =
+            [("seed", 3.into()), ("replicates", 5.into()), ("time.steps", 20.into()), ("time.transient", 5.into())];
         Scenario::example().edit(edits.into_iter().chain([("level", level.into())])).unwrap()
     }
 
