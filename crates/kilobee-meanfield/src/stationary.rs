@@ -8,7 +8,7 @@
 //! h(x) = 1 - x - sum_j a_j x / (r_j - lambda x) = 0,
 //! ```
 //!
-//! the degree-(k+1) polynomial equation of SPEC section 2 divided by
+//! the degree-(k+1) polynomial equation of docs/levels.md (mean field) divided by
 //! `prod_j (r_j - lambda x)`. A root is physical only where every
 //! `r_j - lambda x > 0`, i.e. on `(0, x_max)` with `x_max = min(1, min_j r_j / lambda)`;
 //! there `h` is strictly decreasing and concave with `h(0) = 1` and `h < 0` at
@@ -305,7 +305,7 @@ mod tests {
         }
     }
 
-    /// The degree-(k+1) polynomial of SPEC section 2, multiplied out.
+    /// The degree-(k+1) polynomial of docs/levels.md (stationary points), multiplied out.
     fn polynomial(m: &Model, x: f64) -> f64 {
         let l = m.lambda();
         let den: Vec<f64> = m.sites().iter().map(|s| 1.0 / s.quality - l * x).collect();
