@@ -1,30 +1,5 @@
 #![warn(missing_docs)]
-//! Analysis of kilobee time series, for simulations and real robots alike.
-//!
-//! - [`Histogram`]: distributions `P(f)` of a fraction, binned either on the
-//!   `N + 1` values `k / N` a swarm of N can show ([`Histogram::swarm`]) or on
-//!   `B` equal bins of [0, 1] ([`Histogram::uniform`]).
-//! - [`jensen_shannon`]: divergence between two histograms, in nats (0 for
-//!   identical, ln 2 for disjoint).
-//! - [`kolmogorov_smirnov`] and [`ks_critical`]: how far a sample's
-//!   distribution is from a model's, for statistical tests.
-//! - [`bootstrap`] and [`percentile`]: resampling with replacement of any
-//!   statistic, and nearest-rank percentiles of the result ([`bootstrap_mean`]
-//!   puts them together for a mean).
-//!
-//! # Example
-//!
-//! ```
-//! use kilobee_analysis::{Histogram, jensen_shannon};
-//!
-//! let mut p = Histogram::swarm(35);
-//! let mut q = Histogram::swarm(35);
-//! for k in 0..10 {
-//!     p.add(k as f64 / 35.0);
-//!     q.add((25 + k) as f64 / 35.0);
-//! }
-//! assert!((jensen_shannon(&p, &q) - std::f64::consts::LN_2).abs() < 1e-12);
-//! ```
+#![doc = include_str!("../README.md")]
 
 use rand::{Rng, RngExt};
 

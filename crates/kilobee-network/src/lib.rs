@@ -1,26 +1,5 @@
 #![warn(missing_docs)]
-//! Communication networks: who can hear whom, and how clusters grow with the
-//! interaction radius (SPEC section 6).
-//!
-//! - [`Clusters`]: observables of one graph from its edges (union-find).
-//! - [`sweep`]: the observables at every radius of an ascending grid in one
-//!   pass, adding edges in order of length (Newman–Ziff) instead of recomputing
-//!   clusters for each radius.
-//! - [`percolation`]: averages over many configurations from any [`percolation::Source`],
-//!   the threshold `r*`, `P(s)` and `P(k)` there, and power-law fits.
-//!
-//! # Example
-//!
-//! ```
-//! use kilobee_network::{sweep, Clusters};
-//!
-//! // Four nodes on a line, 1 cm apart.
-//! let edges = [(0, 1, 1.0), (1, 2, 1.0), (2, 3, 1.0), (0, 2, 2.0)];
-//! let at = sweep(4, &edges, &[0.5, 1.5]);
-//! assert_eq!(at[0].largest, 1);
-//! assert_eq!(at[1].largest, 4);
-//! assert_eq!(Clusters::from_edges(4, &[(0, 1)]).largest, 2);
-//! ```
+#![doc = include_str!("../README.md")]
 
 pub mod percolation;
 

@@ -1,29 +1,5 @@
 #![warn(missing_docs)]
-//! Figures of kilobee: line plots with error bars and heat maps, written as SVG and PNG.
-//!
-//! Text is drawn with DejaVu Sans compiled into the binary ([`kilobee_font`],
-//! registered with plotters' `ab_glyph` backend), so figures need no system
-//! fonts.
-//!
-//! One file per job: `line` (line figures), `heatmap` (heat maps), `series`
-//! (what a line holds and how it is drawn), `colour` (state colours, shades,
-//! value scales), `canvas` (size, axes, legend, the SVG and PNG files),
-//! `font` (the bundled font), `table` (figures from sweep tables).
-//!
-//! # Example
-//!
-//! ```no_run
-//! use kilobee_plot::{Figure, Series, state_colour};
-//!
-//! let fig = Figure {
-//!     title: "Stationary fractions".into(),
-//!     x_label: "interdependence lambda".into(),
-//!     y_label: "fraction of robots".into(),
-//!     series: vec![Series::new("f_2 (site 2)", state_colour(2), vec![(0.0, 0.4, 0.05), (0.9, 0.8, 0.02)])],
-//! };
-//! fig.save("fig")?; // fig.svg and fig.png
-//! # Ok::<(), kilobee_plot::PlotError>(())
-//! ```
+#![doc = include_str!("../README.md")]
 
 mod canvas;
 mod colour;

@@ -1,26 +1,4 @@
-//! Random numbers of kilobee: where every stream comes from and the draws
-//! every level shares.
-//!
-//! - [`stream`]: the generator for `(seed, task, stream)`, portable and pinned.
-//! - [`uniform`] and [`bits53`]: a uniform draw in `[0, 1)` from the top 53
-//!   bits of one `u64`, the form every engine, the arena and the emulator use,
-//!   so a given stream gives the same decisions at every level.
-//!
-//! The crate sits below the engines (`kilobee-swarm`), the geometry
-//! (`kilobee-space`) and the emulator (`kilobee-kilobots`), so none of them
-//! depends on another for its random numbers.
-//!
-//! # Example
-//!
-//! ```
-//! use kilobee_random::{stream, uniform};
-//!
-//! let mut rng = stream::rng(7, 0, stream::DYNAMICS);
-//! let u = uniform(&mut rng);
-//! assert!((0.0..1.0).contains(&u));
-//! // The same triple always gives the same numbers.
-//! assert_eq!(uniform(&mut stream::rng(7, 0, stream::DYNAMICS)), u);
-//! ```
+#![doc = include_str!("../README.md")]
 
 pub mod stream;
 

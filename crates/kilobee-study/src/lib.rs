@@ -1,52 +1,5 @@
 #![warn(missing_docs)]
-//! The study: every analysis of the honeybee-rule Kilobot study
-//! (docs/study.md, sections 1 to 9) with the study's own parameters, written as data (CSV) and
-//! figures (SVG + PNG) with an `index.html` that shows them all. This is
-//! `kilobee reproduce`.
-//!
-//! The parameter sets are this crate's `scenarios/` files, compiled in
-//! ([`SHIPPED`]) so the binary reproduces the study from any directory. Each
-//! analysis varies them along its axes (lambda, N, r_int, ...) and runs them
-//! through `kilobee-run`'s public API, in memory; every point runs with the
-//! seed `stream::point_seed(file seed, tag)`, `tag` fixed per analysis and
-//! point, so each file is reproducible on its own. [`Study::quick`] keeps every
-//! analysis and every file but runs few replicates and short runs (for CI and
-//! smoke tests).
-//!
-//! One file per group of analyses: `dynamics` (1, and the well-mixed part of
-//! 2), `phase` (the mean-field parts of 2), `levels` (3 and the JSD and
-//! outcome parts of 8), `networks` (4 and the network parts of 8), `space`
-//! (5, 6), `detected` (7), `initial` (the initial-condition part of 8),
-//! `video` (9: LEDs counted in rendered frames). Each analysis runs its
-//! simulations into typed data, turns them into table rows, then into
-//! figures, and its entry function writes both. Shared by them: `sim`
-//! (running scenarios), `columns` (column lists that repeat), `look` (colours
-//! and figure helpers), `out` (the files and the index).
-//!
-//! # Example
-//!
-//! ```
-//! use kilobee_run::{Overrides, Scenario, Wants, run::run};
-//! use kilobee_study::SHIPPED;
-//!
-//! // The study's well-mixed swarm, as shipped: 35 agents, 100 replicates.
-//! let file = SHIPPED.iter().find(|s| s.path == "scenarios/well-mixed-symmetric.toml").unwrap();
-//! let scenario = Scenario::from_toml(file.text, file.path, &Overrides { replicates: Some(4), ..Overrides::default() })?;
-//! assert_eq!(scenario.swarm().n(), 35);
-//! let result = run(&scenario, Wants::default(), &|| {})?;
-//! assert_eq!(result.replicates.len(), 4);
-//! # Ok::<(), Box<dyn std::error::Error>>(())
-//! ```
-//!
-//! The whole study (`no_run`: minutes on two cores):
-//!
-//! ```no_run
-//! use kilobee_study::{Study, reproduce};
-//!
-//! let report = reproduce("study".as_ref(), Study { quick: false }, &|line| eprintln!("{line}"))?;
-//! println!("{} files in {:.0} s", report.files.len(), report.seconds);
-//! # Ok::<(), kilobee_study::ReproduceError>(())
-//! ```
+#![doc = include_str!("../README.md")]
 
 mod columns;
 mod detected;

@@ -1,33 +1,5 @@
 #![warn(missing_docs)]
-//! Stochastic engines of kilobee: swarms of agents that follow the decision rule
-//! step by step, synchronously (every agent updates from the state at time t).
-//!
-//! - [`Engine`]: the interface every stochastic level implements: current counts
-//!   per state, and one step given a random stream.
-//! - Random numbers come from `kilobee_random::stream` (shared with the
-//!   emulator), derived from `(seed, task, stream)`.
-//! - [`well_mixed`]: every agent sees the global fractions; per-agent
-//!   ([`well_mixed::Agents`], the readable reference) and aggregated on counts
-//!   ([`well_mixed::Counts`], cost per step independent of N).
-//! - [`quenched`]: agents at fixed positions that see only their neighbours.
-//!
-//! # Example
-//!
-//! ```
-//! use kilobee_model::{Dance, Model, Site, Swarm};
-//! use kilobee_random::stream;
-//! use kilobee_swarm::{Engine, well_mixed::Counts};
-//!
-//! let model = Model::new(vec![Site::new(7.0, 0.3), Site::new(10.0, 0.3)], 0.6, Dance::Geometric)?;
-//! let swarm = Swarm::new(1_000_000_000, vec![0, 500_000_000, 500_000_000], 2)?;
-//! let mut engine = Counts::new(&model, &swarm);
-//! let mut rng = stream::rng(7, 0, stream::DYNAMICS);
-//! for _ in 0..100 {
-//!     engine.step(&mut rng);
-//! }
-//! assert_eq!(engine.counts().iter().sum::<u64>(), 1_000_000_000);
-//! # Ok::<(), kilobee_model::ParamError>(())
-//! ```
+#![doc = include_str!("../README.md")]
 
 mod engine;
 pub mod quenched;

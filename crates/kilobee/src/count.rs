@@ -40,6 +40,8 @@ pub struct CountArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// Detection and colour thresholds (TOML: [detect] and [colour]; see --print-config).
+    // The text is clap's help, where [detect] names a TOML table, not a link.
+    #[allow(rustdoc::broken_intra_doc_links)]
     #[arg(long)]
     config: Option<PathBuf>,
     /// One LED's blob, pixels across (overrides the config's detect.led_size; default 10).

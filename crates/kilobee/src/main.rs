@@ -1,6 +1,4 @@
-//! `kilobee`: the command-line front end. A thin layer over the library crates:
-//! it parses flags, maps errors to exit codes (2 = bad input, 1 = failure) and
-//! shows progress.
+#![doc = include_str!("../README.md")]
 
 mod analyse;
 mod count;
