@@ -137,12 +137,10 @@ impl Study {
         tag: u64,
     ) -> Result<Scenario, ReproduceError> {
         let s = shipped(file);
-        let scenario = Scenario::from_toml(s.text, s.path, &Overrides::default())?;
-        let mut edits: Vec<(&str, toml::Value)> = edits.to_vec();
+        let mut scenario = Scenario::from_toml(s.text, s.path, &Overrides::default())?.edit(edits.iter().cloned())?;
         if self.quick {
-            edits.extend(quick_edits(&scenario.edit(edits.clone())?));
+            scenario = scenario.edit(quick_edits(&scenario))?;
         }
-        let scenario = scenario.edit(edits)?;
         Ok(scenario.with_seed(stream::point_seed(scenario.seed(), tag)))
     }
 
