@@ -178,10 +178,10 @@ impl Controller for Bee {
     }
 
     fn message_tx(&mut self, kilo: &mut Kilo) -> Option<Message> {
-        let mut m = Message::default();
-        m.data[..4].copy_from_slice(&kilo.uid().to_le_bytes());
-        m.data[4] = self.site;
-        Some(m)
+        let mut data = [0u8; 9];
+        data[..4].copy_from_slice(&kilo.uid().to_le_bytes());
+        data[4] = self.site;
+        Some(Message::new(data))
     }
 
     fn message_rx(&mut self, _: &mut Kilo, message: &Message, distance: f64) {

@@ -16,18 +16,64 @@ pub enum Motion {
     Left,
     /// Clockwise: the left motor on, pivoting on the right rear leg.
     Right,
+    /// Motors at duty cycles other than the calibrated ones (a C program's
+    /// `set_motors`), already turned into motion by the program's host:
+    /// `forward` in hundredths of the robot's straight step per loop (up to
+    /// 2.55 steps), `turn` in hundredths of its turn per loop (> 0 counter-clockwise,
+    /// pivoting on the left rear leg as [`Motion::Left`]; < 0 its mirror
+    /// image). The forward part is applied first, then the turn.
+    Drive {
+        /// Forward speed, hundredths of the straight step.
+        forward: u8,
+        /// Turn, hundredths of the pivot turn (> 0 counter-clockwise).
+        turn: i8,
+    },
 }
 
 /// LED colour: one type, with its names and the colour of a decision state,
 /// for the emulator, the files and the video counting ([`kilobee_format::led`]).
 pub use kilobee_format::Led;
 
-/// A Kilobot message: at most 9 payload bytes, like kilolib's `message_t`.
+/// A Kilobot message, as kilolib's `message_t`: 9 payload bytes, a type and
+/// a checksum. The medium carries all three unchanged; a C program's host
+/// drops what the robot's firmware would (a wrong `crc`, a system type).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Message {
-    /// The payload (kilolib's `message_t.data`; its `type` and `crc` are not
-    /// modelled: every message arrives intact or not at all).
+    /// The payload (`message_t.data`).
     pub data: [u8; 9],
+    /// The type (`message_t.type`): 0 (`NORMAL`) for programs; from 0x80 on
+    /// the firmware's system commands.
+    pub kind: u8,
+    /// The checksum (`message_t.crc`): [`Message::checksum`] of the data and
+    /// type for an intact message.
+    pub crc: u16,
+}
+
+impl Message {
+    /// A `NORMAL` message carrying `data`, with its checksum.
+    pub fn new(data: [u8; 9]) -> Self {
+        let mut m = Message { data, kind: 0, crc: 0 };
+        m.crc = m.checksum();
+        m
+    }
+
+    /// kilolib's `message_crc`: CRC-CCITT (reflected polynomial 0x8408,
+    /// initial value 0xffff, as avr-libc's `_crc_ccitt_update`) of the 9
+    /// data bytes, then the type.
+    pub fn checksum(&self) -> u16 {
+        let mut crc: u16 = 0xffff;
+        for &byte in self.data.iter().chain([&self.kind]) {
+            let mut d = byte ^ (crc & 0xff) as u8;
+            d ^= d << 4;
+            crc = ((u16::from(d) << 8) | (crc >> 8)) ^ u16::from(d >> 4) ^ (u16::from(d) << 3);
+        }
+        crc
+    }
+
+    /// Whether the checksum matches the data and type.
+    pub fn is_intact(&self) -> bool {
+        self.crc == self.checksum()
+    }
 }
 
 /// The robot as its program sees it.
@@ -88,4 +134,32 @@ pub trait Controller: Send {
     /// The state a camera would count for this robot (0 = uncommitted, j =
     /// site j), for the per-window fractions.
     fn observed_state(&self) -> u8;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// CRC-CCITT bit by bit (reflected polynomial 0x8408).
+    fn reference(bytes: &[u8]) -> u16 {
+        let mut crc: u16 = 0xffff;
+        for &b in bytes {
+            crc ^= u16::from(b);
+            for _ in 0..8 {
+                crc = if crc & 1 == 1 { (crc >> 1) ^ 0x8408 } else { crc >> 1 };
+            }
+        }
+        crc
+    }
+
+    #[test]
+    fn the_checksum_is_kilolibs_crc_of_data_and_type() {
+        let mut m = Message::new([1, 2, 3, 4, 5, 6, 7, 8, 9]);
+        assert_eq!(m.crc, reference(&[1, 2, 3, 4, 5, 6, 7, 8, 9, 0]));
+        assert!(m.is_intact());
+        m.kind = 0x80;
+        assert!(!m.is_intact());
+        assert_eq!(m.checksum(), reference(&[1, 2, 3, 4, 5, 6, 7, 8, 9, 0x80]));
+        assert_eq!(Message::new([0; 9]).crc, reference(&[0; 10]));
+    }
 }

@@ -44,6 +44,21 @@ impl Move {
     fn mirrored(self) -> Self {
         Move { ky: -self.ky, s: -self.s, ..self }
     }
+
+    /// [`Motion::Drive`]: `forward` hundredths of `step`, then `turn`
+    /// hundredths of the left turn `turn_move` (its angle scaled, about the
+    /// same leg `pivot`; mirrored when negative).
+    fn drive(step: f64, turn_move: Move, pivot: [f64; 2], forward: u8, turn: i8) -> Self {
+        let k = step * f64::from(forward) / 100.0;
+        let angle = turn_move.s.atan2(turn_move.c) * f64::from(turn.unsigned_abs()) / 100.0;
+        let mut t = Move::left_turn(angle, pivot);
+        if turn < 0 {
+            t = t.mirrored();
+        }
+        // Straight along the heading, then the turn about the leg: the
+        // displacements add in the heading's frame.
+        Move { kx: k + t.kx, ..t }
+    }
 }
 
 /// The kinematics' cache: the motion last applied to each robot (by slot)
@@ -52,12 +67,14 @@ impl Move {
 pub struct Kinematics {
     applied: Vec<Motion>,
     moves: Vec<Move>,
+    /// The rear leg robots pivot on (body frame), for [`Motion::Drive`].
+    pivot: [f64; 2],
 }
 
 impl Kinematics {
-    /// The cache of `n` stopped robots.
-    pub fn new(n: usize) -> Self {
-        Kinematics { applied: vec![Motion::Stop; n], moves: vec![Move::STOP; n] }
+    /// The cache of `n` stopped robots that pivot on the leg at `pivot`.
+    pub fn new(n: usize, pivot: [f64; 2]) -> Self {
+        Kinematics { applied: vec![Motion::Stop; n], moves: vec![Move::STOP; n], pivot }
     }
 
     /// Follows a storage reorder: `order[k]` is the old slot of new slot `k`.
@@ -92,6 +109,7 @@ impl Kinematics {
                     Motion::Straight => Move::straight(b.step[i]),
                     Motion::Left => b.turn[i],
                     Motion::Right => b.turn[i].mirrored(),
+                    Motion::Drive { forward, turn } => Move::drive(b.step[i], b.turn[i], self.pivot, forward, turn),
                 };
             }
             let m = self.moves[i];
@@ -103,5 +121,31 @@ impl Kinematics {
             stale |= anchors.far(i, b.pos[i]);
         }
         stale
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: Move, b: Move) -> bool {
+        [a.kx - b.kx, a.ky - b.ky, a.c - b.c, a.s - b.s].iter().all(|d| d.abs() < 1e-12)
+    }
+
+    #[test]
+    fn drive_at_the_calibrated_values_is_the_plain_motion() {
+        let pivot = [-0.8, 1.2];
+        let turn = Move::left_turn(0.05, pivot);
+        assert!(close(Move::drive(0.1, turn, pivot, 100, 0), Move::straight(0.1)));
+        assert!(close(Move::drive(0.1, turn, pivot, 0, 100), turn));
+        assert!(close(Move::drive(0.1, turn, pivot, 0, -100), turn.mirrored()));
+        assert!(close(Move::drive(0.1, turn, pivot, 0, 0), Move::STOP));
+        // Faster forward, and half a turn about the same leg.
+        assert!(close(Move::drive(0.1, turn, pivot, 150, 0), Move::straight(0.15)));
+        assert!(close(Move::drive(0.1, turn, pivot, 0, 50), Move::left_turn(0.025, pivot)));
+        // A curve: the straight part, then the turn.
+        let m = Move::drive(0.1, turn, pivot, 100, 20);
+        let t = Move::left_turn(0.01, pivot);
+        assert!(close(m, Move { kx: 0.1 + t.kx, ..t }));
     }
 }

@@ -7,8 +7,10 @@
 //! [`record`] steps an [`Emulator`] through `windows` decision windows and
 //! reports, in this order for each loop `l` (0 is the state after the first
 //! loop, as the camera sees it):
+//! 0. the lines robots printed in loop `l` ([`Observer::serial`]), by robot id;
 //! 1. [`Pose`]s of every robot, by id, when `l` is a multiple of
-//!    [`Plan::trajectory_every`];
+//!    [`Plan::trajectory_every`], then the `botinfo` text of every robot
+//!    whose program has one ([`Observer::botinfo`]), by id;
 //! 2. [`Contact`]s of each time-integrated network whose window ends at `l`;
 //! 3. at a window boundary `l = w * window`: the robots per observed state
 //!    ([`Observer::counts`]), then, from window 1 on, each uncommitted robot's
@@ -58,6 +60,18 @@ pub trait Recorded: Controller {
     /// to load on a new thread) stops its robot and reports it here, since
     /// the controller's calls cannot return errors. Default: never.
     fn fault(&mut self) -> Option<Fault> {
+        None
+    }
+
+    /// Appends to `lines` the whole lines the program printed since it was
+    /// last asked (a C program's `printf` through kilolib's `debug.h`: what
+    /// the serial cable shows), without their newlines; asked after every
+    /// loop. Default: none.
+    fn serial(&mut self, _lines: &mut Vec<String>) {}
+
+    /// The program's `botinfo` text now (Kilombo's `SET_CALLBACK(botinfo, f)`),
+    /// if it has one; asked at every trajectory frame. Default: none.
+    fn botinfo(&mut self) -> Option<String> {
         None
     }
 }
@@ -202,6 +216,26 @@ pub trait Observer {
     fn contact(&mut self, _contact: &Contact) -> io::Result<()> {
         Ok(())
     }
+
+    /// A line robot `robot` printed during loop `loop_index` (its serial
+    /// log; [`Recorded::serial`]).
+    ///
+    /// # Errors
+    ///
+    /// When the record cannot be stored.
+    fn serial(&mut self, _robot: u32, _loop_index: u64, _line: &str) -> io::Result<()> {
+        Ok(())
+    }
+
+    /// Robot `robot`'s `botinfo` text at trajectory frame `loop_index`
+    /// ([`Recorded::botinfo`]).
+    ///
+    /// # Errors
+    ///
+    /// When the record cannot be stored.
+    fn botinfo(&mut self, _robot: u32, _loop_index: u64, _text: &str) -> io::Result<()> {
+        Ok(())
+    }
 }
 
 /// Why a recording stopped.
@@ -241,6 +275,20 @@ fn check_faults<C: Recorded>(e: &mut Emulator<C>) -> Result<(), RecordError> {
     Ok(())
 }
 
+/// The lines every robot printed in the last loop, by robot id then in
+/// the order printed, into `printed` (`lines` is scratch).
+fn serial_lines<C: Recorded>(e: &mut Emulator<C>, lines: &mut Vec<String>, printed: &mut Vec<(u32, String)>) {
+    let (controllers, bodies) = e.controllers_and_bodies();
+    for (k, c) in controllers.iter_mut().enumerate() {
+        c.serial(lines);
+        printed.extend(lines.drain(..).map(|line| (bodies.id(k), line)));
+    }
+    // Stable: a robot's lines keep their order.
+    if printed.len() > 1 {
+        printed.sort_by_key(|p| p.0);
+    }
+}
+
 /// Runs `e` for `plan.windows` windows and reports what it records to `obs`.
 ///
 /// # Errors
@@ -265,8 +313,14 @@ pub fn record<C: Recorded, O: Observer + ?Sized>(
         .map(|c| (ContactRecorder::new(window, &c.delta_t, c.r_max, c.skin), c.delta_t.clone()));
     let mut counts = vec![0u64; plan.sites + 1];
     let mut found: Vec<(u32, Detection)> = Vec::new();
+    let mut lines: Vec<String> = Vec::new();
+    let mut printed: Vec<(u32, String)> = Vec::new();
     for l in 0..=plan.windows * window {
         e.step();
+        serial_lines(e, &mut lines, &mut printed);
+        for (robot, line) in printed.drain(..) {
+            obs.serial(robot, l, &line)?;
+        }
         if plan.trajectory_every > 0 && l % plan.trajectory_every == 0 {
             let b = e.bodies();
             for (id, &slot) in e.slots().iter().enumerate() {
@@ -280,6 +334,12 @@ pub fn record<C: Recorded, O: Observer + ?Sized>(
                     led: e.leds()[k],
                 };
                 obs.pose(&pose)?;
+            }
+            for id in 0..e.slots().len() {
+                let k = e.slots()[id] as usize;
+                if let Some(text) = e.controllers_mut()[k].botinfo() {
+                    obs.botinfo(id as u32, l, &text)?;
+                }
             }
         }
         if let Some((rec, delta_t)) = contacts.as_mut()
@@ -335,6 +395,10 @@ pub struct Collect {
     pub poses: Vec<Pose>,
     /// Links of the contact networks, in the order recorded.
     pub contacts: Vec<Contact>,
+    /// `(robot id, loop, line)` of the serial logs, in the order recorded.
+    pub serial: Vec<(u32, u64, String)>,
+    /// `(robot id, loop, text)` of the botinfo texts, in the order recorded.
+    pub botinfo: Vec<(u32, u64, String)>,
 }
 
 impl Observer for Collect {
@@ -355,6 +419,16 @@ impl Observer for Collect {
 
     fn contact(&mut self, contact: &Contact) -> io::Result<()> {
         self.contacts.push(*contact);
+        Ok(())
+    }
+
+    fn serial(&mut self, robot: u32, loop_index: u64, line: &str) -> io::Result<()> {
+        self.serial.push((robot, loop_index, line.to_string()));
+        Ok(())
+    }
+
+    fn botinfo(&mut self, robot: u32, loop_index: u64, text: &str) -> io::Result<()> {
+        self.botinfo.push((robot, loop_index, text.to_string()));
         Ok(())
     }
 }

@@ -100,9 +100,9 @@ impl Controller for WalkController {
     }
 
     fn message_tx(&mut self, kilo: &mut Kilo) -> Option<Message> {
-        let mut m = Message::default();
-        m.data[..4].copy_from_slice(&kilo.uid().to_le_bytes());
-        Some(m)
+        let mut data = [0u8; 9];
+        data[..4].copy_from_slice(&kilo.uid().to_le_bytes());
+        Some(Message::new(data))
     }
 
     fn message_rx(&mut self, _: &mut Kilo, _: &Message, _: f64) {}

@@ -61,7 +61,7 @@ impl World {
         let turn = turn_rate.iter().map(|w| Move::left_turn(w * dt, params.robot.pivot)).collect();
         let bodies = Bodies::new(positions, headings, step, turn);
         let mut world = World {
-            kinematics: Kinematics::new(bodies.len()),
+            kinematics: Kinematics::new(bodies.len(), params.robot.pivot),
             bodies,
             collisions: Collisions::new(diameter, params),
             wall: arena_radius - 0.5 * diameter,

@@ -506,7 +506,7 @@ impl Controller for CRobot {
         // takes no arguments.
         unsafe { (e.tx_success)() };
         self.leave(kilo);
-        Some(Message { data: self.outbox.data })
+        Some(Message { data: self.outbox.data, kind: self.outbox.kind, crc: self.outbox.crc })
     }
 
     fn message_rx(&mut self, kilo: &mut Kilo, message: &Message, distance: f64) {
@@ -514,7 +514,7 @@ impl Controller for CRobot {
             Ok(e) => e,
             Err(f) => return self.fail(f, kilo),
         };
-        let mut m = CMessage { data: message.data, kind: 0, crc: 0 };
+        let mut m = CMessage { data: message.data, kind: message.kind, crc: message.crc };
         let mm = (distance * 10.0).ceil().clamp(0.0, u16::MAX as f64) as u16;
         // SAFETY: entered above; `m` lives through the call.
         unsafe { (e.rx)(&mut m, mm) };
