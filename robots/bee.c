@@ -205,9 +205,11 @@ static void setup(void) {
         set_color(RGB(0, 0, 0));
         return;
     }
+    /* Spin up first: spinup_motors() leaves both motors at full duty, so the
+     * walk's duty must come after it. */
+    spinup_motors();
     uint8_t s = initial_state();
     if (s) commit(s);
-    spinup_motors();
     show();
 }
 
