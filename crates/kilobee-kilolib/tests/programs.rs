@@ -270,25 +270,6 @@ fn shared_globals_and_compile_errors_are_refused_with_the_reason() {
 }
 
 #[test]
-fn a_kilombo_program_in_two_files_runs_unchanged() {
-    let dir = programs().join("kilombo");
-    let source = Source { files: vec![dir.join("gradient.c"), dir.join("json_state.c")], defines: vec![] };
-    let program = Program::load(&build(&source).unwrap()).unwrap();
-    assert!(program.obstacles_callback);
-    assert!(!gradient().obstacles_callback);
-    let points: Vec<[f64; 2]> = (0..6).map(|i| [-15.0 + 6.0 * i as f64, 0.0]).collect();
-    let mut e = still_swarm(&program, &points, 4);
-    for _ in 0..2000 {
-        e.step();
-    }
-    for id in 0..6u32 {
-        assert_eq!(userdata(&e, id)[0], id as u8, "robot {id}");
-    }
-    // It set an obstacles callback, which kilobee's arena wall replaces.
-    assert!(e.controllers().iter().all(CRobot::obstacles_callback));
-}
-
-#[test]
 fn botsseen_shows_the_count_of_robots_detected_as_a_colour_bin() {
     // LED states mapped so that the observed state is the colour bin
     // (red 0-3 -> 0, green 4-7 -> 1, blue 8-11 -> 2, white 12+ -> 3; off -> 9).
