@@ -5,6 +5,7 @@
 #   make KILOLIB=/path/to/kilolib DEFINES="-DLAMBDA=90 -DPI_1=20"
 #   make check                                       # compile with kilobee's headers, object sizes
 #   make check KILOLIB=/path/to/kilolib              # ... and link: sizes of the .elf on the robot
+#   make objects [KILOLIB=...]                       # compile only
 #
 # Needs avr-gcc, avr-libc, avr-objcopy, avr-size (Debian: gcc-avr avr-libc binutils-avr).
 # Parameters go in DEFINES; CFLAGS adds flags after the robot's own, which
