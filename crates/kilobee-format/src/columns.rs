@@ -7,6 +7,8 @@
 //! | `detections.csv` | [`detections_header`]: `replicate,window,robot,detected,site_1..site_k` | `kilobee run`, kilobots |
 //! | `trajectory.csv` | [`TRAJECTORY_HEADER`] | `kilobee run`, kilobots and quenched ([`crate::trajectory`]) |
 //! | `contacts.csv` | [`CONTACTS_HEADER`] | `kilobee run`, kilobots |
+//! | `serial.csv` | [`SERIAL_HEADER`] | `kilobee run`, kilobots with a C program |
+//! | `botinfo.csv` | [`BOTINFO_HEADER`] | `kilobee run`, kilobots with a C program and a trajectory |
 //! | `counts.csv` | [`COUNTS_HEADER`] | `kilobee count`, read by `kilobee analyse` |
 //! | `truth.csv` | [`TRUTH_HEADER`] | `kilobee render` |
 //! | `percolation.csv` | [`PERCOLATION_HEADER`] | `kilobee percolation` |
@@ -32,6 +34,19 @@ fixed! {
     /// `contacts.csv`: one row per link of each time-integrated network, the
     /// smallest distance reached in cm.
     CONTACTS_COLUMNS, CONTACTS_HEADER: 6 = ["replicate", "window", "delta_t", "i", "j", "distance"]
+}
+
+fixed! {
+    /// `serial.csv`: one row per line a robot's program printed (kilolib's
+    /// `debug.h`: what the serial cable shows), without its line break; `line`
+    /// is CSV-quoted text.
+    SERIAL_COLUMNS, SERIAL_HEADER: 4 = ["replicate", "loop", "robot", "line"]
+}
+
+fixed! {
+    /// `botinfo.csv`: one row per robot per trajectory frame whose program has
+    /// Kilombo's `botinfo` callback; `text` is CSV-quoted text.
+    BOTINFO_COLUMNS, BOTINFO_HEADER: 4 = ["replicate", "loop", "robot", "text"]
 }
 
 fixed! {
@@ -91,6 +106,8 @@ mod tests {
         assert_eq!(detections_header(0), "replicate,window,robot,detected");
         assert_eq!(TRAJECTORY_HEADER, "replicate,loop,robot,x,y,heading,led");
         assert_eq!(CONTACTS_HEADER, "replicate,window,delta_t,i,j,distance");
+        assert_eq!(SERIAL_HEADER, "replicate,loop,robot,line");
+        assert_eq!(BOTINFO_HEADER, "replicate,loop,robot,text");
         assert_eq!(COUNTS_HEADER, "window,frame,red,green,blue,white,total,accepted");
         assert_eq!(TRUTH_HEADER, "window,frame,loop,red,green,blue,white,total");
         assert_eq!(
@@ -104,6 +121,8 @@ mod tests {
         for (columns, header) in [
             (&TRAJECTORY_COLUMNS[..], TRAJECTORY_HEADER),
             (&CONTACTS_COLUMNS, CONTACTS_HEADER),
+            (&SERIAL_COLUMNS, SERIAL_HEADER),
+            (&BOTINFO_COLUMNS, BOTINFO_HEADER),
             (&COUNTS_COLUMNS, COUNTS_HEADER),
             (&TRUTH_COLUMNS, TRUTH_HEADER),
             (&PERCOLATION_COLUMNS, PERCOLATION_HEADER),

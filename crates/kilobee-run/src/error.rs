@@ -48,6 +48,23 @@ pub enum RunError {
         /// What went wrong.
         fault: kilobee_kilobots::record::Fault,
     },
+    /// A robot's C program crashed, called `exit()` or hung in its program
+    /// host ([`crate::host`]): the run did not finish.
+    #[error("{}", crate::host::crash_message(*replicate, site, cause))]
+    ProgramCrashed {
+        /// The replicate it happened in.
+        replicate: u64,
+        /// The call that was running (robot, callback, loop), when known.
+        site: Option<kilobee_kilolib::call::CallSite>,
+        /// The signal, exit status or time limit.
+        cause: crate::host::Cause,
+    },
+    /// A program host could not be started or did not follow the protocol.
+    #[error("program host: {message}")]
+    Host {
+        /// What went wrong.
+        message: String,
+    },
     /// The caller asked the run to stop (Ctrl-C from Python).
     #[error("interrupted")]
     Interrupted,

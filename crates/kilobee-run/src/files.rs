@@ -7,7 +7,11 @@
 //! | `detections.csv` | `replicate,window,robot,detected,site_1..site_k` | kilobots |
 //! | `trajectory.csv` | [`TRAJECTORY_HEADER`] | kilobots or quenched, `record.trajectory_every > 0` (quenched: `loop` is the step, heading 0, the LED the state's colour, [`kilobee_format::Led::of_state`]) |
 //! | `contacts.csv` | [`CONTACTS_HEADER`] | kilobots, `record.contacts_delta_t` |
+//! | `serial.csv` | [`SERIAL_HEADER`] | kilobots with a C program: every line a robot printed (kilolib's `debug.h`), by replicate, loop, robot |
+//! | `botinfo.csv` | [`BOTINFO_HEADER`] | kilobots with a C program, `record.trajectory_every > 0`: Kilombo's `botinfo` text of each robot at each frame (none when the program has no botinfo callback) |
 //!
+//! Which files a scenario's run writes is [`Scenario::recordings`]: the Rust
+//! controllers never print, so their runs write no `serial.csv`.//!
 //! Each replicate in flight writes into its own [`Spool`]: memory up to
 //! [`SPILL`] bytes, then a temporary file beside the output. Spools are
 //! copied to the files in replicate order, so the bytes do not depend on the
@@ -17,7 +21,9 @@ use std::fs::{self, File};
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use kilobee_format::columns::{CONTACTS_HEADER, TRAJECTORY_HEADER, detections_header, timeseries_header};
+use kilobee_format::columns::{
+    BOTINFO_HEADER, CONTACTS_HEADER, SERIAL_HEADER, TRAJECTORY_HEADER, detections_header, timeseries_header,
+};
 use kilobee_format::trajectory::{self, Robot};
 use kilobee_format::{OutputDir, Row};
 
@@ -107,6 +113,10 @@ pub struct CsvRecorder {
     pub trajectory: Option<Spool>,
     /// `contacts.csv` rows, when recorded.
     pub contacts: Option<Spool>,
+    /// `serial.csv` rows, when recorded.
+    pub serial: Option<Spool>,
+    /// `botinfo.csv` rows, when recorded.
+    pub botinfo: Option<Spool>,
 }
 
 impl CsvRecorder {
@@ -120,6 +130,8 @@ impl CsvRecorder {
             detections: wants.detections.then(|| spool("detections")),
             trajectory: wants.trajectory.then(|| spool("trajectory")),
             contacts: wants.contacts.then(|| spool("contacts")),
+            serial: wants.serial.then(|| spool("serial")),
+            botinfo: wants.botinfo.then(|| spool("botinfo")),
         }
     }
 }
@@ -153,6 +165,18 @@ impl Recorder for CsvRecorder {
         self.row.int(self.replicate).int(c.window).int(c.delta_t).int(c.i).int(c.j).float(c.distance);
         self.row.write_to(out)
     }
+
+    fn serial(&mut self, robot: u32, loop_index: u64, line: &str) -> io::Result<()> {
+        let Some(out) = self.serial.as_mut() else { return Ok(()) };
+        self.row.int(self.replicate).int(loop_index).int(robot).text(line);
+        self.row.write_to(out)
+    }
+
+    fn botinfo(&mut self, robot: u32, loop_index: u64, text: &str) -> io::Result<()> {
+        let Some(out) = self.botinfo.as_mut() else { return Ok(()) };
+        self.row.int(self.replicate).int(loop_index).int(robot).text(text);
+        self.row.write_to(out)
+    }
 }
 
 /// Where a run's files go. Every level writes `timeseries`; the kilobots
@@ -166,6 +190,10 @@ pub struct Sinks<'a> {
     pub trajectory: Option<&'a mut dyn Write>,
     /// Where `contacts.csv` goes (kilobots), or nowhere.
     pub contacts: Option<&'a mut dyn Write>,
+    /// Where `serial.csv` goes (kilobots, C programs), or nowhere.
+    pub serial: Option<&'a mut dyn Write>,
+    /// Where `botinfo.csv` goes (kilobots, C programs), or nowhere.
+    pub botinfo: Option<&'a mut dyn Write>,
     /// Directory for spill files, so long replicates are streamed to disk
     /// instead of held in memory; `None` keeps them in memory.
     pub spool: Option<&'a Path>,
@@ -174,7 +202,15 @@ pub struct Sinks<'a> {
 impl<'a> Sinks<'a> {
     /// Only a time series.
     pub fn timeseries(timeseries: &'a mut dyn Write) -> Self {
-        Sinks { timeseries, detections: None, trajectory: None, contacts: None, spool: None }
+        Sinks {
+            timeseries,
+            detections: None,
+            trajectory: None,
+            contacts: None,
+            serial: None,
+            botinfo: None,
+            spool: None,
+        }
     }
 }
 
@@ -187,7 +223,7 @@ impl<'a> Sinks<'a> {
 ///
 /// # Complexity
 ///
-/// As [`run_with`]; memory at most [`crate::run::CHUNK`] x 4 x [`SPILL`]
+/// As [`run_with`]; memory at most [`crate::run::CHUNK`] x 6 x [`SPILL`]
 /// bytes of spools with a spool directory, whatever the number of steps.
 pub fn write(scenario: &Scenario, sinks: &mut Sinks, progress: &(dyn Fn() + Sync)) -> Result<Summary, RunError> {
     let k = scenario.model().k();
@@ -196,16 +232,21 @@ pub fn write(scenario: &Scenario, sinks: &mut Sinks, progress: &(dyn Fn() + Sync
         detections: made.detections && sinks.detections.is_some(),
         trajectory: made.trajectory && sinks.trajectory.is_some(),
         contacts: made.contacts && sinks.contacts.is_some(),
+        serial: made.serial && sinks.serial.is_some(),
+        botinfo: made.botinfo && sinks.botinfo.is_some(),
     };
     writeln!(sinks.timeseries, "{}", timeseries_header(k))?;
-    if let Some(w) = sinks.detections.as_mut() {
-        writeln!(w, "{}", detections_header(k))?;
-    }
-    if let Some(w) = sinks.trajectory.as_mut() {
-        writeln!(w, "{TRAJECTORY_HEADER}")?;
-    }
-    if let Some(w) = sinks.contacts.as_mut() {
-        writeln!(w, "{CONTACTS_HEADER}")?;
+    let headers = [
+        detections_header(k),
+        TRAJECTORY_HEADER.into(),
+        CONTACTS_HEADER.into(),
+        SERIAL_HEADER.into(),
+        BOTINFO_HEADER.into(),
+    ];
+    for (sink, header) in optional(sinks).into_iter().zip(headers) {
+        if let Some(w) = sink {
+            writeln!(w, "{header}")?;
+        }
     }
     let spool = sinks.spool;
     let summary = run_with(
@@ -214,12 +255,9 @@ pub fn write(scenario: &Scenario, sinks: &mut Sinks, progress: &(dyn Fn() + Sync
         |r| Ok(CsvRecorder::new(r, wants, spool)),
         |_, rec, _| {
             rec.timeseries.drain_into(sinks.timeseries)?;
-            for (spool, sink) in [
-                (rec.detections, &mut sinks.detections),
-                (rec.trajectory, &mut sinks.trajectory),
-                (rec.contacts, &mut sinks.contacts),
-            ] {
-                if let (Some(b), Some(s)) = (spool, sink.as_mut()) {
+            let spools = [rec.detections, rec.trajectory, rec.contacts, rec.serial, rec.botinfo];
+            for (spool, sink) in spools.into_iter().zip(optional(sinks)) {
+                if let (Some(b), Some(s)) = (spool, sink) {
                     b.drain_into(*s)?;
                 }
             }
@@ -228,24 +266,25 @@ pub fn write(scenario: &Scenario, sinks: &mut Sinks, progress: &(dyn Fn() + Sync
         progress,
     )?;
     sinks.timeseries.flush()?;
-    for s in [&mut sinks.detections, &mut sinks.trajectory, &mut sinks.contacts].into_iter().flatten() {
+    for s in optional(sinks).into_iter().flatten() {
         s.flush()?;
     }
     Ok(summary)
 }
 
+/// The optional sinks, in the order of [`OPTIONAL`].
+fn optional<'s, 'a>(sinks: &'s mut Sinks<'a>) -> [&'s mut Option<&'a mut dyn Write>; 5] {
+    [&mut sinks.detections, &mut sinks.trajectory, &mut sinks.contacts, &mut sinks.serial, &mut sinks.botinfo]
+}
+
+/// The files besides `timeseries.csv`, in the order of the [`Sinks`] fields.
+const OPTIONAL: [&str; 5] = ["detections.csv", "trajectory.csv", "contacts.csv", "serial.csv", "botinfo.csv"];
+
 /// The files a scenario's run writes, by name.
 pub fn file_names(scenario: &Scenario) -> Vec<&'static str> {
-    let made = scenario.recordings();
-    let mut v = vec!["timeseries.csv"];
-    for (name, made) in
-        [("detections.csv", made.detections), ("trajectory.csv", made.trajectory), ("contacts.csv", made.contacts)]
-    {
-        if made {
-            v.push(name);
-        }
-    }
-    v
+    let m = scenario.recordings();
+    let made = [m.detections, m.trajectory, m.contacts, m.serial, m.botinfo];
+    std::iter::once("timeseries.csv").chain(OPTIONAL.into_iter().zip(made).filter(|p| p.1).map(|p| p.0)).collect()
 }
 
 /// Runs `scenario` into `out`: the CSV files of [`file_names`], spooled in
@@ -260,13 +299,17 @@ pub fn write_run(scenario: &Scenario, out: &mut OutputDir, progress: &(dyn Fn() 
     let mut files: Vec<BufWriter<File>> = names.iter().map(|n| out.file(n)).collect::<io::Result<_>>()?;
     let spool = out.path().to_path_buf();
     let summary = {
-        let mut it = files.iter_mut();
-        let timeseries = it.next().expect("a time series");
-        let mut take = |name: &str| -> Option<&mut dyn Write> {
-            names.contains(&name).then(|| it.next().map(|w| w as &mut dyn Write)).flatten()
-        };
-        let (detections, trajectory, contacts) = (take("detections.csv"), take("trajectory.csv"), take("contacts.csv"));
-        let mut sinks = Sinks { timeseries, detections, trajectory, contacts, spool: Some(&spool) };
+        let (timeseries, rest) = files.split_first_mut().expect("a time series");
+        let mut sinks = Sinks::timeseries(timeseries);
+        sinks.spool = Some(&spool);
+        let mut rest = names[1..].iter().zip(rest);
+        let mut next = rest.next();
+        for (name, sink) in OPTIONAL.iter().zip(optional(&mut sinks)) {
+            if let Some((_, w)) = next.take_if(|(n, _)| *n == name) {
+                *sink = Some(w as &mut dyn Write);
+                next = rest.next();
+            }
+        }
         write(scenario, &mut sinks, progress)?
     };
     for mut f in files {

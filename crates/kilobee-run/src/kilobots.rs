@@ -1,7 +1,8 @@
 //! The kilobots level: builds each replicate's emulated swarm from the
 //! scenario and runs it through the emulator's recording
-//! (`kilobee_kilobots::record`) straight into the replicate's [`Tally`]
-//! (the emulator's observer is this crate's [`crate::Recorder`]).
+//! (`kilobee_kilobots::record`) straight into the replicate's `Tally` (the
+//! emulator's observer is this crate's [`crate::Recorder`]); in a program
+//! host ([`crate::host`]) into the frames it streams back to the run.
 
 use kilobee_kilobots::contacts::Network;
 use kilobee_kilobots::emulator::Emulator;
@@ -11,7 +12,7 @@ use kilobee_kilobots::swarm::{self, BuildError};
 use kilobee_kilolib::program::CRobot;
 
 use crate::error::RunError;
-use crate::record::{Recorder, Tally, Wants};
+use crate::record::{Recorder, Wants};
 use crate::scenario::Scenario;
 
 impl From<BuildError> for RunError {
@@ -80,25 +81,26 @@ fn contact_plan(scenario: &Scenario, delta_t: &[u64]) -> ContactPlan {
     }
 }
 
-/// Runs replicate `replicate` of a kilobots scenario into `tally`.
+/// Runs replicate `replicate` of a kilobots scenario, in this process, into
+/// `obs` (the replicate's `Tally`, or a program host's frames).
 ///
 /// # Errors
 ///
 /// When the swarm cannot be built, a program reports a state beyond the
 /// sites or stops working, or the recorder fails.
-pub(crate) fn replicate<R: Recorder>(
+pub(crate) fn replicate<O: Recorder + ?Sized>(
     scenario: &Scenario,
     replicate: u64,
     wants: Wants,
-    tally: &mut Tally<'_, R>,
+    obs: &mut O,
 ) -> Result<(), RunError> {
-    struct Run<'a, 'b, R> {
+    struct Run<'a, O: ?Sized> {
         scenario: &'a Scenario,
         replicate: u64,
         wants: Wants,
-        tally: &'a mut Tally<'b, R>,
+        obs: &'a mut O,
     }
-    impl<R: Recorder> WithSwarm for Run<'_, '_, R> {
+    impl<O: Recorder + ?Sized> WithSwarm for Run<'_, O> {
         type Out = ();
         fn with<C: Recorded>(self, mut e: Emulator<C>) -> Result<(), RunError> {
             let s = self.scenario;
@@ -111,10 +113,10 @@ pub(crate) fn replicate<R: Recorder>(
                 contacts: self.wants.contacts.then(|| contact_plan(s, &record.contacts_delta_t)),
                 detections: true,
             };
-            record::record(&mut e, &plan, self.tally).map_err(|e| run_error(self.replicate, e))
+            record::record(&mut e, &plan, self.obs).map_err(|e| run_error(self.replicate, e))
         }
     }
-    with_swarm(scenario, replicate, Run { scenario, replicate, wants, tally })
+    with_swarm(scenario, replicate, Run { scenario, replicate, wants, obs })
 }
 
 /// The time-integrated contact networks of replicate `replicate` for each
@@ -122,8 +124,22 @@ pub(crate) fn replicate<R: Recorder>(
 ///
 /// # Errors
 ///
-/// When the swarm cannot be built or a program stops working.
+/// When the swarm cannot be built or a program stops working (or crashes,
+/// when it runs in a program host, [`crate::host`]).
 pub fn contact_networks(scenario: &Scenario, replicate: u64, delta_t: &[u64]) -> Result<Vec<Vec<Network>>, RunError> {
+    #[cfg(unix)]
+    if crate::host::isolates(scenario) {
+        return crate::host::networks(scenario, replicate, delta_t);
+    }
+    networks_here(scenario, replicate, delta_t)
+}
+
+/// [`contact_networks`] in this process.
+pub(crate) fn networks_here(
+    scenario: &Scenario,
+    replicate: u64,
+    delta_t: &[u64],
+) -> Result<Vec<Vec<Network>>, RunError> {
     struct Networks<'a> {
         scenario: &'a Scenario,
         replicate: u64,

@@ -5,6 +5,7 @@ pub mod analyse;
 mod error;
 pub mod files;
 pub mod fingerprint;
+pub mod host;
 pub mod kilobots;
 pub mod output;
 pub mod percolation;

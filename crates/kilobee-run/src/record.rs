@@ -1,6 +1,6 @@
 //! What one replicate records while it runs, as typed values: the fractions
-//! of every time point and, at the kilobots level, detections, poses and
-//! contacts. A [`Recorder`] receives them in time order; writers serialise
+//! of every time point and, at the kilobots level, detections, poses,
+//! contacts and (C programs) the robots' serial lines and botinfo texts. A [`Recorder`] receives them in time order; writers serialise
 //! them ([`crate::files`]) and [`Replicate`] keeps them in memory. [`Tally`]
 //! sits in front of the writer at every level: robots per state to fractions
 //! to the stationary statistics, in one place.
@@ -24,11 +24,16 @@ pub struct Wants {
     pub trajectory: bool,
     /// The time-integrated contact networks of each window.
     pub contacts: bool,
+    /// The lines robots' programs printed (C programs).
+    pub serial: bool,
+    /// The programs' botinfo texts at each trajectory frame (C programs with
+    /// a `botinfo` callback; only with `trajectory`).
+    pub botinfo: bool,
 }
 
 impl Wants {
     /// Every recording the scenario asks for.
-    pub const ALL: Wants = Wants { detections: true, trajectory: true, contacts: true };
+    pub const ALL: Wants = Wants { detections: true, trajectory: true, contacts: true, serial: true, botinfo: true };
 }
 
 /// Receives one replicate's records in time order: the emulator's
@@ -60,8 +65,8 @@ pub struct ReplicateStats {
 /// everything else on as it is.
 pub struct Tally<'a, R: ?Sized> {
     recorder: &'a mut R,
-    /// Whether detections reach the recorder (they are counted anyway).
-    detections: bool,
+    /// Which records reach the recorder (detections are counted anyway).
+    wants: Wants,
     transient: u64,
     f: Vec<f64>,
     stats: StationaryStats,
@@ -70,11 +75,13 @@ pub struct Tally<'a, R: ?Sized> {
 
 impl<'a, R: Recorder + ?Sized> Tally<'a, R> {
     /// Statistics of `k` sites with best site `best` from time point
-    /// `transient` on, in front of `recorder`.
-    pub fn new(recorder: &'a mut R, k: usize, best: usize, transient: u64, detections: bool) -> Self {
+    /// `transient` on, in front of `recorder`, which receives the
+    /// detections, serial lines and botinfo texts `wants` asks for (and
+    /// every other record).
+    pub fn new(recorder: &'a mut R, k: usize, best: usize, transient: u64, wants: Wants) -> Self {
         Tally {
             recorder,
-            detections,
+            wants,
             transient,
             f: Vec::with_capacity(k + 1),
             stats: StationaryStats::new(k, best),
@@ -113,7 +120,7 @@ impl<R: Recorder + ?Sized> Recorder for Tally<'_, R> {
         if d.window >= self.transient {
             self.detected.push(d.detected as f64);
         }
-        if self.detections { self.recorder.detection(robot, d) } else { Ok(()) }
+        if self.wants.detections { self.recorder.detection(robot, d) } else { Ok(()) }
     }
 
     fn pose(&mut self, pose: &Pose) -> io::Result<()> {
@@ -123,6 +130,36 @@ impl<R: Recorder + ?Sized> Recorder for Tally<'_, R> {
     fn contact(&mut self, contact: &Contact) -> io::Result<()> {
         self.recorder.contact(contact)
     }
+
+    fn serial(&mut self, robot: u32, loop_index: u64, line: &str) -> io::Result<()> {
+        if self.wants.serial { self.recorder.serial(robot, loop_index, line) } else { Ok(()) }
+    }
+
+    fn botinfo(&mut self, robot: u32, loop_index: u64, text: &str) -> io::Result<()> {
+        if self.wants.botinfo { self.recorder.botinfo(robot, loop_index, text) } else { Ok(()) }
+    }
+}
+
+/// A line a robot's program printed (its serial log), as recorded.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Serial {
+    /// The loop it was printed in (0-based).
+    pub loop_index: u64,
+    /// The robot's id.
+    pub robot: u32,
+    /// The line, without its line break.
+    pub line: String,
+}
+
+/// A robot's `botinfo` text at one trajectory frame.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Botinfo {
+    /// The frame's loop (0-based).
+    pub loop_index: u64,
+    /// The robot's id.
+    pub robot: u32,
+    /// The text the program's botinfo callback printed.
+    pub text: String,
 }
 
 /// One replicate held in memory.
@@ -138,6 +175,10 @@ pub struct Replicate {
     pub trajectory: Vec<Pose>,
     /// Contact links, when contacts were wanted.
     pub contacts: Vec<Contact>,
+    /// Lines the robots printed (loop, then robot order), when wanted.
+    pub serial: Vec<Serial>,
+    /// Botinfo texts (frame, then robot order), when wanted.
+    pub botinfo: Vec<Botinfo>,
     /// Its stationary statistics.
     pub stats: ReplicateStats,
 }
@@ -151,6 +192,8 @@ impl Replicate {
             detections: Vec::new(),
             trajectory: Vec::new(),
             contacts: Vec::new(),
+            serial: Vec::new(),
+            botinfo: Vec::new(),
             stats: ReplicateStats { stationary: StationaryStats::new(k, best), detected: Moments::default() },
         }
     }
@@ -176,6 +219,16 @@ impl Recorder for Replicate {
         self.contacts.push(*contact);
         Ok(())
     }
+
+    fn serial(&mut self, robot: u32, loop_index: u64, line: &str) -> io::Result<()> {
+        self.serial.push(Serial { loop_index, robot, line: line.to_string() });
+        Ok(())
+    }
+
+    fn botinfo(&mut self, robot: u32, loop_index: u64, text: &str) -> io::Result<()> {
+        self.botinfo.push(Botinfo { loop_index, robot, text: text.to_string() });
+        Ok(())
+    }
 }
 
 #[cfg(test)]
@@ -185,13 +238,17 @@ mod tests {
     #[test]
     fn a_tally_hands_on_fractions_and_keeps_statistics_from_the_transient() {
         let mut rep = Replicate::new(0, 2, 2);
-        let mut tally = Tally::new(&mut rep, 2, 2, 1, false);
+        let mut tally = Tally::new(&mut rep, 2, 2, 1, Wants { serial: true, ..Wants::default() });
         tally.counts(0, &[1, 1, 2]).unwrap();
         tally.counts(1, &[0, 1, 3]).unwrap();
         for (window, detected) in [(0, 5), (1, 7)] {
             tally.detection(3, &Detection { window, detected, per_site: vec![1, 2] }).unwrap();
         }
+        tally.serial(1, 4, "hello, robot").unwrap();
+        tally.botinfo(1, 4, "not wanted").unwrap();
         let stats = tally.finish();
+        assert_eq!(rep.serial, [Serial { loop_index: 4, robot: 1, line: "hello, robot".into() }]);
+        assert!(rep.botinfo.is_empty());
         assert_eq!(rep.series, [[0.25, 0.25, 0.5], [0.0, 0.25, 0.75]]);
         // Detections not wanted: counted, not recorded.
         assert!(rep.detections.is_empty());

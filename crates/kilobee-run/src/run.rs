@@ -8,6 +8,7 @@
 //! [`crate::files::write`] streams them to CSV files in bounded memory.
 
 use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use kilobee_meanfield::{Dopri5, integrate_with};
 use kilobee_model::stats::{Moments, StationaryStats};
@@ -128,7 +129,7 @@ impl Summary {
 /// The statistics of one replicate of `scenario` in front of `recorder`.
 fn tally<'a, R: Recorder>(scenario: &Scenario, recorder: &'a mut R, wants: Wants) -> Tally<'a, R> {
     let model = &scenario.model();
-    Tally::new(recorder, model.k(), model.best_site(), scenario.transient(), wants.detections)
+    Tally::new(recorder, model.k(), model.best_site(), scenario.transient(), wants)
 }
 
 /// Steps any stochastic engine, recording every step; `observe` sees the
@@ -217,6 +218,11 @@ pub fn replicate<R: Recorder>(
         }
         Level::Kilobots => {
             let mut tally = tally(scenario, recorder, wants);
+            #[cfg(unix)]
+            if crate::host::isolates(scenario) {
+                crate::host::replicate(scenario, replicate, wants, &mut tally)?;
+                return Ok(tally.finish());
+            }
             kilobots::replicate(scenario, replicate, wants, &mut tally)?;
             Ok(tally.finish())
         }
@@ -261,17 +267,30 @@ where
     let mut total = StationaryStats::new(k, scenario.model().best_site());
     let mut detected = Moments::default();
     let ids: Vec<u64> = (0..scenario.effective_replicates()).collect();
+    // The lowest replicate that failed so far: later ones are not started
+    // (the error reported is the lowest replicate's, whatever the threads).
+    let failed = AtomicU64::new(u64::MAX);
     for chunk in ids.chunks(CHUNK) {
-        let results: Vec<Result<(R, ReplicateStats), RunError>> = chunk
+        let results: Vec<Option<Result<(R, ReplicateStats), RunError>>> = chunk
             .par_iter()
             .map(|&r| {
-                let mut recorder = make(r)?;
-                let stats = replicate(scenario, r, wants, &mut recorder)?;
-                progress();
-                Ok((recorder, stats))
+                if r > failed.load(Ordering::Relaxed) {
+                    return None;
+                }
+                let result = make(r).and_then(|mut recorder| {
+                    let stats = replicate(scenario, r, wants, &mut recorder)?;
+                    progress();
+                    Ok((recorder, stats))
+                });
+                if result.is_err() {
+                    failed.fetch_min(r, Ordering::Relaxed);
+                }
+                Some(result)
             })
             .collect();
         for (&r, result) in chunk.iter().zip(results) {
+            // Skipped only after a lower replicate, whose error comes first.
+            let Some(result) = result else { continue };
             let (recorder, stats) = result?;
             total.merge(&stats.stationary);
             detected.merge(&stats.detected);

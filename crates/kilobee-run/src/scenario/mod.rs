@@ -206,6 +206,12 @@ pub struct Recordings {
     pub trajectory: bool,
     /// Time-integrated contact networks (kilobots, `record.contacts_delta_t`).
     pub contacts: bool,
+    /// The lines robots printed (kilobots with a C program: only C programs
+    /// print, so the files of the Rust controllers stay as they are).
+    pub serial: bool,
+    /// Kilombo's `botinfo` text of every robot at each trajectory frame
+    /// (kilobots with a C program and a trajectory).
+    pub botinfo: bool,
 }
 
 /// A validated scenario with every default resolved.
@@ -442,10 +448,14 @@ impl Scenario {
     /// The recordings this scenario's level and `[record]` table make.
     pub fn recordings(&self) -> Recordings {
         let kilobots = self.level == Level::Kilobots;
+        let trajectory = self.level.is_spatial() && self.record.trajectory_every > 0;
+        let c = self.program_source().is_some();
         Recordings {
             detections: kilobots,
-            trajectory: self.level.is_spatial() && self.record.trajectory_every > 0,
+            trajectory,
             contacts: kilobots && !self.record.contacts_delta_t.is_empty(),
+            serial: c,
+            botinfo: c && trajectory,
         }
     }
 
@@ -622,7 +632,13 @@ mod tests {
         let q = s.edit([("level", "quenched".into())]).unwrap();
         assert_eq!(q.recordings(), Recordings { trajectory: true, ..Recordings::default() });
         let k = s.edit([("level", "kilobots".into())]).unwrap();
-        assert_eq!(k.recordings(), Recordings { detections: true, trajectory: true, contacts: true });
+        let all = Recordings { detections: true, trajectory: true, contacts: true, serial: false, botinfo: false };
+        assert_eq!(k.recordings(), all);
+        // Only C programs print and have botinfo texts.
+        let c = k.edit([("decision.controller", "c".into()), ("decision.program", "p.c".into())]).unwrap();
+        assert_eq!(c.recordings(), Recordings { serial: true, botinfo: true, ..all });
+        let c = c.edit([("record.trajectory_every", 0.into())]).unwrap();
+        assert_eq!(c.recordings(), Recordings { serial: true, trajectory: false, ..all });
     }
 
     #[test]
