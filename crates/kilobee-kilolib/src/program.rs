@@ -276,9 +276,11 @@ impl Program {
         // Boot a throwaway robot on this copy: main registers the callbacks.
         let mut state = RobotState::default();
         let mut userdata = vec![0u64; userdata_size.div_ceil(8).max(1)];
+        crate::call::enter(0, crate::call::Callback::Main, 0);
         // SAFETY: a robot state and user data of the program's size, alive
         // through the call.
         unsafe { (probe.entry.enter)(&mut state, userdata.as_mut_ptr().cast(), 0, 0) };
+        crate::call::leave();
         Ok(Arc::new(Program { library: path.to_path_buf(), userdata_size, obstacles_callback: state.obstacles != 0 }))
     }
 }
@@ -466,8 +468,10 @@ impl Controller for CRobot {
             Ok(e) => e,
             Err(f) => return self.fail(f, kilo),
         };
+        crate::call::enter(self.uid, crate::call::Callback::Setup, kilo.ticks());
         // SAFETY: entered above: the program's state points at this robot.
         unsafe { (e.setup)() };
+        crate::call::leave();
         self.leave(kilo);
     }
 
@@ -477,11 +481,13 @@ impl Controller for CRobot {
             Ok(e) => e,
             Err(f) => return self.fail(f, kilo),
         };
+        crate::call::enter(self.uid, crate::call::Callback::Loop, kilo.ticks());
         // SAFETY: the pointers are to this robot's own state and user data,
         // which outlive the call.
         unsafe {
             (e.tick)(&mut self.state, self.userdata.as_mut_ptr().cast(), self.uid as u16, ticks);
         }
+        crate::call::leave();
         self.leave(kilo);
     }
 
@@ -493,8 +499,10 @@ impl Controller for CRobot {
                 return None;
             }
         };
+        crate::call::enter(self.uid, crate::call::Callback::MessageTx, kilo.ticks());
         // SAFETY: entered above; a non-null result points to a message_t.
         let m = unsafe { (e.tx)() };
+        crate::call::leave();
         if m.is_null() {
             return None;
         }
@@ -502,9 +510,11 @@ impl Controller for CRobot {
         // checked on load).
         self.outbox = unsafe { std::ptr::read_unaligned(m) };
         // The medium sends every message it is given.
+        crate::call::enter(self.uid, crate::call::Callback::MessageTxSuccess, kilo.ticks());
         // SAFETY: still entered on this robot (tx returned); the callback
         // takes no arguments.
         unsafe { (e.tx_success)() };
+        crate::call::leave();
         self.leave(kilo);
         Some(Message { data: self.outbox.data, kind: self.outbox.kind, crc: self.outbox.crc })
     }
@@ -516,8 +526,10 @@ impl Controller for CRobot {
         };
         let mut m = CMessage { data: message.data, kind: message.kind, crc: message.crc };
         let mm = (distance * 10.0).ceil().clamp(0.0, u16::MAX as f64) as u16;
+        crate::call::enter(self.uid, crate::call::Callback::MessageRx, kilo.ticks());
         // SAFETY: entered above; `m` lives through the call.
         unsafe { (e.rx)(&mut m, mm) };
+        crate::call::leave();
         self.leave(kilo);
     }
 
