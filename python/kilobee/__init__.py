@@ -12,17 +12,43 @@ results as pandas (or polars) frames::
 Functions: :func:`run`, :func:`sweep`, :func:`percolation`, :func:`analyse`,
 and :mod:`kilobee.mean_field` (``stationary``, ``crossover``, ``integrate``).
 Long calls release the GIL and stop at the next replicate on Ctrl-C.
+
+Robots running a C program (``decision.controller = "c"``) run in child
+processes of this interpreter (program hosts): a program that crashes,
+calls ``exit()`` or hangs in one call for longer than the call time limit
+(``KILOBEE_CALL_TIMEOUT`` seconds, default 10) raises :class:`ProgramError`
+and the interpreter carries on.
 """
 
 import json
 import os
+import sys
 
 from . import _kilobee
 from . import mean_field
-from ._kilobee import ScenarioError
+from ._kilobee import ProgramError, ScenarioError
 
-__all__ = ["Scenario", "ScenarioError", "Result", "run", "sweep", "percolation", "analyse", "mean_field", "__version__"]
+__all__ = [
+    "Scenario", "ScenarioError", "ProgramError", "Result", "run", "sweep", "percolation", "analyse", "mean_field",
+    "__version__",
+]
 __version__ = _kilobee.VERSION
+
+
+def _register_program_host():
+    # The host is this interpreter importing this very package (wherever
+    # it was imported from), serving jobs on its standard streams.
+    if not sys.executable:
+        return  # embedded without an interpreter to start: C programs run in-process
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    code = (
+        "import sys; sys.path.insert(0, " + repr(root) + "); "
+        "from kilobee import _kilobee; sys.exit(_kilobee._serve_program_host())"
+    )
+    _kilobee._set_program_host(sys.executable, ["-c", code])
+
+
+_register_program_host()
 
 
 class Scenario:
@@ -92,9 +118,10 @@ class Result:
     """The result of :func:`run`.
 
     ``summary`` is a dict with the keys of summary.json. ``timeseries``,
-    ``detections`` and ``trajectory`` are frames (pandas by default; polars
-    with ``frame="polars"``; a dict of NumPy arrays with ``frame="numpy"``)
-    with the columns of timeseries.csv, detections.csv and trajectory.csv.
+    ``detections``, ``trajectory``, ``serial`` and ``botinfo`` are frames
+    (pandas by default; polars with ``frame="polars"``; a dict of NumPy
+    arrays with ``frame="numpy"``) with the columns of timeseries.csv,
+    detections.csv, trajectory.csv, serial.csv and botinfo.csv.
     """
 
     def __init__(self, raw, frame):
@@ -140,6 +167,28 @@ class Result:
         }
         return _frame(cols, self.frame)
 
+    def _text(self, prefix, name):
+        r = self._raw
+        if prefix + "_loop" not in r:
+            return None
+        cols = {
+            "replicate": r[prefix + "_replicate"],
+            "loop": r[prefix + "_loop"],
+            "robot": r[prefix + "_robot"],
+            name: r[prefix + "_text"],
+        }
+        return _frame(cols, self.frame)
+
+    @property
+    def serial(self):
+        """C programs: every line a robot printed (kilolib's debug.h), by replicate, loop and robot (None otherwise)."""
+        return self._text("serial", "line")
+
+    @property
+    def botinfo(self):
+        """C programs with a trajectory: each robot's botinfo text at each frame (None otherwise)."""
+        return self._text("botinfo", "text")
+
     def __repr__(self):
         s = self.summary
         return f"<kilobee.Result {s['level']}: {s['replicates']} replicate(s), stationary f = {s['stationary']['mean']}>"
@@ -161,7 +210,8 @@ def run(scenario, replicates=None, seed=None, threads=None, frame="pandas"):
     ``replicates`` and ``seed`` override the file's; ``threads`` defaults to
     every core (results do not depend on it). The same scenario and seed give
     the same numbers as the command line. The GIL is released while it runs;
-    Ctrl-C stops it after the replicates in flight.
+    Ctrl-C stops it after the replicates in flight. A C program that
+    crashes, exits or hangs raises :class:`ProgramError`.
     """
     s = _scenario(scenario)
     raw = _kilobee.run(s.text, s.file, replicates, seed, threads)

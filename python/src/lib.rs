@@ -30,6 +30,14 @@ create_exception!(
     "A scenario that kilobee refuses: the same one-line message as the command line."
 );
 
+create_exception!(
+    kilobee,
+    ProgramError,
+    PyRuntimeError,
+    "A robot's C program crashed, called exit() or hung: the run did not finish. The same one-line message as the \
+     command line (which exits with status 3)."
+);
+
 fn scenario_error(e: kilobee_run::ScenarioError) -> PyErr {
     ScenarioError::new_err(e.to_string())
 }
@@ -38,8 +46,24 @@ fn run_error(e: RunError) -> PyErr {
     match e {
         RunError::Interrupted => PyKeyboardInterrupt::new_err("interrupted"),
         RunError::Placement(_) | RunError::Param(_) => ScenarioError::new_err(e.to_string()),
+        RunError::ProgramCrashed { .. } => ProgramError::new_err(e.to_string()),
         e => PyRuntimeError::new_err(e.to_string()),
     }
+}
+
+/// Registers how this interpreter starts a program host (`python -c ...`
+/// calling `_serve_program_host`): C programs then run in child processes,
+/// so that their crashes raise ProgramError instead of ending the interpreter.
+#[pyfunction]
+fn _set_program_host(executable: &str, args: Vec<String>) {
+    kilobee_run::host::set_command(executable, args);
+}
+
+/// The body of a program host (a child process the runs start): serves jobs
+/// on its standard input and output; returns the exit status.
+#[pyfunction]
+fn _serve_program_host(py: Python<'_>) -> i32 {
+    py.detach(kilobee_run::host::serve)
 }
 
 fn level(name: Option<&str>) -> PyResult<Option<Level>> {
@@ -160,6 +184,8 @@ fn interruptible<T: Send + 'static>(
             Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
                 if let Err(e) = py.check_signals() {
                     stop.store(true, Ordering::Relaxed);
+                    // Replicates running in program hosts end now.
+                    kilobee_run::host::interrupt();
                     // Wait for the run to notice, so no thread outlives the call.
                     let _ = py.detach(|| recv(None));
                     return Err(e);
@@ -195,6 +221,25 @@ struct Columns {
     tr_robot: Vec<u32>,
     tr_xyh: [Vec<f64>; 3],
     tr_led: Vec<&'static str>,
+    /// Serial lines, then botinfo texts: replicate, loop, robot, text.
+    text: [TextColumns; 2],
+}
+
+#[derive(Default)]
+struct TextColumns {
+    replicate: Vec<u64>,
+    loop_index: Vec<u64>,
+    robot: Vec<u32>,
+    text: Vec<String>,
+}
+
+impl TextColumns {
+    fn push(&mut self, replicate: u64, loop_index: u64, robot: u32, text: String) {
+        self.replicate.push(replicate);
+        self.loop_index.push(loop_index);
+        self.robot.push(robot);
+        self.text.push(text);
+    }
 }
 
 fn columns(reps: Vec<Replicate>) -> Columns {
@@ -219,6 +264,12 @@ fn columns(reps: Vec<Replicate>) -> Columns {
             c.tr_xyh[1].push(p.y);
             c.tr_xyh[2].push(p.heading);
             c.tr_led.push(p.led.name());
+        }
+        for l in rep.serial {
+            c.text[0].push(rep.replicate, l.loop_index, l.robot, l.line);
+        }
+        for b in rep.botinfo {
+            c.text[1].push(rep.replicate, b.loop_index, b.robot, b.text);
         }
     }
     c
@@ -245,7 +296,13 @@ fn run<'py>(
     let scenario = kilobee_run::program::load(parse(text, file, None, seed, replicates)?).map_err(scenario_error)?;
     let pool = pool(threads)?;
     let made = scenario.recordings();
-    let wants = Wants { detections: made.detections, trajectory: trajectory && made.trajectory, contacts: false };
+    let wants = Wants {
+        detections: made.detections,
+        trajectory: trajectory && made.trajectory,
+        contacts: false,
+        serial: made.serial,
+        botinfo: trajectory && made.botinfo,
+    };
     let (k, best) = (scenario.model().k(), scenario.model().best_site());
     let sc = scenario.clone();
     let result = interruptible(py, move |stop| {
@@ -299,6 +356,15 @@ fn run<'py>(
         d.set_item("tr_y", PyArray1::from_vec(py, y))?;
         d.set_item("tr_heading", PyArray1::from_vec(py, h))?;
         d.set_item("tr_led", c.tr_led)?;
+    }
+    let [serial, botinfo] = c.text;
+    for (prefix, made, columns) in [("serial", wants.serial, serial), ("botinfo", wants.botinfo, botinfo)] {
+        if made {
+            d.set_item(format!("{prefix}_replicate"), PyArray1::from_vec(py, columns.replicate))?;
+            d.set_item(format!("{prefix}_loop"), PyArray1::from_vec(py, columns.loop_index))?;
+            d.set_item(format!("{prefix}_robot"), PyArray1::from_vec(py, columns.robot))?;
+            d.set_item(format!("{prefix}_text"), columns.text)?;
+        }
     }
     Ok(d)
 }
@@ -414,8 +480,10 @@ fn sweep(
     threads: Option<usize>,
 ) -> PyResult<(usize, u64, usize, usize, bool)> {
     use kilobee_run::sweep::{Shard, Sweep, SweepError, claim, save_copy};
-    let input = |e: SweepError| {
-        if e.is_input() { ScenarioError::new_err(e.to_string()) } else { PyRuntimeError::new_err(e.to_string()) }
+    let input = |e: SweepError| match e {
+        SweepError::Run(e @ (RunError::ProgramCrashed { .. } | RunError::Interrupted)) => run_error(e),
+        e if e.is_input() => ScenarioError::new_err(e.to_string()),
+        e => PyRuntimeError::new_err(e.to_string()),
     };
     let mut sw = Sweep::from_toml(text, file, &Overrides::default()).map_err(input)?;
     let shard = match shard {
@@ -452,6 +520,9 @@ fn analyse(text: &str, file: &str, n: Option<u64>, transient: usize, best: usize
 #[pymodule]
 fn _kilobee(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
+    m.add("ProgramError", m.py().get_type::<ProgramError>())?;
+    m.add_function(wrap_pyfunction!(_set_program_host, m)?)?;
+    m.add_function(wrap_pyfunction!(_serve_program_host, m)?)?;
     m.add("VERSION", kilobee_run::VERSION)?;
     m.add_function(wrap_pyfunction!(resolve, m)?)?;
     m.add_function(wrap_pyfunction!(dict_to_toml, m)?)?;

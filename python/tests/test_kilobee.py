@@ -164,6 +164,110 @@ def test_run_errors():
         kilobee.run(42)
 
 
+# ---- C programs: faults are reported, never inherited ----
+
+FAULTS = ROOT / "crates" / "kilobee" / "tests" / "programs" / "faults"
+
+
+def c_scenario(program, replicates=2, steps=2, extra="", every=10):
+    """Eight robots running `program` (a file of FAULTS) for `steps` windows of 20 loops, poses every `every`."""
+    return kilobee.Scenario.from_toml(
+        f"""
+level = "kilobots"
+seed = 5
+replicates = {replicates}
+[model]
+lambda = 0.6
+dance = "fixed"
+sites = [{{ quality = 7, discovery = 0.3 }}, {{ quality = 10, discovery = 0.3 }}]
+[swarm]
+n = 8
+[time]
+steps = {steps}
+transient = 0
+[decision]
+window = 20
+controller = "c"
+program = "{FAULTS / program}"
+{extra}
+[record]
+trajectory_every = {every}
+""",
+        "faults.toml",
+    )
+
+
+def test_a_crashing_program_raises_program_error_and_the_interpreter_lives_on():
+    assert issubclass(kilobee.ProgramError, RuntimeError)
+    with pytest.raises(kilobee.ProgramError) as e:
+        kilobee.run(c_scenario("null_write.c"), threads=2)
+    assert str(e.value) == "replicate 0: robot 4's program crashed in loop() at loop 17: SIGSEGV (invalid memory access)"
+    with pytest.raises(kilobee.ProgramError, match=r"robot 4's program exited in loop\(\) at loop 17: exit\(3\)$"):
+        kilobee.run(c_scenario("exit.c", extra="defines = { STATUS = 3 }"))
+    with pytest.raises(kilobee.ProgramError, match=r"in loop\(\) at loop 17: abort\(\)$"):
+        kilobee.run(c_scenario("abort.c"))
+    # Still here: a healthy program runs afterwards, in the same interpreter.
+    r = kilobee.run(c_scenario("healthy.c"))
+    assert len(r.timeseries) == 2 * 3
+
+
+def test_a_hung_program_raises_after_the_call_time_limit(monkeypatch):
+    import time
+
+    monkeypatch.setenv("KILOBEE_CALL_TIMEOUT", "0.3")
+    t = time.monotonic()
+    with pytest.raises(kilobee.ProgramError, match=r"robot 4's program hung in setup\(\) at loop 0: no return within 0.3 s"):
+        kilobee.run(c_scenario("endless_setup.c"), threads=1)
+    assert time.monotonic() - t < 10
+    monkeypatch.setenv("KILOBEE_CALL_TIMEOUT", "forever")
+    with pytest.raises(kilobee.ScenarioError, match="KILOBEE_CALL_TIMEOUT = forever: allowed seconds"):
+        kilobee.run(c_scenario("healthy.c"))
+
+
+def test_a_c_program_from_python_equals_the_command_line(tmp_path):
+    s = c_scenario("healthy.c", replicates=3, steps=6)
+    path = tmp_path / "c.toml"
+    path.write_text(s.text)
+    p = cli("run", path, "--out", tmp_path / "out", "-q")
+    assert p.returncode == 0, p.stderr
+    r = kilobee.run(kilobee.Scenario.from_file(path), threads=2)
+    traj = read_csv(tmp_path / "out" / "trajectory.csv")
+    assert np.array_equal(r.trajectory["x"].to_numpy(), np.array([float(x["x"]) for x in traj]))
+    assert r.summary == json.loads((tmp_path / "out" / "summary.json").read_text())
+    serial = read_csv(tmp_path / "out" / "serial.csv")
+    assert list(r.serial.columns) == ["replicate", "loop", "robot", "line"]
+    assert r.serial["line"].tolist() == [x["line"] for x in serial]
+    assert list(r.botinfo.columns) == ["replicate", "loop", "robot", "text"]
+    # Rust controllers print nothing: no serial table.
+    assert kilobee.run(kilobee.Scenario.from_toml(SMALL)).serial is None
+
+
+def test_ctrl_c_ends_a_program_host_in_the_middle_of_a_replicate():
+    import signal
+    import sys
+    import time
+
+    # One long replicate of a C program: Ctrl-C after a second kills its host.
+    code = (
+        "import kilobee, sys\n"
+        f"s = kilobee.Scenario.from_toml({c_scenario('healthy.c', replicates=1, steps=2000000, every=0).text!r})\n"
+        "print('started', flush=True)\n"
+        "try:\n"
+        "    kilobee.run(s, threads=1)\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted', flush=True)\n"
+        "    sys.exit(3)\n"
+    )
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "started"
+    time.sleep(1.0)
+    t = time.monotonic()
+    p.send_signal(signal.SIGINT)
+    out, _ = p.communicate(timeout=30)
+    assert p.returncode == 3 and "interrupted" in out
+    assert time.monotonic() - t < 5
+
+
 # ---- mean field ----
 
 def test_mean_field_equals_the_command_line():

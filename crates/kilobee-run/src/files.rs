@@ -351,6 +351,33 @@ mod tests {
     }
 
     #[test]
+    fn serial_lines_and_botinfo_texts_are_quoted_rows() {
+        let wants = Wants { serial: true, botinfo: true, ..Wants::default() };
+        let mut rec = CsvRecorder::new(2, wants, None);
+        rec.serial(4, 17, "x = 3, \"y\"").unwrap();
+        rec.serial(5, 17, "plain").unwrap();
+        rec.botinfo(0, 20, "{\"state\": 1}").unwrap();
+        let mut serial = Vec::new();
+        rec.serial.take().unwrap().drain_into(&mut serial).unwrap();
+        assert_eq!(String::from_utf8(serial).unwrap(), "2,17,4,\"x = 3, \"\"y\"\"\"\n2,17,5,plain\n");
+        let mut botinfo = Vec::new();
+        rec.botinfo.take().unwrap().drain_into(&mut botinfo).unwrap();
+        assert_eq!(String::from_utf8(botinfo).unwrap(), "2,20,0,\"{\"\"state\"\": 1}\"\n");
+        // Not wanted: no spool, nothing kept.
+        let mut rec = CsvRecorder::new(0, Wants::default(), None);
+        rec.serial(1, 1, "dropped").unwrap();
+        assert!(rec.serial.is_none() && rec.botinfo.is_none());
+    }
+
+    #[test]
+    fn the_rust_controllers_write_no_serial_log() {
+        let k = scenario("kilobots").edit([("record.trajectory_every", 10.into())]).unwrap();
+        assert_eq!(file_names(&k), ["timeseries.csv", "detections.csv", "trajectory.csv"]);
+        let c = k.edit([("decision.controller", "c".into()), ("decision.program", "p.c".into())]).unwrap();
+        assert_eq!(file_names(&c), ["timeseries.csv", "detections.csv", "trajectory.csv", "serial.csv", "botinfo.csv"]);
+    }
+
+    #[test]
     fn spools_spill_to_disk_and_drain_in_order() {
         let dir = std::env::temp_dir().join(format!("kilobee-spool-{}", std::process::id()));
         fs::create_dir_all(&dir).unwrap();

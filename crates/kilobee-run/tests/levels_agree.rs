@@ -168,6 +168,8 @@ fn kilobots_outputs(s: &Scenario, threads: usize, spool: Option<&std::path::Path
                 detections: Some(&mut det),
                 trajectory: Some(&mut traj),
                 contacts: Some(&mut cont),
+                serial: None,
+                botinfo: None,
                 spool,
             };
             write(s, &mut sinks, &|| {}).unwrap()

@@ -96,6 +96,18 @@ pub fn bad_param(e: kilobee_model::ParamError, names: &[&str]) -> anyhow::Error 
     bad(message)
 }
 
+/// Applies `--call-timeout` (seconds) to the program hosts' watchdog.
+/// Without the flag, `KILOBEE_CALL_TIMEOUT` is checked before the run.
+pub fn set_call_timeout(seconds: Option<&str>) -> anyhow::Result<()> {
+    use kilobee_run::host;
+    let limit = match seconds {
+        Some(s) => host::parse_call_timeout("--call-timeout", s),
+        None => host::call_timeout(),
+    };
+    host::set_call_timeout(limit.map_err(|e| bad(e.to_string()))?);
+    Ok(())
+}
+
 /// Applies `--threads` to rayon's global pool (default: all cores).
 pub fn set_threads(threads: Option<usize>) -> anyhow::Result<()> {
     match threads {
@@ -106,6 +118,13 @@ pub fn set_threads(threads: Option<usize>) -> anyhow::Result<()> {
             rayon::ThreadPoolBuilder::new().num_threads(n).build_global().context("starting worker threads")
         }
     }
+}
+
+/// A robot program that crashed, exited or hung: exit code 3.
+fn is_program_fault(e: &anyhow::Error) -> bool {
+    use kilobee_run::{RunError, sweep::SweepError};
+    matches!(e.downcast_ref::<RunError>(), Some(RunError::ProgramCrashed { .. }))
+        || matches!(e.downcast_ref::<SweepError>(), Some(SweepError::Run(RunError::ProgramCrashed { .. })))
 }
 
 fn is_bad_input(e: &anyhow::Error) -> bool {
@@ -135,7 +154,27 @@ fn reset_sigpipe() {
 #[cfg(not(unix))]
 fn reset_sigpipe() {}
 
+/// The hidden subcommand a program host runs as (`kilobee_run::host`).
+const PROGRAM_HOST: &str = "__program-host";
+
+/// Registers this executable as the program host of C replicates, unless
+/// `KILOBEE_PROGRAM_HOST=off` asks for them in-process (to debug a program
+/// with gdb or valgrind: a crash then ends kilobee).
+fn register_program_host() {
+    if std::env::var_os("KILOBEE_PROGRAM_HOST").is_some_and(|v| v == "off") {
+        return;
+    }
+    if let Ok(exe) = std::env::current_exe() {
+        kilobee_run::host::set_command(exe, [PROGRAM_HOST]);
+    }
+}
+
 fn main() -> ExitCode {
+    // A program host serves its parent before anything else happens.
+    if std::env::args_os().nth(1).is_some_and(|a| a == PROGRAM_HOST) {
+        return ExitCode::from(kilobee_run::host::serve().clamp(0, 255) as u8);
+    }
+    register_program_host();
     reset_sigpipe();
     let cli = Cli::parse();
     let result = match cli.command {
@@ -163,7 +202,13 @@ fn main() -> ExitCode {
                 }
             }
             eprintln!("error: {}", msg.join(": "));
-            ExitCode::from(if is_bad_input(&e) { 2 } else { 1 })
+            ExitCode::from(if is_program_fault(&e) {
+                3
+            } else if is_bad_input(&e) {
+                2
+            } else {
+                1
+            })
         }
     }
 }

@@ -72,6 +72,10 @@ pub struct PercolationArgs {
     /// Worker threads (default: all cores). Output does not depend on it.
     #[arg(long)]
     threads: Option<usize>,
+    /// Seconds one call into a C program may take before the analysis stops
+    /// with "hung" (with --source kilobots; default 10, or $KILOBEE_CALL_TIMEOUT).
+    #[arg(long, value_name = "SECONDS")]
+    call_timeout: Option<String>,
 }
 
 /// The radii, checked, with `--threads` applied.
@@ -79,6 +83,7 @@ fn check_common(args: &PercolationArgs) -> Result<Vec<f64>> {
     let radii = kilobee_run::percolation::radii(args.r_min, args.r_max, args.r_step)
         .map_err(|e| bad_param(e, &["r_min", "r_max", "r_step"]))?;
     crate::set_threads(args.threads)?;
+    crate::set_call_timeout(args.call_timeout.as_deref())?;
     Ok(radii)
 }
 

@@ -48,9 +48,26 @@ pub struct RunArgs {
     /// Worker threads (default: all cores). Output does not depend on it.
     #[arg(long)]
     threads: Option<usize>,
+    /// Seconds one call into a C program may take before the run stops with
+    /// "hung" (default 10, or $KILOBEE_CALL_TIMEOUT).
+    #[arg(long, value_name = "SECONDS")]
+    call_timeout: Option<String>,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
+}
+
+/// What the load step noticed about a scenario's C program, on stderr once
+/// before the run.
+pub fn print_program_notes(scenario: &Scenario) {
+    // BUILD NOTES: the load step's notes (compiler warnings once per build,
+    // avr-gcc's warnings and sizes, the per-robot footprint) are printed here
+    // once the program step exposes them.
+    if scenario.program().is_some_and(|p| p.obstacles_callback) {
+        eprintln!(
+            "note: the program's obstacles callback is not used: kilobee's arena wall (arena.radius) keeps robots in"
+        );
+    }
 }
 
 pub fn run(args: RunArgs) -> Result<()> {
@@ -59,6 +76,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     let overrides = Overrides { level: args.level.map(Level::from), seed: args.seed, replicates: args.replicates };
     let scenario = kilobee_run::program::load(Scenario::from_toml(&text, &file, &overrides)?)?;
     crate::set_threads(args.threads)?;
+    crate::set_call_timeout(args.call_timeout.as_deref())?;
 
     let replicates = scenario.effective_replicates();
     let bar = if args.quiet {
@@ -71,11 +89,7 @@ pub fn run(args: RunArgs) -> Result<()> {
             .expect("valid template"),
     );
 
-    if scenario.program().is_some_and(|p| p.obstacles_callback) {
-        eprintln!(
-            "note: the program's obstacles callback is not used: kilobee's arena wall (arena.radius) keeps robots in"
-        );
-    }
+    print_program_notes(&scenario);
     let mut out = OutputDir::create(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let summary = kilobee_run::files::write_run(&scenario, &mut out, &|| bar.inc(1))?;
     bar.finish_and_clear();

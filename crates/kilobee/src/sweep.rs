@@ -23,6 +23,10 @@ pub struct SweepArgs {
     /// Worker threads (default: all cores). Output does not depend on it.
     #[arg(long)]
     threads: Option<usize>,
+    /// Seconds one call into a C program may take before the sweep stops with
+    /// "hung" (default 10, or $KILOBEE_CALL_TIMEOUT).
+    #[arg(long, value_name = "SECONDS")]
+    call_timeout: Option<String>,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
@@ -58,6 +62,7 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
         Some(s) => Shard::parse(s).ok_or_else(|| bad(format!("--shard = {s}: allowed K/M with 1 <= K <= M")))?,
     };
     crate::set_threads(args.threads)?;
+    crate::set_call_timeout(args.call_timeout.as_deref())?;
     claim(&sweep, &args.out).map_err(input)?;
     save_copy(&args.out, &text).with_context(|| format!("writing {}/sweep.toml", args.out.display()))?;
     sweep.load_programs().map_err(input)?;

@@ -138,6 +138,7 @@ impl Host {
         if self.jobs.write_all(&self.enc.0).and_then(|()| self.jobs.flush()).is_err() {
             return Err(Failure::Host(self.ended(job.replicate, None, interrupts)));
         }
+        let mut networks = None;
         loop {
             let tag = match protocol::read_frame(&mut self.frames, &mut self.payload) {
                 Ok(Some(tag)) => tag,
@@ -150,8 +151,8 @@ impl Host {
             let mut d = Dec::new(&self.payload);
             let malformed = |m: protocol::Malformed| Failure::Host(host_error(m.0));
             match tag {
-                Tag::Done => return Ok(None),
-                Tag::Networks => return protocol::decode_networks(&mut d).map(Some).map_err(malformed),
+                Tag::Done => return Ok(networks),
+                Tag::Networks => networks = Some(protocol::decode_networks(&mut d).map_err(malformed)?),
                 Tag::Failed => {
                     return Err(Failure::Run(protocol::decode_error(&mut d, job.replicate).map_err(malformed)?));
                 }

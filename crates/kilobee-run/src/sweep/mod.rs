@@ -96,9 +96,17 @@ pub enum SweepError {
 }
 
 impl SweepError {
-    /// Whether the user can fix it in the input (exit code 2).
+    /// Whether the user can fix it in the input (exit code 2): not a failed
+    /// write, a program's crash ([`RunError::ProgramCrashed`]), a program
+    /// host that failed or an interrupt.
     pub fn is_input(&self) -> bool {
-        !matches!(self, SweepError::Io(_) | SweepError::Run(RunError::Io(_)))
+        !matches!(
+            self,
+            SweepError::Io(_)
+                | SweepError::Run(
+                    RunError::Io(_) | RunError::ProgramCrashed { .. } | RunError::Host { .. } | RunError::Interrupted
+                )
+        )
     }
 }
 
