@@ -1,8 +1,8 @@
 //! Fault isolation: the replicates of a C-program scenario run in a child
 //! process, the *program host*, so that a crash, `exit()`, `abort()`, an
 //! endless loop or memory corruption in the robots' C code is reported as a
-//! [`RunError::ProgramCrashed`](crate::RunError::ProgramCrashed) instead of taking kilobee (or a Python
-//! interpreter) down.
+//! [`ProgramCrashed`](crate::RunError::ProgramCrashed) error instead of
+//! taking kilobee (or a Python interpreter) down.
 //!
 //! - **Who starts hosts.** A process-wide registry says how to start one:
 //!   [`set_command`]. The `kilobee` command registers itself with a hidden
@@ -19,8 +19,8 @@
 //!   compile cache. It runs the emulator through the same code as an
 //!   in-process run (the same `Plan` and `record::record`) and streams every
 //!   observer record (counts, detections, poses, contacts, serial lines,
-//!   botinfo texts) back over a pipe ([`protocol`]), bit for bit; the parent
-//!   hands them to its own `Tally` and recorder, so statistics and files are
+//!   botinfo texts) back over a pipe (`host/protocol.rs`), bit for bit; the
+//!   parent hands them to its own `Tally` and recorder, so statistics and files are
 //!   computed in one place and are byte-identical to an in-process run, at
 //!   any thread count. Percolation's contact networks of C scenarios go the
 //!   same way.
@@ -31,15 +31,17 @@
 //!   host dies; a watchdog thread ends the host with a "hung" frame when one
 //!   call into the program has not returned within the call time limit
 //!   ([`call_timeout`]: 10 s by default, `KILOBEE_CALL_TIMEOUT` seconds, or
-//!   [`set_call_timeout`]; the program pays only the relaxed stores of
+//!   [`set_call_timeout`]; the program pays only the relaxed atomics of
 //!   `call::enter`). A host also ends when its parent goes away (end of its
 //!   input, and `PR_SET_PDEATHSIG` on Linux).
-//! - **In the parent** each of these becomes one [`RunError::ProgramCrashed`](crate::RunError::ProgramCrashed)
-//!   with a one-line message (`replicate 0: robot 4's program crashed in
-//!   loop() at loop 17: SIGSEGV (invalid memory access)`); the replicate's
-//!   spools are dropped with it, so no temporary file and no result of an
-//!   unfinished run is left. [`interrupt`] kills every host of the process
-//!   (Python's Ctrl-C); their replicates end with [`RunError::Interrupted`](crate::RunError::Interrupted).
+//! - **In the parent** each of these becomes one
+//!   [`ProgramCrashed`](crate::RunError::ProgramCrashed) error with a
+//!   one-line message (`replicate 0: robot 4's program crashed in loop() at
+//!   loop 17: SIGSEGV (invalid memory access)`); the replicate's spools are
+//!   dropped with it, so no temporary file and no result of an unfinished run
+//!   is left. [`interrupt`] kills every host of the process (Python's
+//!   Ctrl-C); their replicates end with
+//!   [`Interrupted`](crate::RunError::Interrupted).
 //!
 //! Unix only; elsewhere C programs always run in-process.
 
