@@ -1,48 +1,82 @@
-/* The kilolib API inside kilobee's emulator: compiled with every program
- * (KILOBEE_HOST). Each worker thread loads its own copy of the program, so
- * this state is the thread's; before each call the emulator points it at one
- * robot (kilobee_enter), and reads the motors and LED back afterwards. Names
- * starting kilobee_ are the emulator's side. */
+/* The kilolib API inside kilobee's emulator: compiled with host flags (no
+ * -fpack-struct: it includes libc headers) and linked with the program's
+ * objects into one shared library. What a robot's program and kilolib keep
+ * lives in this library's writable data, which kilobee swaps per robot
+ * around each call (every robot has its own copy, as its own SRAM): the
+ * program's globals, the kilo_ globals below and kilobee_h, which points at
+ * the robot's host state (the emulator's side). Names starting kilobee_ are
+ * the emulator's entry points. */
+#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
-#include "kilolib.h"
+#include <kilolib.h>
 
-/* One robot's state as the emulator keeps it (the layout is shared with Rust:
- * kilobee-kilolib/src/program.rs, checked on load through kilobee_layout). */
+/* kilobee_h->flags */
+#define KILOBEE_DETECTION 1u
+#define KILOBEE_OBSTACLES 2u
+#define KILOBEE_BOTINFO 4u
+#define KILOBEE_SERIAL 8u
+
+/* A serial line's longest text; the rest of a longer line is dropped. */
+#define KILOBEE_LINE 255u
+
+typedef void (*kilobee_emit_t)(void *sink, const char *line, uint32_t len);
+
+/* One robot's host state, outside its image (Rust allocates one per robot
+ * and fills it before boot), shared with Rust by layout (program/layout.rs,
+ * checked on load through kilobee_layout): fields in decreasing alignment,
+ * no padding, so packing cannot change it. */
 typedef struct {
+    void (*setup)(void);
+    void (*loop)(void);
+    char *(*botinfo)(void);
+    /* Where complete serial lines go (Rust's per-robot sink), and the line
+     * being printed (a per-robot buffer of KILOBEE_LINE bytes). */
+    void *sink;
+    kilobee_emit_t emit;
+    char *line;
+    uint32_t soft;
+    uint32_t hard;
+    uint32_t delay_ms;
+    uint32_t delay_ticks;
+    uint32_t detection_window;
+    uint32_t line_len;
+    uint16_t detected;
+    uint16_t per_site[8];
+    uint8_t initial;
+    uint8_t detection_sites;
+    /* What Rust reads after every call, as one word. */
     uint8_t left;
     uint8_t right;
     uint8_t color;
-    uint8_t obstacles;
-    uint8_t initial;
-    uint8_t detection_ready;
-    uint8_t detection_sites;
-    uint8_t reserved;
-    uint32_t soft;
-    uint32_t hard;
-    uint32_t detection_window;
-    uint16_t detected;
-    uint16_t per_site[8];
-} kilobee_robot;
+    uint8_t flags;
+} kilobee_host_t;
 
-/* Sizes and offsets of the structs shared with Rust, in the order of LAYOUT
- * in program.rs, which compares them when the library is loaded. */
+
+/* Sizes and offsets Rust relies on, in the order of LAYOUT in
+ * program/layout.rs, which compares them when the library is loaded. */
 const uint32_t kilobee_layout[] = {
-    sizeof(kilobee_robot),
-    offsetof(kilobee_robot, left),
-    offsetof(kilobee_robot, right),
-    offsetof(kilobee_robot, color),
-    offsetof(kilobee_robot, obstacles),
-    offsetof(kilobee_robot, initial),
-    offsetof(kilobee_robot, detection_ready),
-    offsetof(kilobee_robot, detection_sites),
-    offsetof(kilobee_robot, soft),
-    offsetof(kilobee_robot, hard),
-    offsetof(kilobee_robot, detection_window),
-    offsetof(kilobee_robot, detected),
-    offsetof(kilobee_robot, per_site),
-    sizeof(((kilobee_robot *)0)->per_site),
+    sizeof(kilobee_host_t),
+    offsetof(kilobee_host_t, sink),
+    offsetof(kilobee_host_t, emit),
+    offsetof(kilobee_host_t, line),
+    offsetof(kilobee_host_t, soft),
+    offsetof(kilobee_host_t, hard),
+    offsetof(kilobee_host_t, delay_ms),
+    offsetof(kilobee_host_t, detection_window),
+    offsetof(kilobee_host_t, line_len),
+    offsetof(kilobee_host_t, detected),
+    offsetof(kilobee_host_t, per_site),
+    offsetof(kilobee_host_t, initial),
+    offsetof(kilobee_host_t, detection_sites),
+    offsetof(kilobee_host_t, left),
+    offsetof(kilobee_host_t, right),
+    offsetof(kilobee_host_t, color),
+    offsetof(kilobee_host_t, flags),
     sizeof(message_t),
     offsetof(message_t, data),
     offsetof(message_t, type),
@@ -50,92 +84,122 @@ const uint32_t kilobee_layout[] = {
 };
 const uint32_t kilobee_layout_len = sizeof(kilobee_layout) / sizeof(kilobee_layout[0]);
 
-uint16_t kilo_uid;
-volatile uint32_t kilo_ticks;
-uint8_t kilo_turn_left = 70;
-uint8_t kilo_turn_right = 70;
-uint8_t kilo_straight_left = 70;
-uint8_t kilo_straight_right = 70;
-message_tx_t kilo_message_tx;
-message_tx_success_t kilo_message_tx_success;
-message_rx_t kilo_message_rx;
+/* kilolib's state, in .data beside the program's initialised globals (and
+ * Kilombo's mydata) rather than in .bss, in this order (host.c is compiled
+ * with -fno-toplevel-reorder), kilo_ticks last: the part of the image a swap
+ * copies is then one run of words (kilo_ticks is set on every entry and not
+ * swapped). */
+#define KILOBEE_DATA __attribute__((section(".data")))
+KILOBEE_DATA message_rx_t kilo_message_rx;
+KILOBEE_DATA message_tx_t kilo_message_tx;
+KILOBEE_DATA message_tx_success_t kilo_message_tx_success;
+KILOBEE_DATA volatile uint16_t kilo_tx_period;
+KILOBEE_DATA uint16_t kilo_uid;
+KILOBEE_DATA uint8_t kilo_turn_left;
+KILOBEE_DATA uint8_t kilo_turn_right;
+KILOBEE_DATA uint8_t kilo_straight_left;
+KILOBEE_DATA uint8_t kilo_straight_right;
 
-static kilobee_robot *kilobee_current;
-static void (*kilobee_setup_fn)(void);
-static void (*kilobee_loop_fn)(void);
-static int kilobee_booted;
-static int kilobee_obstacles_seen;
-
-/* Programs that register no user data. */
-__attribute__((weak)) const uint32_t kilobee_userdata_size = 0;
-__attribute__((weak)) void kilobee_set_userdata(void *p) { (void)p; }
+/* The resident robot's host state: kept by Rust per robot, its address in
+ * each robot's image (hidden: reached without the GOT). */
+__attribute__((visibility("hidden"))) KILOBEE_DATA kilobee_host_t *kilobee_h;
+KILOBEE_DATA volatile uint32_t kilo_ticks;
 
 int main(void);
 
-void kilo_init(void) {}
-
-void kilo_start(void (*setup)(void), void (*loop)(void)) {
-    kilobee_setup_fn = setup;
-    kilobee_loop_fn = loop;
-}
-
-void kilobee_callback(const char *name, void (*f)(void)) {
-    (void)f;
-    if (name[0] == 'o') {
-        kilobee_obstacles_seen = 1;
-    }
-}
-
-/* Points the API at robot `r` (booting the program on this thread first:
- * main registers the callbacks). */
-void kilobee_enter(kilobee_robot *r, void *userdata, uint16_t uid, uint32_t ticks) {
-    if (!kilobee_booted) {
-        kilobee_booted = 1;
-        main();
-    }
-    kilobee_current = r;
-    kilobee_set_userdata(userdata);
+/* Boots robot `uid` in the resident image (a copy of the boot image), with
+ * its host state `host`: what kilolib reads from the EEPROM and sets before
+ * main. `calibration` holds straight left, straight right, turn left, turn
+ * right, low byte first. */
+void kilobee_boot(kilobee_host_t *host, uint16_t uid, uint32_t calibration) {
+    kilobee_h = host;
     kilo_uid = uid;
-    kilo_ticks = ticks;
-    r->obstacles = (uint8_t)kilobee_obstacles_seen;
+    kilo_tx_period = 3906;
+    kilo_straight_left = (uint8_t)calibration;
+    kilo_straight_right = (uint8_t)(calibration >> 8);
+    kilo_turn_left = (uint8_t)(calibration >> 16);
+    kilo_turn_right = (uint8_t)(calibration >> 24);
 }
 
-void kilobee_setup(void) {
-    if (kilobee_setup_fn) kilobee_setup_fn();
+/* kilo_ticks at the emulator's tick count `t`, plus what delay() added. */
+static inline void kilobee_at(uint32_t t) { kilo_ticks = t + kilobee_h->delay_ticks; }
+
+void kilobee_main(uint32_t t) {
+    kilobee_at(t);
+    main();
 }
 
-void kilobee_loop(void) {
-    if (kilobee_loop_fn) kilobee_loop_fn();
+void kilobee_setup(uint32_t t) {
+    kilobee_at(t);
+    if (kilobee_h->setup) kilobee_h->setup();
 }
 
-/* One emulator loop of robot `r`: enter and run loop, in one call. */
-void kilobee_tick(kilobee_robot *r, void *userdata, uint16_t uid, uint32_t ticks) {
-    kilobee_enter(r, userdata, uid, ticks);
-    if (kilobee_loop_fn) kilobee_loop_fn();
+void kilobee_loop(uint32_t t) {
+    kilobee_at(t);
+    if (kilobee_h->loop) kilobee_h->loop();
 }
 
 /* The message to send, or NULL. */
-message_t *kilobee_tx(void) { return kilo_message_tx ? kilo_message_tx() : NULL; }
+message_t *kilobee_tx(uint32_t t) {
+    kilobee_at(t);
+    return kilo_message_tx ? kilo_message_tx() : NULL;
+}
 
-void kilobee_tx_success(void) {
+void kilobee_tx_success(uint32_t t) {
+    kilobee_at(t);
     if (kilo_message_tx_success) kilo_message_tx_success();
 }
 
-void kilobee_rx(message_t *m, uint16_t distance_mm) {
+void kilobee_rx(uint32_t t, message_t *m, uint16_t distance_mm) {
+    kilobee_at(t);
     distance_measurement_t d;
     d.low_gain = (int16_t)distance_mm;
     d.high_gain = (int16_t)distance_mm;
     if (kilo_message_rx) kilo_message_rx(m, &d);
 }
 
-void set_motors(uint8_t left, uint8_t right) {
-    kilobee_current->left = left;
-    kilobee_current->right = right;
+/* The botinfo callback's text (NULL without one). */
+const char *kilobee_botinfo(uint32_t t) {
+    kilobee_at(t);
+    return kilobee_h->botinfo ? kilobee_h->botinfo() : NULL;
 }
 
-void spinup_motors(void) {}
+void kilo_init(void) {}
 
-void set_color(uint8_t color) { kilobee_current->color = color; }
+void kilo_start(void (*setup)(void), void (*loop)(void)) {
+    kilobee_h->setup = setup;
+    kilobee_h->loop = loop;
+}
+
+/* Kilombo's SET_CALLBACK (kilombo.h's KILOBEE_CALLBACK_ codes). */
+void kilobee_set_callback(int which, void (*f)(void)) {
+    if (which == 1) {
+        kilobee_h->botinfo = (char *(*)(void))f;
+        kilobee_h->flags = (uint8_t)(kilobee_h->flags | (f ? KILOBEE_BOTINFO : 0u));
+    } else if (which == 4) {
+        kilobee_h->flags = (uint8_t)(kilobee_h->flags | KILOBEE_OBSTACLES);
+    }
+}
+
+void set_motors(uint8_t left, uint8_t right) {
+    kilobee_h->left = left;
+    kilobee_h->right = right;
+}
+
+void delay(uint16_t ms) {
+    kilobee_host_t *h = kilobee_h;
+    h->delay_ms += ms;
+    uint32_t t = (uint32_t)((uint64_t)h->delay_ms * TICKS_PER_SEC / 1000u);
+    kilo_ticks += t - h->delay_ticks;
+    h->delay_ticks = t;
+}
+
+void spinup_motors(void) {
+    set_motors(255, 255);
+    delay(15);
+}
+
+void set_color(uint8_t color) { kilobee_h->color = color; }
 
 /* xorshift32, one state per robot. */
 static uint32_t kilobee_xorshift(uint32_t *s) {
@@ -147,30 +211,28 @@ static uint32_t kilobee_xorshift(uint32_t *s) {
     return x;
 }
 
-uint8_t rand_soft(void) { return (uint8_t)(kilobee_xorshift(&kilobee_current->soft) >> 24); }
+uint8_t rand_soft(void) { return (uint8_t)(kilobee_xorshift(&kilobee_h->soft) >> 24); }
 
 void rand_seed(uint8_t seed) {
-    uint32_t s = kilobee_current->soft ^ (0x9e3779b9u * ((uint32_t)seed + 1u));
-    kilobee_current->soft = s ? s : 1u;
+    uint32_t s = kilobee_h->soft ^ (0x9e3779b9u * ((uint32_t)seed + 1u));
+    kilobee_h->soft = s ? s : 1u;
 }
 
-uint8_t rand_hard(void) { return (uint8_t)(kilobee_xorshift(&kilobee_current->hard) >> 24); }
-
-void delay(uint16_t ms) { (void)ms; }
+uint8_t rand_hard(void) { return (uint8_t)(kilobee_xorshift(&kilobee_h->hard) >> 24); }
 
 int16_t get_voltage(void) { return 420; }
 int16_t get_ambientlight(void) { return 500; }
 int16_t get_temperature(void) { return 250; }
 
-uint8_t kilobee_initial_state(void) { return kilobee_current->initial; }
+uint8_t kilobee_initial_state(void) { return kilobee_h->initial; }
 
 void kilobee_report_detection(uint32_t window, uint16_t detected, const uint16_t *per_site, uint8_t sites) {
-    kilobee_robot *r = kilobee_current;
-    r->detection_ready = 1;
-    r->detection_sites = sites > 8 ? 8 : sites;
-    r->detection_window = window;
-    r->detected = detected;
-    for (uint8_t j = 0; j < r->detection_sites; j++) r->per_site[j] = per_site[j];
+    kilobee_host_t *h = kilobee_h;
+    h->flags = (uint8_t)(h->flags | KILOBEE_DETECTION);
+    h->detection_sites = sites > 8 ? 8 : sites;
+    h->detection_window = window;
+    h->detected = detected;
+    for (uint8_t j = 0; j < h->detection_sites; j++) h->per_site[j] = per_site[j];
 }
 
 uint8_t estimate_distance(const distance_measurement_t *d) {
@@ -187,6 +249,64 @@ uint16_t message_crc(const message_t *msg) {
         crc = (uint16_t)((((uint16_t)data << 8) | (crc >> 8)) ^ (uint8_t)(data >> 4) ^ ((uint16_t)data << 3));
     }
     return crc;
+}
+
+/* The serial port (debug.h, and every printf, puts, putchar and vprintf of
+ * the program, redirected here at link time with --wrap): characters go into
+ * the robot's line, and each complete line to its sink. */
+static void kilobee_serial(const char *s, size_t n) {
+    kilobee_host_t *h = kilobee_h;
+    if (!h->line) return;
+    for (size_t i = 0; i < n; i++) {
+        if (s[i] == '\n') {
+            h->emit(h->sink, h->line, h->line_len);
+            h->line_len = 0;
+            h->flags = (uint8_t)(h->flags | KILOBEE_SERIAL);
+        } else if (h->line_len < KILOBEE_LINE) {
+            h->line[h->line_len++] = s[i];
+        }
+    }
+}
+
+void debug_init(void) {}
+
+int __wrap_vprintf(const char *format, va_list args) {
+    char small[512];
+    va_list again;
+    va_copy(again, args);
+    int n = vsnprintf(small, sizeof small, format, args);
+    if (n >= 0 && (size_t)n < sizeof small) {
+        kilobee_serial(small, (size_t)n);
+    } else if (n >= 0) {
+        char *big = malloc((size_t)n + 1);
+        if (big) {
+            vsnprintf(big, (size_t)n + 1, format, again);
+            kilobee_serial(big, (size_t)n);
+            free(big);
+        }
+    }
+    va_end(again);
+    return n;
+}
+
+int __wrap_printf(const char *format, ...) {
+    va_list args;
+    va_start(args, format);
+    int n = __wrap_vprintf(format, args);
+    va_end(args);
+    return n;
+}
+
+int __wrap_puts(const char *s) {
+    kilobee_serial(s, strlen(s));
+    kilobee_serial("\n", 1);
+    return 1;
+}
+
+int __wrap_putchar(int c) {
+    char ch = (char)c;
+    kilobee_serial(&ch, 1);
+    return (unsigned char)c;
 }
 
 /* Jansson, for Kilombo's json_state callbacks (never called by kilobee). */

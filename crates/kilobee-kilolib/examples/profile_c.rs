@@ -12,7 +12,8 @@ fn main() {
     let (n, loops) = (args.first().copied().unwrap_or(35), args.get(1).copied().unwrap_or(200_000));
     let warmup = args.get(2).copied().unwrap_or(1600);
     let bee_c = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/bee.c");
-    let program = Program::load(&build(&Source { files: vec![bee_c], defines: vec![] }).unwrap()).unwrap();
+    let program = Program::load(&build(&Source { files: vec![bee_c], defines: vec![] }).unwrap().library).unwrap();
+    eprintln!("footprint {} B per robot, {} words swapped {:?}", program.footprint(), program.swapped(), program.spans);
     let d = n * 3 / 7;
     let swarm = Swarm::new(n, vec![n - 2 * d, d, d], 2).unwrap();
     let arena = Arena::with_density(n, 0.028, 3.3).unwrap();

@@ -87,13 +87,15 @@ static LOOP: AtomicU64 = AtomicU64::new(0);
 /// Calls entered so far.
 static CALLS: AtomicU64 = AtomicU64::new(0);
 
-/// Marks the start of a call (relaxed stores: a few cycles).
+/// Marks the start of a call (relaxed loads and stores: plain moves, no
+/// locked instruction on the hot path; the count is exact when one thread
+/// runs programs, and changes with every call on any thread).
 #[inline]
 pub(crate) fn enter(robot: u32, callback: Callback, loop_index: u64) {
     ROBOT.store(robot, Ordering::Relaxed);
     LOOP.store(loop_index, Ordering::Relaxed);
     CALLBACK.store(callback as u32, Ordering::Relaxed);
-    CALLS.fetch_add(1, Ordering::Relaxed);
+    CALLS.store(CALLS.load(Ordering::Relaxed).wrapping_add(1), Ordering::Relaxed);
 }
 
 /// Marks the end of the call.

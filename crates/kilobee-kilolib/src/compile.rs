@@ -1,28 +1,80 @@
-//! Building a C program for the emulator: the program's files, kilobee's
-//! headers and host runtime, compiled by the system C compiler into a shared
-//! library, cached by a hash of everything the bytes depend on.
+//! Building a C program for the emulator: the program's files compiled with
+//! the robot's C semantics, kilobee's host runtime compiled with the host's,
+//! linked into a shared library with every symbol defined, and cached by a
+//! hash of everything the bytes depend on, including every file the compiler
+//! read (its dependency output).
 
-use std::fmt::Write as _;
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use sha2::{Digest, Sha256};
 
-use crate::KilolibError;
+pub use crate::avr::AvrCheck;
+use crate::{KilolibError, avr, cc, deps};
 
-/// kilobee's C side, compiled in so programs build from any directory.
-pub const HEADERS: [(&str, &str); 4] = [
+/// kilobee's headers, compiled in so programs build from any directory:
+/// kilolib's layout and names, plus Kilombo's `kilombo.h` and a `jansson.h`.
+pub const HEADERS: [(&str, &str); 6] = [
     ("kilolib.h", include_str!("../c/include/kilolib.h")),
     ("message.h", include_str!("../c/include/message.h")),
+    ("message_crc.h", include_str!("../c/include/message_crc.h")),
+    ("debug.h", include_str!("../c/include/debug.h")),
     ("kilombo.h", include_str!("../c/include/kilombo.h")),
     ("jansson.h", include_str!("../c/include/jansson.h")),
 ];
 const HOST: &str = include_str!("../c/host.c");
 
-/// Compiler flags of every emulator build (part of the cache key).
-const CFLAGS: [&str; 8] =
-    ["-std=gnu11", "-O2", "-fPIC", "-fno-semantic-interposition", "-shared", "-w", "-DSIMULATOR", "-DKILOBEE_HOST"];
+/// The flags of the program's files: the robot's C semantics (unsigned
+/// `char` and bitfields, packed structs, short enums, kilolib's `-std`),
+/// every usual warning (kept as warnings: an implicit declaration is caught
+/// at link time).
+pub const PROGRAM_FLAGS: [&str; 15] = [
+    "-std=gnu11",
+    "-O2",
+    "-fPIC",
+    "-fno-semantic-interposition",
+    // Nothing of the program is looked up at run time but main's caller.
+    "-fvisibility=hidden",
+    "-Wall",
+    "-Wno-error=implicit-function-declaration",
+    "-Wno-error=int-conversion",
+    "-funsigned-char",
+    "-funsigned-bitfields",
+    "-fpack-struct",
+    "-fshort-enums",
+    "-DSIMULATOR",
+    "-DKILOBEE_HOST",
+    "-c",
+];
+
+/// The flags of `c/host.c`: the host's C (it includes libc headers and
+/// shares structs with Rust by layout).
+pub const HOST_FLAGS: [&str; 9] = [
+    "-std=gnu11",
+    "-O2",
+    "-fPIC",
+    "-fno-semantic-interposition",
+    // Variables in the order host.c defines them (what a swap copies).
+    "-fno-toplevel-reorder",
+    "-Wall",
+    "-DSIMULATOR",
+    "-DKILOBEE_HOST",
+    "-c",
+];
+
+/// The link: a shared library in which every symbol is defined (`-z defs`)
+/// and bound at load (`-z now`), the program's printing sent to its robot's
+/// serial log.
+pub const LINK_FLAGS: [&str; 7] = [
+    "-shared",
+    "-Wl,-z,defs",
+    "-Wl,-z,now",
+    "-Wl,--wrap=printf",
+    "-Wl,--wrap=vprintf",
+    "-Wl,--wrap=puts",
+    "-Wl,--wrap=putchar",
+];
 
 /// A program to build: its files and `-D` defines.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
@@ -34,9 +86,59 @@ pub struct Source {
     pub defines: Vec<(String, String)>,
 }
 
-/// The C compiler: `$CC`, else `cc`.
-fn compiler() -> String {
-    std::env::var("CC").ok().filter(|c| !c.trim().is_empty()).unwrap_or_else(|| "cc".into())
+impl Source {
+    /// The program's files, comma-separated, for messages.
+    pub fn names(&self) -> String {
+        self.files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", ")
+    }
+}
+
+/// A built program: the library and what the build said (kept in the cache,
+/// so a cached build says it again).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Build {
+    /// The shared library, for [`crate::program::Program::load`].
+    pub library: PathBuf,
+    /// The program's files, comma-separated.
+    pub files: String,
+    /// The host compiler's warnings (empty when none).
+    pub warnings: String,
+    /// The ATmega328P check, when avr-gcc and avr-size are installed.
+    pub avr: Option<AvrCheck>,
+    /// Every file the compiler read for the program (its dependency output,
+    /// absolute, sorted): a change to any of them rebuilds.
+    pub inputs: Vec<PathBuf>,
+}
+
+impl Build {
+    /// What the build has to say, one note each (a note may span lines): the
+    /// host compiler's warnings, the ATmega328P sizes and avr-gcc's warnings,
+    /// and whether the static data fits the robot's 2 KB of SRAM.
+    pub fn notes(&self) -> Vec<String> {
+        let mut notes = Vec::new();
+        if !self.warnings.is_empty() {
+            notes.push(format!("{}: compiler warnings (host build):\n{}", self.files, self.warnings));
+        }
+        if let Some(a) = &self.avr {
+            let what = if a.compiled { "" } else { " (not every file compiles for the robot)" };
+            notes.push(format!(
+                "{}: on the ATmega328P (avr-gcc, without kilolib{what}): flash {} B, static SRAM {} B",
+                self.files, a.flash, a.sram
+            ));
+            if !a.warnings.is_empty() {
+                notes.push(format!("{}: avr-gcc for the ATmega328P says:\n{}", self.files, a.warnings));
+            }
+            if a.sram > avr::SRAM {
+                notes.push(format!(
+                    "{}: {} B of static data outside #ifdef SIMULATOR code, more than the ATmega328P's {} B of SRAM: it cannot run on a Kilobot",
+                    self.files,
+                    a.sram,
+                    avr::SRAM
+                ));
+            }
+        }
+        notes
+    }
 }
 
 /// The cache directory: `$KILOBEE_CACHE`, else `$XDG_CACHE_HOME/kilobee`,
@@ -54,130 +156,259 @@ pub fn cache_dir() -> PathBuf {
     std::env::temp_dir().join("kilobee-cache")
 }
 
-/// Feeds `hash` with every file a build of `source` may read: the program's
-/// files and every `.c` and `.h` file beside them (a program may include its
-/// neighbours: `botsseen.c` includes `bee.c`), in a fixed order.
-///
-/// # Errors
-///
-/// [`KilolibError::Read`] for a missing or unreadable file.
-pub fn source_digest(source: &Source, hash: &mut Sha256) -> Result<(), KilolibError> {
-    let read = |f: &Path| {
-        fs::read(f).map_err(|e| KilolibError::Read { file: f.display().to_string(), message: e.to_string() })
-    };
-    let mut files: Vec<PathBuf> = Vec::new();
-    for f in &source.files {
-        read(f)?;
-        // Which files are the program (the neighbours below are shared).
-        hash.update(b"program ");
-        hash.update(f.as_os_str().as_encoded_bytes());
-        hash.update(b"\n");
-        files.push(f.clone());
-        if let Some(dir) = f.parent().and_then(|d| fs::read_dir(d).ok()) {
-            files.extend(dir.flatten().map(|e| e.path()).filter(|p| is_c_file(p)));
+/// A name unique to this process and call, for files renamed into place.
+fn unique(prefix: &str) -> String {
+    static N: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = N.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    format!(".{prefix}.{}.{n}", std::process::id())
+}
+
+fn io_error(path: &Path) -> impl Fn(std::io::Error) -> KilolibError + '_ {
+    move |e| KilolibError::Read { file: path.display().to_string(), message: e.to_string() }
+}
+
+/// Writes `text` to `path` through a temporary file and a rename, so that a
+/// reader never sees it half written.
+fn write_atomic(path: &Path, text: &[u8]) -> Result<(), KilolibError> {
+    let temp = path.with_file_name(unique("write"));
+    fs::write(&temp, text).map_err(io_error(path))?;
+    fs::rename(&temp, path).map_err(io_error(path))
+}
+
+/// kilobee's headers in the cache, under a name of their contents (written
+/// once).
+fn headers_dir() -> Result<PathBuf, KilolibError> {
+    let mut hash = Sha256::new();
+    for (name, text) in HEADERS {
+        hash.update(name.as_bytes());
+        hash.update(text.as_bytes());
+    }
+    let dir = cache_dir().join(format!("include-{}", &deps::hex(hash)[..16]));
+    if !dir.join(HEADERS[HEADERS.len() - 1].0).exists() {
+        fs::create_dir_all(&dir).map_err(io_error(&dir))?;
+        for (name, text) in HEADERS {
+            write_atomic(&dir.join(name), text.as_bytes())?;
         }
     }
-    files.sort();
-    files.dedup();
-    for f in &files {
-        let text = read(f)?;
-        hash.update(f.as_os_str().as_encoded_bytes());
-        hash.update((text.len() as u64).to_le_bytes());
-        hash.update(&text);
-    }
-    Ok(())
+    Ok(dir)
 }
 
-/// The SHA-256 of [`source_digest`] and the defines, in lower-case hex.
-///
-/// # Errors
-///
-/// As [`source_digest`].
-pub fn source_fingerprint(source: &Source) -> Result<String, KilolibError> {
-    let mut hash = Sha256::new();
-    hash_source(source, &mut hash)?;
-    Ok(hex(hash))
-}
-
-/// The program's files and neighbours, then its defines.
-fn hash_source(source: &Source, hash: &mut Sha256) -> Result<(), KilolibError> {
-    source_digest(source, hash)?;
+/// The `-D`, `-I` arguments of a program file's compilation.
+fn program_args(cmd: &mut Command, source: &Source, include: &Path) {
     for (k, v) in &source.defines {
-        hash.update(format!("-D{k}={v}\n").as_bytes());
+        cmd.arg(format!("-D{k}={v}"));
     }
-    Ok(())
+    cmd.arg("-I").arg(include);
+    for parent in source.files.iter().filter_map(|f| f.parent()) {
+        cmd.arg("-I").arg(if parent.as_os_str().is_empty() { Path::new(".") } else { parent });
+    }
 }
 
-/// The digest in lower-case hex.
-fn hex(hash: Sha256) -> String {
-    let mut key = String::new();
-    for b in hash.finalize() {
-        let _ = write!(key, "{b:02x}");
-    }
-    key
+/// The program's `.c` files.
+fn c_files(source: &Source) -> impl Iterator<Item = &PathBuf> {
+    source.files.iter().filter(|f| f.extension().is_some_and(|e| e == "c"))
 }
 
-/// Compiles `source` (or finds it in the cache) and returns the shared library.
-///
-/// # Errors
-///
-/// [`KilolibError::Read`] for a missing file, [`KilolibError::Compiler`] when
-/// no C compiler runs, [`KilolibError::Compile`] with the compiler's message.
-pub fn build(source: &Source) -> Result<PathBuf, KilolibError> {
-    let cc = compiler();
-    let version = Command::new(&cc)
+/// The cache key of `source`: compilers, flags, kilobee's C side, the
+/// program's files by name and contents, and its defines.
+fn key(source: &Source, cc: &str, avr: Option<&str>) -> Result<String, KilolibError> {
+    let version = Command::new(cc)
         .arg("--version")
         .output()
-        .map_err(|e| KilolibError::Compiler { compiler: cc.clone(), message: e.to_string() })?;
+        .map_err(|e| KilolibError::Compiler { compiler: cc.into(), message: e.to_string() })?;
     let mut hash = Sha256::new();
     hash.update(&version.stdout);
-    hash.update(CFLAGS.join(" ").as_bytes());
+    for flags in [&PROGRAM_FLAGS[..], &HOST_FLAGS, &LINK_FLAGS, &avr::FLAGS] {
+        hash.update(flags.join(" ").as_bytes());
+        hash.update(b"\n");
+    }
+    hash.update(avr.unwrap_or("no avr-gcc").as_bytes());
     for (name, text) in HEADERS.iter().chain([&("host.c", HOST)]) {
         hash.update(name.as_bytes());
         hash.update(text.as_bytes());
     }
-    hash_source(source, &mut hash)?;
-    let key = hex(hash);
-    let dir = cache_dir().join(&key[..32]);
-    let lib = dir.join("program.so");
-    if lib.exists() {
-        return Ok(lib);
-    }
-    let io = |e: std::io::Error| KilolibError::Read { file: dir.display().to_string(), message: e.to_string() };
-    fs::create_dir_all(dir.join("include")).map_err(io)?;
-    for (name, text) in HEADERS {
-        fs::write(dir.join("include").join(name), text).map_err(io)?;
-    }
-    fs::write(dir.join("host.c"), HOST).map_err(io)?;
-    // Built under a name of this process, then renamed: concurrent runs never
-    // load a half-written library.
-    static BUILDS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-    let n = BUILDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let temp = dir.join(format!(".program.{}.{n}.so", std::process::id()));
-    let mut cmd = Command::new(&cc);
-    cmd.args(CFLAGS).arg("-I").arg(dir.join("include"));
-    for (k, v) in &source.defines {
-        cmd.arg(format!("-D{k}={v}"));
-    }
     for f in &source.files {
-        if f.extension().is_some_and(|e| e == "c") {
-            cmd.arg(f);
-        }
-        if let Some(parent) = f.parent() {
-            cmd.arg("-I").arg(parent);
-        }
+        // Which files are the program, as given.
+        hash.update(b"program ");
+        hash.update(f.as_os_str().as_encoded_bytes());
+        hash.update(b"\n");
     }
-    cmd.arg(dir.join("host.c")).arg("-o").arg(&temp).arg("-lm");
-    let out = cmd.output().map_err(|e| KilolibError::Compiler { compiler: cc.clone(), message: e.to_string() })?;
-    if !out.status.success() {
-        let _ = fs::remove_file(&temp);
-        let message = String::from_utf8_lossy(&out.stderr).trim().to_string();
-        let files = source.files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", ");
-        return Err(KilolibError::Compile { files, message });
+    deps::digest(&deps::normalise(source.files.iter().cloned()), &mut hash)?;
+    for (k, v) in &source.defines {
+        hash.update(format!("-D{k}={v}\n").as_bytes());
     }
-    // Another build of the same program may have landed first: either is whole.
-    fs::rename(&temp, &lib).map_err(io)?;
-    Ok(lib)
+    Ok(deps::hex(hash))
+}
+
+/// Compiles `source` (or finds it in the cache) into a shared library.
+///
+/// # Errors
+///
+/// [`KilolibError::Read`] for a missing file or an unwritable cache,
+/// [`KilolibError::Compiler`] when no C compiler runs,
+/// [`KilolibError::CompilerTimeout`] when it runs past its limit,
+/// [`KilolibError::Environment`] for a bad `KILOBEE_CC_TIMEOUT`,
+/// [`KilolibError::Compile`] with the compiler's message,
+/// [`KilolibError::Undefined`] naming what the program uses and nobody
+/// defines, [`KilolibError::NoMain`] without a `main`.
+pub fn build(source: &Source) -> Result<Build, KilolibError> {
+    let cc = cc::compiler();
+    let seconds = cc::timeout()?;
+    let avr_version = avr::version();
+    let key = key(source, &cc, avr_version.as_deref())?;
+    let dir = cache_dir().join(&key[..32]);
+    if let Some(found) = cached(&dir, source) {
+        return Ok(found);
+    }
+    let include = headers_dir()?;
+    fs::create_dir_all(&dir).map_err(io_error(&dir))?;
+    let work = dir.join(unique("build"));
+    fs::create_dir_all(&work).map_err(io_error(&work))?;
+    let built = compile_and_link(source, &cc, &include, &work, seconds).and_then(|(warnings, inputs)| {
+        let avr = match avr_version {
+            Some(_) => Some(avr::check(&source.files, &source.defines, &include, &work, seconds)?),
+            None => None,
+        };
+        store(&dir, &work, source, warnings, avr, inputs)
+    });
+    let _ = fs::remove_dir_all(&work);
+    built
+}
+
+/// The cached build of `source` in `dir`, if every file it read is as it was.
+fn cached(dir: &Path, source: &Source) -> Option<Build> {
+    let inputs = deps::read_list(&dir.join("deps"))?;
+    let stem = format!("program-{}", &deps::digest_hex(&inputs)?[..16]);
+    let library = dir.join(format!("{stem}.so"));
+    let warnings = fs::read_to_string(dir.join(format!("{stem}.warnings"))).ok()?;
+    let avr = fs::read_to_string(dir.join(format!("{stem}.avr"))).ok().and_then(|t| AvrCheck::from_text(&t));
+    library.exists().then(|| Build { library, files: source.names(), warnings, avr, inputs })
+}
+
+/// Moves a finished build from `work` into the cache entry `dir`: the
+/// library under the digest of its inputs, what the build said beside it,
+/// then the list of inputs.
+fn store(
+    dir: &Path,
+    work: &Path,
+    source: &Source,
+    warnings: String,
+    avr: Option<AvrCheck>,
+    inputs: Vec<PathBuf>,
+) -> Result<Build, KilolibError> {
+    let digest = deps::digest_hex(&inputs).ok_or_else(|| KilolibError::Read {
+        file: source.names(),
+        message: "a file the compiler read changed or vanished during the build".into(),
+    })?;
+    let stem = format!("program-{}", &digest[..16]);
+    let library = dir.join(format!("{stem}.so"));
+    // A concurrent build of the same inputs may have landed first: either is whole.
+    fs::rename(work.join("program.so"), &library).map_err(io_error(&library))?;
+    write_atomic(&dir.join(format!("{stem}.warnings")), warnings.as_bytes())?;
+    if let Some(a) = &avr {
+        write_atomic(&dir.join(format!("{stem}.avr")), a.to_text().as_bytes())?;
+    }
+    write_atomic(&dir.join("deps"), deps::write_list(&inputs).as_bytes())?;
+    Ok(Build { library, files: source.names(), warnings, avr, inputs })
+}
+
+/// Compiles every `.c` of the program and `host.c` in `work`, links them
+/// into `work/program.so`; returns the warnings and the files read.
+fn compile_and_link(
+    source: &Source,
+    cc: &str,
+    include: &Path,
+    work: &Path,
+    seconds: u64,
+) -> Result<(String, Vec<PathBuf>), KilolibError> {
+    let files = source.names();
+    let mut warnings = String::new();
+    let mut read = Vec::new();
+    let mut objects = Vec::new();
+    for (i, f) in c_files(source).enumerate() {
+        let (object, rule) = (work.join(format!("{i}.o")), work.join(format!("{i}.d")));
+        let mut cmd = Command::new(cc);
+        cmd.args(PROGRAM_FLAGS).arg("-MD").arg("-MF").arg(&rule);
+        program_args(&mut cmd, source, include);
+        cmd.arg(f).arg("-o").arg(&object);
+        let ran = cc::run(cmd, &f.display().to_string(), &work.join(format!("{i}.log")), seconds)?;
+        if !ran.ok {
+            return Err(KilolibError::Compile { files, message: ran.output });
+        }
+        avr::push_text(&mut warnings, &ran.output);
+        read.extend(deps::parse(&fs::read_to_string(&rule).map_err(io_error(&rule))?));
+        objects.push(object);
+    }
+    let host = work.join("host.c");
+    fs::write(&host, HOST).map_err(io_error(&host))?;
+    let mut cmd = Command::new(cc);
+    cmd.args(HOST_FLAGS).arg("-I").arg(include).arg(&host).arg("-o").arg(work.join("host.o"));
+    let ran = cc::run(cmd, "host.c", &work.join("host.log"), seconds)?;
+    if !ran.ok {
+        return Err(KilolibError::Compile { files: "kilobee's host.c".into(), message: ran.output });
+    }
+    let mut cmd = Command::new(cc);
+    cmd.args(LINK_FLAGS).args(&objects).arg(work.join("host.o")).arg("-o").arg(work.join("program.so")).arg("-lm");
+    let ran = cc::run(cmd, "link", &work.join("link.log"), seconds)?;
+    if !ran.ok {
+        return Err(cc::undefined_error(&ran.output, &files)
+            .unwrap_or(KilolibError::Compile { files, message: ran.output }));
+    }
+    avr::push_text(&mut warnings, &ran.output);
+    Ok((warnings, deps::normalise(read)))
+}
+
+/// The SHA-256 of every file a build of `source` reads (found by the
+/// compiler's dependency scan, `-M`), by name and contents, kilobee's
+/// headers by contents, and the defines, in lower-case hex: it changes when
+/// anything the program's bytes depend on changes, wherever the file is.
+///
+/// # Errors
+///
+/// [`KilolibError::Read`] for a missing or unreadable file,
+/// [`KilolibError::Compiler`] / [`KilolibError::CompilerTimeout`] when the
+/// scan cannot run, [`KilolibError::Compile`] when it fails.
+pub fn source_fingerprint(source: &Source) -> Result<String, KilolibError> {
+    let cc = cc::compiler();
+    let seconds = cc::timeout()?;
+    let include = headers_dir()?;
+    let work = cache_dir().join(unique("scan"));
+    fs::create_dir_all(&work).map_err(io_error(&work))?;
+    let scanned = scan(source, &cc, &include, &work, seconds);
+    let _ = fs::remove_dir_all(&work);
+    let mut read = scanned?;
+    read.retain(|f| !f.starts_with(&include));
+    read.extend(deps::normalise(source.files.iter().cloned()));
+    let read = deps::normalise(read);
+    let mut hash = Sha256::new();
+    deps::digest(&read, &mut hash)?;
+    for (name, text) in HEADERS {
+        hash.update(name.as_bytes());
+        hash.update(text.as_bytes());
+    }
+    for (k, v) in &source.defines {
+        hash.update(format!("-D{k}={v}\n").as_bytes());
+    }
+    Ok(deps::hex(hash))
+}
+
+/// The files the preprocessor reads for every `.c` of `source`.
+fn scan(source: &Source, cc: &str, include: &Path, work: &Path, seconds: u64) -> Result<Vec<PathBuf>, KilolibError> {
+    let mut read = Vec::new();
+    for (i, f) in c_files(source).enumerate() {
+        let rule = work.join(format!("{i}.d"));
+        let mut cmd = Command::new(cc);
+        // The program's flags but -c: -M stops after preprocessing.
+        cmd.args(&PROGRAM_FLAGS[..PROGRAM_FLAGS.len() - 1]).args(["-M", "-MG", "-MF"]).arg(&rule);
+        program_args(&mut cmd, source, include);
+        cmd.arg(f);
+        let ran = cc::run(cmd, &f.display().to_string(), &work.join(format!("{i}.log")), seconds)?;
+        if !ran.ok {
+            return Err(KilolibError::Compile { files: source.names(), message: ran.output });
+        }
+        read.extend(deps::parse(&fs::read_to_string(&rule).map_err(io_error(&rule))?));
+    }
+    Ok(read)
 }
 
 /// Whether `path` names a C source or header file.

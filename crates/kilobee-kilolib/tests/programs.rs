@@ -1,5 +1,6 @@
-//! C programs in the emulator: building, refusing what robots cannot share,
-//! and exact results of deterministic programs.
+//! C programs in the emulator: building, per-robot memory, load errors,
+//! kilolib's semantics (messages, motors, serial port, botinfo), and exact
+//! results of deterministic programs.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -27,7 +28,7 @@ fn scratch(name: &str, text: &str) -> PathBuf {
 }
 
 fn load(file: PathBuf) -> Result<Arc<Program>, KilolibError> {
-    Program::load(&build(&Source { files: vec![file], defines: vec![] })?)
+    Program::load(&build(&Source { files: vec![file], defines: vec![] })?.library)
 }
 
 /// Robots of `program` at fixed positions, every message received, no noise.
@@ -123,30 +124,22 @@ fn two_threads_running_the_same_program_do_not_disturb_each_other() {
 }
 
 #[test]
-fn a_swarm_handed_from_thread_to_thread_runs_each_thread_s_own_copy() {
-    // Each thread loads its own copy of the library and unloads it when the
-    // thread ends; the next thread may be given the same thread-local
-    // storage. Robots moved there must look their thread's copy up again
-    // rather than call into the unloaded one, and run as if never moved.
-    let points: Vec<[f64; 2]> = (0..10).map(|i| [-27.0 + 6.0 * i as f64, 0.0]).collect();
-    let program = gradient();
-    let by_id = |e: &Emulator<CRobot>| (0..10).map(|id| userdata(e, id)).collect::<Vec<_>>();
-    let mut alone = still_swarm(&program, &points, 3);
-    for _ in 0..600 {
-        alone.step();
-    }
-    let mut e = still_swarm(&program, &points, 3);
-    for _ in 0..6 {
-        e = std::thread::spawn(move || {
-            for _ in 0..100 {
-                e.step();
-            }
-            e
-        })
-        .join()
-        .unwrap();
-    }
-    assert_eq!(by_id(&e), by_id(&alone));
+fn a_swarm_handed_to_another_thread_reports_a_fault_rather_than_use_a_foreign_image() {
+    // Each robot's memory image belongs to the copy of the library on the
+    // thread that booted it: moved to another thread, a robot stops with the
+    // reason and the recording ends, rather than run in another copy.
+    let points: Vec<[f64; 2]> = (0..4).map(|i| [-9.0 + 6.0 * i as f64, 0.0]).collect();
+    let mut e = still_swarm(&gradient(), &points, 3);
+    e.step();
+    let mut e = std::thread::spawn(move || {
+        e.step();
+        e
+    })
+    .join()
+    .unwrap();
+    let err = record(&mut e, &Plan::windows(2, 10, 1), &mut Collect::default()).unwrap_err();
+    let RecordError::Program { fault, .. } = &err else { panic!("{err}") };
+    assert!(matches!(fault.downcast_ref::<KilolibError>(), Some(KilolibError::ForeignThread { .. })), "{err}");
 }
 
 #[test]
@@ -158,7 +151,7 @@ fn a_program_whose_library_cannot_be_copied_for_a_thread_stops_the_recording() {
         "vanishing",
         "#include <kilolib.h>\nstatic void loop(void) { set_motors(1, 1); }\nint main(void) { kilo_start(0, loop); return 0; }\n",
     );
-    let lib = build(&Source { files: vec![file], defines: vec![] }).unwrap();
+    let lib = build(&Source { files: vec![file], defines: vec![] }).unwrap().library;
     let program = Program::load(&lib).unwrap();
     std::fs::remove_file(&lib).unwrap();
     let mut e = still_swarm(&program, &[[0.0, 0.0], [8.0, 0.0]], 1);
@@ -176,8 +169,8 @@ fn a_program_whose_library_cannot_be_copied_for_a_thread_stops_the_recording() {
 
 #[test]
 fn a_runtime_whose_shared_struct_differs_from_rust_s_is_refused_on_load() {
-    // host.c with one more per-site count than program.rs: the struct keeps
-    // its size (padding) and every offset, only the array grows.
+    // host.c with one more per-site count than layout.rs: every offset
+    // after the array moves, and the struct grows.
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let host = std::fs::read_to_string(root.join("c/host.c")).unwrap();
     let changed = host.replace("uint16_t per_site[8];", "uint16_t per_site[9];");
@@ -205,7 +198,7 @@ fn a_runtime_whose_shared_struct_differs_from_rust_s_is_refused_on_load() {
         Program::load(&lib)
     };
     let e = build_with(&changed).unwrap_err();
-    assert_eq!(e, KilolibError::Layout { item: "sizeof(kilobee_robot.per_site)".into(), c: 18, rust: 16 }, "{e}");
+    assert_eq!(e, KilolibError::Layout { item: "sizeof(kilobee_host_t)".into(), c: 104, rust: 96 }, "{e}");
     assert!(build_with(&host).is_ok(), "the unchanged runtime loads");
 }
 
@@ -247,23 +240,7 @@ fn the_walk_moves_every_robot_and_keeps_them_apart() {
 }
 
 #[test]
-fn shared_globals_and_compile_errors_are_refused_with_the_reason() {
-    let global = scratch(
-        "global",
-        "#include <kilolib.h>\nint counter;\nstatic void loop(void) { counter++; }\nint main(void) { kilo_start(0, loop); return 0; }\n",
-    );
-    assert_eq!(load(global).unwrap_err(), KilolibError::SharedGlobal { symbol: "counter".into() });
-    let local = scratch(
-        "static",
-        "#include <kilolib.h>\nstatic void loop(void) { static uint8_t n; n++; set_color(n); }\nint main(void) { kilo_start(0, loop); return 0; }\n",
-    );
-    let e = load(local).unwrap_err();
-    assert!(matches!(&e, KilolibError::SharedGlobal { symbol } if symbol.starts_with('n')), "{e}");
-    let consts = scratch(
-        "consts",
-        "#include <kilolib.h>\nstatic const uint8_t table[3] = {1, 2, 3};\nstatic void loop(void) { set_color(table[kilo_ticks % 3]); }\nint main(void) { kilo_start(0, loop); return 0; }\n",
-    );
-    assert!(load(consts).is_ok(), "read-only data is fine");
+fn compile_errors_are_refused_with_the_compiler_s_message() {
     let broken = scratch("broken", "#include <kilolib.h>\nint main(void) { return missing; }\n");
     let e = load(broken).unwrap_err();
     assert!(matches!(&e, KilolibError::Compile { message, .. } if message.contains("missing")), "{e}");
@@ -273,7 +250,7 @@ fn shared_globals_and_compile_errors_are_refused_with_the_reason() {
 fn a_kilombo_program_in_two_files_runs_unchanged() {
     let dir = programs().join("kilombo");
     let source = Source { files: vec![dir.join("gradient.c"), dir.join("json_state.c")], defines: vec![] };
-    let program = Program::load(&build(&source).unwrap()).unwrap();
+    let program = Program::load(&build(&source).unwrap().library).unwrap();
     assert!(program.obstacles_callback);
     assert!(!gradient().obstacles_callback);
     let points: Vec<[f64; 2]> = (0..6).map(|i| [-15.0 + 6.0 * i as f64, 0.0]).collect();
@@ -294,7 +271,7 @@ fn botsseen_shows_the_count_of_robots_detected_as_a_colour_bin() {
     // (red 0-3 -> 0, green 4-7 -> 1, blue 8-11 -> 2, white 12+ -> 3; off -> 9).
     let robots = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots");
     // Two programs of one folder share their neighbours, not their library.
-    let lib = |f: &str| build(&Source { files: vec![robots.join(f)], defines: vec![] }).unwrap();
+    let lib = |f: &str| build(&Source { files: vec![robots.join(f)], defines: vec![] }).unwrap().library;
     assert_ne!(lib("botsseen.c"), lib("walk.c"));
     let program = load(robots.join("botsseen.c")).unwrap();
     let params = Params::default();
@@ -343,7 +320,7 @@ fn bees_follow_the_beacon_and_leave_it_out_of_their_counts() {
     };
     let run = |beacon: bool| {
         let source = Source { files: vec![robots.join("bee.c")], defines: defines(beacon) };
-        let program = Program::load(&build(&source).unwrap()).unwrap();
+        let program = Program::load(&build(&source).unwrap().library).unwrap();
         let mut params = Params::default();
         params.ir.range = 100.0;
         params.ir.success = 1.0;
