@@ -373,3 +373,296 @@ fn every_shipped_program_builds_and_loads_in_the_emulator() {
     names.sort();
     assert_eq!(names, ["beacon.c", "bee.c", "botsseen.c", "walk.c"]);
 }
+
+/// Robot `id`'s global `name`.
+fn global(e: &Emulator<CRobot>, id: u32, name: &str) -> Vec<u8> {
+    e.controllers()[e.bodies().slot(id)].global(name).unwrap_or_else(|| panic!("no global {name}"))
+}
+
+fn u16_of(bytes: &[u8]) -> u16 {
+    u16::from_le_bytes([bytes[0], bytes[1]])
+}
+
+#[test]
+fn plain_globals_and_statics_are_each_robot_s_own() {
+    // A program for the real robots: its state in globals and a static.
+    let file = scratch(
+        "counter",
+        "#include <kilolib.h>\nuint16_t count;\nstatic uint8_t seen_uid;\n\
+         static void setup(void) { seen_uid = (uint8_t)kilo_uid; if (kilo_uid == 0) count = 1000; }\n\
+         static void loop(void) { count++; set_color(seen_uid ? RGB(0, 1, 0) : RGB(1, 0, 0)); }\n\
+         int main(void) { kilo_init(); kilo_start(setup, loop); return 0; }\n",
+    );
+    let program = load(file).unwrap();
+    let mut e = still_swarm(&program, &[[0.0, 0.0], [8.0, 0.0], [0.0, 8.0]], 1);
+    for _ in 0..50 {
+        e.step();
+    }
+    assert_eq!(u16_of(&global(&e, 0, "count")), 1050);
+    for id in 1..3 {
+        assert_eq!(u16_of(&global(&e, id, "count")), 50, "robot {id}");
+        assert_eq!(global(&e, id, "seen_uid"), [id as u8]);
+    }
+    // kilolib's globals are the robot's too.
+    assert_eq!(u16_of(&global(&e, 2, "kilo_uid")), 2);
+    assert!(program.footprint() >= 8, "{}", program.footprint());
+}
+
+#[test]
+fn main_runs_per_robot_with_its_image_so_kilolib_calls_before_kilo_start_work() {
+    let file = scratch(
+        "main_calls",
+        "#include <kilolib.h>\nuint8_t first;\nstatic void loop(void) {}\n\
+         int main(void) { kilo_init(); set_color(RGB(0, 0, 1)); first = rand_hard(); kilo_start(0, loop); return 0; }\n",
+    );
+    let e = still_swarm(&load(file).unwrap(), &[[0.0, 0.0], [8.0, 0.0], [0.0, 8.0]], 2);
+    // Blue: state 2, on every robot from the first loop.
+    assert!(e.controllers().iter().all(|c| c.observed_state() == 2));
+    let firsts: Vec<u8> = (0..3).map(|id| global(&e, id, "first")[0]).collect();
+    assert!(firsts.iter().any(|&f| f != firsts[0]), "each robot's own generator: {firsts:?}");
+}
+
+#[test]
+fn a_kilombo_botinfo_buffer_is_each_robot_s_own_and_its_text_is_recorded() {
+    let file = scratch(
+        "botinfo",
+        "#include <kilombo.h>\ntypedef struct { uint16_t loops; } USERDATA;\nREGISTER_USERDATA(USERDATA)\n\
+         #ifdef SIMULATOR\n#include <stdio.h>\nstatic char botinfo_buffer[10000];\n\
+         static char *botinfo(void) { snprintf(botinfo_buffer, sizeof botinfo_buffer, \"robot %u, %u loops\", kilo_uid, mydata->loops); return botinfo_buffer; }\n#endif\n\
+         static void loop(void) { mydata->loops++; }\n\
+         int main(void) { kilo_init(); SET_CALLBACK(botinfo, botinfo); kilo_start(0, loop); return 0; }\n",
+    );
+    let program = load(file).unwrap();
+    assert!(program.footprint() >= 10_000, "{}", program.footprint());
+    let mut e = still_swarm(&program, &[[0.0, 0.0], [8.0, 0.0]], 1);
+    let mut plan = Plan::windows(2, 10, 1);
+    plan.trajectory_every = 5;
+    let mut seen = Collect::default();
+    record(&mut e, &plan, &mut seen).unwrap();
+    let at_5: Vec<&(u32, u64, String)> = seen.botinfo.iter().filter(|b| b.1 == 5).collect();
+    assert_eq!(at_5.len(), 2, "{:?}", seen.botinfo);
+    assert_eq!(at_5[0].2, "robot 0, 6 loops");
+    assert_eq!(at_5[1].2, "robot 1, 6 loops");
+}
+
+#[test]
+fn what_a_robot_prints_through_debug_h_is_its_serial_log_line_by_line() {
+    let long = "x".repeat(300);
+    let file = scratch(
+        "serial",
+        &format!(
+            "#define DEBUG\n#include <kilolib.h>\n#include <debug.h>\nstatic uint8_t n;\n\
+             static void loop(void) {{ if (n < 3) printf(\"robot %u line %u\\n\", kilo_uid, n); \
+             if (n == 3) {{ printf(\"half \"); printf(\"a line\\n\"); puts(\"{long}\"); printf(\"never ended\"); }} n++; }}\n\
+             int main(void) {{ kilo_init(); debug_init(); kilo_start(0, loop); return 0; }}\n"
+        ),
+    );
+    let mut e = still_swarm(&load(file).unwrap(), &[[0.0, 0.0], [8.0, 0.0]], 1);
+    let mut seen = Collect::default();
+    record(&mut e, &Plan::windows(2, 10, 1), &mut seen).unwrap();
+    let mut expect = Vec::new();
+    for l in 0..3u64 {
+        for r in 0..2u32 {
+            expect.push((r, l, format!("robot {r} line {l}")));
+        }
+    }
+    for r in 0..2u32 {
+        expect.push((r, 3, "half a line".to_string()));
+        expect.push((r, 3, "x".repeat(kilobee_kilolib::program::SERIAL_LINE)));
+    }
+    assert_eq!(seen.serial, expect);
+}
+
+#[test]
+fn without_debug_printf_is_defined_away_as_on_the_robot() {
+    let file = scratch(
+        "quiet",
+        "#include <kilolib.h>\n#include <debug.h>\nstatic void loop(void) { printf(\"nothing %u\\n\", kilo_uid); }\n\
+         int main(void) { kilo_init(); debug_init(); kilo_start(0, loop); return 0; }\n",
+    );
+    let mut e = still_swarm(&load(file).unwrap(), &[[0.0, 0.0]], 1);
+    let mut seen = Collect::default();
+    record(&mut e, &Plan::windows(2, 10, 1), &mut seen).unwrap();
+    assert!(seen.serial.is_empty(), "{:?}", seen.serial);
+}
+
+#[test]
+fn a_misspelt_function_is_named_at_link_time_and_a_program_without_main_is_told_so() {
+    let typo = scratch(
+        "typo",
+        "#include <kilolib.h>\nstatic void loop(void) { set_colour(RGB(1, 0, 0)); }\n\
+         int main(void) { kilo_start(0, loop); return 0; }\n",
+    );
+    let e = build(&Source { files: vec![typo.clone()], defines: vec![] }).unwrap_err();
+    assert_eq!(
+        e,
+        KilolibError::Undefined { symbols: vec!["set_colour".into()], files: typo.display().to_string() },
+        "{e}"
+    );
+    assert!(e.to_string().contains("docs/emulator.md"), "{e}");
+    let headless =
+        scratch("headless", "#include <kilolib.h>\nvoid loop(void) {}\nvoid setup(void) { kilo_start(0, loop); }\n");
+    let e = build(&Source { files: vec![headless.clone()], defines: vec![] }).unwrap_err();
+    assert_eq!(e, KilolibError::NoMain { files: headless.display().to_string() }, "{e}");
+}
+
+#[test]
+fn a_thread_local_variable_is_refused_with_its_name() {
+    let file = scratch(
+        "tls",
+        "#include <kilolib.h>\nstatic __thread uint8_t mine;\nstatic void loop(void) { mine++; set_color(mine); }\n\
+         int main(void) { kilo_start(0, loop); return 0; }\n",
+    );
+    let e = load(file).unwrap_err();
+    assert!(matches!(&e, KilolibError::ThreadLocal { symbol } if symbol.contains("mine") || symbol.starts_with(".t")), "{e}");
+}
+
+#[test]
+fn messages_with_a_wrong_crc_or_a_system_type_never_reach_message_rx_and_the_type_travels() {
+    // Robot 0 sends in turn a GPS message, one with a wrong CRC and a RESET
+    // (a system type with the right CRC); the others count what arrives.
+    let file = scratch(
+        "types",
+        "#include <kilolib.h>\nstatic message_t m;\nstatic uint8_t turn;\nuint16_t gps, bad, system_, normal;\n\
+         static message_t *tx(void) {\n  if (kilo_uid != 0) return 0;\n  turn = (uint8_t)((turn + 1) % 3);\n\
+           m.data[0] = turn;\n  m.type = turn == 2 ? RESET : GPS;\n  m.crc = message_crc(&m) ^ (turn == 1 ? 1 : 0);\n  return &m;\n}\n\
+         static void rx(message_t *msg, distance_measurement_t *d) {\n  (void)d;\n\
+           if (msg->data[0] == 1) bad++;\n  else if (msg->type >= BOOT) system_++;\n  else if (msg->type == GPS) gps++;\n  else normal++;\n}\n\
+         static void loop(void) {}\n\
+         int main(void) { kilo_init(); kilo_message_tx = tx; kilo_message_rx = rx; kilo_start(0, loop); return 0; }\n",
+    );
+    let mut e = still_swarm(&load(file).unwrap(), &[[0.0, 0.0], [6.0, 0.0], [0.0, 6.0]], 1);
+    for _ in 0..47 * 30 {
+        e.step();
+    }
+    for id in 1..3 {
+        let count = |name: &str| u16_of(&global(&e, id, name));
+        assert!(count("gps") >= 8, "robot {id}: {}", count("gps"));
+        assert_eq!((count("bad"), count("system_"), count("normal")), (0, 0, 0), "robot {id}");
+    }
+}
+
+#[test]
+fn warnings_are_reported_and_avr_gcc_shows_what_a_16_bit_int_does() {
+    let file = scratch(
+        "overflow",
+        "#include <kilolib.h>\nstatic void loop(void) {\n  int unused;\n  int t = kilo_ticks;\n\
+           if (t * 100 > 40000) set_color(RGB(0, 1, 0));\n}\n\
+         int main(void) { kilo_init(); kilo_start(0, loop); return 0; }\n",
+    );
+    let b = build(&Source { files: vec![file], defines: vec![] }).unwrap();
+    assert!(b.warnings.contains("unused variable"), "{}", b.warnings);
+    let notes = b.notes();
+    assert!(notes.iter().any(|n| n.contains("unused variable")), "{notes:?}");
+    match &b.avr {
+        Some(avr) => {
+            assert!(avr.warnings.contains("always false"), "{}", avr.warnings);
+            assert!(avr.compiled && avr.flash > 0, "{avr:?}");
+            assert!(notes.iter().any(|n| n.contains("always false")), "{notes:?}");
+        }
+        None => eprintln!("note: avr-gcc is not installed: the ATmega328P check was skipped"),
+    }
+    // A cached build says the same again.
+    let again = build(&Source { files: b.inputs.iter().filter(|f| f.ends_with("overflow.c")).cloned().collect(), defines: vec![] })
+        .unwrap();
+    assert_eq!(again.warnings, b.warnings);
+    assert_eq!(again.avr, b.avr);
+}
+
+#[test]
+fn static_data_beyond_the_robot_s_sram_is_noted_when_avr_gcc_is_installed() {
+    let file = scratch(
+        "big",
+        "#include <kilolib.h>\nuint8_t table[3000];\n#ifdef SIMULATOR\nstatic char log_buffer[20000];\n#endif\n\
+         static void loop(void) { table[kilo_ticks % 3000]++; }\n\
+         int main(void) { kilo_init(); kilo_start(0, loop); return 0; }\n",
+    );
+    let b = build(&Source { files: vec![file], defines: vec![] }).unwrap();
+    let Some(avr) = &b.avr else {
+        eprintln!("note: avr-gcc is not installed: the SRAM check was skipped");
+        return;
+    };
+    assert!(avr.sram >= 3000 && avr.sram < 20_000, "{avr:?}");
+    assert!(b.notes().iter().any(|n| n.contains("2048 B of SRAM")), "{:?}", b.notes());
+}
+
+#[test]
+fn editing_a_header_outside_the_program_s_folder_rebuilds_and_changes_the_fingerprint() {
+    let root = std::env::temp_dir().join(format!("kilobee-kilolib-{}-outside", std::process::id()));
+    std::fs::create_dir_all(root.join("common")).unwrap();
+    std::fs::create_dir_all(root.join("prog")).unwrap();
+    let header = root.join("common/params.h");
+    let program = root.join("prog/prog.c");
+    std::fs::write(&header, "#define COLOUR RGB(0, 1, 0)\n").unwrap();
+    std::fs::write(
+        &program,
+        "#include <kilolib.h>\n#include \"../common/params.h\"\nstatic void loop(void) { set_color(COLOUR); }\n\
+         int main(void) { kilo_start(0, loop); return 0; }\n",
+    )
+    .unwrap();
+    let source = Source { files: vec![program.clone()], defines: vec![] };
+    let (first, f1) = (build(&source).unwrap(), kilobee_kilolib::compile::source_fingerprint(&source).unwrap());
+    assert!(first.inputs.iter().any(|f| f.ends_with("common/params.h")), "{:?}", first.inputs);
+    let state = |lib: &Path| {
+        let mut e = still_swarm(&Program::load(lib).unwrap(), &[[0.0, 0.0]], 1);
+        e.step();
+        e.controllers()[0].observed_state()
+    };
+    assert_eq!(state(&first.library), 1);
+    std::fs::write(&header, "#define COLOUR RGB(0, 0, 1)\n").unwrap();
+    let (second, f2) = (build(&source).unwrap(), kilobee_kilolib::compile::source_fingerprint(&source).unwrap());
+    assert_ne!(second.library, first.library);
+    assert_ne!(f2, f1);
+    assert_eq!(state(&second.library), 2);
+    // Back as it was: the first build is found again.
+    std::fs::write(&header, "#define COLOUR RGB(0, 1, 0)\n").unwrap();
+    assert_eq!(build(&source).unwrap().library, first.library);
+    assert_eq!(kilobee_kilolib::compile::source_fingerprint(&source).unwrap(), f1);
+}
+
+/// How far each robot of a one-robot-per-program run moved in `loops`
+/// loops, with the duties `left`, `right` set in setup.
+fn moved(left: &str, right: &str, loops: usize) -> f64 {
+    let file = scratch(
+        &format!("duty-{}-{}", left.replace('_', ""), right.replace('_', "")),
+        &format!(
+            "#include <kilolib.h>\nstatic void setup(void) {{ spinup_motors(); set_motors({left}, {right}); }}\n\
+             static void loop(void) {{}}\nint main(void) {{ kilo_init(); kilo_start(setup, loop); return 0; }}\n"
+        ),
+    );
+    let program = load(file).unwrap();
+    let e = &mut still_swarm(&program, &[[0.0, 0.0]], 9);
+    let start = e.bodies().position(0);
+    for _ in 0..loops {
+        e.step();
+    }
+    let end = e.bodies().position(0);
+    (end[0] - start[0]).hypot(end[1] - start[1])
+}
+
+#[test]
+fn a_duty_below_the_stall_leaves_a_robot_still_and_one_above_its_calibration_moves_it_faster() {
+    let still = moved("20", "25", 400);
+    let calibrated = moved("kilo_straight_left", "kilo_straight_right", 400);
+    let faster = moved("120", "120", 400);
+    assert_eq!(still, 0.0);
+    // 400 loops of 10.3 ms at about 0.9 cm/s.
+    assert!(calibrated > 2.5 && calibrated < 5.0, "{calibrated}");
+    assert!(faster > 1.5 * calibrated, "{faster} vs {calibrated}");
+}
+
+#[test]
+fn spinup_motors_leaves_both_motors_at_full_duty_and_delay_advances_the_clock() {
+    let file = scratch(
+        "spinup",
+        "#include <kilolib.h>\nuint32_t before, after;\n\
+         static void setup(void) { before = kilo_ticks; spinup_motors(); delay(1000); after = kilo_ticks; }\n\
+         static void loop(void) {}\nint main(void) { kilo_init(); kilo_start(setup, loop); return 0; }\n",
+    );
+    let e = still_swarm(&load(file).unwrap(), &[[0.0, 0.0]], 1);
+    let (before, after) = (global(&e, 0, "before"), global(&e, 0, "after"));
+    let ticks = |b: &[u8]| u32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+    // 1015 ms at 31 ticks per second.
+    assert_eq!(ticks(&after) - ticks(&before), 31);
+    assert_eq!(e.bodies().motion(0), Motion::Drive { forward: 200, turn: 0 });
+}
