@@ -4,7 +4,11 @@
 //! replicates of a run).
 //!
 //! Reading a scenario never compiles: [`load`] (one scenario) or
-//! [`Programs`] (many) is called explicitly by whoever runs it.
+//! [`Programs`] (many) is called explicitly by whoever runs it. What a build
+//! has to say (the compiler's warnings, avr-gcc's warnings and the program's
+//! size on the ATmega328P, whether its static data fits the robot's SRAM) is
+//! kept as notes, once per distinct source, for the caller to show
+//! ([`Programs::take_notes`]).
 
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -21,6 +25,8 @@ pub struct Programs {
     loaded: HashMap<Source, Arc<Program>>,
     /// Compile-and-load steps done (one per distinct source).
     builds: usize,
+    /// What the builds said, not yet taken.
+    notes: Vec<String>,
 }
 
 impl Programs {
@@ -41,9 +47,10 @@ impl Programs {
         if let Some(p) = self.loaded.get(&source) {
             return Ok(scenario.with_program(p.clone()));
         }
-        let program = compile::build(&source)
-            .and_then(|lib| Program::load(&lib))
+        let (program, notes) = compile::build(&source)
+            .and_then(|build| Ok((Program::load(&build.library)?, build.notes())))
             .map_err(|error| ScenarioError::Program { file: scenario.origin().to_string(), error })?;
+        self.notes.extend(notes);
         self.builds += 1;
         self.loaded.insert(source, program.clone());
         Ok(scenario.with_program(program))
@@ -52,6 +59,17 @@ impl Programs {
     /// How many programs were built and loaded.
     pub fn builds(&self) -> usize {
         self.builds
+    }
+
+    /// The notes of the builds since last asked, one each (a note may span
+    /// lines; each names the program's files): compiler warnings of the
+    /// host build, the program's flash and static SRAM on the ATmega328P
+    /// with avr-gcc's warnings (when avr-gcc is installed), and a note when
+    /// its static data exceeds the robot's 2 KB of SRAM. Each distinct
+    /// source says its notes once, even when found in kilobee's cache, so
+    /// the command can print them once to stderr.
+    pub fn take_notes(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.notes)
     }
 }
 
@@ -63,4 +81,15 @@ impl Programs {
 /// As [`Programs::attach`].
 pub fn load(scenario: Scenario) -> Result<Scenario, ScenarioError> {
     Programs::new().attach(scenario)
+}
+
+/// As [`load`], with the build's notes ([`Programs::take_notes`]).
+///
+/// # Errors
+///
+/// As [`Programs::attach`].
+pub fn load_with_notes(scenario: Scenario) -> Result<(Scenario, Vec<String>), ScenarioError> {
+    let mut programs = Programs::new();
+    let scenario = programs.attach(scenario)?;
+    Ok((scenario, programs.take_notes()))
 }

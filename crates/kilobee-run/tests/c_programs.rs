@@ -86,10 +86,17 @@ fn bad_programs_are_input_errors_naming_the_problem() {
     std::fs::write(&broken, "#include <kilolib.h>\nint main(void) { return undefined_name; }\n").unwrap();
     let e = load(&scenario_text(&broken, "")).unwrap_err();
     assert!(matches!(e, ScenarioError::Program { .. }) && e.to_string().contains("undefined_name"), "{e}");
-    let shared = dir.join("shared.c");
-    std::fs::write(&shared, "#include <kilolib.h>\nuint8_t count;\nstatic void loop(void) { count++; }\nint main(void) { kilo_start(0, loop); return 0; }\n").unwrap();
-    let e = load(&scenario_text(&shared, "")).unwrap_err().to_string();
-    assert!(e.contains("writable global `count`"), "{e}");
+    let typo = dir.join("typo.c");
+    std::fs::write(&typo, "#include <kilolib.h>\nstatic void loop(void) { set_colour(1); }\nint main(void) { kilo_start(0, loop); return 0; }\n").unwrap();
+    let e = load(&scenario_text(&typo, "")).unwrap_err().to_string();
+    assert!(e.contains("set_colour") && e.contains("docs/emulator.md"), "{e}");
+    // Globals are each robot's own (as on the robots): the program loads,
+    // and the build's warnings come back as notes, once.
+    let globals = dir.join("globals.c");
+    std::fs::write(&globals, "#include <kilolib.h>\nuint8_t count;\nstatic void loop(void) { int unused; count++; }\nint main(void) { kilo_start(0, loop); return 0; }\n").unwrap();
+    let (s, notes) = kilobee_run::program::load_with_notes(parse(&scenario_text(&globals, "")).unwrap()).unwrap();
+    assert!(s.program().is_some());
+    assert!(notes.iter().any(|n| n.contains("unused variable") && n.contains("globals.c")), "{notes:?}");
     let e = parse(&scenario_text(&walk_c(), "").replace("controller = \"c\"", "controller = \"bee\"")).unwrap_err();
     assert!(e.to_string().contains("decision.program") && e.to_string().contains("unset unless"), "{e}");
     let e = parse(&scenario_text(&walk_c(), "defines = { \"2BAD\" = 1 }")).unwrap_err();
