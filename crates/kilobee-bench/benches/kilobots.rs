@@ -48,7 +48,7 @@ fn c_bee_window(bencher: Bencher, n: u64) {
     use kilobee_kilolib::compile::{Source, build};
     use kilobee_kilolib::program::{CRobot, Program};
     let bee_c = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/bee.c");
-    let program = Program::load(&build(&Source { files: vec![bee_c], defines: vec![] }).unwrap()).unwrap();
+    let program = Program::load(&build(&Source { files: vec![bee_c], defines: vec![] }).unwrap().library).unwrap();
     let (swarm, arena) = study_swarm(n);
     let params = Params::default();
     let initial = swarm::initial_states(&swarm, false, 1, 0);

@@ -31,29 +31,30 @@ typedef void (*kilobee_emit_t)(void *sink, const char *line, uint32_t len);
  * checked on load through kilobee_layout): fields in decreasing alignment,
  * no padding, so packing cannot change it. */
 typedef struct {
-    void (*setup)(void);
     void (*loop)(void);
+    void (*setup)(void);
     char *(*botinfo)(void);
     /* Where complete serial lines go (Rust's per-robot sink), and the line
      * being printed (a per-robot buffer of KILOBEE_LINE bytes). */
     void *sink;
     kilobee_emit_t emit;
     char *line;
+    /* What Rust reads after every call, as one word, with what a call reads
+     * first: the first 64 bytes are the hot ones. */
+    uint8_t left;
+    uint8_t right;
+    uint8_t color;
+    uint8_t flags;
+    uint32_t delay_ticks;
     uint32_t soft;
     uint32_t hard;
     uint32_t delay_ms;
-    uint32_t delay_ticks;
     uint32_t detection_window;
     uint32_t line_len;
     uint16_t detected;
     uint16_t per_site[8];
     uint8_t initial;
     uint8_t detection_sites;
-    /* What Rust reads after every call, as one word. */
-    uint8_t left;
-    uint8_t right;
-    uint8_t color;
-    uint8_t flags;
 } kilobee_host_t;
 
 

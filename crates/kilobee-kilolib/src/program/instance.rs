@@ -3,6 +3,7 @@
 //! image taken right after loading, and which robot's image is resident.
 
 use std::cell::{Cell, RefCell};
+use std::mem::size_of;
 use std::path::{Path, PathBuf};
 
 use libloading::os::unix::{Library, RTLD_LOCAL, RTLD_NOW};
@@ -40,14 +41,22 @@ pub struct Instance {
     region: *mut u8,
     /// What a swap copies: (offset, words) of the region.
     spans: Vec<(usize, usize)>,
+    /// Where a robot's host state starts in its memory (after its image).
+    pub host_at: usize,
+    /// Cache lines of a robot's memory worth prefetching (at most 8).
+    pub lines: usize,
     /// The region as loaded, before any code of the program ran.
     pub boot: Box<[u8]>,
     /// Where `kilobee_userdata` is in this copy (what `mydata` points at
     /// after loading), when the program registers user data.
     pub userdata: Option<*mut u8>,
-    /// The image buffer of the robot whose image is in the region (null:
-    /// nobody's, the region may be overwritten).
-    resident: Cell<*mut u8>,
+    /// The token of the robot whose image is in the region (0: nobody's).
+    resident: Cell<u64>,
+    /// The memory of each robot in the order their `loop` ran in the last
+    /// loop (`order_loop`), and how many ran so far in this one.
+    order: std::cell::UnsafeCell<Vec<usize>>,
+    order_loop: Cell<u64>,
+    order_at: Cell<usize>,
     /// The copy's file: it stays while the copy is loaded, so that its inode
     /// cannot be reused by another copy (the loader would take that for an
     /// already loaded library).
@@ -118,14 +127,25 @@ impl Instance {
         // writable while the library is loaded.
         let boot = unsafe { std::slice::from_raw_parts(region, image.len) }.into();
         let userdata = image.userdata.map(|(_, u, _)| base.wrapping_add(u as usize) as *mut u8);
-        let resident = Cell::new(std::ptr::null_mut());
+        let resident = Cell::new(0);
         let spans = spans.to_vec();
-        Ok(Instance { library: Some(library), entry, region, spans, boot, userdata, resident, copy: None })
-    }
-
-    /// The resident image in memory, for writing a slot of it.
-    pub fn region(&self) -> *mut u8 {
-        self.region
+        let host_at = 8 * spans.iter().map(|&(_, n)| n).sum::<usize>();
+        let lines = (host_at + size_of::<Host>()).div_ceil(64).min(8);
+        Ok(Instance {
+            library: Some(library),
+            entry,
+            region,
+            spans,
+            host_at,
+            lines,
+            boot,
+            userdata,
+            resident,
+            order: Default::default(),
+            order_loop: Cell::new(u64::MAX),
+            order_at: Cell::new(0),
+            copy: None,
+        })
     }
 
     /// The region's value of the pointer at `offset` (`mydata`).
@@ -134,67 +154,65 @@ impl Instance {
         unsafe { self.region.add(offset).cast::<*mut u8>().read() }
     }
 
-    /// Makes `image` (a robot's buffer of [`Instance::words`] words, the
-    /// spans one after another) the resident image, saving the one it
-    /// replaces into its own buffer.
+    /// Makes the image of robot `token` resident: copies `image` (its
+    /// buffer of the spans' words, the spans one after another) in
+    /// unless it is resident already. A call then runs, and [`Instance::save`]
+    /// copies the region back: the robot's buffer always holds its image
+    /// between calls, so the robot may move (and its buffer with it).
     ///
     /// # Safety
     ///
-    /// `image` is valid for that many words and not otherwise accessed until
-    /// it stops being resident ([`Instance::release`] or another robot's call
-    /// here); the resident buffer is still valid.
+    /// `image` is valid for that many words.
     #[inline]
-    pub unsafe fn make_resident(&self, image: *mut u64) {
-        let current = self.resident.get().cast::<u64>();
-        if current == image {
-            return;
+    pub unsafe fn make_resident(&self, token: u64, image: *const u64) {
+        if self.resident.get() != token {
+            // SAFETY: as the caller promises; the region is the library's own
+            // writable data, disjoint from every robot's buffer.
+            unsafe { self.copy(image.cast_mut(), false) };
+            self.resident.set(token);
         }
-        // SAFETY: as the caller promises; the region is the library's own
-        // writable data, disjoint from every robot's buffer.
-        unsafe {
-            if current.is_null() {
-                self.copy(image, false);
-            } else {
-                self.exchange(current, image);
-            }
-        }
-        self.resident.set(image.cast());
     }
 
-    /// Saves the region into `out` and loads `into` into it, in one pass
-    /// over the words.
+    /// Copies the region (the image of the robot just called) back into its
+    /// buffer `image`.
     ///
     /// # Safety
     ///
-    /// As [`Instance::make_resident`], for both images.
-    #[inline(always)]
-    unsafe fn exchange(&self, out: *mut u64, into: *const u64) {
-        let mut k = 0;
-        for &(offset, words) in self.spans.iter() {
-            // SAFETY: the span lies in the region (8-aligned), the images
-            // hold every span's words; blocks of two words, then one.
-            unsafe {
-                let region = self.region.add(offset).cast::<u64>();
-                let mut i = 0;
-                while i + 2 <= words {
-                    let (r, o, n) = (region.add(i).cast::<Block>(), out.add(k + i).cast::<Block>(), into.add(k + i));
-                    o.write_unaligned(r.read_unaligned());
-                    r.write_unaligned(n.cast::<Block>().read_unaligned());
-                    i += 2;
-                }
-                if i < words {
-                    out.add(k + i).write(region.add(i).read());
-                    region.add(i).write(into.add(k + i).read());
-                }
-            }
-            k += words;
-        }
+    /// As [`Instance::make_resident`].
+    #[inline]
+    pub unsafe fn save(&self, image: *mut u64) {
+        // SAFETY: as the caller promises.
+        unsafe { self.copy(image, true) };
     }
 
-    /// Words in a robot's image.
-    pub fn words(&self) -> usize {
-        self.spans.iter().map(|&(_, n)| n).sum()
+    /// Notes that the robot whose memory starts at `mine` runs its `loop` now, at loop `loops`, and prefetches the memory
+    /// of the robot that ran [`AHEAD`] calls later in the loop before:
+    /// robots run in the same order loop after loop (but after a storage
+    /// reorder), and their memory lies apart from them. A stale address is
+    /// harmless: a prefetch never faults.
+    #[inline]
+    pub fn ahead(&self, loops: u64, mine: *const u8) {
+        let lines = self.lines;
+        if loops != self.order_loop.get() {
+            self.order_loop.set(loops);
+            self.order_at.set(0);
+        }
+        let at = self.order_at.get();
+        // SAFETY: only this thread uses this copy, and no reference to the
+        // order outlives this call.
+        let order = unsafe { &mut *self.order.get() };
+        match order.get_mut(at) {
+            Some(slot) => *slot = mine as usize,
+            None => order.push(mine as usize),
+        }
+        if let Some(&next) = order.get(at + AHEAD) {
+            for line in 0..lines {
+                prefetch(next.wrapping_add(64 * line));
+            }
+        }
+        self.order_at.set(at + 1);
     }
+
 
     /// Copies the spans between the region and `image`: out of the region
     /// when `out`.
@@ -234,39 +252,33 @@ impl Instance {
         }
     }
 
-    /// The bytes at `offset..offset + len` of the region as `image` holds
-    /// them (the region itself when `image` is resident), if a span holds
-    /// them.
-    pub fn read(&self, image: *const u64, offset: usize, len: usize) -> Option<Vec<u8>> {
+    /// Where the region's bytes `offset..offset + len` are in a robot's
+    /// image buffer, if a span holds them.
+    pub fn image_offset(&self, offset: usize, len: usize) -> Option<usize> {
         let mut k = 0;
         for &(o, words) in &self.spans {
             if offset >= o && offset + len <= o + 8 * words {
-                let from = if self.resident.get().cast_const() == image.cast() {
-                    // SAFETY: within the region.
-                    unsafe { self.region.add(offset) }.cast_const()
-                } else {
-                    // SAFETY: within the image's span.
-                    unsafe { image.cast::<u8>().add(8 * k + offset - o) }
-                };
-                // SAFETY: len bytes inside one span.
-                return Some(unsafe { std::slice::from_raw_parts(from, len) }.to_vec());
+                return Some(8 * k + offset - o);
             }
             k += words;
         }
         None
     }
+}
 
-    /// Marks the region as nobody's if `image` is resident (its robot is
-    /// going away).
-    ///
-    /// # Safety
-    ///
-    /// As [`Instance::make_resident`].
-    pub unsafe fn release(&self, image: *mut u64) {
-        if self.resident.get() == image.cast() {
-            self.resident.set(std::ptr::null_mut());
-        }
-    }
+/// How many robots ahead [`Instance::ahead`] prefetches.
+const AHEAD: usize = 3;
+
+/// Prefetches the cache line at `address` (a hint: any address will do).
+#[inline(always)]
+fn prefetch(address: usize) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch reads nothing and never faults.
+    unsafe {
+        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(address as *const i8)
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = address;
 }
 
 /// Two words, moved as one 16-byte block.

@@ -18,31 +18,31 @@ pub const SERIAL: u8 = 8;
 /// The serial sink's function (`kilobee_emit_t`).
 pub type Emit = unsafe extern "C" fn(sink: *mut c_void, line: *const c_char, len: u32);
 
-/// One robot's host state (`kilobee_host_t` in `c/host.c`), in the robot's
-/// image: fields in decreasing alignment and no padding, so that packing
-/// cannot change it.
+/// One robot's host state (`kilobee_host_t` in `c/host.c`), beside the
+/// robot's image: fields in decreasing alignment and no padding, so that
+/// packing cannot change it; what every call touches in the first 64 bytes.
 #[repr(C)]
 pub struct Host {
-    pub setup: usize,
     pub loop_fn: usize,
+    pub setup: usize,
     pub botinfo: usize,
     pub sink: *mut c_void,
     pub emit: Option<Emit>,
     pub line: *mut c_char,
+    pub left: u8,
+    pub right: u8,
+    pub color: u8,
+    pub flags: u8,
+    pub delay_ticks: u32,
     pub soft: u32,
     pub hard: u32,
     pub delay_ms: u32,
-    pub delay_ticks: u32,
     pub detection_window: u32,
     pub line_len: u32,
     pub detected: u16,
     pub per_site: [u16; 8],
     pub initial: u8,
     pub detection_sites: u8,
-    pub left: u8,
-    pub right: u8,
-    pub color: u8,
-    pub flags: u8,
 }
 
 /// `left`, `right`, `color` and `flags` as one little-endian word (read

@@ -5,6 +5,7 @@
 mod image;
 mod instance;
 mod layout;
+mod memory;
 mod robot;
 mod serial;
 
@@ -23,7 +24,7 @@ pub struct Program {
     library: PathBuf,
     image: ImageLayout,
     /// What a swap copies (see [`ImageLayout::spans`]).
-    pub spans: Vec<(usize, usize)>,
+    spans: Vec<(usize, usize)>,
     /// Where `mydata` is in the region and the user data's size, when each
     /// robot's `mydata` points at its own user data (kept out of the swap).
     redirect: Option<(usize, usize)>,
@@ -72,8 +73,9 @@ impl Program {
     /// callbacks, serial line).
     pub const HOST_BYTES: usize = std::mem::size_of::<layout::Host>() + serial::LINE + 1;
 
-    /// Bytes copied in and out when the robot whose image is resident
-    /// changes (the image less the user data, which stays in place).
+    /// Words copied in and out when the robot whose image is resident
+    /// changes (the image less the user data, which stays in place, and
+    /// `kilo_ticks`, which every call sets).
     pub fn swapped(&self) -> usize {
         self.spans.iter().map(|&(_, n)| n).sum()
     }

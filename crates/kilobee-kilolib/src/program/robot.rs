@@ -1,10 +1,8 @@
-//! One robot running a C program: its own memory image, booted as on the
-//! robot (`main` with its image resident, then `setup`), every call into the
+//! One robot running a C program: its own memory, booted as on the robot
+//! (`main` with its image resident, then `setup`), every call into the
 //! program marked with [`crate::call`], and its motors, LED, detections,
-//! serial lines and botinfo read back from its image.
+//! serial lines and botinfo read back from its host state.
 
-use std::alloc::{Layout, alloc_zeroed, dealloc, handle_alloc_error};
-use std::mem::size_of;
 use std::sync::Arc;
 
 use kilobee_kilobots::bee::Detection;
@@ -12,10 +10,11 @@ use kilobee_kilobots::controller::{Controller, Kilo, Led, Message, Motion};
 use kilobee_kilobots::record::{Fault, Recorded};
 use rand::Rng;
 
+use super::Program;
 use super::instance::{self, Instance, ThreadId};
 use super::layout::{self, CMessage, Host};
+use super::memory::Memory;
 use super::serial::{self, Serial};
-use super::Program;
 use crate::KilolibError;
 use crate::call::{self, Callback};
 use crate::motors::Calibration;
@@ -23,132 +22,90 @@ use crate::motors::Calibration;
 /// The longest botinfo text kept, bytes.
 pub const BOTINFO_MAX: usize = 4096;
 
-/// A robot's memory, allocated apart from the robot (the loaded copy and
-/// the C side keep its addresses): its host state, its user data (when kept
-/// out of the swap) and its image (the swapped spans, one after another).
-struct Memory {
-    block: *mut u8,
-    layout: Layout,
-    host: *mut Host,
-    userdata: *mut u8,
-    image: *mut u64,
-}
-
-impl Memory {
-    /// A robot's memory as the program boots: the boot image of `inst`.
-    fn new(program: &Program, inst: &Instance) -> Self {
-        let host_bytes = size_of::<Host>().next_multiple_of(64);
-        let userdata_bytes = program.redirect.map_or(0, |(_, n)| n.next_multiple_of(64));
-        let words = inst.words();
-        let size = host_bytes + userdata_bytes + 8 * words.max(1);
-        let layout = Layout::from_size_align(size, 64).expect("a robot's memory is a few KB");
-        // SAFETY: a non-zero size.
-        let block = unsafe { alloc_zeroed(layout) };
-        if block.is_null() {
-            handle_alloc_error(layout);
-        }
-        // SAFETY: the three parts lie within the block.
-        let (host, userdata, image) =
-            unsafe { (block.cast::<Host>(), block.add(host_bytes), block.add(host_bytes + userdata_bytes).cast::<u64>()) };
-        if let (Some((_, n)), Some((_, u, _))) = (program.redirect, program.image.userdata) {
-            let at = (u - program.image.start) as usize;
-            // SAFETY: the user data's bytes of the boot image, into its part.
-            unsafe { std::ptr::copy_nonoverlapping(inst.boot[at..at + n].as_ptr(), userdata, n) };
-        }
-        inst.boot_into(image);
-        Memory { block, layout, host, userdata, image }
-    }
-}
-
-impl Drop for Memory {
-    fn drop(&mut self) {
-        // SAFETY: allocated in `new` with this layout, freed once here.
-        unsafe { dealloc(self.block, self.layout) };
-    }
-}
-
-/// Where a booted robot runs: the thread and its copy of the library.
-struct Bound {
-    thread: ThreadId,
-    instance: *const Instance,
-    memory: Memory,
-}
-
 /// One robot running a C program.
+// What every call reads, in one cache line (repr(C) keeps the order); the
+// rest apart.
+#[repr(C)]
 pub struct CRobot {
-    program: Arc<Program>,
-    /// Set at boot; `None` before, or after a fault.
-    bound: Option<Bound>,
-    /// Why the program stopped working on this robot (it then stands still).
-    fault: Option<KilolibError>,
-    serial: Serial,
+    /// The thread the robot booted on (0 before boot, or when it could not).
+    thread: ThreadId,
+    /// That thread's copy of the program, and the robot's image (its host
+    /// state follows at the copy's `host_at`).
+    instance: *const Instance,
+    image: *mut u64,
     /// Seconds per loop, for the 31 Hz `kilo_ticks`.
     loop_s: f64,
-    /// Observed state of each LED colour: off, red, green, blue, white.
-    led_states: [u8; 5],
-    led: Led,
-    uid: u32,
-    initial: u8,
-    calibration: Calibration,
-    /// The outputs word (`left`, `right`, `color`, `flags`) last seen.
-    outputs: u32,
-    /// The flags the program set (botinfo, obstacles).
-    flags: u8,
-    /// Whether whole serial lines wait in `serial`.
-    printed: bool,
+    /// The robot's number among every robot of the process (never 0): which
+    /// image a loaded copy holds.
+    token: u64,
     /// `kilo_ticks` of the loop `ticks_at`.
     ticks_at: u64,
     ticks: u32,
+    /// The outputs word (`left`, `right`, `color`, `flags`) last seen.
+    outputs: u32,
+    uid: u32,
+    led: Led,
+    /// Whether whole serial lines wait in the serial buffers.
+    printed: bool,
+    /// The flags the program set (botinfo, obstacles).
+    flags: u8,
+    initial: u8,
+    /// Observed state of each LED colour: off, red, green, blue, white.
+    led_states: [u8; 5],
+    cold: Box<Cold>,
+}
+
+/// What calls rarely touch.
+struct Cold {
+    program: Arc<Program>,
+    calibration: Calibration,
+    /// The robot's memory (owned here; `CRobot` keeps its hot pointers).
+    memory: Option<Memory>,
+    serial: Serial,
+    /// Why the program stopped working on this robot (it then stands still).
+    fault: Option<KilolibError>,
     /// The last detection the program reported, until the recorder takes it.
     detection: Option<Detection>,
 }
 
-// SAFETY: the robot owns its image and serial buffers; the only thread-bound
-// thing it holds is the pointer to the copy of the library it booted in,
-// tagged with that thread's ThreadId. ThreadIds are never reused within a
-// process, and the pointer is dereferenced only on the thread with that id
-// (where the copy lives until the thread ends); on any other thread the robot
-// reports KilolibError::ForeignThread instead.
+// SAFETY: the robot owns its memory and serial buffers (a loaded copy knows
+// it only by its token); the only thread-bound thing it holds is the pointer
+// to the copy of the library it booted in, tagged with that thread's number.
+// Numbers are never reused within a process, and the pointer is dereferenced
+// only on the thread with that number (where the copy lives until the thread
+// ends); on any other thread the robot reports KilolibError::ForeignThread.
 unsafe impl Send for CRobot {}
-
-impl Drop for CRobot {
-    fn drop(&mut self) {
-        let Some(bound) = self.bound.take() else { return };
-        if bound.thread == instance::this_thread() {
-            // SAFETY: this thread's copy, alive while the thread is; the image
-            // is going away, so the region becomes nobody's.
-            unsafe { (*bound.instance).release(bound.memory.image) };
-        } else {
-            // The copy on the robot's thread may still hold the image's
-            // address (and its image the serial buffers'): leave them be.
-            std::mem::forget(bound.memory);
-            std::mem::replace(&mut self.serial, Serial::new()).leak();
-        }
-    }
-}
 
 impl CRobot {
     /// A robot of `program` whose `kilo_ticks` follow loops of `loop_s` s and
     /// whose camera state is `led_states` for an LED off, red, green, blue or
     /// white. It boots in [`Controller::setup`].
     pub fn new(program: Arc<Program>, loop_s: f64, led_states: [u8; 5]) -> Self {
-        CRobot {
+        static TOKENS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+        let cold = Cold {
             program,
-            bound: None,
-            fault: None,
-            serial: Serial::new(),
-            loop_s,
-            led_states,
-            led: Led::Off,
-            uid: 0,
-            initial: 0,
             calibration: Calibration::NOMINAL,
-            outputs: 0,
-            flags: 0,
-            printed: false,
+            memory: None,
+            serial: Serial::new(),
+            fault: None,
+            detection: None,
+        };
+        CRobot {
+            thread: 0,
+            instance: std::ptr::null(),
+            image: std::ptr::null_mut(),
+            loop_s,
+            token: TOKENS.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             ticks_at: u64::MAX,
             ticks: 0,
-            detection: None,
+            outputs: 0,
+            uid: 0,
+            led: Led::Off,
+            printed: false,
+            flags: 0,
+            initial: 0,
+            led_states,
+            cold: Box::new(cold),
         }
     }
 
@@ -166,30 +123,33 @@ impl CRobot {
 
     /// The robot's calibrated duties (drawn at `setup`).
     pub fn calibration(&self) -> Calibration {
-        self.calibration
+        self.cold.calibration
     }
 
     /// The bytes of the program's global `name` in this robot's memory
     /// (`None` before boot, for no such variable, or on another thread than
     /// the robot's).
     pub fn global(&self, name: &str) -> Option<Vec<u8>> {
-        let &(address, size) = self.program.image.symbols.get(name)?;
-        let b = self.bound.as_ref()?;
-        if let (Some((_, n)), Some((_, u, _))) = (self.program.redirect, self.program.image.userdata)
+        let p = &self.cold.program;
+        let &(address, size) = p.image.symbols.get(name)?;
+        let memory = self.cold.memory.as_ref()?;
+        if let (Some((_, n)), Some((_, u, _))) = (p.redirect, p.image.userdata)
             && address >= u
             && address as usize + size <= u as usize + n
         {
-            // SAFETY: within the robot's user data.
-            let at = unsafe { b.memory.userdata.add((address - u) as usize) };
-            // SAFETY: size bytes of the user data.
-            return Some(unsafe { std::slice::from_raw_parts(at, size) }.to_vec());
+            // SAFETY: size bytes within the robot's user data.
+            let bytes = unsafe { std::slice::from_raw_parts(memory.userdata.add((address - u) as usize), size) };
+            return Some(bytes.to_vec());
         }
-        if b.thread != instance::this_thread() {
+        if self.thread != instance::this_thread() {
             return None;
         }
         // SAFETY: this thread's copy, alive while the thread is.
-        let inst = unsafe { &*b.instance };
-        inst.read(b.memory.image, (address - self.program.image.start) as usize, size)
+        let inst = unsafe { &*self.instance };
+        let at = inst.image_offset((address - p.image.start) as usize, size)?;
+        // SAFETY: size bytes of the robot's image (its buffer holds it
+        // between calls).
+        Some(unsafe { std::slice::from_raw_parts(memory.image.cast::<u8>().add(at), size) }.to_vec())
     }
 
     /// The robot's user data (Kilombo's `*mydata`, `kilobee_userdata`), for
@@ -202,7 +162,7 @@ impl CRobot {
     /// controller's calls cannot return errors.
     #[cold]
     fn fail(&mut self, e: KilolibError, kilo: &mut Kilo) {
-        self.fault.get_or_insert(e);
+        self.cold.fault.get_or_insert(e);
         kilo.set_motion(Motion::Stop);
     }
 
@@ -210,22 +170,24 @@ impl CRobot {
     /// (and the robot stopped) when it cannot run here.
     #[inline]
     fn resident(&mut self, kilo: &mut Kilo) -> Option<&'static Instance> {
-        let b = self.bound.as_ref()?;
-        if b.thread != instance::this_thread() {
-            return self.foreign(kilo);
+        if self.thread != instance::this_thread() {
+            return self.elsewhere(kilo);
         }
         // SAFETY: this thread's copy, which lives until the thread ends (the
         // 'static stands for that: the reference is used within the call).
-        let inst: &'static Instance = unsafe { &*b.instance };
-        // SAFETY: the image is this robot's, of the copy's length; the robot
-        // touches it only through the copy while it is resident.
-        unsafe { inst.make_resident(b.memory.image) };
+        let inst: &'static Instance = unsafe { &*self.instance };
+        // SAFETY: the image is this robot's, of the copy's length.
+        unsafe { inst.make_resident(self.token, self.image) };
         Some(inst)
     }
 
+    /// Not booted here: before boot (or after a failed boot) nothing runs;
+    /// booted on another thread, a fault.
     #[cold]
-    fn foreign(&mut self, kilo: &mut Kilo) -> Option<&'static Instance> {
-        self.fail(KilolibError::ForeignThread { robot: self.uid }, kilo);
+    fn elsewhere(&mut self, kilo: &mut Kilo) -> Option<&'static Instance> {
+        if self.thread != 0 {
+            self.fail(KilolibError::ForeignThread { robot: self.uid }, kilo);
+        }
         None
     }
 
@@ -234,94 +196,82 @@ impl CRobot {
     fn ticks(&mut self, loops: u64) -> u32 {
         if loops != self.ticks_at {
             self.ticks_at = loops;
-            let ticks = loops as f64 * self.loop_s * 31.0;
-            // Truncated as `as u32` would, without its saturation: a run
-            // never reaches 2^32 ticks (4.4 years).
-            self.ticks = if (0.0..4.0e9).contains(&ticks) {
-                // SAFETY: finite and within u32.
-                unsafe { ticks.to_int_unchecked::<u32>() }
-            } else {
-                ticks as u32
-            };
+            self.ticks = ticks_at(loops, self.loop_s);
         }
         self.ticks
     }
 
-    /// The robot's host state.
+    /// The robot's host state, right after its image in its memory.
     #[inline]
-    fn host(&self) -> *mut Host {
-        self.bound.as_ref().map_or(std::ptr::null_mut(), |b| b.memory.host)
+    fn host(&self, inst: &Instance) -> *mut Host {
+        self.image.cast::<u8>().wrapping_add(inst.host_at).cast()
     }
 
     /// Reads motors, LED and flags after a call.
     #[inline]
-    fn after(&mut self, kilo: &mut Kilo) {
-        let host = self.host();
-        // SAFETY: the robot's host state (booted: `call` ran); OUTPUTS is the
+    fn after(&mut self, inst: &Instance, kilo: &mut Kilo) {
+        // SAFETY: the robot's host state (booted: a call ran); OUTPUTS is the
         // 4-aligned offset of left, right, color, flags.
-        let word = unsafe { host.cast::<u8>().add(layout::OUTPUTS).cast::<u32>().read() };
+        let word = unsafe { self.host(inst).cast::<u8>().add(layout::OUTPUTS).cast::<u32>().read() };
         if word != self.outputs {
-            self.changed(word, host, kilo);
+            self.changed(word, self.host(inst), kilo);
         }
     }
 
     /// The outputs changed: the new motion, LED, detection and flags.
+    #[cold]
     fn changed(&mut self, word: u32, host: *mut Host, kilo: &mut Kilo) {
-        let [left, right, color, flags] = word.to_le_bytes();
+        let [left, right, color, mut flags] = word.to_le_bytes();
         let [old_left, old_right, old_color, _] = self.outputs.to_le_bytes();
         if (left, right) != (old_left, old_right) {
-            kilo.set_motion(self.calibration.motion(left, right));
+            kilo.set_motion(self.cold.calibration.motion(left, right));
         }
         if color != old_color {
             self.led = led_of(color);
             kilo.set_led(self.led);
         }
-        let mut flags = flags;
         // SAFETY: the robot's host state, and no call runs.
         let host = unsafe { &mut *host };
         if flags & layout::DETECTION != 0 {
             let per_site = host.per_site[..usize::from(host.detection_sites.min(8))].iter().map(|&c| u32::from(c));
-            self.detection = Some(Detection {
+            self.cold.detection = Some(Detection {
                 window: u64::from(host.detection_window),
                 detected: u32::from(host.detected),
                 per_site: per_site.collect(),
             });
         }
-        if flags & layout::SERIAL != 0 {
-            self.printed = true;
-        }
+        self.printed |= flags & layout::SERIAL != 0;
         flags &= !(layout::DETECTION | layout::SERIAL);
         host.flags = flags;
         self.flags |= flags;
         self.outputs = u32::from_le_bytes([left, right, color, flags]);
     }
 
-    /// Runs `f` as callback `callback` of this robot at loop `loops`: marked
-    /// for crash handlers and watchdogs, outputs read back after.
+    /// Runs `f` as callback `callback` of this robot: its image resident
+    /// and saved back after, the call marked for crash handlers and
+    /// watchdogs, the outputs read back after.
     #[inline]
-    fn call<T>(
-        &mut self,
-        kilo: &mut Kilo,
-        callback: Callback,
-        f: impl FnOnce(&Instance, u32) -> T,
-    ) -> Option<T> {
+    fn call<T>(&mut self, kilo: &mut Kilo, callback: Callback, f: impl FnOnce(&Instance, u32) -> T) -> Option<T> {
         let loops = kilo.ticks();
         let t = self.ticks(loops);
         let inst = self.resident(kilo)?;
         call::enter(self.uid, callback, loops);
         let out = f(inst, t);
         call::leave();
-        self.after(kilo);
+        // SAFETY: the robot's image buffer, of the copy's length.
+        unsafe { inst.save(self.image) };
+        self.after(inst, kilo);
         Some(out)
     }
 
     /// Binds the robot to this thread's copy of the program and boots it:
-    /// its image from the boot image, kilolib's EEPROM values, then `main`.
+    /// its memory from the boot image, kilolib's EEPROM values, then `main`.
     fn boot(&mut self, kilo: &mut Kilo) -> Result<(), KilolibError> {
         self.uid = kilo.uid();
         let seed = kilo.rng().next_u64();
-        self.calibration = Calibration::draw(kilo.rng());
-        let p = &self.program;
+        let cold = &mut *self.cold;
+        cold.calibration = Calibration::draw(kilo.rng());
+        let p = &cold.program;
         let instance = instance::for_this_thread(&p.library, &p.image, &p.spans)?;
         // SAFETY: just found or loaded on this thread, alive while it is.
         let memory = Memory::new(p, unsafe { &*instance });
@@ -330,22 +280,20 @@ impl CRobot {
             let host = &mut *memory.host;
             (host.soft, host.hard) = ((seed as u32) | 1, ((seed >> 32) as u32) | 1);
             host.initial = self.initial;
-            (host.sink, host.line) = (self.serial.sink(), self.serial.line());
+            (host.sink, host.line) = (cold.serial.sink(), cold.serial.line());
             host.emit = Some(serial::emit);
         }
-        let (host, userdata) = (memory.host, memory.userdata);
-        self.bound = Some(Bound { thread: instance::this_thread(), instance, memory });
-        let redirect = self.program.redirect;
-        let (uid, calibration) = (self.uid as u16, self.calibration.packed());
-        let Some(inst) = self.resident(kilo) else { return Ok(()) };
-        // SAFETY: the robot's image is resident: its mydata slot (an aligned
-        // pointer of the region) gets the robot's own user data, and boot
-        // gets its host state, which outlives every call.
+        let host = memory.host;
+        (self.instance, self.image) = (instance, memory.image);
+        cold.memory = Some(memory);
+        self.thread = instance::this_thread();
+        let (uid, calibration) = (self.uid as u16, cold.calibration.packed());
+        let inst = self.resident(kilo).expect("booted on this thread");
+        // SAFETY: the robot's image is resident; boot gets its host state,
+        // which outlives every call.
         unsafe {
-            if let Some((offset, _)) = redirect {
-                inst.region().add(offset).cast::<*mut u8>().write(userdata);
-            }
             (inst.entry.boot)(host, uid, calibration);
+            inst.save(self.image);
         }
         // SAFETY: booted above: main runs with this robot's image resident.
         self.call(kilo, Callback::Main, |i, t| unsafe { (i.entry.main)(t) });
@@ -356,52 +304,67 @@ impl CRobot {
 impl Recorded for CRobot {
     /// What the program last reported with `kilobee_report_detection`.
     fn detection(&mut self) -> Option<Detection> {
-        self.detection.take()
+        self.cold.detection.take()
     }
 
     /// Why the program cannot run on this robot, if so.
     fn fault(&mut self) -> Option<Fault> {
-        self.fault.clone().map(|e| Box::new(e) as Fault)
+        self.cold.fault.clone().map(|e| Box::new(e) as Fault)
     }
 
+    #[inline]
     fn serial(&mut self, lines: &mut Vec<String>) {
         if self.printed {
             self.printed = false;
             // SAFETY: no call into the program runs now.
-            unsafe { self.serial.drain_into(lines) };
+            unsafe { self.cold.serial.drain_into(lines) };
         }
     }
 
     fn botinfo(&mut self) -> Option<String> {
-        if self.flags & layout::BOTINFO == 0 || self.fault.is_some() {
+        if self.flags & layout::BOTINFO == 0 || self.cold.fault.is_some() {
             return None;
         }
-        let loops = self.ticks_at;
-        let t = self.ticks;
-        let b = self.bound.as_ref()?;
-        if b.thread != instance::this_thread() {
-            self.fault.get_or_insert(KilolibError::ForeignThread { robot: self.uid });
+        if self.thread != instance::this_thread() {
+            self.cold.fault.get_or_insert(KilolibError::ForeignThread { robot: self.uid });
             return None;
         }
         // SAFETY: as in `resident`.
-        let inst: &Instance = unsafe { &*b.instance };
+        let inst: &Instance = unsafe { &*self.instance };
         // SAFETY: as in `resident`.
-        unsafe { inst.make_resident(b.memory.image) };
-        call::enter(self.uid, Callback::Botinfo, loops);
+        unsafe { inst.make_resident(self.token, self.image) };
+        call::enter(self.uid, Callback::Botinfo, self.ticks_at);
         // SAFETY: the image is resident; the result is NUL-terminated text in
         // the program's memory, or NULL.
-        let text = unsafe { (inst.entry.botinfo)(t) };
+        let text = unsafe { (inst.entry.botinfo)(self.ticks) };
         let text = (!text.is_null()).then(|| {
             // SAFETY: read up to its NUL, at most BOTINFO_MAX bytes.
             let bytes = unsafe { bounded(text.cast::<u8>(), BOTINFO_MAX) };
             String::from_utf8_lossy(bytes).into_owned()
         });
         call::leave();
+        // SAFETY: as in `call`.
+        unsafe { inst.save(self.image) };
         text
     }
 }
 
+fn ticks_at(loops: u64, loop_s: f64) -> u32 {
+    TICKS.with(|c| {
+        let (l, s, t) = c.get();
+        if l == loops && s == loop_s.to_bits() {
+            return t;
+        }
+        let t = (loops as f64 * loop_s * 31.0) as u32;
+        c.set((loops, loop_s.to_bits(), t));
+        t
+    })
+}
+
 thread_local! {
+    /// The last `ticks_at` computed on this thread: loop, seconds per loop
+    /// (bits), ticks.
+    static TICKS: std::cell::Cell<(u64, u64, u32)> = const { std::cell::Cell::new((u64::MAX, 0, 0)) };
     /// The message last checked on this thread and whether it was intact:
     /// the medium hands one broadcast to every receiver in turn.
     static CHECKED: std::cell::Cell<Option<(Message, bool)>> = const { std::cell::Cell::new(None) };
@@ -465,6 +428,10 @@ impl Controller for CRobot {
 
     #[inline]
     fn tick(&mut self, kilo: &mut Kilo) {
+        if self.thread == instance::this_thread() {
+            // SAFETY: this thread's copy, alive while the thread is.
+            unsafe { (*self.instance).ahead(kilo.ticks(), self.image.cast_const().cast()) };
+        }
         // SAFETY: the image is resident within `call`.
         self.call(kilo, Callback::Loop, |i, t| unsafe { (i.entry.loop_fn)(t) });
     }

@@ -43,11 +43,6 @@ impl Serial {
         out.append(unsafe { self.lines.as_mut() });
     }
 
-    /// Leaves the buffers allocated for ever: a copy of the program on
-    /// another thread may still point at them.
-    pub fn leak(self) {
-        std::mem::forget(self);
-    }
 }
 
 impl Drop for Serial {

@@ -1,0 +1,73 @@
+//! A robot's own memory: its image (the swapped spans of the program's
+//! writable data, one after another), its host state and its user data, in
+//! one block allocated apart from the robot, since the loaded copy and the C
+//! side keep addresses into it while the robot itself moves (the emulator
+//! reorders its storage).
+
+use std::alloc::{Layout, alloc_zeroed, dealloc, handle_alloc_error};
+use std::mem::size_of;
+use std::ptr::NonNull;
+
+use super::Program;
+use super::instance::Instance;
+use super::layout::Host;
+
+/// A robot's memory block: the image first, the host state right after (the
+/// image and the host state's hot first 64 bytes share cache lines), then
+/// the user data when it is kept out of the swap.
+pub struct Memory {
+    block: NonNull<u8>,
+    layout: Layout,
+    pub image: *mut u64,
+    pub host: *mut Host,
+    pub userdata: *mut u8,
+}
+
+impl Memory {
+    /// A robot's memory as the program boots in `inst`: its boot image, its
+    /// user data as loaded, its host state zero, and the image's pointers to
+    /// the host state (`kilobee_h`) and, with the user data kept in place,
+    /// to the user data (`mydata`).
+    pub fn new(program: &Program, inst: &Instance) -> Self {
+        let image_bytes = inst.host_at;
+        let userdata_at = (image_bytes + size_of::<Host>()).next_multiple_of(64);
+        let size = userdata_at + program.redirect.map_or(0, |(_, n)| n);
+        let layout = Layout::from_size_align(size, 64).expect("a robot's memory is a few KB");
+        // SAFETY: a non-zero size (the host state).
+        let Some(block) = NonNull::new(unsafe { alloc_zeroed(layout) }) else { handle_alloc_error(layout) };
+        let base = block.as_ptr();
+        // SAFETY: the three parts lie within the block, the host state
+        // 8-aligned after whole words.
+        let (image, host, userdata) =
+            unsafe { (base.cast::<u64>(), base.add(image_bytes).cast::<Host>(), base.add(userdata_at)) };
+        let memory = Memory { block, layout, image, host, userdata };
+        inst.boot_into(image);
+        let p = program;
+        if let (Some((_, n)), Some((_, u, _))) = (p.redirect, p.image.userdata) {
+            let at = (u - p.image.start) as usize;
+            // SAFETY: the user data's bytes of the boot image, into its part.
+            unsafe { std::ptr::copy_nonoverlapping(inst.boot[at..at + n].as_ptr(), userdata, n) };
+        }
+        memory.set_pointer(inst, (p.image.host - p.image.start) as usize, host as usize);
+        if let Some((offset, _)) = p.redirect {
+            memory.set_pointer(inst, offset, userdata as usize);
+        }
+        memory
+    }
+
+    /// Writes `value` into the image's pointer at region offset `offset`.
+    fn set_pointer(&self, inst: &Instance, offset: usize, value: usize) {
+        if let Some(at) = inst.image_offset(offset, 8) {
+            // SAFETY: an 8-aligned pointer word of the image (spans hold
+            // whole words).
+            unsafe { self.image.cast::<u8>().add(at).cast::<usize>().write(value) };
+        }
+    }
+}
+
+impl Drop for Memory {
+    fn drop(&mut self) {
+        // SAFETY: allocated in `new` with this layout, freed once here.
+        unsafe { dealloc(self.block.as_ptr(), self.layout) };
+    }
+}
