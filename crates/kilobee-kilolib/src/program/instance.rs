@@ -41,6 +41,8 @@ pub struct Instance {
     region: *mut u8,
     /// What a swap copies: (offset, words) of the region.
     spans: Vec<(usize, usize)>,
+    /// The spans as the copies run them.
+    runs: Box<[Run]>,
     /// Where a robot's host state starts in its memory (after its image).
     pub host_at: usize,
     /// Cache lines of a robot's memory worth prefetching (at most 8).
@@ -52,6 +54,12 @@ pub struct Instance {
     pub userdata: Option<*mut u8>,
     /// The token of the robot whose image is in the region (0: nobody's).
     resident: Cell<u64>,
+    /// Robots booted in this copy and not dropped: small swarms need no
+    /// prefetching.
+    pub robots: Cell<usize>,
+    /// The last `kilo_ticks` computed: loop, seconds per loop (bits), ticks
+    /// (every robot asks once a loop).
+    clock: Cell<(u64, u64, u32)>,
     /// The memory of each robot in the order their `loop` ran in the last
     /// loop (`order_loop`), and how many ran so far in this one.
     order: std::cell::UnsafeCell<Vec<usize>>,
@@ -129,18 +137,30 @@ impl Instance {
         let userdata = image.userdata.map(|(_, u, _)| base.wrapping_add(u as usize) as *mut u8);
         let resident = Cell::new(0);
         let spans = spans.to_vec();
+        let mut image_at = 0;
+        let runs = spans
+            .iter()
+            .map(|&(region, words)| {
+                let run = Run { region, image: image_at, blocks: words / 2, word: words % 2 == 1 };
+                image_at += 8 * words;
+                run
+            })
+            .collect();
         let host_at = 8 * spans.iter().map(|&(_, n)| n).sum::<usize>();
-        let lines = (host_at + size_of::<Host>()).div_ceil(64).min(8);
+        let lines = memory_bytes(host_at, image).div_ceil(64).min(8);
         Ok(Instance {
             library: Some(library),
             entry,
             region,
             spans,
+            runs,
             host_at,
             lines,
             boot,
             userdata,
             resident,
+            robots: Cell::new(0),
+            clock: Cell::new((u64::MAX, 0, 0)),
             order: Default::default(),
             order_loop: Cell::new(u64::MAX),
             order_at: Cell::new(0),
@@ -185,6 +205,19 @@ impl Instance {
         unsafe { self.copy(image, true) };
     }
 
+    /// `kilo_ticks` at loop `loops` of `loop_s` s ([`super::robot::ticks_of`]),
+    /// kept for the last loop asked.
+    #[inline]
+    pub fn ticks(&self, loops: u64, loop_s: f64) -> u32 {
+        let (l, s, t) = self.clock.get();
+        if l == loops && s == loop_s.to_bits() {
+            return t;
+        }
+        let t = super::robot::ticks_of(loops, loop_s);
+        self.clock.set((loops, loop_s.to_bits(), t));
+        t
+    }
+
     /// Notes that the robot whose memory starts at `mine` runs its `loop` now, at loop `loops`, and prefetches the memory
     /// of the robot that ran [`AHEAD`] calls later in the loop before:
     /// robots run in the same order loop after loop (but after a storage
@@ -222,19 +255,19 @@ impl Instance {
     /// As [`Instance::make_resident`].
     #[inline]
     unsafe fn copy(&self, image: *mut u64, out: bool) {
-        let mut k = 0;
-        for &(offset, words) in &self.spans {
-            // SAFETY: the span lies in the region (8-aligned), the image holds
-            // every span's words.
+        for run in self.runs.iter() {
+            // SAFETY: the run lies in the region and in the image (the spans
+            // one after another), in whole blocks then maybe a word.
             unsafe {
-                let region = self.region.add(offset).cast::<u64>();
-                if out {
-                    copy_words(image.add(k), region, words);
-                } else {
-                    copy_words(region, image.add(k), words);
+                let region = self.region.add(run.region);
+                let image = image.cast::<u8>().add(run.image);
+                let (from, to) = if out { (region.cast_const(), image) } else { (image.cast_const(), region) };
+                move_blocks(to, from, run.blocks);
+                if run.word {
+                    let at = 16 * run.blocks;
+                    to.add(at).cast::<u64>().write_unaligned(from.add(at).cast::<u64>().read_unaligned());
                 }
             }
-            k += words;
         }
     }
 
@@ -266,8 +299,18 @@ impl Instance {
     }
 }
 
+/// The bytes of a robot's memory (see `memory.rs`): its image of
+/// `image_bytes`, its host state, then its user data kept out of the swap.
+pub fn memory_bytes(image_bytes: usize, image: &ImageLayout) -> usize {
+    (image_bytes + size_of::<Host>()).next_multiple_of(64) + image.userdata.map_or(0, |(_, _, n)| n)
+}
+
 /// How many robots ahead [`Instance::ahead`] prefetches.
 const AHEAD: usize = 3;
+
+/// The swarm size from which robots prefetch ([`Instance::ahead`]): smaller
+/// ones stay in cache.
+pub const PREFETCH_FROM: usize = 256;
 
 /// Prefetches the cache line at `address` (a hint: any address will do).
 #[inline(always)]
@@ -281,27 +324,43 @@ fn prefetch(address: usize) {
     let _ = address;
 }
 
+/// A span as a swap copies it: byte offsets in the region and in a robot's
+/// image, 16-byte blocks, and whether one more word follows.
+struct Run {
+    region: usize,
+    image: usize,
+    blocks: usize,
+    word: bool,
+}
+
 /// Two words, moved as one 16-byte block.
 type Block = [u64; 2];
 
-/// Copies `words` words from `from` to `to` in 16-byte moves: no call to
-/// memcpy for a few words, and stores that the program's narrower loads
-/// right after can forward from.
+/// Moves `blocks` 16-byte blocks from `from` to `to`: a few blocks (a
+/// typical image) in straight-line moves, more in a loop.
 ///
 /// # Safety
 ///
-/// Both hold `words` words and do not overlap.
+/// Both hold that many blocks and do not overlap.
 #[inline(always)]
-unsafe fn copy_words(to: *mut u64, from: *const u64, words: usize) {
-    let mut i = 0;
-    while i + 2 <= words {
-        // SAFETY: two words within both.
-        unsafe { to.add(i).cast::<Block>().write_unaligned(from.add(i).cast::<Block>().read_unaligned()) };
-        i += 2;
-    }
-    if i < words {
-        // SAFETY: the last word of both.
-        unsafe { to.add(i).write(from.add(i).read()) };
+unsafe fn move_blocks(to: *mut u8, from: *const u8, blocks: usize) {
+    // SAFETY: as the caller promises, for each block moved.
+    let one = |b: usize| unsafe {
+        to.add(16 * b).cast::<Block>().write_unaligned(from.add(16 * b).cast::<Block>().read_unaligned())
+    };
+    match blocks {
+        0 => {}
+        1 => one(0),
+        2 => {
+            one(0);
+            one(1);
+        }
+        3 => {
+            one(0);
+            one(1);
+            one(2);
+        }
+        n => (0..n).for_each(one),
     }
 }
 

@@ -9,7 +9,7 @@ use std::mem::size_of;
 use std::ptr::NonNull;
 
 use super::Program;
-use super::instance::Instance;
+use super::instance::{self, Instance};
 use super::layout::Host;
 
 /// A robot's memory block: the image first, the host state right after (the
@@ -31,7 +31,11 @@ impl Memory {
     pub fn new(program: &Program, inst: &Instance) -> Self {
         let image_bytes = inst.host_at;
         let userdata_at = (image_bytes + size_of::<Host>()).next_multiple_of(64);
-        let size = userdata_at + program.redirect.map_or(0, |(_, n)| n);
+        let size = if program.redirect.is_some() {
+            instance::memory_bytes(image_bytes, &program.image)
+        } else {
+            userdata_at
+        };
         let layout = Layout::from_size_align(size, 64).expect("a robot's memory is a few KB");
         // SAFETY: a non-zero size (the host state).
         let Some(block) = NonNull::new(unsafe { alloc_zeroed(layout) }) else { handle_alloc_error(layout) };

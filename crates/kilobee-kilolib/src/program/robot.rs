@@ -68,6 +68,16 @@ struct Cold {
     detection: Option<Detection>,
 }
 
+impl Drop for CRobot {
+    fn drop(&mut self) {
+        if self.thread != 0 && self.thread == instance::this_thread() {
+            // SAFETY: this thread's copy, alive while the thread is.
+            let robots = unsafe { &(*self.instance).robots };
+            robots.set(robots.get().saturating_sub(1));
+        }
+    }
+}
+
 // SAFETY: the robot owns its memory and serial buffers (a loaded copy knows
 // it only by its token); the only thread-bound thing it holds is the pointer
 // to the copy of the library it booted in, tagged with that thread's number.
@@ -196,7 +206,13 @@ impl CRobot {
     fn ticks(&mut self, loops: u64) -> u32 {
         if loops != self.ticks_at {
             self.ticks_at = loops;
-            self.ticks = ticks_at(loops, self.loop_s);
+            self.ticks = if self.thread == 0 {
+                ticks_of(loops, self.loop_s)
+            } else {
+                // SAFETY: booted: the copy lives while its thread does, and a
+                // call on another thread stops before using the ticks.
+                unsafe { (*self.instance).ticks(loops, self.loop_s) }
+            };
         }
         self.ticks
     }
@@ -284,6 +300,9 @@ impl CRobot {
             host.emit = Some(serial::emit);
         }
         let host = memory.host;
+        // SAFETY: as above.
+        let robots = unsafe { &(*instance).robots };
+        robots.set(robots.get() + 1);
         (self.instance, self.image) = (instance, memory.image);
         cold.memory = Some(memory);
         self.thread = instance::this_thread();
@@ -349,22 +368,13 @@ impl Recorded for CRobot {
     }
 }
 
-fn ticks_at(loops: u64, loop_s: f64) -> u32 {
-    TICKS.with(|c| {
-        let (l, s, t) = c.get();
-        if l == loops && s == loop_s.to_bits() {
-            return t;
-        }
-        let t = (loops as f64 * loop_s * 31.0) as u32;
-        c.set((loops, loop_s.to_bits(), t));
-        t
-    })
+/// `floor(loops * loop_s * 31)`: the robots' 31 Hz clock at loop `loops`.
+#[inline]
+pub fn ticks_of(loops: u64, loop_s: f64) -> u32 {
+    (loops as f64 * loop_s * 31.0) as u32
 }
 
 thread_local! {
-    /// The last `ticks_at` computed on this thread: loop, seconds per loop
-    /// (bits), ticks.
-    static TICKS: std::cell::Cell<(u64, u64, u32)> = const { std::cell::Cell::new((u64::MAX, 0, 0)) };
     /// The message last checked on this thread and whether it was intact:
     /// the medium hands one broadcast to every receiver in turn.
     static CHECKED: std::cell::Cell<Option<(Message, bool)>> = const { std::cell::Cell::new(None) };
@@ -430,7 +440,10 @@ impl Controller for CRobot {
     fn tick(&mut self, kilo: &mut Kilo) {
         if self.thread == instance::this_thread() {
             // SAFETY: this thread's copy, alive while the thread is.
-            unsafe { (*self.instance).ahead(kilo.ticks(), self.image.cast_const().cast()) };
+            let inst = unsafe { &*self.instance };
+            if inst.robots.get() >= instance::PREFETCH_FROM {
+                inst.ahead(kilo.ticks(), self.image.cast_const().cast());
+            }
         }
         // SAFETY: the image is resident within `call`.
         self.call(kilo, Callback::Loop, |i, t| unsafe { (i.entry.loop_fn)(t) });
