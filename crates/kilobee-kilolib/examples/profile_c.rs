@@ -37,8 +37,7 @@ fn main() {
     let d = n * 3 / 7;
     let swarm = Swarm::new(n, vec![n - 2 * d, d, d], 2).unwrap();
     let arena = Arena::with_density(n, 0.028, 3.3).unwrap();
-    let mut params = Params::default();
-    if std::env::var_os("NOREORDER").is_some() { params.collision.reorder_every = 0; }
+    let params = Params::default();
     let initial = swarm::initial_states(&swarm, false, 1, 0);
     let mut c = swarm::programs(n, &arena, None, &params, 1, 0, |i| {
         CRobot::new(program.clone(), params.robot.loop_s, [0, 0, 1, 2, 0]).with_initial_state(initial[i as usize])

@@ -132,7 +132,10 @@ mod tests {
         assert_eq!(undefined_symbols(dl), ["kilo_foo"]);
         assert_eq!(
             undefined_error(ld, "a.c"),
-            Some(KilolibError::Undefined { symbols: vec!["set_colour".into(), "rand_hardd".into()], files: "a.c".into() })
+            Some(KilolibError::Undefined {
+                symbols: vec!["set_colour".into(), "rand_hardd".into()],
+                files: "a.c".into()
+            })
         );
         let main = "host.o: in function `kilobee_main':\nhost.c:(.text+0x5): undefined reference to `main'";
         assert_eq!(undefined_error(main, "a.c"), Some(KilolibError::NoMain { files: "a.c".into() }));

@@ -351,8 +351,9 @@ fn compile_and_link(
     cmd.args(LINK_FLAGS).args(&objects).arg(work.join("host.o")).arg("-o").arg(work.join("program.so")).arg("-lm");
     let ran = cc::run(cmd, "link", &work.join("link.log"), seconds)?;
     if !ran.ok {
-        return Err(cc::undefined_error(&ran.output, &files)
-            .unwrap_or(KilolibError::Compile { files, message: ran.output }));
+        return Err(
+            cc::undefined_error(&ran.output, &files).unwrap_or(KilolibError::Compile { files, message: ran.output })
+        );
     }
     avr::push_text(&mut warnings, &ran.output);
     Ok((warnings, deps::normalise(read)))

@@ -120,11 +120,14 @@ mod tests {
         let before = digest_hex(&list).unwrap();
         fs::write(&f, "#define LAMBDA 90\n").unwrap();
         assert_ne!(digest_hex(&list).unwrap(), before);
-        assert_eq!(read_list(&{
-            let p = dir.join("deps");
-            fs::write(&p, write_list(&list)).unwrap();
-            p
-        }), Some(list.clone()));
+        assert_eq!(
+            read_list(&{
+                let p = dir.join("deps");
+                fs::write(&p, write_list(&list)).unwrap();
+                p
+            }),
+            Some(list.clone())
+        );
         fs::remove_file(&f).unwrap();
         assert_eq!(digest_hex(&list), None);
         fs::remove_dir_all(&dir).unwrap();

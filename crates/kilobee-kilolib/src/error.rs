@@ -66,16 +66,16 @@ pub enum KilolibError {
         files: String,
     },
     /// The program defines no `main`.
-    #[error(
-        "{files} has no main(): a Kilobot program defines int main(void), which calls kilo_start(setup, loop)"
-    )]
+    #[error("{files} has no main(): a Kilobot program defines int main(void), which calls kilo_start(setup, loop)")]
     NoMain {
         /// The program's files, comma-separated.
         files: String,
     },
     /// The program uses thread-local storage (`__thread`), which a robot
     /// does not have and kilobee cannot give each robot.
-    #[error("the program has a thread-local variable `{symbol}` (__thread): a Kilobot has no threads; make it a plain global")]
+    #[error(
+        "the program has a thread-local variable `{symbol}` (__thread): a Kilobot has no threads; make it a plain global"
+    )]
     ThreadLocal {
         /// The variable's symbol name.
         symbol: String,

@@ -50,7 +50,8 @@ pub struct Calibration {
 
 impl Calibration {
     /// Every value 70.
-    pub const NOMINAL: Calibration = Calibration { straight_left: 70, straight_right: 70, turn_left: 70, turn_right: 70 };
+    pub const NOMINAL: Calibration =
+        Calibration { straight_left: 70, straight_right: 70, turn_left: 70, turn_right: 70 };
 
     /// Four values drawn from `rng`, each uniform in [`CALIBRATION`], in the
     /// order straight left, straight right, turn left, turn right.

@@ -514,7 +514,10 @@ fn a_thread_local_variable_is_refused_with_its_name() {
          int main(void) { kilo_start(0, loop); return 0; }\n",
     );
     let e = load(file).unwrap_err();
-    assert!(matches!(&e, KilolibError::ThreadLocal { symbol } if symbol.contains("mine") || symbol.starts_with(".t")), "{e}");
+    assert!(
+        matches!(&e, KilolibError::ThreadLocal { symbol } if symbol.contains("mine") || symbol.starts_with(".t")),
+        "{e}"
+    );
 }
 
 #[test]
@@ -563,8 +566,11 @@ fn warnings_are_reported_and_avr_gcc_shows_what_a_16_bit_int_does() {
         None => eprintln!("note: avr-gcc is not installed: the ATmega328P check was skipped"),
     }
     // A cached build says the same again.
-    let again = build(&Source { files: b.inputs.iter().filter(|f| f.ends_with("overflow.c")).cloned().collect(), defines: vec![] })
-        .unwrap();
+    let again = build(&Source {
+        files: b.inputs.iter().filter(|f| f.ends_with("overflow.c")).cloned().collect(),
+        defines: vec![],
+    })
+    .unwrap();
     assert_eq!(again.warnings, b.warnings);
     assert_eq!(again.avr, b.avr);
 }

@@ -246,7 +246,6 @@ impl Instance {
         self.order_at.set(at + 1);
     }
 
-
     /// Copies the spans between the region and `image`: out of the region
     /// when `out`.
     ///

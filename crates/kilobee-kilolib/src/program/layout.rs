@@ -48,7 +48,7 @@ pub struct Host {
 /// `left`, `right`, `color` and `flags` as one little-endian word (read
 /// after every call).
 pub const OUTPUTS: usize = offset_of!(Host, left);
-const _: () = assert!(OUTPUTS % 4 == 0 && offset_of!(Host, flags) == OUTPUTS + 3);
+const _: () = assert!(OUTPUTS.is_multiple_of(4) && offset_of!(Host, flags) == OUTPUTS + 3);
 
 /// kilolib's `message_t`.
 #[repr(C)]

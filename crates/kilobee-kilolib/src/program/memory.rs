@@ -31,11 +31,8 @@ impl Memory {
     pub fn new(program: &Program, inst: &Instance) -> Self {
         let image_bytes = inst.host_at;
         let userdata_at = (image_bytes + size_of::<Host>()).next_multiple_of(64);
-        let size = if program.redirect.is_some() {
-            instance::memory_bytes(image_bytes, &program.image)
-        } else {
-            userdata_at
-        };
+        let size =
+            if program.redirect.is_some() { instance::memory_bytes(image_bytes, &program.image) } else { userdata_at };
         let layout = Layout::from_size_align(size, 64).expect("a robot's memory is a few KB");
         // SAFETY: a non-zero size (the host state).
         let Some(block) = NonNull::new(unsafe { alloc_zeroed(layout) }) else { handle_alloc_error(layout) };

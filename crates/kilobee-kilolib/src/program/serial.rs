@@ -42,7 +42,6 @@ impl Serial {
         // SAFETY: allocated in `new`, not otherwise borrowed outside calls.
         out.append(unsafe { self.lines.as_mut() });
     }
-
 }
 
 impl Drop for Serial {
