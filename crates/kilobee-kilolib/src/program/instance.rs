@@ -301,7 +301,7 @@ impl Instance {
 /// The bytes of a robot's memory (see `memory.rs`): its image of
 /// `image_bytes`, its host state, then its user data kept out of the swap.
 pub fn memory_bytes(image_bytes: usize, image: &ImageLayout) -> usize {
-    (image_bytes + size_of::<Host>()).next_multiple_of(64) + image.userdata.map_or(0, |(_, _, n)| n)
+    (image_bytes + size_of::<Host>()).next_multiple_of(16) + image.userdata.map_or(0, |(_, _, n)| n)
 }
 
 /// How many robots ahead [`Instance::ahead`] prefetches.

@@ -14,7 +14,8 @@ use super::layout::Host;
 
 /// A robot's memory block: the image first, the host state right after (the
 /// image and the host state's hot first 64 bytes share cache lines), then
-/// the user data when it is kept out of the swap.
+/// (16-aligned, with no gap: fewer cache lines per robot) the user data when
+/// it is kept out of the swap.
 pub struct Memory {
     block: NonNull<u8>,
     layout: Layout,
@@ -30,7 +31,7 @@ impl Memory {
     /// to the user data (`mydata`).
     pub fn new(program: &Program, inst: &Instance) -> Self {
         let image_bytes = inst.host_at;
-        let userdata_at = (image_bytes + size_of::<Host>()).next_multiple_of(64);
+        let userdata_at = (image_bytes + size_of::<Host>()).next_multiple_of(16);
         let size =
             if program.redirect.is_some() { instance::memory_bytes(image_bytes, &program.image) } else { userdata_at };
         let layout = Layout::from_size_align(size, 64).expect("a robot's memory is a few KB");
