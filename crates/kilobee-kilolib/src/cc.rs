@@ -143,6 +143,23 @@ mod tests {
     }
 
     #[test]
+    fn a_compiler_past_its_time_limit_is_stopped_and_named() {
+        let log = std::env::temp_dir().join(format!("kilobee-cc-{}.log", std::process::id()));
+        let mut slow = Command::new("sleep");
+        slow.arg("30");
+        let started = Instant::now();
+        let e = run(slow, "bee.c", &log, 1).err().unwrap();
+        assert!(started.elapsed() < Duration::from_secs(10));
+        assert_eq!(e, KilolibError::CompilerTimeout { compiler: "sleep".into(), seconds: 1, file: "bee.c".into() });
+        assert!(e.to_string().contains("KILOBEE_CC_TIMEOUT"), "{e}");
+        let mut quick = Command::new("sh");
+        quick.args(["-c", "echo said; exit 3"]);
+        let ran = run(quick, "x.c", &log, 5).unwrap();
+        assert!(!ran.ok && ran.output == "said");
+        let _ = std::fs::remove_file(&log);
+    }
+
+    #[test]
     fn the_undefined_error_names_each_function_and_where_the_api_is_listed() {
         let e = KilolibError::Undefined { symbols: vec!["set_colour".into()], files: "a.c".into() };
         let text = e.to_string();
