@@ -52,8 +52,9 @@ pub struct Instance {
     /// Where `kilobee_userdata` is in this copy (what `mydata` points at
     /// after loading), when the program registers user data.
     pub userdata: Option<*mut u8>,
-    /// The token of the robot whose image is in the region (0: nobody's).
-    resident: Cell<u64>,
+    /// The buffer of the robot whose image is in the region (null: nobody's,
+    /// the region may be overwritten).
+    resident: Cell<*mut u64>,
     /// Robots booted in this copy and not dropped: small swarms need no
     /// prefetching.
     pub robots: Cell<usize>,
@@ -135,7 +136,7 @@ impl Instance {
         // writable while the library is loaded.
         let boot = unsafe { std::slice::from_raw_parts(region, image.len) }.into();
         let userdata = image.userdata.map(|(_, u, _)| base.wrapping_add(u as usize) as *mut u8);
-        let resident = Cell::new(0);
+        let resident = Cell::new(std::ptr::null_mut());
         let spans = spans.to_vec();
         let mut image_at = 0;
         let runs = spans
@@ -174,35 +175,75 @@ impl Instance {
         unsafe { self.region.add(offset).cast::<*mut u8>().read() }
     }
 
-    /// Makes the image of robot `token` resident: copies `image` (its
-    /// buffer of the spans' words, the spans one after another) in
-    /// unless it is resident already. A call then runs, and [`Instance::save`]
-    /// copies the region back: the robot's buffer always holds its image
-    /// between calls, so the robot may move (and its buffer with it).
+    /// Makes `image` (a robot's buffer of the spans' words, the spans one
+    /// after another) the resident image: the region's current image is
+    /// saved into its robot's buffer and this one copied in, in one pass,
+    /// unless it is resident already.
     ///
     /// # Safety
     ///
-    /// `image` is valid for that many words.
+    /// `image` is valid for that many words and not otherwise accessed
+    /// while resident (until [`Instance::release`] or another robot's call
+    /// here); the resident buffer is still valid.
     #[inline]
-    pub unsafe fn make_resident(&self, token: u64, image: *const u64) {
-        if self.resident.get() != token {
-            // SAFETY: as the caller promises; the region is the library's own
-            // writable data, disjoint from every robot's buffer.
-            unsafe { self.copy(image.cast_mut(), false) };
-            self.resident.set(token);
+    pub unsafe fn make_resident(&self, image: *mut u64) {
+        let current = self.resident.get();
+        if current == image {
+            return;
+        }
+        // SAFETY: as the caller promises; the region is the library's own
+        // writable data, disjoint from every robot's buffer.
+        unsafe {
+            if current.is_null() {
+                self.copy(image, false);
+            } else {
+                self.exchange(current, image);
+            }
+        }
+        self.resident.set(image);
+    }
+
+    /// Whether `image` is the resident one (its current bytes are then in
+    /// the region).
+    pub fn is_resident(&self, image: *mut u64) -> bool {
+        self.resident.get() == image
+    }
+
+    /// Marks the region as nobody's if `image` is resident (its robot is
+    /// going away: nothing is saved).
+    pub fn release(&self, image: *mut u64) {
+        if self.resident.get() == image {
+            self.resident.set(std::ptr::null_mut());
         }
     }
 
-    /// Copies the region (the image of the robot just called) back into its
-    /// buffer `image`.
+    /// Saves the region into `out` and loads `into` into it, run by run.
     ///
     /// # Safety
     ///
-    /// As [`Instance::make_resident`].
-    #[inline]
-    pub unsafe fn save(&self, image: *mut u64) {
-        // SAFETY: as the caller promises.
-        unsafe { self.copy(image, true) };
+    /// As [`Instance::make_resident`], for both buffers.
+    #[inline(always)]
+    unsafe fn exchange(&self, out: *mut u64, into: *const u64) {
+        for run in self.runs.iter() {
+            // SAFETY: the run lies in the region and in both images.
+            unsafe {
+                let region = self.region.add(run.region);
+                let (out, into) = (out.cast::<u8>().add(run.image), into.cast::<u8>().add(run.image));
+                move_blocks(out, region, run.blocks);
+                move_blocks(region, into, run.blocks);
+                if run.word {
+                    let at = 16 * run.blocks;
+                    out.add(at).cast::<u64>().write_unaligned(region.add(at).cast::<u64>().read_unaligned());
+                    region.add(at).cast::<u64>().write_unaligned(into.add(at).cast::<u64>().read_unaligned());
+                }
+            }
+        }
+    }
+
+    /// The region's current bytes `offset..offset + len`.
+    pub fn region_bytes(&self, offset: usize, len: usize) -> Vec<u8> {
+        // SAFETY: within the region (a variable of it).
+        unsafe { std::slice::from_raw_parts(self.region.add(offset), len) }.to_vec()
     }
 
     /// `kilo_ticks` at loop `loops` of `loop_s` s ([`super::robot::ticks_of`]),

@@ -35,9 +35,6 @@ pub struct CRobot {
     image: *mut u64,
     /// Seconds per loop, for the 31 Hz `kilo_ticks`.
     loop_s: f64,
-    /// The robot's number among every robot of the process (never 0): which
-    /// image a loaded copy holds.
-    token: u64,
     /// `kilo_ticks` of the loop `ticks_at`.
     ticks_at: u64,
     ticks: u32,
@@ -70,16 +67,26 @@ struct Cold {
 
 impl Drop for CRobot {
     fn drop(&mut self) {
-        if self.thread != 0 && self.thread == instance::this_thread() {
+        if self.thread == 0 {
+            return;
+        }
+        if self.thread == instance::this_thread() {
             // SAFETY: this thread's copy, alive while the thread is.
-            let robots = unsafe { &(*self.instance).robots };
-            robots.set(robots.get().saturating_sub(1));
+            let inst = unsafe { &*self.instance };
+            inst.robots.set(inst.robots.get().saturating_sub(1));
+            inst.release(self.image);
+        } else if let Some(memory) = self.cold.memory.take() {
+            // The copy on the robot's thread may still hold its image as the
+            // resident one (and save into it): leave the memory allocated.
+            std::mem::forget(memory);
         }
     }
 }
 
-// SAFETY: the robot owns its memory and serial buffers (a loaded copy knows
-// it only by its token); the only thread-bound thing it holds is the pointer
+// SAFETY: the robot owns its memory and serial buffers (a loaded copy keeps
+// the address of the resident robot's image, which stays allocated: released
+// when the robot is dropped on its thread, never freed when dropped on
+// another); the only thread-bound thing it holds is the pointer
 // to the copy of the library it booted in, tagged with that thread's number.
 // Numbers are never reused within a process, and the pointer is dereferenced
 // only on the thread with that number (where the copy lives until the thread
@@ -91,7 +98,6 @@ impl CRobot {
     /// whose camera state is `led_states` for an LED off, red, green, blue or
     /// white. It boots in [`Controller::setup`].
     pub fn new(program: Arc<Program>, loop_s: f64, led_states: [u8; 5]) -> Self {
-        static TOKENS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
         let cold = Cold {
             program,
             calibration: Calibration::NOMINAL,
@@ -105,7 +111,6 @@ impl CRobot {
             instance: std::ptr::null(),
             image: std::ptr::null_mut(),
             loop_s,
-            token: TOKENS.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             ticks_at: u64::MAX,
             ticks: 0,
             outputs: 0,
@@ -156,9 +161,13 @@ impl CRobot {
         }
         // SAFETY: this thread's copy, alive while the thread is.
         let inst = unsafe { &*self.instance };
-        let at = inst.image_offset((address - p.image.start) as usize, size)?;
-        // SAFETY: size bytes of the robot's image (its buffer holds it
-        // between calls).
+        let offset = (address - p.image.start) as usize;
+        let at = inst.image_offset(offset, size)?;
+        if inst.is_resident(memory.image) {
+            return Some(inst.region_bytes(offset, size));
+        }
+        // SAFETY: size bytes of the robot's image (its buffer holds it while
+        // not resident).
         Some(unsafe { std::slice::from_raw_parts(memory.image.cast::<u8>().add(at), size) }.to_vec())
     }
 
@@ -187,7 +196,7 @@ impl CRobot {
         // 'static stands for that: the reference is used within the call).
         let inst: &'static Instance = unsafe { &*self.instance };
         // SAFETY: the image is this robot's, of the copy's length.
-        unsafe { inst.make_resident(self.token, self.image) };
+        unsafe { inst.make_resident(self.image) };
         Some(inst)
     }
 
@@ -263,8 +272,8 @@ impl CRobot {
         self.outputs = u32::from_le_bytes([left, right, color, flags]);
     }
 
-    /// Runs `f` as callback `callback` of this robot: its image resident
-    /// and saved back after, the call marked for crash handlers and
+    /// Runs `f` as callback `callback` of this robot: its image resident,
+    /// the call marked for crash handlers and
     /// watchdogs, the outputs read back after.
     #[inline]
     fn call<T>(&mut self, kilo: &mut Kilo, callback: Callback, f: impl FnOnce(&Instance, u32) -> T) -> Option<T> {
@@ -274,8 +283,6 @@ impl CRobot {
         call::enter(self.uid, callback, loops);
         let out = f(inst, t);
         call::leave();
-        // SAFETY: the robot's image buffer, of the copy's length.
-        unsafe { inst.save(self.image) };
         self.after(inst, kilo);
         Some(out)
     }
@@ -310,10 +317,7 @@ impl CRobot {
         let inst = self.resident(kilo).expect("booted on this thread");
         // SAFETY: the robot's image is resident; boot gets its host state,
         // which outlives every call.
-        unsafe {
-            (inst.entry.boot)(host, uid, calibration);
-            inst.save(self.image);
-        }
+        unsafe { (inst.entry.boot)(host, uid, calibration) };
         // SAFETY: booted above: main runs with this robot's image resident.
         self.call(kilo, Callback::Main, |i, t| unsafe { (i.entry.main)(t) });
         Ok(())
@@ -351,7 +355,7 @@ impl Recorded for CRobot {
         // SAFETY: as in `resident`.
         let inst: &Instance = unsafe { &*self.instance };
         // SAFETY: as in `resident`.
-        unsafe { inst.make_resident(self.token, self.image) };
+        unsafe { inst.make_resident(self.image) };
         call::enter(self.uid, Callback::Botinfo, self.ticks_at);
         // SAFETY: the image is resident; the result is NUL-terminated text in
         // the program's memory, or NULL.
@@ -362,8 +366,6 @@ impl Recorded for CRobot {
             String::from_utf8_lossy(bytes).into_owned()
         });
         call::leave();
-        // SAFETY: as in `call`.
-        unsafe { inst.save(self.image) };
         text
     }
 }
@@ -438,15 +440,24 @@ impl Controller for CRobot {
 
     #[inline]
     fn tick(&mut self, kilo: &mut Kilo) {
-        if self.thread == instance::this_thread() {
-            // SAFETY: this thread's copy, alive while the thread is.
-            let inst = unsafe { &*self.instance };
-            if inst.robots.get() >= instance::PREFETCH_FROM {
-                inst.ahead(kilo.ticks(), self.image.cast_const().cast());
-            }
+        if self.thread != instance::this_thread() {
+            self.elsewhere(kilo);
+            return;
         }
-        // SAFETY: the image is resident within `call`.
-        self.call(kilo, Callback::Loop, |i, t| unsafe { (i.entry.loop_fn)(t) });
+        let loops = kilo.ticks();
+        // SAFETY: this thread's copy, alive while the thread is.
+        let inst: &Instance = unsafe { &*self.instance };
+        if inst.robots.get() >= instance::PREFETCH_FROM {
+            inst.ahead(loops, self.image.cast_const().cast());
+        }
+        let t = self.ticks(loops);
+        // SAFETY: the image is this robot's, of the copy's length.
+        unsafe { inst.make_resident(self.image) };
+        call::enter(self.uid, Callback::Loop, loops);
+        // SAFETY: the robot's image is resident.
+        unsafe { (inst.entry.loop_fn)(t) };
+        call::leave();
+        self.after(inst, kilo);
     }
 
     fn message_tx(&mut self, kilo: &mut Kilo) -> Option<Message> {
