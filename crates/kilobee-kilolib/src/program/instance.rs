@@ -195,7 +195,7 @@ impl Instance {
         // writable data, disjoint from every robot's buffer.
         unsafe {
             if current.is_null() {
-                self.copy(image, false);
+                self.copy_in(image);
             } else {
                 self.exchange(current, image);
             }
@@ -287,21 +287,18 @@ impl Instance {
         self.order_at.set(at + 1);
     }
 
-    /// Copies the spans between the region and `image`: out of the region
-    /// when `out`.
+    /// Copies `image` into the region.
     ///
     /// # Safety
     ///
     /// As [`Instance::make_resident`].
     #[inline]
-    unsafe fn copy(&self, image: *mut u64, out: bool) {
+    unsafe fn copy_in(&self, image: *const u64) {
         for run in self.runs.iter() {
             // SAFETY: the run lies in the region and in the image (the spans
             // one after another), in whole blocks then maybe a word.
             unsafe {
-                let region = self.region.add(run.region);
-                let image = image.cast::<u8>().add(run.image);
-                let (from, to) = if out { (region.cast_const(), image) } else { (image.cast_const(), region) };
+                let (to, from) = (self.region.add(run.region), image.cast::<u8>().add(run.image));
                 move_blocks(to, from, run.blocks);
                 if run.word {
                     let at = 16 * run.blocks;
