@@ -1,0 +1,491 @@
+//! One robot running a C program: its own memory, booted as on the robot
+//! (`main` with its image resident, then `setup`), every call into the
+//! program marked with [`crate::call`], and its motors, LED, detections,
+//! serial lines and botinfo read back from its host state.
+
+use std::sync::Arc;
+
+use kilobee_kilobots::bee::Detection;
+use kilobee_kilobots::controller::{Controller, Kilo, Led, Message, Motion};
+use kilobee_kilobots::record::{Fault, Recorded};
+use rand::Rng;
+
+use super::Program;
+use super::instance::{self, Instance, ThreadId};
+use super::layout::{self, CMessage, Host};
+use super::memory::Memory;
+use super::serial::{self, Serial};
+use crate::KilolibError;
+use crate::call::{self, Callback};
+use crate::motors::Calibration;
+
+/// The longest botinfo text kept, bytes.
+pub const BOTINFO_MAX: usize = 4096;
+
+/// One robot running a C program.
+// What every call reads, in one cache line (repr(C) keeps the order); the
+// rest apart.
+#[repr(C)]
+pub struct CRobot {
+    /// The thread the robot booted on (0 before boot, or when it could not).
+    thread: ThreadId,
+    /// That thread's copy of the program, and the robot's image (its host
+    /// state follows at the copy's `host_at`).
+    instance: *const Instance,
+    image: *mut u64,
+    /// Seconds per loop, for the 31 Hz `kilo_ticks`.
+    loop_s: f64,
+    /// `kilo_ticks` of the loop `ticks_at`.
+    ticks_at: u64,
+    ticks: u32,
+    /// The outputs word (`left`, `right`, `color`, `flags`) last seen.
+    outputs: u32,
+    uid: u32,
+    led: Led,
+    /// Whether whole serial lines wait in the serial buffers.
+    printed: bool,
+    /// The flags the program set (botinfo, obstacles).
+    flags: u8,
+    initial: u8,
+    /// Observed state of each LED colour: off, red, green, blue, white.
+    led_states: [u8; 5],
+    cold: Box<Cold>,
+}
+
+/// What calls rarely touch.
+struct Cold {
+    program: Arc<Program>,
+    calibration: Calibration,
+    /// The robot's memory (owned here; `CRobot` keeps its hot pointers).
+    memory: Option<Memory>,
+    serial: Serial,
+    /// Why the program stopped working on this robot (it then stands still).
+    fault: Option<KilolibError>,
+    /// The last detection the program reported, until the recorder takes it.
+    detection: Option<Detection>,
+}
+
+impl Drop for CRobot {
+    fn drop(&mut self) {
+        if self.thread == 0 {
+            return;
+        }
+        if self.thread == instance::this_thread() {
+            // SAFETY: this thread's copy, alive while the thread is.
+            let inst = unsafe { &*self.instance };
+            inst.robots.set(inst.robots.get().saturating_sub(1));
+            inst.release(self.image);
+        } else if let Some(memory) = self.cold.memory.take() {
+            // The copy on the robot's thread may still hold its image as the
+            // resident one (and save into it): leave the memory allocated.
+            std::mem::forget(memory);
+        }
+    }
+}
+
+// SAFETY: the robot owns its memory and serial buffers (a loaded copy keeps
+// the address of the resident robot's image, which stays allocated: released
+// when the robot is dropped on its thread, never freed when dropped on
+// another); the only thread-bound thing it holds is the pointer
+// to the copy of the library it booted in, tagged with that thread's number.
+// Numbers are never reused within a process, and the pointer is dereferenced
+// only on the thread with that number (where the copy lives until the thread
+// ends); on any other thread the robot reports KilolibError::ForeignThread.
+unsafe impl Send for CRobot {}
+
+impl CRobot {
+    /// A robot of `program` whose `kilo_ticks` follow loops of `loop_s` s and
+    /// whose camera state is `led_states` for an LED off, red, green, blue or
+    /// white. It boots in [`Controller::setup`].
+    pub fn new(program: Arc<Program>, loop_s: f64, led_states: [u8; 5]) -> Self {
+        let cold = Cold {
+            program,
+            calibration: Calibration::NOMINAL,
+            memory: None,
+            serial: Serial::new(),
+            fault: None,
+            detection: None,
+        };
+        CRobot {
+            thread: 0,
+            instance: std::ptr::null(),
+            image: std::ptr::null_mut(),
+            loop_s,
+            ticks_at: u64::MAX,
+            ticks: 0,
+            outputs: 0,
+            uid: 0,
+            led: Led::Off,
+            printed: false,
+            flags: 0,
+            initial: 0,
+            led_states,
+            cold: Box::new(cold),
+        }
+    }
+
+    /// Starts the robot in `state` (what `kilobee_initial_state()` returns).
+    pub fn with_initial_state(mut self, state: u8) -> Self {
+        self.initial = state;
+        self
+    }
+
+    /// Whether the program set Kilombo's `obstacles` callback (kilobee's arena
+    /// wall replaces it); known after `setup`.
+    pub fn obstacles_callback(&self) -> bool {
+        self.flags & layout::OBSTACLES != 0
+    }
+
+    /// The robot's calibrated duties (drawn at `setup`).
+    pub fn calibration(&self) -> Calibration {
+        self.cold.calibration
+    }
+
+    /// The bytes of the program's global `name` in this robot's memory
+    /// (`None` before boot, for no such variable, or on another thread than
+    /// the robot's).
+    pub fn global(&self, name: &str) -> Option<Vec<u8>> {
+        let p = &self.cold.program;
+        let &(address, size) = p.image.symbols.get(name)?;
+        let memory = self.cold.memory.as_ref()?;
+        if let (Some((_, n)), Some((_, u, _))) = (p.redirect, p.image.userdata)
+            && address >= u
+            && address as usize + size <= u as usize + n
+        {
+            // SAFETY: size bytes within the robot's user data.
+            let bytes = unsafe { std::slice::from_raw_parts(memory.userdata.add((address - u) as usize), size) };
+            return Some(bytes.to_vec());
+        }
+        if self.thread != instance::this_thread() {
+            return None;
+        }
+        // SAFETY: this thread's copy, alive while the thread is.
+        let inst = unsafe { &*self.instance };
+        let offset = (address - p.image.start) as usize;
+        let at = inst.image_offset(offset, size)?;
+        if inst.is_resident(memory.image) {
+            return Some(inst.region_bytes(offset, size));
+        }
+        // SAFETY: size bytes of the robot's image (its buffer holds it while
+        // not resident).
+        Some(unsafe { std::slice::from_raw_parts(memory.image.cast::<u8>().add(at), size) }.to_vec())
+    }
+
+    /// The robot's user data (Kilombo's `*mydata`, `kilobee_userdata`), for
+    /// inspection; empty when the program registers none.
+    pub fn userdata(&self) -> Vec<u8> {
+        self.global("kilobee_userdata").unwrap_or_default()
+    }
+
+    /// Keeps `e` as the robot's fault ([`Recorded::fault`]) and stops it: the
+    /// controller's calls cannot return errors.
+    #[cold]
+    fn fail(&mut self, e: KilolibError, kilo: &mut Kilo) {
+        self.cold.fault.get_or_insert(e);
+        kilo.set_motion(Motion::Stop);
+    }
+
+    /// This robot's copy of the program with its image resident, or `None`
+    /// (and the robot stopped) when it cannot run here.
+    #[inline]
+    fn resident(&mut self, kilo: &mut Kilo) -> Option<&'static Instance> {
+        if self.thread != instance::this_thread() {
+            return self.elsewhere(kilo);
+        }
+        // SAFETY: this thread's copy, which lives until the thread ends (the
+        // 'static stands for that: the reference is used within the call).
+        let inst: &'static Instance = unsafe { &*self.instance };
+        // SAFETY: the image is this robot's, of the copy's length.
+        unsafe { inst.make_resident(self.image) };
+        Some(inst)
+    }
+
+    /// Not booted here: before boot (or after a failed boot) nothing runs;
+    /// booted on another thread, a fault.
+    #[cold]
+    fn elsewhere(&mut self, kilo: &mut Kilo) -> Option<&'static Instance> {
+        if self.thread != 0 {
+            self.fail(KilolibError::ForeignThread { robot: self.uid }, kilo);
+        }
+        None
+    }
+
+    /// `kilo_ticks` at loop `loops` (before any `delay`).
+    #[inline]
+    fn ticks(&mut self, loops: u64) -> u32 {
+        if loops != self.ticks_at {
+            self.ticks_at = loops;
+            self.ticks = if self.thread == 0 {
+                ticks_of(loops, self.loop_s)
+            } else {
+                // SAFETY: booted: the copy lives while its thread does, and a
+                // call on another thread stops before using the ticks.
+                unsafe { (*self.instance).ticks(loops, self.loop_s) }
+            };
+        }
+        self.ticks
+    }
+
+    /// The robot's host state, right after its image in its memory.
+    #[inline]
+    fn host(&self, inst: &Instance) -> *mut Host {
+        self.image.cast::<u8>().wrapping_add(inst.host_at).cast()
+    }
+
+    /// Reads motors, LED and flags after a call.
+    #[inline]
+    fn after(&mut self, inst: &Instance, kilo: &mut Kilo) {
+        // SAFETY: the robot's host state (booted: a call ran); OUTPUTS is the
+        // 4-aligned offset of left, right, color, flags.
+        let word = unsafe { self.host(inst).cast::<u8>().add(layout::OUTPUTS).cast::<u32>().read() };
+        if word != self.outputs {
+            self.changed(word, self.host(inst), kilo);
+        }
+    }
+
+    /// The outputs changed: the new motion, LED, detection and flags.
+    #[cold]
+    fn changed(&mut self, word: u32, host: *mut Host, kilo: &mut Kilo) {
+        let [left, right, color, mut flags] = word.to_le_bytes();
+        let [old_left, old_right, old_color, _] = self.outputs.to_le_bytes();
+        if (left, right) != (old_left, old_right) {
+            kilo.set_motion(self.cold.calibration.motion(left, right));
+        }
+        if color != old_color {
+            self.led = led_of(color);
+            kilo.set_led(self.led);
+        }
+        // SAFETY: the robot's host state, and no call runs.
+        let host = unsafe { &mut *host };
+        if flags & layout::DETECTION != 0 {
+            let per_site = host.per_site[..usize::from(host.detection_sites.min(8))].iter().map(|&c| u32::from(c));
+            self.cold.detection = Some(Detection {
+                window: u64::from(host.detection_window),
+                detected: u32::from(host.detected),
+                per_site: per_site.collect(),
+            });
+        }
+        self.printed |= flags & layout::SERIAL != 0;
+        flags &= !(layout::DETECTION | layout::SERIAL);
+        host.flags = flags;
+        self.flags |= flags;
+        self.outputs = u32::from_le_bytes([left, right, color, flags]);
+    }
+
+    /// Runs `f` as callback `callback` of this robot: its image resident,
+    /// the call marked for crash handlers and
+    /// watchdogs, the outputs read back after.
+    #[inline]
+    fn call<T>(&mut self, kilo: &mut Kilo, callback: Callback, f: impl FnOnce(&Instance, u32) -> T) -> Option<T> {
+        let loops = kilo.ticks();
+        let t = self.ticks(loops);
+        let inst = self.resident(kilo)?;
+        call::enter(self.uid, callback, loops);
+        let out = f(inst, t);
+        call::leave();
+        self.after(inst, kilo);
+        Some(out)
+    }
+
+    /// Binds the robot to this thread's copy of the program and boots it:
+    /// its memory from the boot image, kilolib's EEPROM values, then `main`.
+    fn boot(&mut self, kilo: &mut Kilo) -> Result<(), KilolibError> {
+        self.uid = kilo.uid();
+        let seed = kilo.rng().next_u64();
+        let cold = &mut *self.cold;
+        cold.calibration = Calibration::draw(kilo.rng());
+        let p = &cold.program;
+        let instance = instance::for_this_thread(&p.library, &p.image, &p.spans)?;
+        // SAFETY: just found or loaded on this thread, alive while it is.
+        let memory = Memory::new(p, unsafe { &*instance });
+        // SAFETY: the robot's own host state, not yet seen by the program.
+        unsafe {
+            let host = &mut *memory.host;
+            (host.soft, host.hard) = ((seed as u32) | 1, ((seed >> 32) as u32) | 1);
+            host.initial = self.initial;
+            (host.sink, host.line) = (cold.serial.sink(), cold.serial.line());
+            host.emit = Some(serial::emit);
+        }
+        let host = memory.host;
+        // SAFETY: as above.
+        let robots = unsafe { &(*instance).robots };
+        robots.set(robots.get() + 1);
+        (self.instance, self.image) = (instance, memory.image);
+        cold.memory = Some(memory);
+        self.thread = instance::this_thread();
+        let (uid, calibration) = (self.uid as u16, cold.calibration.packed());
+        let inst = self.resident(kilo).expect("booted on this thread");
+        // SAFETY: the robot's image is resident; boot gets its host state,
+        // which outlives every call.
+        unsafe { (inst.entry.boot)(host, uid, calibration) };
+        // SAFETY: booted above: main runs with this robot's image resident.
+        self.call(kilo, Callback::Main, |i, t| unsafe { (i.entry.main)(t) });
+        Ok(())
+    }
+}
+
+impl Recorded for CRobot {
+    /// What the program last reported with `kilobee_report_detection`.
+    fn detection(&mut self) -> Option<Detection> {
+        self.cold.detection.take()
+    }
+
+    /// Why the program cannot run on this robot, if so.
+    fn fault(&mut self) -> Option<Fault> {
+        self.cold.fault.clone().map(|e| Box::new(e) as Fault)
+    }
+
+    #[inline]
+    fn serial(&mut self, lines: &mut Vec<String>) {
+        if self.printed {
+            self.printed = false;
+            // SAFETY: no call into the program runs now.
+            unsafe { self.cold.serial.drain_into(lines) };
+        }
+    }
+
+    fn botinfo(&mut self) -> Option<String> {
+        if self.flags & layout::BOTINFO == 0 || self.cold.fault.is_some() {
+            return None;
+        }
+        if self.thread != instance::this_thread() {
+            self.cold.fault.get_or_insert(KilolibError::ForeignThread { robot: self.uid });
+            return None;
+        }
+        // SAFETY: as in `resident`.
+        let inst: &Instance = unsafe { &*self.instance };
+        // SAFETY: as in `resident`.
+        unsafe { inst.make_resident(self.image) };
+        call::enter(self.uid, Callback::Botinfo, self.ticks_at);
+        // SAFETY: the image is resident; the result is NUL-terminated text in
+        // the program's memory, or NULL.
+        let text = unsafe { (inst.entry.botinfo)(self.ticks) };
+        let text = (!text.is_null()).then(|| {
+            // SAFETY: read up to its NUL, at most BOTINFO_MAX bytes.
+            let bytes = unsafe { bounded(text.cast::<u8>(), BOTINFO_MAX) };
+            String::from_utf8_lossy(bytes).into_owned()
+        });
+        call::leave();
+        text
+    }
+}
+
+/// `floor(loops * loop_s * 31)`: the robots' 31 Hz clock at loop `loops`.
+#[inline]
+pub fn ticks_of(loops: u64, loop_s: f64) -> u32 {
+    (loops as f64 * loop_s * 31.0) as u32
+}
+
+thread_local! {
+    /// The message last checked on this thread and whether it was intact:
+    /// the medium hands one broadcast to every receiver in turn.
+    static CHECKED: std::cell::Cell<Option<(Message, bool)>> = const { std::cell::Cell::new(None) };
+}
+
+/// Whether `m`'s checksum matches ([`Message::is_intact`]), computed once
+/// for consecutive deliveries of the same message.
+#[inline]
+fn intact(m: &Message) -> bool {
+    CHECKED.with(|c| match c.get() {
+        Some((last, ok)) if last == *m => ok,
+        _ => {
+            let ok = m.is_intact();
+            c.set(Some((*m, ok)));
+            ok
+        }
+    })
+}
+
+/// The bytes at `p` up to a NUL or `max` bytes.
+///
+/// # Safety
+///
+/// `p` points to text ending with a NUL or at least `max` bytes long.
+unsafe fn bounded<'a>(p: *const u8, max: usize) -> &'a [u8] {
+    let mut n = 0;
+    // SAFETY: as the caller promises.
+    while n < max && unsafe { *p.add(n) } != 0 {
+        n += 1;
+    }
+    // SAFETY: the n bytes were just read.
+    unsafe { std::slice::from_raw_parts(p, n) }
+}
+
+/// The LED shown for an `RGB(r, g, b)` colour: off, white when all three
+/// channels are on, else the brightest channel (red before green before blue
+/// on a tie).
+pub fn led_of(color: u8) -> Led {
+    let (r, g, b) = (color & 3, (color >> 2) & 3, (color >> 4) & 3);
+    if r == 0 && g == 0 && b == 0 {
+        Led::Off
+    } else if r > 0 && g > 0 && b > 0 {
+        Led::White
+    } else if r >= g && r >= b {
+        Led::Red
+    } else if g >= b {
+        Led::Green
+    } else {
+        Led::Blue
+    }
+}
+
+impl Controller for CRobot {
+    fn setup(&mut self, kilo: &mut Kilo) {
+        if let Err(e) = self.boot(kilo) {
+            return self.fail(e, kilo);
+        }
+        // SAFETY: the image is resident within `call`.
+        self.call(kilo, Callback::Setup, |i, t| unsafe { (i.entry.setup)(t) });
+    }
+
+    #[inline]
+    fn tick(&mut self, kilo: &mut Kilo) {
+        if self.thread != instance::this_thread() {
+            self.elsewhere(kilo);
+            return;
+        }
+        let loops = kilo.ticks();
+        // SAFETY: this thread's copy, alive while the thread is.
+        let inst: &Instance = unsafe { &*self.instance };
+        if inst.robots.get() >= instance::PREFETCH_FROM {
+            inst.ahead(loops, self.image.cast_const().cast());
+        }
+        let t = self.ticks(loops);
+        // SAFETY: the image is this robot's, of the copy's length.
+        unsafe { inst.make_resident(self.image) };
+        call::enter(self.uid, Callback::Loop, loops);
+        // SAFETY: the robot's image is resident.
+        unsafe { (inst.entry.loop_fn)(t) };
+        call::leave();
+        self.after(inst, kilo);
+    }
+
+    fn message_tx(&mut self, kilo: &mut Kilo) -> Option<Message> {
+        // SAFETY: the image is resident within `call`; a non-null result
+        // points to a message_t (12 bytes, its layout checked on load).
+        let m = self.call(kilo, Callback::MessageTx, |i, t| unsafe {
+            let m = (i.entry.tx)(t);
+            (!m.is_null()).then(|| m.read_unaligned())
+        })??;
+        // The medium sends every message it is given.
+        // SAFETY: the image is resident within `call`.
+        self.call(kilo, Callback::MessageTxSuccess, |i, t| unsafe { (i.entry.tx_success)(t) });
+        Some(Message { data: m.data, kind: m.kind, crc: m.crc })
+    }
+
+    fn message_rx(&mut self, kilo: &mut Kilo, message: &Message, distance: f64) {
+        // kilolib's firmware drops what fails its checksum and keeps system
+        // messages (from BOOT on) to itself.
+        if message.kind >= 0x80 || !intact(message) {
+            return;
+        }
+        let mut m = CMessage { data: message.data, kind: message.kind, crc: message.crc };
+        let mm = (distance * 10.0).ceil().clamp(0.0, f64::from(u16::MAX)) as u16;
+        // SAFETY: the image is resident within `call`; `m` lives through it.
+        self.call(kilo, Callback::MessageRx, |i, t| unsafe { (i.entry.rx)(t, &mut m, mm) });
+    }
+
+    fn observed_state(&self) -> u8 {
+        self.led_states[self.led.code() as usize]
+    }
+}
