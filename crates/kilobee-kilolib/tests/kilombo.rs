@@ -31,7 +31,7 @@ fn example(name: &str) -> Arc<Program> {
         .collect();
     files.sort();
     let lib = build(&Source { files, defines: vec![] }).unwrap_or_else(|e| panic!("{name}: {e}"));
-    Program::load(&lib).unwrap_or_else(|e| panic!("{name}: {e}"))
+    Program::load(&lib.library).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
 /// Robots of `program` at `points` (robot i at points[i]).
@@ -284,7 +284,7 @@ fn an_obstacles_callback_is_accepted_and_the_arena_wall_replaces_it() {
          int main(void) { kilo_init(); SET_CALLBACK(obstacles, wall); kilo_start(0, loop); return 0; }\n",
     )
     .unwrap();
-    let program = Program::load(&build(&Source { files: vec![file], defines: vec![] }).unwrap()).unwrap();
+    let program = Program::load(&build(&Source { files: vec![file], defines: vec![] }).unwrap().library).unwrap();
     assert!(program.obstacles_callback);
     let mut e = robots(&program, &[[0.0, 0.0], [10.0, 0.0]], &Params::default(), 5);
     run(&mut e, 10, &mut [0.0; 2], |_| {});

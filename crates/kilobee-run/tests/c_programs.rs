@@ -184,11 +184,11 @@ fn a_sweep_builds_and_loads_its_program_once() {
     let mut sweep = kilobee_run::sweep::Sweep::from_toml(&text, "c.toml", &Overrides::default()).unwrap();
     assert_eq!(sweep.points.len(), 50);
     assert!(sweep.points.iter().all(|p| p.scenario.program().is_none()));
-    assert_eq!(sweep.load_programs().unwrap(), 1);
+    assert_eq!(sweep.load_programs().unwrap().0, 1);
     let first = sweep.points[0].scenario.program().unwrap();
     assert!(sweep.points.iter().all(|p| std::sync::Arc::ptr_eq(p.scenario.program().unwrap(), first)));
     // A second define value is a second program.
     let two = text.replace("[sweep]\n", "[sweep]\n\"decision.defines.STRAIGHT_MEAN_TICKS\" = [60, 90]\n");
     let mut sweep = kilobee_run::sweep::Sweep::from_toml(&two, "c.toml", &Overrides::default()).unwrap();
-    assert_eq!((sweep.points.len(), sweep.load_programs().unwrap()), (100, 2));
+    assert_eq!((sweep.points.len(), sweep.load_programs().unwrap().0), (100, 2));
 }

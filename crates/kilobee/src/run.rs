@@ -57,12 +57,18 @@ pub struct RunArgs {
     quiet: bool,
 }
 
+/// The load step's build notes (compiler warnings, avr-gcc's warnings and
+/// sizes, the per-robot footprint), on stderr once before the run.
+pub fn print_notes(notes: &[String]) {
+    for n in notes {
+        eprintln!("note: {n}");
+    }
+}
+
 /// What the load step noticed about a scenario's C program, on stderr once
 /// before the run.
-pub fn print_program_notes(scenario: &Scenario) {
-    // BUILD NOTES: the load step's notes (compiler warnings once per build,
-    // avr-gcc's warnings and sizes, the per-robot footprint) are printed here
-    // once the program step exposes them.
+pub fn print_program_notes(scenario: &Scenario, notes: &[String]) {
+    print_notes(notes);
     if scenario.program().is_some_and(|p| p.obstacles_callback) {
         eprintln!(
             "note: the program's obstacles callback is not used: kilobee's arena wall (arena.radius) keeps robots in"
@@ -74,7 +80,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     let file = args.scenario.display().to_string();
     let text = std::fs::read_to_string(&args.scenario).map_err(|e| bad(format!("cannot read scenario {file}: {e}")))?;
     let overrides = Overrides { level: args.level.map(Level::from), seed: args.seed, replicates: args.replicates };
-    let scenario = kilobee_run::program::load(Scenario::from_toml(&text, &file, &overrides)?)?;
+    let (scenario, notes) = kilobee_run::program::load_with_notes(Scenario::from_toml(&text, &file, &overrides)?)?;
     crate::set_threads(args.threads)?;
     crate::set_call_timeout(args.call_timeout.as_deref())?;
 
@@ -89,7 +95,7 @@ pub fn run(args: RunArgs) -> Result<()> {
             .expect("valid template"),
     );
 
-    print_program_notes(&scenario);
+    print_program_notes(&scenario, &notes);
     let mut out = OutputDir::create(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let summary = kilobee_run::files::write_run(&scenario, &mut out, &|| bar.inc(1))?;
     bar.finish_and_clear();

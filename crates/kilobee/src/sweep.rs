@@ -65,7 +65,8 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
     crate::set_call_timeout(args.call_timeout.as_deref())?;
     claim(&sweep, &args.out).map_err(input)?;
     save_copy(&args.out, &text).with_context(|| format!("writing {}/sweep.toml", args.out.display()))?;
-    sweep.load_programs().map_err(input)?;
+    let (_, notes) = sweep.load_programs().map_err(input)?;
+    crate::run::print_notes(&notes);
     let mine = shard.tasks(&sweep).len() as u64;
     let bar = if args.quiet {
         ProgressBar::hidden()

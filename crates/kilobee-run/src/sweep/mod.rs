@@ -190,13 +190,14 @@ impl Sweep {
     /// Builds and loads the C program of every point that runs one, once per
     /// distinct source (a sweep over anything but the program's files and
     /// defines builds it once), and attaches it: the step before [`run`].
-    /// Returns how many programs were built and loaded.
+    /// Returns how many programs were built and loaded, and their build
+    /// notes ([`Programs::take_notes`]) for the caller to show once.
     ///
     /// # Errors
     ///
     /// [`SweepError::Point`] naming the first point whose program cannot be
     /// built or loaded.
-    pub fn load_programs(&mut self) -> Result<usize, SweepError> {
+    pub fn load_programs(&mut self) -> Result<(usize, Vec<String>), SweepError> {
         let mut programs = Programs::new();
         for (p, point) in self.points.iter_mut().enumerate() {
             if point.scenario.program_source().is_none() || point.scenario.program().is_some() {
@@ -208,7 +209,7 @@ impl Sweep {
                 error: Box::new(error),
             })?;
         }
-        Ok(programs.builds())
+        Ok((programs.builds(), programs.take_notes()))
     }
 
     /// The fingerprint every output of this sweep carries.
