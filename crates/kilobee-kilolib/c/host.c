@@ -317,6 +317,8 @@ json_t *json_array(void) { return NULL; }
 json_t *json_integer(long long value) { (void)value; return NULL; }
 json_t *json_real(double value) { (void)value; return NULL; }
 json_t *json_string(const char *value) { (void)value; return NULL; }
+int json_object_set(json_t *object, const char *key, json_t *value) { (void)object; (void)key; (void)value; return 0; }
 int json_object_set_new(json_t *object, const char *key, json_t *value) { (void)object; (void)key; (void)value; return 0; }
+int json_array_append(json_t *array, json_t *value) { (void)array; (void)value; return 0; }
 int json_array_append_new(json_t *array, json_t *value) { (void)array; (void)value; return 0; }
 void json_decref(json_t *json) { (void)json; }

@@ -2,12 +2,13 @@
 //! in process-wide atomics around every call into a C program, so that a
 //! crash handler or a watchdog can name the call that crashed or hung.
 //!
-//! The values describe the last call entered on any thread; they are exact
-//! when one thread runs programs (a program host process), as kilobee's
-//! fault isolation does.
+//! Tracking is off unless [`set_tracking`] turns it on, as a program host
+//! process does (kilobee's fault isolation): there one thread runs programs
+//! and the values are exact. In-process runs on many threads skip it, so
+//! that their threads never write the same cache lines at every call.
 
 use std::fmt;
-use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU64, Ordering};
 
 /// A callback of a Kilobot program, as kilobee calls it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -86,12 +87,25 @@ static CALLBACK: AtomicU32 = AtomicU32::new(0);
 static LOOP: AtomicU64 = AtomicU64::new(0);
 /// Calls entered so far.
 static CALLS: AtomicU64 = AtomicU64::new(0);
+/// Whether calls are tracked at all: only a process whose one thread runs
+/// programs (a program host) turns it on, since threads writing these shared
+/// lines at every call would contend for them.
+static TRACKING: AtomicBool = AtomicBool::new(false);
+
+/// Turns call tracking on or off for the process (a program host turns it
+/// on before it runs programs; off by default).
+pub fn set_tracking(on: bool) {
+    TRACKING.store(on, Ordering::Relaxed);
+}
 
 /// Marks the start of a call (relaxed loads and stores: plain moves, no
 /// locked instruction on the hot path; the count is exact when one thread
 /// runs programs, and changes with every call on any thread).
 #[inline]
 pub(crate) fn enter(robot: u32, callback: Callback, loop_index: u64) {
+    if !TRACKING.load(Ordering::Relaxed) {
+        return;
+    }
     ROBOT.store(robot, Ordering::Relaxed);
     LOOP.store(loop_index, Ordering::Relaxed);
     CALLBACK.store(callback as u32, Ordering::Relaxed);
@@ -101,6 +115,9 @@ pub(crate) fn enter(robot: u32, callback: Callback, loop_index: u64) {
 /// Marks the end of the call.
 #[inline]
 pub(crate) fn leave() {
+    if !TRACKING.load(Ordering::Relaxed) {
+        return;
+    }
     CALLBACK.store(0, Ordering::Relaxed);
 }
 
@@ -123,6 +140,7 @@ mod tests {
 
     #[test]
     fn a_call_is_current_until_it_returns() {
+        set_tracking(true);
         let before = calls();
         enter(4, Callback::MessageRx, 17);
         let site = current().unwrap();

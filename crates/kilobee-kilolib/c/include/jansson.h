@@ -12,7 +12,9 @@ json_t *json_array(void);
 json_t *json_integer(long long value);
 json_t *json_real(double value);
 json_t *json_string(const char *value);
+int json_object_set(json_t *object, const char *key, json_t *value);
 int json_object_set_new(json_t *object, const char *key, json_t *value);
+int json_array_append(json_t *array, json_t *value);
 int json_array_append_new(json_t *array, json_t *value);
 void json_decref(json_t *json);
 

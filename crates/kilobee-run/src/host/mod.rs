@@ -157,6 +157,7 @@ pub fn interrupt() {
 /// ends: the body of a program host. Returns the process's exit status.
 pub fn serve() -> i32 {
     IS_HOST.store(true, Ordering::Relaxed);
+    kilobee_kilolib::call::set_tracking(true);
     #[cfg(unix)]
     return child::serve();
     #[cfg(not(unix))]
