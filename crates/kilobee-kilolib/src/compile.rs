@@ -272,6 +272,11 @@ pub fn build(source: &Source) -> Result<Build, KilolibError> {
         store(&dir, &work, source, warnings, avr, inputs)
     });
     let _ = fs::remove_dir_all(&work);
+    if built.is_err() {
+        // A failed first build leaves no entry (removing succeeds only when
+        // nothing else is in it).
+        let _ = fs::remove_dir(&dir);
+    }
     built
 }
 
