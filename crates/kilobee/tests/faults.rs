@@ -62,6 +62,27 @@ fn contents(dir: &Path) -> Vec<(String, Vec<u8>)> {
     names(dir).into_iter().map(|n| (n.clone(), std::fs::read(dir.join(&n)).unwrap())).collect()
 }
 
+/// Standard error without the load step's `note:` blocks (build notes:
+/// compiler warnings, the ATmega328P sizes), which depend on the tools
+/// installed.
+pub fn errors(o: &Output) -> String {
+    let text = stderr(o);
+    let mut out = String::new();
+    let mut in_note = false;
+    for line in text.lines() {
+        if line.starts_with("note: ") {
+            in_note = true;
+        } else if line.starts_with("error: ") || line.starts_with("warning: ") {
+            in_note = false;
+        }
+        if !in_note {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    out
+}
+
 fn run_with_env(args: &[&str], env: &[(&str, &str)]) -> Output {
     let mut c = Command::new(env!("CARGO_BIN_EXE_kilobee"));
     c.args(args);
@@ -94,7 +115,7 @@ fn each_fault_is_one_line_with_status_3_and_writes_nothing() {
         let o = kilobee(&["run", s(&file), "--out", s(&out), "-q", "--call-timeout", "0.3", "--threads", "2"]);
         assert_eq!(o.status.code(), Some(3), "{name}: {}", stderr(&o));
         // The lowest replicate that faulted, whatever the threads.
-        assert_eq!(stderr(&o), format!("error: replicate 0: robot 4's program {expect}\n"), "{name}");
+        assert_eq!(errors(&o), format!("error: replicate 0: robot 4's program {expect}\n"), "{name}");
         assert!(!out.exists(), "{name}: {:?}", names(&out));
         assert!(o.stdout.is_empty(), "{name}: no summary line");
     }
