@@ -12,9 +12,11 @@ pub enum Motion {
     Stop,
     /// Both motors on: forward at the robot's speed.
     Straight,
-    /// Counter-clockwise: the right motor on, pivoting on the left rear leg.
+    /// Counter-clockwise, pivoting on the left rear leg: kilolib's turn left
+    /// (`set_motors(kilo_turn_left, 0)`).
     Left,
-    /// Clockwise: the left motor on, pivoting on the right rear leg.
+    /// Clockwise, pivoting on the right rear leg: kilolib's turn right
+    /// (`set_motors(0, kilo_turn_right)`).
     Right,
     /// Motors at duty cycles other than the calibrated ones (a C program's
     /// `set_motors`), already turned into motion by the program's host:
