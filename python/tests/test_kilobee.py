@@ -211,6 +211,14 @@ def test_a_crashing_program_raises_program_error_and_the_interpreter_lives_on():
     assert len(r.timeseries) == 2 * 3
 
 
+def test_a_misspelt_function_raises_scenario_error_naming_it_and_the_interpreter_lives_on():
+    with pytest.raises(kilobee.ScenarioError, match="set_colour; docs/emulator.md"):
+        kilobee.run(c_scenario("misspelt.c"))
+    with pytest.raises(kilobee.ScenarioError, match=r"has no main\(\)"):
+        kilobee.run(c_scenario("no_main.c"))
+    assert len(kilobee.run(c_scenario("main_calls.c")).timeseries) == 2 * 3
+
+
 def test_a_hung_program_raises_after_the_call_time_limit(monkeypatch):
     import time
 

@@ -229,3 +229,79 @@ fn the_call_time_limit_is_checked() {
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
     assert!(stderr(&o).contains("no return within 0.2 s"), "{}", stderr(&o));
 }
+
+/// The LED names of `trajectory.csv`'s rows at loop `at`.
+fn leds_at(dir: &Path, at: &str) -> Vec<String> {
+    let text = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let (lp, led) =
+        (header.iter().position(|&c| c == "loop").unwrap(), header.iter().position(|&c| c == "led").unwrap());
+    text.lines()
+        .skip(1)
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|c| c[lp] == at)
+        .map(|c| c[led].to_string())
+        .collect()
+}
+
+#[test]
+fn a_misspelt_function_or_a_missing_main_exits_2_naming_it_and_writes_nothing() {
+    let dir = scratch("load-errors");
+    for (name, expect) in [("misspelt.c", "set_colour"), ("no_main.c", "main")] {
+        let file = scenario(&dir, name, 2, 2, "");
+        let out = dir.join("out");
+        let o = kilobee(&["run", s(&file), "--out", s(&out), "-q"]);
+        assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
+        let e = errors(&o);
+        assert_eq!(e.lines().count(), 1, "{name}: one line: {e}");
+        assert!(e.starts_with("error: ") && e.contains(expect), "{name}: {e}");
+        assert!(!out.exists(), "{name}: {:?}", names(&out));
+    }
+    let e = errors(&kilobee(&["run", s(&scenario(&dir, "misspelt.c", 2, 2, "")), "--out", s(&dir.join("o")), "-q"]));
+    assert!(e.contains("docs/emulator.md"), "says where the API is listed: {e}");
+}
+
+#[test]
+fn kilolib_calls_in_main_work_as_on_the_robot() {
+    let dir = scratch("main-calls");
+    let out = dir.join("out");
+    let o = kilobee(&["run", s(&scenario(&dir, "main_calls.c", 1, 1, "")), "--out", s(&out), "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // Each robot's LED as its own main set it, from its own random byte.
+    let leds = leds_at(&out, "0");
+    assert_eq!(leds.len(), 8);
+    assert!(leds.iter().all(|l| l == "red" || l == "blue"), "{leds:?}");
+    assert!(leds.iter().any(|l| l == "red") && leds.iter().any(|l| l == "blue"), "per-robot random bytes: {leds:?}");
+}
+
+#[test]
+fn editing_a_header_outside_the_programs_folder_rebuilds_it() {
+    let dir = scratch("outside-header");
+    std::fs::create_dir_all(dir.join("common")).unwrap();
+    std::fs::create_dir_all(dir.join("prog")).unwrap();
+    let header = dir.join("common/params.h");
+    std::fs::write(&header, "#define COLOUR RGB(1, 0, 0)\n").unwrap();
+    let program = dir.join("prog/colour.c");
+    std::fs::write(
+        &program,
+        "#include <kilolib.h>\n#include \"../common/params.h\"\nstatic void setup(void) { set_color(COLOUR); }\n\
+         static void loop(void) {}\nint main(void) { kilo_init(); kilo_start(setup, loop); return 0; }\n",
+    )
+    .unwrap();
+    let file = dir.join("colour.toml");
+    let text = std::fs::read_to_string(scenario(&dir, "healthy.c", 1, 1, "")).unwrap();
+    let text = text.replace(&program_path("healthy.c"), &program.display().to_string());
+    std::fs::write(&file, text).unwrap();
+    let first = dir.join("first");
+    assert!(kilobee(&["run", s(&file), "--out", s(&first), "-q"]).status.success());
+    assert!(leds_at(&first, "0").iter().all(|l| l == "red"));
+    std::fs::write(&header, "#define COLOUR RGB(0, 0, 1)\n").unwrap();
+    let second = dir.join("second");
+    let o = kilobee(&["run", s(&file), "--out", s(&second), "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(leds_at(&second, "0").iter().all(|l| l == "blue"), "{:?}", leds_at(&second, "0"));
+}
+
+fn program_path(name: &str) -> String {
+    program(name).display().to_string()
+}
