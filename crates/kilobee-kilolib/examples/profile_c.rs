@@ -5,7 +5,8 @@
 //! With `compare` after the numbers, it also runs the Rust bee on the same
 //! swarm and alternates decision windows of the two, reporting the fastest
 //! window of each and their ratio (alternating makes the ratio robust to a
-//! machine shared with other work).
+//! machine shared with other work). With `rust` instead, it runs only the
+//! Rust bee (the baseline of an instruction count under callgrind).
 use std::time::Instant;
 
 use kilobee_kilobots::controller::Controller;
@@ -28,6 +29,7 @@ fn time<C: Controller>(e: &mut Emulator<C>, loops: u64) -> f64 {
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let compare = args.iter().any(|a| a == "compare");
+    let rust_only = args.iter().any(|a| a == "rust");
     let numbers: Vec<u64> = args.iter().filter_map(|a| a.parse().ok()).collect();
     let (n, loops) = (numbers.first().copied().unwrap_or(35), numbers.get(1).copied().unwrap_or(200_000));
     let warmup = numbers.get(2).copied().unwrap_or(1600);
@@ -43,13 +45,18 @@ fn main() {
         CRobot::new(program.clone(), params.robot.loop_s, [0, 0, 1, 2, 0]).with_initial_state(initial[i as usize])
     })
     .unwrap();
+    let model = Model::new(vec![Site::new(7.0, 0.3), Site::new(10.0, 0.3)], 0.6, Dance::Fixed).unwrap();
+    let mut rust = swarm::bees(&model, &swarm, &arena, None, &params, 1, 0).unwrap();
+    if rust_only {
+        time(&mut rust, warmup);
+        println!("Rust bee: {:.2e} robot-loops/s", (n * loops) as f64 / time(&mut rust, loops));
+        return;
+    }
     time(&mut c, warmup);
     if !compare {
         println!("{:.2e} robot-loops/s", (n * loops) as f64 / time(&mut c, loops));
         return;
     }
-    let model = Model::new(vec![Site::new(7.0, 0.3), Site::new(10.0, 0.3)], 0.6, Dance::Fixed).unwrap();
-    let mut rust = swarm::bees(&model, &swarm, &arena, None, &params, 1, 0).unwrap();
     time(&mut rust, warmup);
     let (mut best_c, mut best_rust) = (f64::INFINITY, f64::INFINITY);
     for _ in 0..loops.div_ceil(800) {

@@ -43,6 +43,9 @@ pub struct Instance {
     spans: Vec<(usize, usize)>,
     /// The spans as the copies run them.
     runs: Box<[Run]>,
+    /// The one run, in whole blocks, when the spans are that (a typical
+    /// image; it starts the robot's image): a swap then runs no loop.
+    one: Option<Run>,
     /// Where a robot's host state starts in its memory (after its image).
     pub host_at: usize,
     /// Cache lines of a robot's memory worth prefetching (at most 8).
@@ -146,7 +149,11 @@ impl Instance {
                 image_at += 8 * words;
                 run
             })
-            .collect();
+            .collect::<Box<[Run]>>();
+        let one = match &*runs {
+            [run] if !run.word => Some(*run),
+            _ => None,
+        };
         let host_at = 8 * spans.iter().map(|&(_, n)| n).sum::<usize>();
         let lines = memory_bytes(host_at, image).div_ceil(64).min(8);
         Ok(Instance {
@@ -155,6 +162,7 @@ impl Instance {
             region,
             spans,
             runs,
+            one,
             host_at,
             lines,
             boot,
@@ -194,7 +202,11 @@ impl Instance {
         // SAFETY: as the caller promises; the region is the library's own
         // writable data, disjoint from every robot's buffer.
         unsafe {
-            if current.is_null() {
+            if let Some(run) = &self.one
+                && !current.is_null()
+            {
+                swap_blocks(current.cast(), self.region.add(run.region), image.cast(), run.blocks);
+            } else if current.is_null() {
                 self.copy_in(image);
             } else {
                 self.exchange(current, image);
@@ -363,11 +375,36 @@ fn prefetch(address: usize) {
 
 /// A span as a swap copies it: byte offsets in the region and in a robot's
 /// image, 16-byte blocks, and whether one more word follows.
+#[derive(Clone, Copy)]
 struct Run {
     region: usize,
     image: usize,
     blocks: usize,
     word: bool,
+}
+
+/// Saves `blocks` 16-byte blocks of `region` into `out` and loads those of
+/// `into` into it: a few blocks (a typical image) in straight-line moves
+/// with one dispatch, more in a loop.
+///
+/// # Safety
+///
+/// The three hold that many blocks and do not overlap.
+#[inline(always)]
+unsafe fn swap_blocks(out: *mut u8, region: *mut u8, into: *const u8, blocks: usize) {
+    // SAFETY: as the caller promises, for each block moved.
+    let one = |b: usize| unsafe {
+        let (o, r, i) = (out.add(16 * b).cast::<Block>(), region.add(16 * b).cast::<Block>(), into.add(16 * b));
+        o.write_unaligned(r.read_unaligned());
+        r.write_unaligned(i.cast::<Block>().read_unaligned());
+    };
+    match blocks {
+        1 => one(0),
+        2 => (0..2).for_each(one),
+        3 => (0..3).for_each(one),
+        4 => (0..4).for_each(one),
+        n => (0..n).for_each(one),
+    }
 }
 
 /// Two words, moved as one 16-byte block.
