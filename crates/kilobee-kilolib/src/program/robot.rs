@@ -370,6 +370,21 @@ impl Recorded for CRobot {
     }
 }
 
+/// `ceil(distance * 10)` in 0..=65535 (0 for NaN), without a call to libm's
+/// `ceil` (x86-64's baseline has no rounding instruction).
+#[inline]
+fn distance_mm(distance: f64) -> u16 {
+    let x = distance * 10.0;
+    if !(x > 0.0) {
+        return 0;
+    }
+    if x >= f64::from(u16::MAX) {
+        return u16::MAX;
+    }
+    let t = x as u16;
+    if f64::from(t) < x { t + 1 } else { t }
+}
+
 /// `floor(loops * loop_s * 31)`: the robots' 31 Hz clock at loop `loops`.
 #[inline]
 pub fn ticks_of(loops: u64, loop_s: f64) -> u32 {
@@ -450,7 +465,11 @@ impl Controller for CRobot {
         if inst.robots.get() >= instance::PREFETCH_FROM {
             inst.ahead(loops, self.image.cast_const().cast());
         }
-        let t = self.ticks(loops);
+        // Booted here: the copy's clock, with no check for an unbooted robot.
+        if loops != self.ticks_at {
+            (self.ticks_at, self.ticks) = (loops, inst.ticks(loops, self.loop_s));
+        }
+        let t = self.ticks;
         // SAFETY: the image is this robot's, of the copy's length.
         unsafe { inst.make_resident(self.image) };
         call::enter(self.uid, Callback::Loop, loops);
@@ -480,12 +499,26 @@ impl Controller for CRobot {
             return;
         }
         let mut m = CMessage { data: message.data, kind: message.kind, crc: message.crc };
-        let mm = (distance * 10.0).ceil().clamp(0.0, f64::from(u16::MAX)) as u16;
+        let mm = distance_mm(distance);
         // SAFETY: the image is resident within `call`; `m` lives through it.
         self.call(kilo, Callback::MessageRx, |i, t| unsafe { (i.entry.rx)(t, &mut m, mm) });
     }
 
     fn observed_state(&self) -> u8 {
         self.led_states[self.led.code() as usize]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::distance_mm;
+
+    #[test]
+    fn distance_mm_is_the_clamped_ceiling_of_tenths() {
+        let ceil = |d: f64| (d * 10.0).ceil().clamp(0.0, f64::from(u16::MAX)) as u16;
+        let cases = [f64::NAN, -1.0, -0.05, -0.0, 0.0, 1e-9, 0.1, 0.15, 3.3, 6.99999, 7.0, 6553.4, 6553.45, 6553.5, 1e9, f64::INFINITY];
+        for d in cases.into_iter().chain((0..20_000).map(|i| f64::from(i) * 0.0137)) {
+            assert_eq!(distance_mm(d), ceil(d), "distance {d}");
+        }
     }
 }
