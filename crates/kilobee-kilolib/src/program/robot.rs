@@ -375,7 +375,7 @@ impl Recorded for CRobot {
 #[inline]
 fn distance_mm(distance: f64) -> u16 {
     let x = distance * 10.0;
-    if !(x > 0.0) {
+    if x.is_nan() || x <= 0.0 {
         return 0;
     }
     if x >= f64::from(u16::MAX) {
@@ -516,7 +516,24 @@ mod tests {
     #[test]
     fn distance_mm_is_the_clamped_ceiling_of_tenths() {
         let ceil = |d: f64| (d * 10.0).ceil().clamp(0.0, f64::from(u16::MAX)) as u16;
-        let cases = [f64::NAN, -1.0, -0.05, -0.0, 0.0, 1e-9, 0.1, 0.15, 3.3, 6.99999, 7.0, 6553.4, 6553.45, 6553.5, 1e9, f64::INFINITY];
+        let cases = [
+            f64::NAN,
+            -1.0,
+            -0.05,
+            -0.0,
+            0.0,
+            1e-9,
+            0.1,
+            0.15,
+            3.3,
+            6.99999,
+            7.0,
+            6553.4,
+            6553.45,
+            6553.5,
+            1e9,
+            f64::INFINITY,
+        ];
         for d in cases.into_iter().chain((0..20_000).map(|i| f64::from(i) * 0.0137)) {
             assert_eq!(distance_mm(d), ceil(d), "distance {d}");
         }
