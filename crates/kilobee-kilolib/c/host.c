@@ -28,10 +28,17 @@ typedef void (*kilobee_emit_t)(void *sink, const char *line, uint32_t len);
 
 /* One robot's host state, outside its image (Rust allocates one per robot
  * and fills it before boot), shared with Rust by layout (program/layout.rs,
- * checked on load through kilobee_layout): fields in decreasing alignment,
- * no padding, so packing cannot change it. */
+ * checked on load through kilobee_layout): naturally aligned fields with no
+ * padding, so packing cannot change it. What a loop call touches comes first
+ * (loop, the outputs word Rust reads after every call, delay_ticks): right
+ * after a small image, in the image's cache line. */
 typedef struct {
     void (*loop)(void);
+    uint8_t left;
+    uint8_t right;
+    uint8_t color;
+    uint8_t flags;
+    uint32_t delay_ticks;
     void (*setup)(void);
     char *(*botinfo)(void);
     /* Where complete serial lines go (Rust's per-robot sink), and the line
@@ -39,13 +46,6 @@ typedef struct {
     void *sink;
     kilobee_emit_t emit;
     char *line;
-    /* What Rust reads after every call, as one word, with what a call reads
-     * first: the first 64 bytes are the hot ones. */
-    uint8_t left;
-    uint8_t right;
-    uint8_t color;
-    uint8_t flags;
-    uint32_t delay_ticks;
     uint32_t soft;
     uint32_t hard;
     uint32_t delay_ms;

@@ -19,21 +19,22 @@ pub const SERIAL: u8 = 8;
 pub type Emit = unsafe extern "C" fn(sink: *mut c_void, line: *const c_char, len: u32);
 
 /// One robot's host state (`kilobee_host_t` in `c/host.c`), beside the
-/// robot's image: fields in decreasing alignment and no padding, so that
-/// packing cannot change it; what every call touches in the first 64 bytes.
+/// robot's image: naturally aligned fields with no padding, so that packing
+/// cannot change it; what a loop call touches first (in the cache line of a
+/// small image).
 #[repr(C)]
 pub struct Host {
     pub loop_fn: usize,
-    pub setup: usize,
-    pub botinfo: usize,
-    pub sink: *mut c_void,
-    pub emit: Option<Emit>,
-    pub line: *mut c_char,
     pub left: u8,
     pub right: u8,
     pub color: u8,
     pub flags: u8,
     pub delay_ticks: u32,
+    pub setup: usize,
+    pub botinfo: usize,
+    pub sink: *mut c_void,
+    pub emit: Option<Emit>,
+    pub line: *mut c_char,
     pub soft: u32,
     pub hard: u32,
     pub delay_ms: u32,

@@ -13,7 +13,7 @@ use super::instance::{self, Instance};
 use super::layout::Host;
 
 /// A robot's memory block: the image first, the host state right after (the
-/// image and the host state's hot first 64 bytes share cache lines), then
+/// image and the host state's hot first 16 bytes share cache lines), then
 /// (16-aligned, with no gap: fewer cache lines per robot) the user data when
 /// it is kept out of the swap.
 pub struct Memory {
