@@ -51,6 +51,11 @@ impl Programs {
             .and_then(|build| Ok((Program::load(&build.library)?, build.notes())))
             .map_err(|error| ScenarioError::Program { file: scenario.origin().to_string(), error })?;
         self.notes.extend(notes);
+        self.notes.push(format!(
+            "{}: {} B of memory per robot (its copy of the program's globals and statics)",
+            source.files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "),
+            program.footprint()
+        ));
         self.builds += 1;
         self.loaded.insert(source, program.clone());
         Ok(scenario.with_program(program))
@@ -65,7 +70,8 @@ impl Programs {
     /// lines; each names the program's files): compiler warnings of the
     /// host build, the program's flash and static SRAM on the ATmega328P
     /// with avr-gcc's warnings (when avr-gcc is installed), and a note when
-    /// its static data exceeds the robot's 2 KB of SRAM. Each distinct
+    /// its static data exceeds the robot's 2 KB of SRAM, and the memory each
+    /// emulated robot has for its copy of the program. Each distinct
     /// source says its notes once, even when found in kilobee's cache, so
     /// the command can print them once to stderr.
     pub fn take_notes(&mut self) -> Vec<String> {

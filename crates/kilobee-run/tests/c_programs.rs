@@ -97,6 +97,12 @@ fn bad_programs_are_input_errors_naming_the_problem() {
     let (s, notes) = kilobee_run::program::load_with_notes(parse(&scenario_text(&globals, "")).unwrap()).unwrap();
     assert!(s.program().is_some());
     assert!(notes.iter().any(|n| n.contains("unused variable") && n.contains("globals.c")), "{notes:?}");
+    let footprint = s.program().unwrap().footprint();
+    assert!(
+        notes.iter().any(|n| n
+            .ends_with(&format!("{footprint} B of memory per robot (its copy of the program's globals and statics)"))),
+        "{notes:?}"
+    );
     let e = parse(&scenario_text(&walk_c(), "").replace("controller = \"c\"", "controller = \"bee\"")).unwrap_err();
     assert!(e.to_string().contains("decision.program") && e.to_string().contains("unset unless"), "{e}");
     let e = parse(&scenario_text(&walk_c(), "defines = { \"2BAD\" = 1 }")).unwrap_err();
