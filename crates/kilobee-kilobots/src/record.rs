@@ -63,6 +63,11 @@ pub trait Recorded: Controller {
         None
     }
 
+    /// Whether the program can print or have a `botinfo` text: when not (the
+    /// Rust controllers), [`record`] never asks for them, so the loop pays
+    /// nothing. Default: false.
+    const PRINTS: bool = false;
+
     /// Appends to `lines` the whole lines the program printed since it was
     /// last asked (a C program's `printf` through kilolib's `debug.h`: what
     /// the serial cable shows), without their newlines; asked after every
@@ -317,9 +322,11 @@ pub fn record<C: Recorded, O: Observer + ?Sized>(
     let mut printed: Vec<(u32, String)> = Vec::new();
     for l in 0..=plan.windows * window {
         e.step();
-        serial_lines(e, &mut lines, &mut printed);
-        for (robot, line) in printed.drain(..) {
-            obs.serial(robot, l, &line)?;
+        if C::PRINTS {
+            serial_lines(e, &mut lines, &mut printed);
+            for (robot, line) in printed.drain(..) {
+                obs.serial(robot, l, &line)?;
+            }
         }
         if plan.trajectory_every > 0 && l % plan.trajectory_every == 0 {
             let b = e.bodies();
@@ -335,10 +342,12 @@ pub fn record<C: Recorded, O: Observer + ?Sized>(
                 };
                 obs.pose(&pose)?;
             }
-            for id in 0..e.slots().len() {
-                let k = e.slots()[id] as usize;
-                if let Some(text) = e.controllers_mut()[k].botinfo() {
-                    obs.botinfo(id as u32, l, &text)?;
+            if C::PRINTS {
+                for id in 0..e.slots().len() {
+                    let k = e.slots()[id] as usize;
+                    if let Some(text) = e.controllers_mut()[k].botinfo() {
+                        obs.botinfo(id as u32, l, &text)?;
+                    }
                 }
             }
         }

@@ -325,6 +325,8 @@ impl CRobot {
 }
 
 impl Recorded for CRobot {
+    const PRINTS: bool = true;
+
     /// What the program last reported with `kilobee_report_detection`.
     fn detection(&mut self) -> Option<Detection> {
         self.cold.detection.take()
