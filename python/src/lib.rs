@@ -303,7 +303,7 @@ fn run<'py>(
         serial: made.serial,
         botinfo: trajectory && made.botinfo,
     };
-    let (k, best) = (scenario.model().k(), scenario.model().best_site());
+    let (k, best) = (scenario.states() - 1, scenario.model().map_or(0, |m| m.best_site()));
     let sc = scenario.clone();
     let result = interruptible(py, move |stop| {
         pool.install(|| {

@@ -120,7 +120,8 @@ impl ProgramFiles {
         }
     }
 
-    fn is_none(&self) -> bool {
+    /// Whether no file is given.
+    pub fn is_none(&self) -> bool {
         self.files().is_empty()
     }
 }
@@ -168,6 +169,15 @@ pub struct LedStates {
     pub blue: u8,
     /// State counted for a white LED. Default 0 (uncommitted).
     pub white: u8,
+    /// State counted for a yellow LED (red and green on). Default: red's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub yellow: Option<u8>,
+    /// State counted for a magenta LED (red and blue on). Default: red's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub magenta: Option<u8>,
+    /// State counted for a cyan LED (green and blue on). Default: green's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cyan: Option<u8>,
 }
 
 impl LedStates {
@@ -175,11 +185,36 @@ impl LedStates {
     pub fn to_array(self) -> [u8; 5] {
         [self.off, self.red, self.green, self.blue, self.white]
     }
+
+    /// The state of each camera colour class, in the order off, red, green,
+    /// blue, white, yellow, magenta, cyan (`kilobee_format::led::COLOURS`);
+    /// an unset mixed colour counts as the brighter channel a camera sees
+    /// first at equal intensity (red before green before blue).
+    pub fn to_colours(self) -> [u8; 8] {
+        let [off, red, green, blue, white] = self.to_array();
+        [
+            off,
+            red,
+            green,
+            blue,
+            white,
+            self.yellow.unwrap_or(red),
+            self.magenta.unwrap_or(red),
+            self.cyan.unwrap_or(green),
+        ]
+    }
+
+    /// The colours' names with their states, in [`LedStates::to_colours`]'s order.
+    pub fn named(self) -> [(&'static str, u8); 8] {
+        const NAMES: [&str; 8] = ["off", "red", "green", "blue", "white", "yellow", "magenta", "cyan"];
+        let states = self.to_colours();
+        std::array::from_fn(|i| (NAMES[i], states[i]))
+    }
 }
 
 impl Default for LedStates {
     fn default() -> Self {
-        LedStates { off: 0, red: 0, green: 1, blue: 2, white: 0 }
+        LedStates { off: 0, red: 0, green: 1, blue: 2, white: 0, yellow: None, magenta: None, cyan: None }
     }
 }
 

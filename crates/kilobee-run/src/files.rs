@@ -226,7 +226,7 @@ impl<'a> Sinks<'a> {
 /// As [`run_with`]; memory at most [`crate::run::CHUNK`] x 6 x [`SPILL`]
 /// bytes of spools with a spool directory, whatever the number of steps.
 pub fn write(scenario: &Scenario, sinks: &mut Sinks, progress: &(dyn Fn() + Sync)) -> Result<Summary, RunError> {
-    let k = scenario.model().k();
+    let k = scenario.states() - 1;
     let made = scenario.recordings();
     let wants = Wants {
         detections: made.detections && sinks.detections.is_some(),

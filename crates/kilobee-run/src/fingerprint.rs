@@ -30,11 +30,8 @@ pub fn canonical(scenario: &Scenario) -> String {
     let mut text = scenario.to_toml();
     // A C program's bytes depend on the contents of every file the compiler
     // reads for it (with its defines), not only on their names.
-    let files = scenario.kilobots().decision.program.files();
-    if !files.is_empty() {
-        let defines = scenario.program_source().map(|s| s.defines).unwrap_or_default();
-        let source = kilobee_kilolib::compile::Source { files: files.into_iter().map(Into::into).collect(), defines };
-        match kilobee_kilolib::compile::source_fingerprint(&source) {
+    for source in scenario.groups().iter().filter_map(|g| g.source.as_ref()) {
+        match kilobee_kilolib::compile::source_fingerprint(source) {
             Ok(digest) => text.push_str(&format!("# program sources {digest}\n")),
             Err(e) => text.push_str(&format!("# program sources unreadable: {e}\n")),
         }

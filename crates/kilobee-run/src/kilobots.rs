@@ -45,7 +45,7 @@ fn with_swarm<J: WithSwarm>(scenario: &Scenario, replicate: u64, job: J) -> Resu
     let p = &scenario.kilobots();
     match p.decision.controller {
         ControllerKind::Bee => job.with(swarm::bees(
-            scenario.model(),
+            scenario.rule(),
             scenario.swarm(),
             scenario.arena(),
             positions,
@@ -106,7 +106,7 @@ pub(crate) fn replicate<O: Recorder + ?Sized>(
             let s = self.scenario;
             let record = &s.record();
             let plan = Plan {
-                sites: s.model().k(),
+                sites: s.states() - 1,
                 window: s.kilobots().decision.window,
                 windows: s.steps(),
                 trajectory_every: if self.wants.trajectory { record.trajectory_every } else { 0 },

@@ -11,6 +11,7 @@
 //! ([`Programs::take_notes`]).
 
 use std::collections::HashMap;
+use std::path::PathBuf;
 use std::sync::Arc;
 
 use kilobee_kilolib::compile::{self, Source};
@@ -42,23 +43,34 @@ impl Programs {
     ///
     /// [`ScenarioError::Program`], naming the scenario's file, when the
     /// compiler is missing, the program does not compile or cannot be loaded.
-    pub fn attach(&mut self, scenario: Scenario) -> Result<Scenario, ScenarioError> {
-        let Some(source) = scenario.program_source() else { return Ok(scenario) };
-        if let Some(p) = self.loaded.get(&source) {
-            return Ok(scenario.with_program(p.clone()));
+    pub fn attach(&mut self, mut scenario: Scenario) -> Result<Scenario, ScenarioError> {
+        for g in 0..scenario.groups().len() {
+            let Some(source) = scenario.group_source(g).cloned() else { continue };
+            let program = match self.loaded.get(&source) {
+                Some(p) => p.clone(),
+                None => self.build(&scenario, g, source)?,
+            };
+            scenario = scenario.with_program(g, program);
         }
-        let (program, notes) = compile::build(&source)
-            .and_then(|build| Ok((Program::load(&build.library)?, build.notes())))
-            .map_err(|error| ScenarioError::Program { file: scenario.origin().to_string(), error })?;
-        self.notes.extend(notes);
+        Ok(scenario)
+    }
+
+    /// Builds and loads group `g`'s `source`, checking its defines, and keeps its notes.
+    fn build(&mut self, scenario: &Scenario, g: usize, source: Source) -> Result<Arc<Program>, ScenarioError> {
+        let file = scenario.origin().to_string();
+        let build = compile::build(&source).map_err(|error| ScenarioError::Program { file: file.clone(), error })?;
+        check_defines(scenario, g, &source, &build.inputs)?;
+        let program =
+            Program::load(&build.library).map_err(|error| ScenarioError::Program { file: file.clone(), error })?;
+        self.notes.extend(build.notes());
         self.notes.push(format!(
             "{}: {} B of memory per robot (its copy of the program's globals and statics)",
-            source.files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "),
+            source.names(),
             program.footprint()
         ));
         self.builds += 1;
         self.loaded.insert(source, program.clone());
-        Ok(scenario.with_program(program))
+        Ok(program)
     }
 
     /// How many programs were built and loaded.
@@ -98,4 +110,54 @@ pub fn load_with_notes(scenario: Scenario) -> Result<(Scenario, Vec<String>), Sc
     let mut programs = Programs::new();
     let scenario = programs.attach(scenario)?;
     Ok((scenario, programs.take_notes()))
+}
+
+/// Every define of group `g` is a name some file of its program reads: a
+/// name in none of them is a typo (`LAMDA` for `LAMBDA`), which the compiler
+/// cannot see, since an unused `-D` is silently ignored.
+fn check_defines(scenario: &Scenario, g: usize, source: &Source, inputs: &[PathBuf]) -> Result<(), ScenarioError> {
+    // The compiler's dependency list has every header; the listed files stand in without it.
+    let files = if inputs.is_empty() { &source.files[..] } else { inputs };
+    let texts: Vec<String> = files.iter().filter_map(|f| std::fs::read_to_string(f).ok()).collect();
+    for (name, _) in &source.defines {
+        if !texts.iter().any(|t| mentions(t, name)) {
+            let field = match scenario.has_groups() {
+                true => format!("group.{g}.defines.{name}"),
+                false => format!("decision.defines.{name}"),
+            };
+            return Err(ScenarioError::Invalid {
+                file: scenario.origin().to_string(),
+                message: format!(
+                    "{field}: {name} appears in none of the program's files ({}): a misspelt define?",
+                    source.names()
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Whether `text` has `name` as a whole identifier.
+fn mentions(text: &str, name: &str) -> bool {
+    let ident = |c: char| c.is_ascii_alphanumeric() || c == '_';
+    text.match_indices(name).any(|(i, _)| {
+        let before = text[..i].chars().next_back().is_none_or(|c| !ident(c));
+        let after = text[i + name.len()..].chars().next().is_none_or(|c| !ident(c));
+        before && after
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::mentions;
+
+    #[test]
+    fn names_are_whole_identifiers() {
+        let text = "#ifndef LAMBDA\n#define LAMBDA 60\nint x = MY_LAMBDA2;";
+        assert!(mentions(text, "LAMBDA"));
+        assert!(!mentions(text, "LAMDA"));
+        assert!(!mentions(text, "LAMBDA2"));
+        assert!(!mentions(text, "MY"));
+        assert!(mentions(text, "MY_LAMBDA2"));
+    }
 }

@@ -128,7 +128,7 @@ impl Summary {
 
 /// The statistics of one replicate of `scenario` in front of `recorder`.
 fn tally<'a, R: Recorder>(scenario: &Scenario, recorder: &'a mut R, wants: Wants) -> Tally<'a, R> {
-    let model = &scenario.model();
+    let model = scenario.rule();
     Tally::new(recorder, model.k(), model.best_site(), scenario.transient(), wants)
 }
 
@@ -155,7 +155,7 @@ fn stochastic<E: Engine, R: Recorder>(
 
 /// The one mean-field trajectory, at every whole step.
 fn mean_field<R: Recorder>(scenario: &Scenario, recorder: &mut R) -> Result<ReplicateStats, RunError> {
-    let model = &scenario.model();
+    let model = scenario.rule();
     let mut tally = tally(scenario, recorder, Wants::default());
     let mut failed = None;
     let times = (0..=scenario.steps()).map(|t| t as f64);
@@ -190,7 +190,7 @@ pub fn replicate<R: Recorder>(
     match scenario.level() {
         Level::MeanField => mean_field(scenario, recorder),
         Level::WellMixed => {
-            let engine = WellMixed::new(scenario.engine(), scenario.model(), scenario.swarm())?;
+            let engine = WellMixed::new(scenario.engine(), scenario.rule(), scenario.swarm())?;
             stochastic(scenario, replicate, engine, recorder, |_, _, _| Ok(()))
         }
         Level::Quenched => {
@@ -203,7 +203,7 @@ pub fn replicate<R: Recorder>(
                     &placed
                 }
             };
-            let engine = Quenched::new(scenario.model(), scenario.swarm(), Csr::within(points, scenario.r_int()));
+            let engine = Quenched::new(scenario.rule(), scenario.swarm(), Csr::within(points, scenario.r_int()));
             let every = if wants.trajectory { scenario.record().trajectory_every } else { 0 };
             stochastic(scenario, replicate, engine, recorder, |step, engine, recorder| {
                 if every > 0 && step.is_multiple_of(every) {
@@ -263,8 +263,8 @@ where
     M: Fn(u64) -> Result<R, RunError> + Sync,
     F: FnMut(u64, R, &ReplicateStats) -> Result<(), RunError>,
 {
-    let k = scenario.model().k();
-    let mut total = StationaryStats::new(k, scenario.model().best_site());
+    let k = scenario.states() - 1;
+    let mut total = StationaryStats::new(k, scenario.rule().best_site());
     let mut detected = Moments::default();
     let ids: Vec<u64> = (0..scenario.effective_replicates()).collect();
     // The lowest replicate that failed so far: later ones are not started
@@ -319,7 +319,7 @@ pub struct Run {
 ///
 /// Memory O(replicates x time points x k), plus the recordings asked for.
 pub fn run(scenario: &Scenario, wants: Wants, progress: &(dyn Fn() + Sync)) -> Result<Run, RunError> {
-    let (k, best) = (scenario.model().k(), scenario.model().best_site());
+    let (k, best) = ((scenario.states() - 1), scenario.rule().best_site());
     let mut replicates = Vec::new();
     let summary = run_with(
         scenario,

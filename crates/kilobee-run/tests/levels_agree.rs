@@ -56,7 +56,7 @@ fn large_well_mixed_swarm_matches_the_mean_field() {
                 let (steps, transient) = if dance == "fixed" { (2500, 1500) } else { (600, 200) };
                 let s = scenario("well-mixed", dance, pi, lambda, 1_000_000, 8, (steps, transient));
                 let summary = run(&s, Wants::default(), &|| {}).unwrap().summary;
-                let exact = stationary(s.model());
+                let exact = stationary(s.model().unwrap());
                 let sem = summary.stationary.sem.clone().unwrap();
                 for (j, ((mean, exact), sem)) in summary.stationary.mean.iter().zip(&exact.f).zip(&sem).enumerate() {
                     let tol = 5.0 * sem + 1e-5;
@@ -76,7 +76,7 @@ fn large_well_mixed_swarm_matches_the_mean_field() {
 fn mean_field_level_is_the_ode_stationary_point() {
     let s = scenario("mean-field", "geometric", [0.3, 0.3], 0.6, 35, 1, (3000, 2500));
     let summary = run(&s, Wants::default(), &|| {}).unwrap().summary;
-    let exact = stationary(s.model());
+    let exact = stationary(s.model().unwrap());
     for j in 0..3 {
         assert!((summary.stationary.mean[j] - exact.f[j]).abs() < 1e-8);
         assert!(summary.stationary.std[j] < 1e-8);

@@ -178,6 +178,6 @@ fn axes_follow_the_key_order_of_the_file_not_its_comments() {
     );
     let s = Sweep::from_toml(&swapped, "sweep.toml", &Overrides::default()).unwrap();
     assert_eq!(s.axes[0].path, "level");
-    assert_eq!(s.points[1].scenario.model().lambda(), 0.0);
+    assert_eq!(s.points[1].scenario.model().unwrap().lambda(), 0.0);
     assert_eq!(s.points[1].scenario.level().name(), "well-mixed");
 }

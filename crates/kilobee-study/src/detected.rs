@@ -62,7 +62,9 @@ pub(crate) fn detections(out: &mut Out, runs: &[(u64, Sim)]) -> Result<(), Repro
     let detected: Vec<Detected> = runs.iter().map(|(n, sim)| Detected::of(*n, sim)).collect::<Result<_, _>>()?;
     let (dist, summary) = detected_rows(&detected);
     let s7 = runs.first().map(|(_, sim)| &sim.scenario);
-    let (big_r, lambda) = s7.map_or((f64::NAN, f64::NAN), |s| (s.arena().radius(), s.model().lambda()));
+    let (big_r, lambda) = s7.map_or((f64::NAN, f64::NAN), |s| {
+        (s.arena().radius(), s.model().expect("the study's scenarios have a model").lambda())
+    });
     out.csv("7_detected_distribution", &format!("distinct robots detected per window by uncommitted robots (after the transient), emulated robots at R = {big_r} cm, lambda = {lambda}"), &dist)?;
     out.csv("7_detected_vs_n", "per N: detections counted, mean and standard deviation of distinct robots detected, the fraction of them dancing for each site, and the stationary f_j of the swarm", &summary)?;
     out.figures(&detected_figures(&detected, big_r, lambda))

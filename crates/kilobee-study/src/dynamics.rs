@@ -206,7 +206,12 @@ fn ode_runs(study: Study) -> Result<Vec<OdeRun>, ReproduceError> {
         .map(|(discovery, sim)| {
             let (s, reps) = (&sim.scenario, &sim.series.replicates);
             let times: Vec<f64> = (0..reps[0].len()).map(|t| t as f64).collect();
-            let ode = integrate(s.model(), &s.swarm().initial_fractions(), &times, &Dopri5::default())?;
+            let ode = integrate(
+                s.model().expect("the study's scenarios have a model"),
+                &s.swarm().initial_fractions(),
+                &times,
+                &Dopri5::default(),
+            )?;
             Ok(OdeRun { discovery, moments: moments(reps), sim, ode })
         })
         .collect()
@@ -245,7 +250,7 @@ fn ode_figure(r: &OdeRun) -> Drawn {
         format!(
             "well-mixed swarm of {}, lambda = {}, {discovery} discovery (geometric dances): mean of {reps} realisations (dots; bars one standard deviation every 10 steps) against the integrated mean-field ODE (lines)",
             s.swarm().n(),
-            s.model().lambda()
+            s.model().expect("the study's scenarios have a model").lambda()
         ),
         figure(&format!("Well mixed against the ODE, {discovery}"), "time step", "fraction of agents", series),
     )

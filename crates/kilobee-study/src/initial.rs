@@ -17,7 +17,7 @@ fn shown(init: &[u64; 3]) -> String {
 
 pub(crate) fn initial_conditions(out: &mut Out, study: Study) -> Result<(), ReproduceError> {
     let sims = initial_runs(study)?;
-    let lambda = sims[0].scenario.model().lambda();
+    let lambda = sims[0].scenario.model().expect("the study's scenarios have a model").lambda();
     out.csv(
         "8_initial_conditions",
         &format!(

@@ -34,7 +34,12 @@ pub(crate) fn simulate(scenario: &Scenario, detections: bool) -> Result<Sim, Rep
         series.push(rep.series);
     }
     let series = TimeSeries { replicates: series, n: Some(scenario.swarm().n()), left_out: 0 };
-    let analysis = analyse(&series, scenario.transient() as usize, scenario.model().best_site(), 20);
+    let analysis = analyse(
+        &series,
+        scenario.transient() as usize,
+        scenario.model().expect("the study's scenarios have a model").best_site(),
+        20,
+    );
     Ok(Sim { scenario: scenario.clone(), series, analysis, detections: found })
 }
 

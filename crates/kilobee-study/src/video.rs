@@ -38,7 +38,7 @@ pub(crate) fn counting(out: &mut Out, study: Study) -> Result<(), ReproduceError
     let (wd, ht) = (params.width, params.height);
     out.csv(
         "9_counting",
-        &format!("per window of one emulated run (N = {n}, symmetric discovery, lambda = {}): the emulator's fractions, the LEDs counted in its rendered frame ({wd}x{ht}, dark room, JPEG quality {QUALITY}), whether the frame was accepted (total = N) and the counted fractions", scenario.model().lambda()),
+        &format!("per window of one emulated run (N = {n}, symmetric discovery, lambda = {}): the emulator's fractions, the LEDs counted in its rendered frame ({wd}x{ht}, dark room, JPEG quality {QUALITY}), whether the frame was accepted (total = N) and the counted fractions", scenario.model().expect("the study's scenarios have a model").lambda()),
         &c.rows,
     )?;
     out.csv(

@@ -143,7 +143,7 @@ impl Facts {
             level: level.name().to_string(),
             seed: scenario.seed(),
             n: scenario.swarm().n(),
-            k: scenario.model().k(),
+            k: scenario.states() - 1,
             arena_radius: scenario.arena().radius(),
             bot_diameter: scenario.arena().bot_diameter(),
             window: if kilobots { p.decision.window } else { 1 },

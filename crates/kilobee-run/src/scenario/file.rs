@@ -1,7 +1,12 @@
 //! The scenario file's TOML layout: what serde reads and writes, before any
-//! range check. Every key is optional except `model`; unknown keys are errors.
+//! range check. Every key is optional (`model` unless a robot runs the bee
+//! rule); unknown keys are errors.
 
-use kilobee_kilobots::params::{CollisionParams, DecisionParams, IrParams, RobotParams, WalkParams};
+use std::collections::BTreeMap;
+
+use kilobee_kilobots::params::{
+    CollisionParams, ControllerKind, DecisionParams, Define, IrParams, LedStates, ProgramFiles, RobotParams, WalkParams,
+};
 use kilobee_model::Dance;
 use kilobee_swarm::well_mixed::EngineKind;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
@@ -16,7 +21,8 @@ pub(super) struct FileScenario {
     pub replicates: Option<u64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub kilobee_version: Option<String>,
-    pub model: FileModel,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model: Option<FileModel>,
     #[serde(default)]
     pub swarm: FileSwarm,
     #[serde(default)]
@@ -37,6 +43,42 @@ pub(super) struct FileScenario {
     pub collision: CollisionParams,
     #[serde(default)]
     pub record: Record,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub group: Vec<FileGroup>,
+}
+
+/// One `[[group]]` table: robots with their own program, placement and
+/// camera status. Unset program keys fall back to `[decision]`'s.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct FileGroup {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub count: Option<u64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub controller: Option<ControllerKind>,
+    #[serde(default, skip_serializing_if = "ProgramFiles::is_none")]
+    pub program: ProgramFiles,
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub defines: BTreeMap<String, Define>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub led_states: Option<LedStates>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub initial: Option<Vec<u64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub positions: Option<GroupPositions>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub counted: Option<bool>,
+}
+
+/// A group's fixed positions: a list of `[x, y]` (cm) or a CSV file with
+/// columns `x,y` (relative to the scenario file).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub(super) enum GroupPositions {
+    File(String),
+    List(Vec<[f64; 2]>),
 }
 
 /// A seed: any u64. TOML integers stop at i64::MAX, so larger seeds (those

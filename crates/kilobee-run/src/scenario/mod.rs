@@ -26,6 +26,9 @@
 //! The kilobots level adds `[robot]`, `[ir]`, `[walk]`, `[decision]`,
 //! `[collision]` and `[record]` (see `kilobee_kilobots::params` for every field
 //! and default); `time.steps` and `time.transient` then count decision windows.
+//! It also takes robot groups (`[[group]]`, see [`Group`]), C defines tied to
+//! scenario values ([`tie`]), and no `[model]` when no robot runs the bee
+//! rule: the run then counts robots per LED colour.
 //!
 //! Unknown keys are errors. [`Scenario::to_toml`] writes the resolved scenario
 //! (every default filled in, plus `kilobee_version`), which reads back to the
@@ -34,6 +37,7 @@
 use std::path::Path;
 use std::sync::Arc;
 
+pub use kilobee_kilobots::params::LedStates;
 use kilobee_kilobots::params::{ControllerKind, Params, ProgramFiles};
 use kilobee_kilolib::compile::Source;
 use kilobee_kilolib::program::Program;
@@ -45,10 +49,13 @@ use thiserror::Error;
 
 mod edit;
 mod file;
+mod group;
 mod positions;
+pub mod tie;
 mod validate;
 
 pub use edit::set_path;
+pub use group::Group;
 pub use positions::Positions;
 
 use file::{FileArena, FileModel, FileNetwork, FileScenario, FileSite, FileSwarm, FileTime, Seed};
@@ -225,7 +232,7 @@ pub struct Scenario {
     level: Level,
     seed: u64,
     replicates: u64,
-    model: Model,
+    model: Option<Model>,
     swarm: Swarm,
     engine: EngineKind,
     steps: u64,
@@ -235,10 +242,15 @@ pub struct Scenario {
     positions: Option<Positions>,
     kilobots: Params,
     record: Record,
+    /// Whether the file lists `[[group]]` tables (else one implicit group).
+    grouped: bool,
+    /// The robot groups, in id order; one implicit group without `[[group]]`.
+    groups: Vec<Group>,
     /// The file it was read from, for messages.
     origin: String,
-    /// Attached by [`crate::program::load`]; not part of the scenario's value.
-    program: Option<Arc<Program>>,
+    /// Each group's loaded C program, attached by [`crate::program::load`];
+    /// not part of the scenario's value.
+    programs: Vec<Option<Arc<Program>>>,
 }
 
 impl PartialEq for Scenario {
@@ -249,6 +261,7 @@ impl PartialEq for Scenario {
             == (o.level, o.seed, o.replicates, &o.model, &o.swarm, o.engine, o.steps, o.transient)
             && (&self.arena, self.r_int, &self.positions, &self.kilobots, &self.record)
                 == (&o.arena, o.r_int, &o.positions, &o.kilobots, &o.record)
+            && (self.grouped, &self.groups) == (o.grouped, &o.groups)
     }
 }
 
@@ -331,11 +344,44 @@ impl Scenario {
 
     fn from_raw(raw: FileScenario, file: &str, overrides: &Overrides) -> Result<Self, ScenarioError> {
         let dir = Path::new(file).parent().unwrap_or(Path::new("."));
-        let mut s = validate::resolve(raw, overrides, dir)
-            .map_err(|error| ScenarioError::Param { file: file.to_string(), error })?;
+        let param = |error| ScenarioError::Param { file: file.to_string(), error };
+        let mut s = validate::resolve(raw, overrides, dir).map_err(param)?;
         absolute_program_files(&mut s.kilobots.decision.program, dir);
+        for g in &mut s.groups {
+            absolute_program_files(&mut g.program, dir);
+        }
+        s.render_sources().map_err(param)?;
+        s.programs = vec![None; s.groups.len()];
         s.origin = file.to_string();
         Ok(s)
+    }
+
+    /// Each C group's source, its tied defines evaluated in this scenario.
+    fn render_sources(&mut self) -> Result<(), ParamError> {
+        let table = self.to_table();
+        let kilobots = self.level == Level::Kilobots;
+        for (g, group) in self.groups.iter_mut().enumerate() {
+            if !(kilobots && group.controller == ControllerKind::C) {
+                continue;
+            }
+            let mut defines = Vec::with_capacity(group.defines.len());
+            for (name, define) in &group.defines {
+                let field = || match self.grouped {
+                    true => format!("group.{g}.defines.{name}"),
+                    false => format!("decision.defines.{name}"),
+                };
+                let value = match tie::parse(define).map_err(|m| ParamError::new(field(), define.render(), m))? {
+                    None => define.render(),
+                    Some(t) => {
+                        tie::evaluate(&t, &table).map_err(|m| ParamError::new(field(), define.render(), m))?.to_string()
+                    }
+                };
+                defines.push((name.clone(), value));
+            }
+            let files = group.program.files().into_iter().map(Into::into).collect();
+            group.source = Some(Source { files, defines });
+        }
+        Ok(())
     }
 
     /// This scenario with the value at each dotted path (`model.lambda`,
@@ -354,8 +400,10 @@ impl Scenario {
                 .map_err(|m| ScenarioError::Invalid { file: self.origin.clone(), message: format!("{path}: {m}") })?;
         }
         let mut s = Self::from_table(table, &self.origin, &Overrides::default())?;
-        if s.program_source() == self.program_source() {
-            s.program = self.program.clone();
+        for (g, program) in s.programs.iter_mut().enumerate() {
+            if s.groups[g].source.is_some() && self.groups.get(g).map(|o| &o.source) == Some(&s.groups[g].source) {
+                *program = self.programs[g].clone();
+            }
         }
         Ok(s)
     }
@@ -390,13 +438,68 @@ impl Scenario {
     pub fn replicates(&self) -> u64 {
         self.replicates
     }
-    /// Sites, lambda and the dance variant.
-    pub fn model(&self) -> &Model {
-        &self.model
+    /// Sites, lambda and the dance variant; `None` for a kilobots-level
+    /// scenario without `[model]`, whose robots are counted by LED colour.
+    pub fn model(&self) -> Option<&Model> {
+        self.model.as_ref()
     }
-    /// N and the initial state.
+    /// The model of a scenario that has one: every level but kilobots, and
+    /// the kilobots level whenever a robot runs the bee rule (validation
+    /// refuses the others without one).
+    ///
+    /// # Panics
+    ///
+    /// For a kilobots-level scenario without `[model]`.
+    pub(crate) fn rule(&self) -> &Model {
+        self.model.as_ref().expect("validated: a scenario that runs the decision rule has a model")
+    }
+    /// The counted robots and their initial states (every robot without
+    /// `[[group]]` tables; without a model, all in state 0).
     pub fn swarm(&self) -> &Swarm {
         &self.swarm
+    }
+    /// Observed states per window: `k + 1` with a model, else the 8 camera
+    /// colours ([`Scenario::state_names`]).
+    pub fn states(&self) -> usize {
+        self.swarm.initial().len()
+    }
+    /// The observed states' names: `f_0..f_k` with a model, else the camera
+    /// colours (off, red, green, blue, white, yellow, magenta, cyan).
+    pub fn state_names(&self) -> Vec<String> {
+        match &self.model {
+            Some(m) => (0..=m.k()).map(|j| format!("f_{j}")).collect(),
+            None => kilobee_kilobots::params::LedStates::default().named().iter().map(|c| c.0.to_string()).collect(),
+        }
+    }
+    /// Every robot, counted or not.
+    pub fn robots(&self) -> u64 {
+        self.groups.iter().map(Group::count).sum()
+    }
+    /// The robot groups in id order: the file's `[[group]]` tables, or one
+    /// implicit group of the whole swarm.
+    pub fn groups(&self) -> &[Group] {
+        &self.groups
+    }
+    /// Whether the file lists `[[group]]` tables (false: the one implicit
+    /// group, run exactly as a swarm without groups).
+    pub fn has_groups(&self) -> bool {
+        self.grouped
+    }
+    /// Whether each robot, by id, is counted by the camera; `None` when all are.
+    pub fn counted(&self) -> Option<Vec<bool>> {
+        self.groups
+            .iter()
+            .any(|g| !g.counted)
+            .then(|| self.groups.iter().flat_map(|g| std::iter::repeat_n(g.counted, g.count() as usize)).collect())
+    }
+    /// Group `g`'s C program source (kilobots level, controller `c`), with
+    /// every define rendered.
+    pub fn group_source(&self, g: usize) -> Option<&Source> {
+        self.groups.get(g).and_then(|g| g.source.as_ref())
+    }
+    /// Group `g`'s loaded C program, once [`crate::program::load`] attached it.
+    pub fn group_program(&self, g: usize) -> Option<&Arc<Program>> {
+        self.programs.get(g).and_then(Option::as_ref)
     }
     /// The well-mixed engine.
     pub fn engine(&self) -> EngineKind {
@@ -449,7 +552,7 @@ impl Scenario {
     pub fn recordings(&self) -> Recordings {
         let kilobots = self.level == Level::Kilobots;
         let trajectory = self.level.is_spatial() && self.record.trajectory_every > 0;
-        let c = self.program_source().is_some();
+        let c = self.groups.iter().any(|g| g.source.is_some());
         Recordings {
             detections: kilobots,
             trajectory,
@@ -459,24 +562,23 @@ impl Scenario {
         }
     }
 
-    /// The C program this scenario runs (kilobots level, `decision.controller
-    /// = "c"`): its files, as absolute paths, and defines.
+    /// The C program this scenario runs (kilobots level, controller `c`; the
+    /// first C group's with `[[group]]` tables): its files, as absolute paths,
+    /// and defines, tied ones evaluated.
     pub fn program_source(&self) -> Option<Source> {
-        let d = &self.kilobots.decision;
-        (self.level == Level::Kilobots && d.controller == ControllerKind::C).then(|| Source {
-            files: d.program.files().into_iter().map(Into::into).collect(),
-            defines: d.defines.iter().map(|(k, v)| (k.clone(), v.render())).collect(),
-        })
+        self.groups.iter().find_map(|g| g.source.clone())
     }
 
-    /// The loaded C program, once [`crate::program::load`] attached it.
+    /// The loaded C program of [`Scenario::program_source`], once
+    /// [`crate::program::load`] attached it.
     pub fn program(&self) -> Option<&Arc<Program>> {
-        self.program.as_ref()
+        let g = self.groups.iter().position(|g| g.source.is_some())?;
+        self.group_program(g)
     }
 
-    /// This scenario with `program` attached (see [`crate::program`]).
-    pub(crate) fn with_program(mut self, program: Arc<Program>) -> Self {
-        self.program = Some(program);
+    /// This scenario with group `g`'s program attached (see [`crate::program`]).
+    pub(crate) fn with_program(mut self, g: usize, program: Arc<Program>) -> Self {
+        self.programs[g] = Some(program);
         self
     }
 
@@ -497,19 +599,14 @@ impl Scenario {
             seed: Some(Seed(self.seed)),
             replicates: Some(self.replicates),
             kilobee_version: version.then(|| crate::VERSION.to_string()),
-            model: FileModel {
-                lambda: self.model.lambda(),
-                dance: Some(self.model.dance()),
-                sites: self
-                    .model
-                    .sites()
-                    .iter()
-                    .map(|s| FileSite { quality: s.quality, discovery: s.discovery })
-                    .collect(),
-            },
+            model: self.model.as_ref().map(|m| FileModel {
+                lambda: m.lambda(),
+                dance: Some(m.dance()),
+                sites: m.sites().iter().map(|s| FileSite { quality: s.quality, discovery: s.discovery }).collect(),
+            }),
             swarm: FileSwarm {
-                n: Some(self.swarm.n()),
-                initial: Some(self.swarm.initial().to_vec()),
+                n: Some(self.robots()),
+                initial: (self.model.is_some() && !self.grouped).then(|| self.swarm.initial().to_vec()),
                 engine: Some(self.engine),
             },
             time: FileTime { steps: Some(self.steps), transient: Some(self.transient) },
@@ -526,6 +623,7 @@ impl Scenario {
             decision: self.kilobots.decision.clone(),
             collision: self.kilobots.collision,
             record: self.record.clone(),
+            group: if self.grouped { self.groups.iter().map(Group::to_file).collect() } else { Vec::new() },
         }
     }
 }
@@ -574,7 +672,7 @@ mod tests {
         let s = parse("[model]\nlambda = 0.5\nsites = [{ quality = 7, discovery = 0.3 }]\n").unwrap();
         assert_eq!((s.level, s.seed, s.replicates, s.steps, s.transient), (Level::WellMixed, 1, 1, 300, 50));
         assert_eq!(s.swarm.initial(), &[35, 0]);
-        assert_eq!(s.model.dance(), Dance::Geometric);
+        assert_eq!(s.rule().dance(), Dance::Geometric);
     }
 
     #[test]
@@ -610,7 +708,7 @@ mod tests {
     fn edits_validate_again() {
         let s = parse(STUDY).unwrap();
         let e = s.edit([("model.lambda", 0.3.into()), ("time.steps", 400.into())]).unwrap();
-        assert_eq!((e.model.lambda(), e.steps, e.transient), (0.3, 400, 50));
+        assert_eq!((e.rule().lambda(), e.steps, e.transient), (0.3, 400, 50));
         assert_eq!(e.edit([("model.lambda", 0.6.into()), ("time.steps", 300.into())]).unwrap(), s);
         // Edits apply together: an order that passes through an invalid state is fine.
         let short = s.edit([("time.transient", 5.into()), ("time.steps", 10.into())]).unwrap();
@@ -701,6 +799,94 @@ mod tests {
         let e =
             Scenario::from_toml(&text.replace("pos.csv", "missing.csv"), file.to_str().unwrap(), &Overrides::default());
         assert!(e.unwrap_err().to_string().contains("arena.positions"));
+    }
+
+    const GROUPS: &str = r#"level = "kilobots"
+[model]
+lambda = 0.6
+sites = [ { quality = 7, discovery = 0.3 }, { quality = 10, discovery = 0.3 } ]
+[decision]
+controller = "c"
+program = "bee.c"
+defines = { LAMBDA = "model.lambda * 100", BEACON = 1 }
+[[group]]
+name = "beacon"
+program = "beacon.c"
+positions = [[0.0, 0.0]]
+counted = false
+[[group]]
+name = "bees"
+count = 6
+initial = [2, 2, 2]
+[[group]]
+name = "walkers"
+count = 3
+controller = "walk"
+"#;
+
+    #[test]
+    fn groups_resolve_in_id_order_and_read_back() {
+        let s = Scenario::from_toml(GROUPS, "/x/s.toml", &Overrides::default()).unwrap();
+        assert!(s.has_groups());
+        let g = s.groups();
+        assert_eq!(g.iter().map(|g| g.ids.clone()).collect::<Vec<_>>(), vec![0..1, 1..7, 7..10]);
+        assert_eq!((s.robots(), s.swarm().n(), s.swarm().initial()), (10, 9, &[5u64, 2, 2][..]));
+        assert_eq!(s.counted().unwrap(), [false, true, true, true, true, true, true, true, true, true]);
+        assert_eq!(g[0].positions.as_deref(), Some(&[[0.0, 0.0]][..]));
+        // Program keys fall back to [decision]'s; ties are evaluated.
+        let beacon = s.group_source(0).unwrap();
+        assert_eq!(beacon.files, vec![std::path::PathBuf::from("/x/beacon.c")]);
+        let defines = vec![("BEACON".to_string(), "1".to_string()), ("LAMBDA".to_string(), "60".to_string())];
+        assert_eq!(beacon.defines, defines);
+        assert_eq!(s.group_source(1).unwrap().files, vec![std::path::PathBuf::from("/x/bee.c")]);
+        assert!(s.group_source(2).is_none());
+        assert_eq!(Scenario::from_toml(&s.to_toml(), "/y/s.toml", &Overrides::default()).unwrap(), s);
+        // A sweep over model.lambda reaches the program through the tie.
+        let e = s.edit([("model.lambda", 0.9.into())]).unwrap();
+        assert_eq!(e.group_source(1).unwrap().defines[1].1, "90");
+        let e = s.edit([("group.1.defines.LAMBDA", 30.into())]).unwrap();
+        assert_eq!(e.group_source(1).unwrap().defines[1].1, "30");
+        assert_eq!(e.group_source(0).unwrap().defines[1].1, "60");
+    }
+
+    #[test]
+    fn group_errors_name_the_group() {
+        let parse = |t: &str| Scenario::from_toml(t, "s.toml", &Overrides::default()).unwrap_err().to_string();
+        let cases = [
+            ("count = 6", "count = 0", "group.1.count = 0"),
+            ("initial = [2, 2, 2]", "initial = [2, 2]", "group.1.initial = [2, 2]"),
+            ("positions = [[0.0, 0.0]]", "positions = [[0.0, 0.0], [1.0, 0.0]]", "group.0.positions rows 1 and 2"),
+            ("positions = [[0.0, 0.0]]", "positions = [[90.0, 0.0]]", "group.0.positions row 1"),
+            ("controller = \"walk\"", "controller = \"walk\"\nprogram = \"w.c\"", "group.2.program = w.c"),
+            ("level = \"kilobots\"", "level = \"quenched\"", "only at level = \"kilobots\""),
+            ("[decision]", "[swarm]\nn = 4\n[decision]", "swarm.n = 4: allowed 10"),
+            ("model.lambda * 100", "model.lambda x 100", "group.0.defines.LAMBDA"),
+            ("model.lambda * 100", "model.dance * 100", "model.dance is \"geometric\", not a number"),
+        ];
+        for (from, to, expect) in cases {
+            let e = parse(&GROUPS.replace(from, to));
+            assert!(e.contains(expect), "{to}: {e}");
+        }
+        let none_counted = GROUPS
+            .replace("count = 6\n", "count = 6\ncounted = false\n")
+            .replace("count = 3\n", "count = 3\ncounted = false\n");
+        assert!(parse(&none_counted).contains("at least one group with counted = true"));
+    }
+
+    #[test]
+    fn a_camera_run_needs_no_model() {
+        let text = "level = \"kilobots\"\n[swarm]\nn = 5\n[decision]\ncontroller = \"walk\"\n";
+        let s = Scenario::from_toml(text, "s.toml", &Overrides::default()).unwrap();
+        assert!(s.model().is_none());
+        assert_eq!(s.states(), 8);
+        assert_eq!(s.state_names()[7], "cyan");
+        assert_eq!(Scenario::from_toml(&s.to_toml(), "s.toml", &Overrides::default()).unwrap(), s);
+        let e = Scenario::from_toml(&text.replace("walk", "bee"), "s.toml", &Overrides::default()).unwrap_err();
+        assert!(e.to_string().contains("robots of swarm run the bee rule"), "{e}");
+        let e = Scenario::from_toml(&text.replace("kilobots", "quenched"), "s.toml", &Overrides::default());
+        assert!(e.unwrap_err().to_string().contains("model = (unset): allowed a [model] table"));
+        let e = Scenario::from_toml(&text.replace("n = 5", "n = 5\ninitial = [5]"), "s.toml", &Overrides::default());
+        assert!(e.unwrap_err().to_string().contains("swarm.initial"));
     }
 
     #[test]

@@ -23,12 +23,20 @@ pub struct Positions {
 /// A [`ParamError`] on `arena.positions` (or its row) when the file cannot be
 /// read or a row is not two numbers.
 pub(super) fn read(path: &Path) -> Result<Vec<Point>, ParamError> {
+    read_field(path, "arena.positions")
+}
+
+/// As [`read`], errors naming `field`.
+///
+/// # Errors
+///
+/// As [`read`].
+pub(super) fn read_field(path: &Path, field: &str) -> Result<Vec<Point>, ParamError> {
     #[derive(Deserialize)]
     struct Row {
         x: f64,
         y: f64,
     }
-    let field = "arena.positions";
     let shown = path.display().to_string();
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)

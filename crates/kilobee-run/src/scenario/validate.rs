@@ -4,12 +4,13 @@
 
 use std::path::Path;
 
-use kilobee_kilobots::params::Params;
+use kilobee_kilobots::params::{ControllerKind, Params};
 use kilobee_model::{Dance, Model, ParamError, Site, Swarm};
 use kilobee_space::Arena;
 use kilobee_swarm::well_mixed::{EngineKind, MAX_AGENTS};
 
-use super::file::{FileArena, FileScenario};
+use super::file::{FileArena, FileGroup, FileScenario, FileSwarm};
+use super::group::{self, Group};
 use super::positions::{self, Positions};
 use super::{Level, MAX_N, MAX_REPLICATES, MAX_STEPS, Overrides, Record, Scenario};
 
@@ -18,17 +19,27 @@ const MAX_TRAJECTORY_EVERY: u64 = 100_000_000;
 
 /// Validates `raw` (relative paths from `dir`) with `overrides` applied.
 pub(super) fn resolve(raw: FileScenario, overrides: &Overrides, dir: &Path) -> Result<Scenario, ParamError> {
-    let dance = raw.model.dance.unwrap_or(Dance::Geometric);
-    let sites = raw.model.sites.iter().map(|s| Site::new(s.quality, s.discovery)).collect();
-    let model = Model::new(sites, raw.model.lambda, dance)?;
+    let level = overrides.level.or(raw.level).unwrap_or(Level::WellMixed);
+    let model = match &raw.model {
+        Some(m) => {
+            let sites = m.sites.iter().map(|s| Site::new(s.quality, s.discovery)).collect();
+            Some(Model::new(sites, m.lambda, m.dance.unwrap_or(Dance::Geometric))?)
+        }
+        None => None,
+    };
+    // Without a model the observed states are the camera's colours.
+    let states = model.as_ref().map_or(COLOURS, |m| m.k() + 1);
     let replicates = overrides.replicates.or(raw.replicates).unwrap_or(1);
     in_range("replicates", replicates, 1, MAX_REPLICATES)?;
-    let n = raw.swarm.n.unwrap_or(35);
-    in_range("swarm.n", n, 1, MAX_N)?;
-    let swarm = match raw.swarm.initial {
-        Some(initial) => Swarm::new(n, initial, model.k())?,
-        None => Swarm::uncommitted(n, model.k())?,
+    let kilobots =
+        Params { robot: raw.robot, ir: raw.ir, walk: raw.walk, decision: raw.decision, collision: raw.collision };
+    kilobots.validate()?;
+    let (n, swarm, groups) = if raw.group.is_empty() {
+        one_group(&raw.swarm, &kilobots, model.as_ref(), states)?
+    } else {
+        listed_groups(&raw.group, &raw.swarm, &raw.arena, &kilobots, level, states, dir)?
     };
+    check_model(model.as_ref(), level, &groups)?;
     let engine = raw.swarm.engine.unwrap_or_default();
     check_engine(engine, n)?;
     let steps = raw.time.steps.unwrap_or(300);
@@ -38,6 +49,7 @@ pub(super) fn resolve(raw: FileScenario, overrides: &Overrides, dir: &Path) -> R
         return Err(ParamError::new("time.transient", transient, format!("[0, time.steps = {steps}]")));
     }
     let arena = arena(&raw.arena, n)?;
+    group::check_positions(&groups, &arena)?;
     let positions = match &raw.arena.positions {
         None => None,
         Some(given) => Some(given_positions(&dir.join(given), &arena, n)?),
@@ -46,16 +58,13 @@ pub(super) fn resolve(raw: FileScenario, overrides: &Overrides, dir: &Path) -> R
     if !(r_int.is_finite() && r_int >= 0.0) {
         return Err(ParamError::new("network.r_int", r_int, "a finite number >= 0 (cm)"));
     }
-    let level = overrides.level.or(raw.level).unwrap_or(Level::WellMixed);
-    let kilobots =
-        Params { robot: raw.robot, ir: raw.ir, walk: raw.walk, decision: raw.decision, collision: raw.collision };
-    kilobots.validate()?;
     check_record(&raw.record, &kilobots)?;
     if level == Level::Kilobots {
         check_emulated(n, steps, &kilobots)?;
     }
     if matches!(level, Level::Quenched | Level::Kilobots) && positions.is_none() {
-        check_random_placement(n, &arena)?;
+        let random = groups.iter().filter(|g| g.positions.is_none()).map(|g| g.count()).sum();
+        check_random_placement(random, &arena)?;
     }
     let seed = overrides.seed.or(raw.seed.map(|s| s.0)).unwrap_or(1);
     Ok(Scenario {
@@ -72,9 +81,97 @@ pub(super) fn resolve(raw: FileScenario, overrides: &Overrides, dir: &Path) -> R
         positions,
         kilobots,
         record: raw.record,
+        grouped: !raw.group.is_empty(),
+        groups,
         origin: String::new(),
-        program: None,
+        programs: Vec::new(),
     })
+}
+
+/// Camera colour classes a run without a model counts (off, red, green,
+/// blue, white, yellow, magenta, cyan).
+pub(super) const COLOURS: usize = 8;
+
+/// The swarm of a file without groups: `[swarm]` as one implicit group.
+fn one_group(
+    raw: &FileSwarm,
+    kilobots: &Params,
+    model: Option<&Model>,
+    states: usize,
+) -> Result<(u64, Swarm, Vec<Group>), ParamError> {
+    let n = raw.n.unwrap_or(35);
+    in_range("swarm.n", n, 1, MAX_N)?;
+    let swarm = match (&raw.initial, model) {
+        (Some(_), None) => {
+            return Err(ParamError::new("swarm.initial", "(set)", "unset without a [model] (states are LED colours)"));
+        }
+        (Some(initial), Some(_)) => Swarm::new(n, initial.clone(), states - 1)?,
+        (None, _) => Swarm::uncommitted(n, states - 1)?,
+    };
+    let group = Group::implicit(n, &kilobots.decision, swarm.initial().to_vec());
+    Ok((n, swarm, vec![group]))
+}
+
+/// The swarm of a file with `[[group]]` tables: the counted robots, with
+/// their initial states summed over the counted groups.
+fn listed_groups(
+    raw_groups: &[FileGroup],
+    raw_swarm: &FileSwarm,
+    raw_arena: &FileArena,
+    kilobots: &Params,
+    level: Level,
+    states: usize,
+    dir: &Path,
+) -> Result<(u64, Swarm, Vec<Group>), ParamError> {
+    if level != Level::Kilobots {
+        return Err(ParamError::new("group", level.name(), "[[group]] tables only at level = \"kilobots\""));
+    }
+    let groups = group::resolve(raw_groups, &kilobots.decision, states, dir)?;
+    let total: u64 = groups.iter().map(Group::count).sum();
+    if let Some(n) = raw_swarm.n.filter(|&n| n != total) {
+        return Err(ParamError::new("swarm.n", n, format!("{total}, the robots of the groups (or leave it out)")));
+    }
+    if raw_swarm.initial.is_some() {
+        return Err(ParamError::new(
+            "swarm.initial",
+            "(set)",
+            "unset with [[group]] tables (give each group's initial)",
+        ));
+    }
+    if raw_arena.positions.is_some() {
+        return Err(ParamError::new(
+            "arena.positions",
+            "(set)",
+            "unset with [[group]] tables (give each group's positions)",
+        ));
+    }
+    let mut initial = vec![0u64; states];
+    for g in groups.iter().filter(|g| g.counted) {
+        initial.iter_mut().zip(&g.initial).for_each(|(a, b)| *a += b);
+    }
+    let counted: u64 = initial.iter().sum();
+    if counted == 0 {
+        return Err(ParamError::new("group", "no group counted", "at least one group with counted = true"));
+    }
+    Ok((total, Swarm::new(counted, initial, states - 1)?, groups))
+}
+
+/// A model is needed by the bee rule and by every level but the emulator.
+fn check_model(model: Option<&Model>, level: Level, groups: &[Group]) -> Result<(), ParamError> {
+    if model.is_some() {
+        return Ok(());
+    }
+    if level != Level::Kilobots {
+        return Err(ParamError::new("model", "(unset)", format!("a [model] table at level = \"{}\"", level.name())));
+    }
+    if let Some(g) = groups.iter().find(|g| g.controller == ControllerKind::Bee) {
+        return Err(ParamError::new(
+            "model",
+            "(unset)",
+            format!("a [model] table: robots of {} run the bee rule (controller = \"bee\")", g.name),
+        ));
+    }
+    Ok(())
 }
 
 fn in_range(field: &str, value: u64, min: u64, max: u64) -> Result<(), ParamError> {

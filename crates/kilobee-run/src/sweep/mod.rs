@@ -173,11 +173,11 @@ impl Sweep {
             points.push(Point { values, scenario });
         }
         let first = &points[0].scenario;
-        let (seed, replicates, k) = (first.seed(), first.replicates(), first.model().k());
-        if let Some(p) = points.iter().position(|p| p.scenario.model().k() != k) {
+        let (seed, replicates, k) = (first.seed(), first.replicates(), first.states() - 1);
+        if let Some(p) = points.iter().position(|p| p.scenario.states() - 1 != k) {
             return Err(SweepError::Merge(format!(
                 "sweep point {p} has {} sites, point 0 has {k}: allowed the same number",
-                points[p].scenario.model().k()
+                points[p].scenario.states() - 1
             )));
         }
         let manifest = Manifest::new(&axes, &points);
@@ -351,7 +351,7 @@ mod tests {
         );
         assert_eq!(s.points.len(), 6);
         let p = &s.points[4].scenario;
-        assert_eq!((p.model().lambda(), p.swarm().n(), p.model().sites()[0].discovery), (0.5, 10, 0.1));
+        assert_eq!((p.rule().lambda(), p.swarm().n(), p.rule().sites()[0].discovery), (0.5, 10, 0.1));
         assert_eq!(s.tasks().len(), 18);
         assert_ne!(s.points[0].scenario.seed(), s.points[1].scenario.seed());
     }
