@@ -122,6 +122,12 @@ class Result:
     (pandas by default; polars with ``frame="polars"``; a dict of NumPy
     arrays with ``frame="numpy"``) with the columns of timeseries.csv,
     detections.csv, trajectory.csv, serial.csv and botinfo.csv.
+
+    A run without a ``[model]`` (kilobots level) counts what a camera sees:
+    ``k`` is None, ``colours`` names the LED colours, ``timeseries`` has the
+    columns ``replicate, window, off, red, ...`` (robots per colour) and
+    ``summary["colours"]`` the mean, std and sem of each colour's count
+    (``pandas.DataFrame(r.summary["colours"])``).
     """
 
     def __init__(self, raw, frame):
@@ -130,10 +136,16 @@ class Result:
         self.summary = json.loads(raw["summary"])
         self.level = raw["level"]
         self.k = raw["k"]
+        self.colours = raw.get("colours")
 
     @property
     def timeseries(self):
         r = self._raw
+        if self.colours is not None:
+            cols = {"replicate": r["ts_replicate"], "window": r["ts_step"]}
+            for j, name in enumerate(self.colours):
+                cols[name] = r["ts_counts"][:, j]
+            return _frame(cols, self.frame)
         cols = {"replicate": r["ts_replicate"], "step": r["ts_step"]}
         for j in range(self.k + 1):
             cols[f"f_{j}"] = r["ts_f"][:, j]
@@ -146,7 +158,7 @@ class Result:
         if "det_window" not in r:
             return None
         cols = {"replicate": r["det_replicate"], "window": r["det_window"], "robot": r["det_robot"], "detected": r["det_detected"]}
-        for j in range(self.k):
+        for j in range(self.k or 0):
             cols[f"site_{j + 1}"] = r["det_sites"][:, j]
         return _frame(cols, self.frame)
 
@@ -191,6 +203,9 @@ class Result:
 
     def __repr__(self):
         s = self.summary
+        if self.colours is not None:
+            means = {name: round(c["mean"], 4) for name, c in s["colours"].items()}
+            return f"<kilobee.Result {s['level']} camera run: {s['replicates']} replicate(s), mean robots per colour {means}>"
         return f"<kilobee.Result {s['level']}: {s['replicates']} replicate(s), stationary f = {s['stationary']['mean']}>"
 
 

@@ -214,6 +214,8 @@ struct Columns {
     ts_replicate: Vec<u64>,
     ts_step: Vec<u64>,
     ts_f: Vec<f64>,
+    /// Robots per camera colour (runs without a model).
+    ts_counts: Vec<u64>,
     det: [Vec<u64>; 4],
     det_sites: Vec<u64>,
     tr_replicate: Vec<u64>,
@@ -242,7 +244,9 @@ impl TextColumns {
     }
 }
 
-fn columns(reps: Vec<Replicate>) -> Columns {
+/// The columns of `reps`; detections with their counts per site when
+/// `per_site` (runs of the model: a camera run has no sites).
+fn columns(reps: Vec<Replicate>, per_site: bool) -> Columns {
     let mut c = Columns::default();
     for rep in reps {
         for (t, f) in rep.series.iter().enumerate() {
@@ -250,11 +254,18 @@ fn columns(reps: Vec<Replicate>) -> Columns {
             c.ts_step.push(t as u64);
             c.ts_f.extend_from_slice(f);
         }
+        for (w, counts) in rep.counts.iter().enumerate() {
+            c.ts_replicate.push(rep.replicate);
+            c.ts_step.push(w as u64);
+            c.ts_counts.extend_from_slice(counts);
+        }
         for (robot, d) in &rep.detections {
             for (v, x) in c.det.iter_mut().zip([rep.replicate, d.window, *robot as u64, d.detected as u64]) {
                 v.push(x);
             }
-            c.det_sites.extend(d.per_site.iter().map(|&s| s as u64));
+            if per_site {
+                c.det_sites.extend(d.per_site.iter().map(|&s| s as u64));
+            }
         }
         for p in &rep.trajectory {
             c.tr_replicate.push(rep.replicate);
@@ -276,7 +287,9 @@ fn columns(reps: Vec<Replicate>) -> Columns {
 }
 
 /// Runs a scenario: a dict with `summary` (JSON text, as summary.json),
-/// `k`, and NumPy columns of the time series, detections and trajectory.
+/// `k` (the sites; `None` without a model, when `colours` names the camera
+/// colours of `ts_counts`), and NumPy columns of the time series,
+/// detections and trajectory.
 #[pyfunction]
 #[pyo3(signature = (text, file, replicates=None, seed=None, threads=None, trajectory=true))]
 fn run<'py>(
@@ -303,7 +316,7 @@ fn run<'py>(
         serial: made.serial,
         botinfo: trajectory && made.botinfo,
     };
-    let (k, best) = (scenario.states() - 1, scenario.model().map_or(0, |m| m.best_site()));
+    let sites = scenario.model().map(|m| m.k());
     let sc = scenario.clone();
     let result = interruptible(py, move |stop| {
         pool.install(|| {
@@ -312,11 +325,7 @@ fn run<'py>(
                 &sc,
                 wants,
                 |r| {
-                    if stop.load(Ordering::Relaxed) {
-                        Err(RunError::Interrupted)
-                    } else {
-                        Ok(Replicate::new(r, k, best))
-                    }
+                    if stop.load(Ordering::Relaxed) { Err(RunError::Interrupted) } else { Ok(Replicate::new(r, &sc)) }
                 },
                 |_, mut rep, stats| {
                     rep.stats = stats.clone();
@@ -326,18 +335,24 @@ fn run<'py>(
                 &|| {},
             )?;
             let json = serde_json::to_string_pretty(&summary).unwrap_or_default();
-            Ok::<_, RunError>((json, columns(reps)))
+            Ok::<_, RunError>((json, columns(reps, sites.is_some())))
         })
     })?;
     let (summary, c) = result.map_err(run_error)?;
     let d = PyDict::new(py);
     d.set_item("summary", summary)?;
-    d.set_item("k", k)?;
+    d.set_item("k", sites)?;
     d.set_item("level", scenario.level().name())?;
     let rows = c.ts_step.len();
     d.set_item("ts_replicate", PyArray1::from_vec(py, c.ts_replicate))?;
     d.set_item("ts_step", PyArray1::from_vec(py, c.ts_step))?;
-    d.set_item("ts_f", PyArray1::from_vec(py, c.ts_f).reshape([rows, k + 1])?)?;
+    match sites {
+        Some(k) => d.set_item("ts_f", PyArray1::from_vec(py, c.ts_f).reshape([rows, k + 1])?)?,
+        None => {
+            d.set_item("colours", scenario.state_names())?;
+            d.set_item("ts_counts", PyArray1::from_vec(py, c.ts_counts).reshape([rows, scenario.states()])?)?;
+        }
+    }
     if made.detections {
         let n = c.det[0].len();
         let [rep, window, robot, detected] = c.det;
@@ -345,7 +360,9 @@ fn run<'py>(
         d.set_item("det_window", PyArray1::from_vec(py, window))?;
         d.set_item("det_robot", PyArray1::from_vec(py, robot))?;
         d.set_item("det_detected", PyArray1::from_vec(py, detected))?;
-        d.set_item("det_sites", PyArray1::from_vec(py, c.det_sites).reshape([n, k])?)?;
+        if let Some(k) = sites {
+            d.set_item("det_sites", PyArray1::from_vec(py, c.det_sites).reshape([n, k])?)?;
+        }
     }
     if wants.trajectory {
         let [x, y, h] = c.tr_xyh;

@@ -3,7 +3,7 @@
 //!
 //! | file | header | written by |
 //! |---|---|---|
-//! | `timeseries.csv` | [`timeseries_header`]: `replicate,step,f_0..f_k` | `kilobee run`, every level |
+//! | `timeseries.csv` | [`timeseries_header`]: `replicate,step,f_0..f_k`; without a model [`camera_timeseries_header`]: `replicate,window,off,red,..,cyan` (whole counts) | `kilobee run`, every level |
 //! | `detections.csv` | [`detections_header`]: `replicate,window,robot,detected,site_1..site_k` | `kilobee run`, kilobots |
 //! | `trajectory.csv` | [`TRAJECTORY_HEADER`] | `kilobee run`, kilobots and quenched ([`crate::trajectory`]) |
 //! | `contacts.csv` | [`CONTACTS_HEADER`] | `kilobee run`, kilobots |
@@ -84,6 +84,18 @@ pub fn timeseries_header(k: usize) -> String {
     h
 }
 
+/// Header of `timeseries.csv` of a run without a model, whose rows hold
+/// robots per camera colour: `replicate,window,<names>` (the colour names,
+/// `off,red,green,blue,white,yellow,magenta,cyan`).
+pub fn camera_timeseries_header<S: AsRef<str>>(names: &[S]) -> String {
+    let mut h = String::from("replicate,window");
+    for name in names {
+        h.push(',');
+        h.push_str(name.as_ref());
+    }
+    h
+}
+
 /// Header of `detections.csv` for `k` sites:
 /// `replicate,window,robot,detected,site_1,..,site_k`.
 pub fn detections_header(k: usize) -> String {
@@ -102,6 +114,8 @@ mod tests {
     fn headers_as_written() {
         // Pinned: scripts and notebooks read these files by column name.
         assert_eq!(timeseries_header(2), "replicate,step,f_0,f_1,f_2");
+        let colours = ["off", "red", "green", "blue", "white", "yellow", "magenta", "cyan"];
+        assert_eq!(camera_timeseries_header(&colours), "replicate,window,off,red,green,blue,white,yellow,magenta,cyan");
         assert_eq!(detections_header(2), "replicate,window,robot,detected,site_1,site_2");
         assert_eq!(detections_header(0), "replicate,window,robot,detected");
         assert_eq!(TRAJECTORY_HEADER, "replicate,loop,robot,x,y,heading,led");

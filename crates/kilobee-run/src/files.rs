@@ -3,15 +3,16 @@
 //!
 //! | file | columns ([`kilobee_format::columns`]) | when |
 //! |---|---|---|
-//! | `timeseries.csv` | `replicate,step,f_0..f_k` | always |
-//! | `detections.csv` | `replicate,window,robot,detected,site_1..site_k` | kilobots |
+//! | `timeseries.csv` | `replicate,step,f_0..f_k`; without a model `replicate,window,off,red,..,cyan` (robots per camera colour) | always |
+//! | `detections.csv` | `replicate,window,robot,detected,site_1..site_k` (without a model no sites: rows only of programs that report detections) | kilobots |
 //! | `trajectory.csv` | [`TRAJECTORY_HEADER`] | kilobots or quenched, `record.trajectory_every > 0` (quenched: `loop` is the step, heading 0, the LED the state's colour, [`kilobee_format::Led::of_state`]) |
 //! | `contacts.csv` | [`CONTACTS_HEADER`] | kilobots, `record.contacts_delta_t` |
 //! | `serial.csv` | [`SERIAL_HEADER`] | kilobots with a C program: every line a robot printed (kilolib's `debug.h`), by replicate, loop, robot |
 //! | `botinfo.csv` | [`BOTINFO_HEADER`] | kilobots with a C program, `record.trajectory_every > 0`: Kilombo's `botinfo` text of each robot at each frame (none when the program has no botinfo callback) |
 //!
 //! Which files a scenario's run writes is [`Scenario::recordings`]: the Rust
-//! controllers never print, so their runs write no `serial.csv`.//!
+//! controllers never print, so their runs write no `serial.csv`.
+//!
 //! Each replicate in flight writes into its own [`Spool`]: memory up to
 //! [`SPILL`] bytes, then a temporary file beside the output. Spools are
 //! copied to the files in replicate order, so the bytes do not depend on the
@@ -22,7 +23,8 @@ use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use kilobee_format::columns::{
-    BOTINFO_HEADER, CONTACTS_HEADER, SERIAL_HEADER, TRAJECTORY_HEADER, detections_header, timeseries_header,
+    BOTINFO_HEADER, CONTACTS_HEADER, SERIAL_HEADER, TRAJECTORY_HEADER, camera_timeseries_header, detections_header,
+    timeseries_header,
 };
 use kilobee_format::trajectory::{self, Robot};
 use kilobee_format::{OutputDir, Row};
@@ -104,6 +106,8 @@ impl Drop for Spool {
 #[derive(Debug)]
 pub struct CsvRecorder {
     replicate: u64,
+    /// Whether detection rows carry counts per site (runs of the model).
+    sites: bool,
     row: Row,
     /// `timeseries.csv` rows of this replicate.
     pub timeseries: Spool,
@@ -120,11 +124,14 @@ pub struct CsvRecorder {
 }
 
 impl CsvRecorder {
-    /// Spools for the files `wants` asks for (the time series always).
-    pub fn new(replicate: u64, wants: Wants, dir: Option<&Path>) -> Self {
+    /// Spools for the files `wants` asks for (the time series always);
+    /// detection rows with their counts per site when `sites` (a run of the
+    /// model: a camera run has no sites).
+    pub fn new(replicate: u64, wants: Wants, sites: bool, dir: Option<&Path>) -> Self {
         let spool = |name: &str| Spool::new(dir, format!("{name}.{replicate}"));
         CsvRecorder {
             replicate,
+            sites,
             row: Row::new(),
             timeseries: spool("timeseries"),
             detections: wants.detections.then(|| spool("detections")),
@@ -137,6 +144,15 @@ impl CsvRecorder {
 }
 
 impl Recorder for CsvRecorder {
+    /// Whole counts (a camera run: its `Tally` hands on counts, not fractions).
+    fn counts(&mut self, window: u64, counts: &[u64]) -> io::Result<()> {
+        self.row.int(self.replicate).int(window);
+        counts.iter().for_each(|&c| {
+            self.row.int(c);
+        });
+        self.row.write_to(&mut self.timeseries)
+    }
+
     fn fractions(&mut self, step: u64, f: &[f64]) -> io::Result<()> {
         self.row.int(self.replicate).int(step);
         f.iter().for_each(|&x| {
@@ -148,9 +164,11 @@ impl Recorder for CsvRecorder {
     fn detection(&mut self, robot: u32, d: &Detection) -> io::Result<()> {
         let Some(out) = self.detections.as_mut() else { return Ok(()) };
         self.row.int(self.replicate).int(d.window).int(robot).int(d.detected);
-        d.per_site.iter().for_each(|&s| {
-            self.row.int(s);
-        });
+        if self.sites {
+            d.per_site.iter().for_each(|&s| {
+                self.row.int(s);
+            });
+        }
         self.row.write_to(out)
     }
 
@@ -226,7 +244,6 @@ impl<'a> Sinks<'a> {
 /// As [`run_with`]; memory at most [`crate::run::CHUNK`] x 6 x [`SPILL`]
 /// bytes of spools with a spool directory, whatever the number of steps.
 pub fn write(scenario: &Scenario, sinks: &mut Sinks, progress: &(dyn Fn() + Sync)) -> Result<Summary, RunError> {
-    let k = scenario.states() - 1;
     let made = scenario.recordings();
     let wants = Wants {
         detections: made.detections && sinks.detections.is_some(),
@@ -235,7 +252,11 @@ pub fn write(scenario: &Scenario, sinks: &mut Sinks, progress: &(dyn Fn() + Sync
         serial: made.serial && sinks.serial.is_some(),
         botinfo: made.botinfo && sinks.botinfo.is_some(),
     };
-    writeln!(sinks.timeseries, "{}", timeseries_header(k))?;
+    let (timeseries, k) = match scenario.model() {
+        Some(m) => (timeseries_header(m.k()), m.k()),
+        None => (camera_timeseries_header(&scenario.state_names()), 0),
+    };
+    writeln!(sinks.timeseries, "{timeseries}")?;
     let headers = [
         detections_header(k),
         TRAJECTORY_HEADER.into(),
@@ -252,7 +273,7 @@ pub fn write(scenario: &Scenario, sinks: &mut Sinks, progress: &(dyn Fn() + Sync
     let summary = run_with(
         scenario,
         wants,
-        |r| Ok(CsvRecorder::new(r, wants, spool)),
+        |r| Ok(CsvRecorder::new(r, wants, scenario.model().is_some(), spool)),
         |_, rec, _| {
             rec.timeseries.drain_into(sinks.timeseries)?;
             let spools = [rec.detections, rec.trajectory, rec.contacts, rec.serial, rec.botinfo];
@@ -353,7 +374,7 @@ mod tests {
     #[test]
     fn serial_lines_and_botinfo_texts_are_quoted_rows() {
         let wants = Wants { serial: true, botinfo: true, ..Wants::default() };
-        let mut rec = CsvRecorder::new(2, wants, None);
+        let mut rec = CsvRecorder::new(2, wants, true, None);
         rec.serial(4, 17, "x = 3, \"y\"").unwrap();
         rec.serial(5, 17, "plain").unwrap();
         rec.botinfo(0, 20, "{\"state\": 1}").unwrap();
@@ -364,7 +385,7 @@ mod tests {
         rec.botinfo.take().unwrap().drain_into(&mut botinfo).unwrap();
         assert_eq!(String::from_utf8(botinfo).unwrap(), "2,20,0,\"{\"\"state\"\": 1}\"\n");
         // Not wanted: no spool, nothing kept.
-        let mut rec = CsvRecorder::new(0, Wants::default(), None);
+        let mut rec = CsvRecorder::new(0, Wants::default(), true, None);
         rec.serial(1, 1, "dropped").unwrap();
         assert!(rec.serial.is_none() && rec.botinfo.is_none());
     }

@@ -11,6 +11,7 @@ use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use kilobee_meanfield::{Dopri5, integrate_with};
+use kilobee_model::ParamError;
 use kilobee_model::stats::{Moments, StationaryStats};
 use kilobee_random::stream;
 use kilobee_space::Csr;
@@ -22,7 +23,7 @@ use serde::Serialize;
 
 pub use crate::error::RunError;
 use crate::kilobots;
-use crate::record::{Discard, Pose, Recorder, Replicate, ReplicateStats, Tally, Wants};
+use crate::record::{CountStats, Discard, Pose, Recorder, Replicate, ReplicateStats, Stationary, Tally, Wants};
 use crate::scenario::{Level, Scenario};
 use kilobee_kilobots::controller::Led;
 
@@ -72,24 +73,87 @@ pub struct Summary {
     pub seed: u64,
     /// Replicates run.
     pub replicates: u64,
-    /// Agents (robots) per replicate.
+    /// Agents (robots) per replicate that are counted (with `[[group]]`
+    /// tables: the robots of counted groups).
     pub n: u64,
+    /// Every robot, counted or not; only for a scenario with `[[group]]` tables.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robots: Option<u64>,
     /// Steps (windows at the kilobots level) after the initial state.
     pub steps: u64,
     /// Steps left out of the stationary statistics.
     pub transient: u64,
     /// Stationary time points pooled over replicates.
     pub samples: u64,
+    /// The stationary statistics: of the model, or of a camera's counts.
+    #[serde(flatten)]
+    pub statistics: Statistics,
+    /// Kilobots: distinct robots detected per uncommitted robot and window,
+    /// over windows from the transient on (without a model: only when the
+    /// program reports detections).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub detected: Option<Detected>,
+}
+
+/// The stationary statistics of `summary.json`, written in its top level.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Statistics {
+    /// A run of the decision model.
+    Model(ModelSummary),
+    /// A run without a model: what a camera counts.
+    Camera(CameraSummary),
+}
+
+/// The model's stationary statistics.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ModelSummary {
     /// `f_0..f_k` over stationary time points and replicates.
     pub stationary: Spread<Vec<f64>>,
     /// The consensus `Q` for the best site.
     pub consensus: Spread<f64>,
     /// Frequency of each outcome class over stationary time points.
     pub outcomes: BTreeMap<String, f64>,
-    /// Kilobots: distinct robots detected per uncommitted robot and window,
-    /// over windows from the transient on.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub detected: Option<Detected>,
+}
+
+/// A camera run's statistics: `"model": null`, then the robots per colour.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CameraSummary {
+    /// Always `None` (`null`): the run had no decision model.
+    pub model: Option<()>,
+    /// Robots per camera colour over stationary time points and replicates,
+    /// by colour name in the order of [`Scenario::state_names`].
+    pub colours: Colours,
+}
+
+/// Named [`Spread`]s of counts, kept in colour order; written as one JSON
+/// object `{name: {mean, std, sem}}` (`pandas.DataFrame(summary["colours"])`
+/// gives one column per colour).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Colours(pub Vec<(String, Spread<f64>)>);
+
+impl Serialize for Colours {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_map(self.0.iter().map(|(name, spread)| (name, spread)))
+    }
+}
+
+impl Colours {
+    /// The stationary counts of `stats`, named by `names`.
+    pub fn of(names: Vec<String>, stats: &CountStats) -> Self {
+        let sem = stats.sem();
+        let spreads = stats.counts.iter().enumerate().map(|(j, m)| Spread {
+            mean: m.mean,
+            std: m.std(),
+            sem: sem.as_ref().map(|e| e[j]),
+        });
+        Colours(names.into_iter().zip(spreads).collect())
+    }
+
+    /// The spread of colour `name`, if there is one.
+    pub fn get(&self, name: &str) -> Option<&Spread<f64>> {
+        self.0.iter().find(|c| c.0 == name).map(|c| &c.1)
+    }
 }
 
 /// Mean and standard deviation of the distinct robots detected.
@@ -104,32 +168,58 @@ pub struct Detected {
 }
 
 impl Summary {
-    fn new(scenario: &Scenario, stats: &StationaryStats, detected: &Moments) -> Self {
+    fn new(scenario: &Scenario, stats: &Stationary, detected: &Moments) -> Self {
+        let statistics = match stats {
+            Stationary::Model(stats) => Statistics::Model(ModelSummary {
+                stationary: Spread::fractions(stats),
+                consensus: Spread::consensus(stats),
+                outcomes: outcome_frequencies(stats),
+            }),
+            Stationary::Camera(c) => {
+                Statistics::Camera(CameraSummary { model: None, colours: Colours::of(scenario.state_names(), c) })
+            }
+        };
+        // Without a model, detections only of programs that report them.
+        let reported = scenario.model().is_some() || detected.count > 0;
         Summary {
             level: scenario.level().name(),
             kilobee_version: crate::VERSION,
             seed: scenario.seed(),
             replicates: stats.replicates(),
             n: scenario.swarm().n(),
+            robots: scenario.has_groups().then(|| scenario.robots()),
             steps: scenario.steps(),
             transient: scenario.transient(),
             samples: stats.samples(),
-            stationary: Spread::fractions(stats),
-            consensus: Spread::consensus(stats),
-            outcomes: outcome_frequencies(stats),
-            detected: (scenario.level() == Level::Kilobots).then(|| Detected {
+            statistics,
+            detected: (scenario.level() == Level::Kilobots && reported).then(|| Detected {
                 mean: detected.mean,
                 std: detected.std(),
                 count: detected.count,
             }),
         }
     }
+
+    /// The model's statistics; `None` for a camera run.
+    pub fn model(&self) -> Option<&ModelSummary> {
+        match &self.statistics {
+            Statistics::Model(m) => Some(m),
+            Statistics::Camera(_) => None,
+        }
+    }
+
+    /// A camera run's robots per colour; `None` for a run of the model.
+    pub fn colours(&self) -> Option<&Colours> {
+        match &self.statistics {
+            Statistics::Model(_) => None,
+            Statistics::Camera(c) => Some(&c.colours),
+        }
+    }
 }
 
 /// The statistics of one replicate of `scenario` in front of `recorder`.
 fn tally<'a, R: Recorder>(scenario: &Scenario, recorder: &'a mut R, wants: Wants) -> Tally<'a, R> {
-    let model = scenario.rule();
-    Tally::new(recorder, model.k(), model.best_site(), scenario.transient(), wants)
+    Tally::new(recorder, ReplicateStats::of(scenario), scenario.transient(), wants)
 }
 
 /// Steps any stochastic engine, recording every step; `observe` sees the
@@ -229,13 +319,26 @@ pub fn replicate<R: Recorder>(
     }
 }
 
-/// The stationary statistics of replicate `replicate` alone, recording nothing.
+/// The stationary statistics of the model of replicate `replicate` alone,
+/// recording nothing.
 ///
 /// # Errors
 ///
-/// As [`run_with`].
+/// As [`run_with`]; [`RunError::Param`] for a scenario without a model (a
+/// camera run keeps no fractions).
 pub fn replicate_stats(scenario: &Scenario, replicate: u64) -> Result<StationaryStats, RunError> {
-    Ok(self::replicate(scenario, replicate, Wants::default(), &mut Discard)?.stationary)
+    if scenario.model().is_none() {
+        return Err(ParamError::new(
+            "model",
+            "(unset)",
+            "a [model] table: only runs of the model have stationary fractions",
+        )
+        .into());
+    }
+    match self::replicate(scenario, replicate, Wants::default(), &mut Discard)?.stationary {
+        Stationary::Model(stats) => Ok(stats),
+        Stationary::Camera(_) => unreachable!("a scenario with a model keeps the model's statistics"),
+    }
 }
 
 /// Runs every replicate of `scenario`: replicate `r` records into `make(r)`;
@@ -263,8 +366,7 @@ where
     M: Fn(u64) -> Result<R, RunError> + Sync,
     F: FnMut(u64, R, &ReplicateStats) -> Result<(), RunError>,
 {
-    let k = scenario.states() - 1;
-    let mut total = StationaryStats::new(k, scenario.rule().best_site());
+    let mut total = Stationary::of(scenario);
     let mut detected = Moments::default();
     let ids: Vec<u64> = (0..scenario.effective_replicates()).collect();
     // The lowest replicate that failed so far: later ones are not started
@@ -319,12 +421,11 @@ pub struct Run {
 ///
 /// Memory O(replicates x time points x k), plus the recordings asked for.
 pub fn run(scenario: &Scenario, wants: Wants, progress: &(dyn Fn() + Sync)) -> Result<Run, RunError> {
-    let (k, best) = ((scenario.states() - 1), scenario.rule().best_site());
     let mut replicates = Vec::new();
     let summary = run_with(
         scenario,
         wants,
-        |r| Ok(Replicate::new(r, k, best)),
+        |r| Ok(Replicate::new(r, scenario)),
         |_, mut rep, stats| {
             rep.stats = stats.clone();
             replicates.push(rep);
@@ -361,19 +462,23 @@ pub(crate) mod tests {
         }
         let s = &r.summary;
         assert_eq!((s.samples, s.replicates), (5 * 16, 5));
-        assert!((s.outcomes.values().sum::<f64>() - 1.0).abs() < 1e-12);
+        let m = s.model().unwrap();
+        assert!((m.outcomes.values().sum::<f64>() - 1.0).abs() < 1e-12);
         // The summary is the replicates' statistics merged in order.
         let mut merged = StationaryStats::new(2, 2);
-        r.replicates.iter().for_each(|x| merged.merge(&x.stats.stationary));
-        assert_eq!(s.stationary, Spread::fractions(&merged));
-        assert_eq!(replicate_stats(&scenario("well-mixed"), 3).unwrap(), r.replicates[3].stats.stationary);
+        r.replicates.iter().for_each(|x| merged.merge(x.stats.stationary.model().unwrap()));
+        assert_eq!(m.stationary, Spread::fractions(&merged));
+        assert_eq!(
+            &replicate_stats(&scenario("well-mixed"), 3).unwrap(),
+            r.replicates[3].stats.stationary.model().unwrap()
+        );
     }
 
     #[test]
     fn mean_field_runs_once() {
         let r = run(&scenario("mean-field"), Wants::default(), &|| {}).unwrap();
         assert_eq!(r.summary.replicates, 1);
-        assert_eq!(r.summary.stationary.sem, None);
+        assert_eq!(r.summary.model().unwrap().stationary.sem, None);
         assert_eq!(r.replicates.len(), 1);
         assert_eq!(r.replicates[0].series.len(), 21);
     }

@@ -162,7 +162,7 @@ fn the_c_bee_and_the_rust_bee_reach_the_same_stationary_state() {
         let ((dc, sc), (dr, sr)) = (detected(&c_run), detected(&rust_run));
         assert!((dc - dr).abs() < 4.0 * sc.hypot(sr), "lambda {lambda}: C detects {dc}, Rust {dr} (se {sc}, {sr})");
         eprintln!("lambda {lambda}: detected C {dc:.3} +- {sc:.3}, Rust {dr:.3} +- {sr:.3}");
-        let (c, rust) = (c_run.summary, rust_run.summary);
+        let (c, rust) = (c_run.summary.model().unwrap().clone(), rust_run.summary.model().unwrap().clone());
         for j in 1..=2 {
             let se = c.stationary.sem.as_ref().unwrap()[j].hypot(rust.stationary.sem.as_ref().unwrap()[j]);
             let diff = c.stationary.mean[j] - rust.stationary.mean[j];

@@ -55,7 +55,7 @@ fn large_well_mixed_swarm_matches_the_mean_field() {
             for lambda in [0.0, 0.3, 0.6, 0.9] {
                 let (steps, transient) = if dance == "fixed" { (2500, 1500) } else { (600, 200) };
                 let s = scenario("well-mixed", dance, pi, lambda, 1_000_000, 8, (steps, transient));
-                let summary = run(&s, Wants::default(), &|| {}).unwrap().summary;
+                let summary = run(&s, Wants::default(), &|| {}).unwrap().summary.model().unwrap().clone();
                 let exact = stationary(s.model().unwrap());
                 let sem = summary.stationary.sem.clone().unwrap();
                 for (j, ((mean, exact), sem)) in summary.stationary.mean.iter().zip(&exact.f).zip(&sem).enumerate() {
@@ -75,7 +75,7 @@ fn large_well_mixed_swarm_matches_the_mean_field() {
 #[test]
 fn mean_field_level_is_the_ode_stationary_point() {
     let s = scenario("mean-field", "geometric", [0.3, 0.3], 0.6, 35, 1, (3000, 2500));
-    let summary = run(&s, Wants::default(), &|| {}).unwrap().summary;
+    let summary = run(&s, Wants::default(), &|| {}).unwrap().summary.model().unwrap().clone();
     let exact = stationary(s.model().unwrap());
     for j in 0..3 {
         assert!((summary.stationary.mean[j] - exact.f[j]).abs() < 1e-8);

@@ -6,6 +6,7 @@ use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use kilobee_run::output::OutputDir;
+use kilobee_run::run::Statistics;
 use kilobee_run::{Level, Overrides, Scenario};
 
 use crate::bad;
@@ -101,19 +102,30 @@ pub fn run(args: RunArgs) -> Result<()> {
     bar.finish_and_clear();
     out.commit().with_context(|| format!("writing {}", args.out.display()))?;
 
-    let fmt = |v: &[f64]| v.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>().join(", ");
-    println!(
-        "{} run, seed {}, {} replicate(s): stationary f = [{}], Q = {:.4} (std {:.4})",
-        summary.level,
-        summary.seed,
-        summary.replicates,
-        fmt(&summary.stationary.mean),
-        summary.consensus.mean,
-        summary.consensus.std
-    );
+    print_summary(&summary);
+    println!("wrote {}", args.out.display());
+    Ok(())
+}
+
+/// The summary's lines on stdout: the model's fractions and `Q`, or a camera
+/// run's mean robots per colour; detections when there are any.
+fn print_summary(summary: &kilobee_run::Summary) {
+    let head = format!("{} run, seed {}, {} replicate(s)", summary.level, summary.seed, summary.replicates);
+    match &summary.statistics {
+        Statistics::Model(m) => {
+            let fmt = |v: &[f64]| v.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>().join(", ");
+            let (f, q) = (fmt(&m.stationary.mean), &m.consensus);
+            println!("{head}: stationary f = [{f}], Q = {:.4} (std {:.4})", q.mean, q.std);
+        }
+        Statistics::Camera(c) => {
+            let counts = c.colours.0.iter().map(|(name, s)| format!("{name} {:.2}", s.mean)).collect::<Vec<_>>();
+            println!("{head}, camera counts (no model): mean robots per colour {}", counts.join(", "));
+        }
+    }
+    if let Some(robots) = summary.robots {
+        println!("{} of {robots} robots counted (the others are in groups with counted = false)", summary.n);
+    }
     if let Some(d) = &summary.detected {
         println!("uncommitted robots detected {:.2} distinct robots per window (std {:.2})", d.mean, d.std);
     }
-    println!("wrote {}", args.out.display());
-    Ok(())
 }
