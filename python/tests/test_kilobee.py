@@ -250,6 +250,49 @@ def test_a_c_program_from_python_equals_the_command_line(tmp_path):
     assert kilobee.run(kilobee.Scenario.from_toml(SMALL)).serial is None
 
 
+COLOURS_C = ROOT / "crates" / "kilobee-run" / "tests" / "programs" / "colours.c"
+
+
+def test_a_run_without_a_model_counts_colours_as_the_command_line(tmp_path):
+    # colours.c: robot uid shows (uid % 3 + w) % 4 of red, green, yellow, off in window w.
+    text = f"""
+level = "kilobots"
+seed = 3
+replicates = 2
+[swarm]
+n = 7
+[time]
+steps = 4
+transient = 2
+[decision]
+window = 10
+controller = "c"
+program = "{COLOURS_C}"
+defines = {{ WINDOW = "decision.window" }}
+"""
+    path = tmp_path / "camera.toml"
+    path.write_text(text)
+    p = cli("run", path, "--out", tmp_path / "out", "-q")
+    assert p.returncode == 0, p.stderr
+    r = kilobee.run(kilobee.Scenario.from_file(path))
+    names = ["off", "red", "green", "blue", "white", "yellow", "magenta", "cyan"]
+    assert r.k is None and r.colours == names
+    ts = r.timeseries
+    assert list(ts.columns) == ["replicate", "window", *names]
+    assert ts[ts.replicate == 0][["off", "red", "green", "yellow"]].values.tolist() == [
+        [0, 3, 2, 2], [2, 0, 3, 2], [2, 2, 0, 3], [3, 2, 2, 0], [0, 3, 2, 2]]
+    assert ts["red"].dtype.kind == "u", "whole counts"
+    rows = read_csv(tmp_path / "out" / "timeseries.csv")
+    assert ts["yellow"].tolist() == [int(x["yellow"]) for x in rows]
+    assert r.summary == json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert r.summary["model"] is None and "stationary" not in r.summary and "detected" not in r.summary
+    colours = pd.DataFrame(r.summary["colours"])
+    assert list(colours.columns) == names
+    assert colours.loc["mean", "red"] == pytest.approx(7 / 3)
+    assert list(r.detections.columns) == ["replicate", "window", "robot", "detected"]
+    assert "camera run" in repr(r)
+
+
 def test_ctrl_c_ends_a_program_host_in_the_middle_of_a_replicate():
     import signal
     import sys

@@ -58,7 +58,8 @@ pub struct ReplicateData {
     pub heading: Vec<u8>,
     /// LED code ([`LEDS`]).
     pub led: Vec<u8>,
-    /// `[t][j]` flattened: f_0..f_k per time point (window or step).
+    /// `[t][j]` flattened: f_0..f_k per time point (window or step); a
+    /// camera run's robots per colour ([`Facts::colours`]).
     pub fractions: Vec<f32>,
     /// Contact links per `(window, delta_t index)`, in file order.
     pub contacts: Vec<ContactGroup>,
@@ -84,10 +85,22 @@ pub struct Facts {
     pub level: String,
     /// The run's seed.
     pub seed: u64,
-    /// Number of robots `N`.
+    /// Number of robots `N`: every robot in trajectory.csv, counted or not.
     pub n: u64,
-    /// Number of sites `k`.
+    /// Robots the camera counts (`n` unless groups have `counted = false`).
+    pub counted_n: u64,
+    /// Number of sites `k` (0 without a model).
     pub k: usize,
+    /// Columns per time point of timeseries.csv: `k + 1` fractions, or the
+    /// camera colours' counts.
+    pub states: usize,
+    /// A camera run's colour names (no model: timeseries.csv holds robots
+    /// per colour); empty for a run of the model.
+    pub colours: Vec<String>,
+    /// Whether each robot, by id, is counted; empty when every robot is.
+    pub counted: Vec<bool>,
+    /// Names of the groups whose robots are not counted, in id order.
+    pub uncounted_groups: Vec<String>,
     /// Arena radius, cm.
     pub arena_radius: f64,
     /// Robot diameter, cm.
@@ -142,8 +155,13 @@ impl Facts {
         Ok(Facts {
             level: level.name().to_string(),
             seed: scenario.seed(),
-            n: scenario.swarm().n(),
-            k: scenario.states() - 1,
+            n: scenario.robots(),
+            counted_n: scenario.swarm().n(),
+            k: scenario.model().map_or(0, |m| m.k()),
+            states: scenario.states(),
+            colours: if scenario.model().is_some() { Vec::new() } else { scenario.state_names() },
+            counted: scenario.counted().unwrap_or_default(),
+            uncounted_groups: scenario.groups().iter().filter(|g| !g.counted).map(|g| g.name.clone()).collect(),
             arena_radius: scenario.arena().radius(),
             bot_diameter: scenario.arena().bot_diameter(),
             window: if kilobots { p.decision.window } else { 1 },
@@ -207,7 +225,7 @@ pub fn read(dir: &Path) -> Result<Replay, ViewError> {
         let r = reps.last_mut().expect("just pushed");
         if f.robots.len() != n {
             return Err(ViewError::Input(format!(
-                "{file}: loop {} has {} robots: allowed swarm.n = {n}",
+                "{file}: loop {} has {} robots: allowed the scenario's {n}",
                 f.loop_index,
                 f.robots.len()
             )));
@@ -338,5 +356,36 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let e = facts(dir.path()).unwrap_err().to_string();
         assert!(e.contains("scenario.toml") && e.contains("kilobee run"), "{e}");
+    }
+
+    /// Groups with `counted = false` are named for the legend and marked by
+    /// robot id; a run without a model shows counts per colour.
+    #[test]
+    fn facts_mark_uncounted_robots_and_camera_colours() {
+        let text = r#"level = "kilobots"
+[decision]
+controller = "walk"
+[[group]]
+name = "beacon"
+positions = [[0.0, 0.0]]
+counted = false
+[[group]]
+name = "walkers"
+count = 3
+[[group]]
+name = "relays"
+count = 2
+counted = false
+"#;
+        let s = Scenario::from_toml(text, "g.toml", &kilobee_run::Overrides::default()).unwrap();
+        let f = Facts::of(&s, "g.toml").unwrap();
+        assert_eq!((f.n, f.counted_n, f.k, f.states), (6, 3, 0, 8));
+        assert_eq!(f.counted, [false, true, true, true, false, false]);
+        assert_eq!(f.uncounted_groups, ["beacon", "relays"]);
+        assert_eq!(f.colours, ["off", "red", "green", "blue", "white", "yellow", "magenta", "cyan"]);
+        // The one implicit group of a model run: every robot counted, no colours.
+        let f = Facts::of(&Scenario::example().edit([("level", "kilobots".into())]).unwrap(), "e.toml").unwrap();
+        assert_eq!((f.n, f.counted_n, f.k, f.states), (35, 35, 2, 3));
+        assert!(f.counted.is_empty() && f.uncounted_groups.is_empty() && f.colours.is_empty());
     }
 }
