@@ -2,15 +2,21 @@
  * step. It broadcasts its window number (from its own clock, windows of
  * WINDOW_CENTITICKS / 100 ticks) with state BEACON_STATE; robots running
  * bee.c built with -DBEACON end their window when they hear a newer number
- * and leave beacon messages out of their counts. LED off, so the camera does
- * not count it. */
+ * and leave beacon messages out of their counts; relays (relay.c) carry the
+ * number to robots out of its range. LED off, so the camera does not count
+ * it. */
 #include <kilombo.h>
 
 #include "beacon.h"
+#include "check.h"
 
 #ifndef WINDOW_CENTITICKS
 #define WINDOW_CENTITICKS 25544UL
 #endif
+
+CHECK_RANGE(WINDOW_CENTITICKS, 1, 4294967295LL,
+            "decision window in 1/100 kilo_ticks (25544 for 800 loops of 10.3 ms, as in bee.c), "
+            "allowed 1..4294967295");
 
 typedef struct {
     message_t message;

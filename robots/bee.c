@@ -16,11 +16,13 @@
  * robot's own clock: every message carries its sender's window number, a
  * robot ends its window when it hears a newer one (so robots relay the
  * beacon's number to those out of its range), and beacon messages are left
- * out of the counts. With BEACON_UID also defined, the robot with that id is
- * the beacon (for one program in kilobee's emulator). */
+ * out of the counts. A relay (relay.c) sends the beacon's message format,
+ * so it is treated exactly as a beacon. With BEACON_UID also defined, the
+ * robot with that id is the beacon (for one program in kilobee's emulator). */
 #include <kilombo.h>
 
 #include "beacon.h"
+#include "check.h"
 #include "walk.h"
 
 #ifndef LAMBDA              /* interdependence, percent */
@@ -46,6 +48,23 @@
 #endif
 #ifndef MAX_HEARD           /* distinct senders remembered per window */
 #define MAX_HEARD 48
+#endif
+
+/* A define out of its range stops the build, naming it (check.h). */
+CHECK_RANGE(LAMBDA, 0, 100, "interdependence lambda in whole percent, allowed 0..100 (60 for 0.6)");
+CHECK_RANGE(PI_1, 0, 100, "discovery probability of site 1 in whole percent, allowed 0..100 (30 for 0.3)");
+CHECK_RANGE(PI_2, 0, 100, "discovery probability of site 2 in whole percent, allowed 0..100 (30 for 0.3)");
+_Static_assert((long long)(PI_1) + (long long)(PI_2) <= 100,
+               "PI_1 + PI_2 = " CHECK_STR(PI_1) " + " CHECK_STR(PI_2) ": discovery probabilities in whole percent, "
+               "allowed a sum of at most 100");
+CHECK_RANGE(DANCE_1, 1, 255, "dance duration (quality) of site 1 in decision windows, allowed 1..255");
+CHECK_RANGE(DANCE_2, 1, 255, "dance duration (quality) of site 2 in decision windows, allowed 1..255");
+CHECK_RANGE(WINDOW_CENTITICKS, 1, 4294967295LL,
+            "decision window in 1/100 kilo_ticks (25544 for 800 loops of 10.3 ms), allowed 1..4294967295");
+CHECK_RANGE(MAX_DISTANCE_MM, 0, 255, "acceptance distance in mm (as estimate_distance returns), allowed 0..255");
+CHECK_RANGE(MAX_HEARD, 1, 255, "distinct senders remembered per window, allowed 1..255");
+#ifdef BEACON_UID
+CHECK_RANGE(BEACON_UID, 0, 65535, "kilo_uid of the beacon robot, allowed 0..65535");
 #endif
 
 /* The window a tick falls in. Windows close up to one tick early, so that a
