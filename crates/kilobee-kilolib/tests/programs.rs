@@ -352,7 +352,7 @@ fn every_shipped_program_builds_and_loads_in_the_emulator() {
         }
     }
     names.sort();
-    assert_eq!(names, ["beacon.c", "bee.c", "botsseen.c", "walk.c"]);
+    assert_eq!(names, ["beacon.c", "bee.c", "botsseen.c", "counter.c", "gradient.c", "relay.c", "still.c", "walk.c"]);
 }
 
 /// Robot `id`'s global `name`.
