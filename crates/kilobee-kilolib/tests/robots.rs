@@ -348,8 +348,11 @@ fn refused(file: &str, pairs: &[(&str, &str)]) -> String {
     }
 }
 
+/// `-D` pairs.
+type Defines = &'static [(&'static str, &'static str)];
+
 /// Bad defines: (program, defines, what the message must hold).
-const BAD: &[(&str, &[(&str, &str)], &str)] = &[
+const BAD: &[(&str, Defines, &str)] = &[
     ("bee.c", &[("LAMBDA", "0.6")], "LAMBDA = 0.6: interdependence lambda in whole percent, allowed 0..100"),
     ("bee.c", &[("LAMBDA", "600")], "LAMBDA = 600: interdependence lambda in whole percent, allowed 0..100"),
     ("bee.c", &[("LAMBDA", "-5")], "LAMBDA = -5: interdependence lambda in whole percent, allowed 0..100"),
