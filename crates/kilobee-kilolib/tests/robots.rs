@@ -156,18 +156,19 @@ fn a_relay_is_silent_until_it_hears_a_beacon_then_sends_the_beacon_s_format_and_
     assert_eq!(u32::from_le_bytes([w[0], w[1], w[2], w[3]]), 2);
 }
 
-/// The calibration set-up's positions: counter, beacon, 29 still robots.
+/// The calibration set-up's positions: counter, beacon (as
+/// scenarios/calibration.toml places them), then the 29 still robots of
+/// scenarios/calibration-still.csv.
 fn calibration_positions() -> Vec<[f64; 2]> {
-    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/calibration-positions.csv");
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/calibration-still.csv");
     let text = std::fs::read_to_string(&file).unwrap();
     let mut lines = text.lines();
     assert_eq!(lines.next(), Some("x,y"));
-    lines
-        .map(|l| {
-            let (x, y) = l.split_once(',').unwrap();
-            [x.parse().unwrap(), y.parse().unwrap()]
-        })
-        .collect()
+    let still = lines.map(|l| {
+        let (x, y) = l.split_once(',').unwrap();
+        [x.parse().unwrap(), y.parse().unwrap()]
+    });
+    [[0.0, 0.0], [8.487, -4.9]].into_iter().chain(still).collect()
 }
 
 #[test]

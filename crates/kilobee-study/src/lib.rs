@@ -10,6 +10,7 @@ mod look;
 mod networks;
 mod out;
 mod phase;
+mod setup;
 mod sim;
 mod space;
 mod video;
@@ -277,6 +278,9 @@ pub fn reproduce(dir: &Path, study: Study, progress: &dyn Fn(&str)) -> Result<Re
     })?;
     step(&mut out, 9, "LEDs counted in rendered camera frames against the emulator", &mut |out| {
         video::counting(out, study)
+    })?;
+    step(&mut out, 10, "The real set-up: a beacon and relays as robot groups against one program", &mut |out| {
+        setup::beacon_and_relays(out, study)
     })?;
     let total = start.elapsed().as_secs_f64();
     out.sections.sort_by_key(|s| s.number);
