@@ -59,7 +59,7 @@ pub struct ReplicateData {
     /// LED code ([`LEDS`]).
     pub led: Vec<u8>,
     /// `[t][j]` flattened: f_0..f_k per time point (window or step); a
-    /// camera run's robots per colour ([`Facts::colours`]).
+    /// camera run's robots per colour ([`Facts::states`]).
     pub fractions: Vec<f32>,
     /// Contact links per `(window, delta_t index)`, in file order.
     pub contacts: Vec<ContactGroup>,
@@ -85,22 +85,22 @@ pub struct Facts {
     pub level: String,
     /// The run's seed.
     pub seed: u64,
-    /// Number of robots `N`: every robot in trajectory.csv, counted or not.
+    /// Number of robots `N` in the trajectory, counted or not.
     pub n: u64,
-    /// Robots the camera counts (`n` unless groups have `counted = false`).
-    pub counted_n: u64,
-    /// Number of sites `k` (0 without a model).
+    /// Robots the camera counts (beacons and relays are not).
+    pub counted: u64,
+    /// The robot groups of a scenario with `[[group]]` tables, in id order;
+    /// empty without them (one swarm, every robot counted).
+    pub groups: Vec<GroupFacts>,
+    /// Number of sites `k`: the counts per site of each detection; 0 without
+    /// a model.
     pub k: usize,
-    /// Columns per time point of timeseries.csv: `k + 1` fractions, or the
-    /// camera colours' counts.
-    pub states: usize,
-    /// A camera run's colour names (no model: timeseries.csv holds robots
-    /// per colour); empty for a run of the model.
-    pub colours: Vec<String>,
-    /// Whether each robot, by id, is counted; empty when every robot is.
-    pub counted: Vec<bool>,
-    /// Names of the groups whose robots are not counted, in id order.
-    pub uncounted_groups: Vec<String>,
+    /// The names of the columns per time point of timeseries.csv: `f_0..f_k`,
+    /// or the camera colours (off, red, .., cyan) of a run without a model.
+    pub states: Vec<String>,
+    /// A run without a model: timeseries.csv holds robots per camera colour
+    /// (whole counts of the counted robots), not fractions.
+    pub camera: bool,
     /// Arena radius, cm.
     pub arena_radius: f64,
     /// Robot diameter, cm.
@@ -119,6 +119,19 @@ pub struct Facts {
     pub delta_t: Vec<u64>,
     /// Largest contact distance recorded, cm.
     pub contacts_r_max: f64,
+}
+
+/// One robot group as the page shows it.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct GroupFacts {
+    /// Its name.
+    pub name: String,
+    /// Its first robot id.
+    pub first: u32,
+    /// Its robots (ids `first..first + count`).
+    pub count: u32,
+    /// Whether the camera counts them.
+    pub counted: bool,
 }
 
 /// A whole run.
@@ -152,16 +165,28 @@ impl Facts {
             )));
         }
         let (p, record) = (scenario.kilobots(), scenario.record());
+        let groups = match scenario.has_groups() {
+            true => scenario
+                .groups()
+                .iter()
+                .map(|g| GroupFacts {
+                    name: g.name.clone(),
+                    first: g.ids.start,
+                    count: g.ids.end - g.ids.start,
+                    counted: g.counted,
+                })
+                .collect(),
+            false => Vec::new(),
+        };
         Ok(Facts {
             level: level.name().to_string(),
             seed: scenario.seed(),
             n: scenario.robots(),
-            counted_n: scenario.swarm().n(),
+            counted: scenario.swarm().n(),
+            groups,
             k: scenario.model().map_or(0, |m| m.k()),
-            states: scenario.states(),
-            colours: if scenario.model().is_some() { Vec::new() } else { scenario.state_names() },
-            counted: scenario.counted().unwrap_or_default(),
-            uncounted_groups: scenario.groups().iter().filter(|g| !g.counted).map(|g| g.name.clone()).collect(),
+            states: scenario.state_names(),
+            camera: scenario.model().is_none(),
             arena_radius: scenario.arena().radius(),
             bot_diameter: scenario.arena().bot_diameter(),
             window: if kilobots { p.decision.window } else { 1 },
@@ -358,10 +383,59 @@ mod tests {
         assert!(e.contains("scenario.toml") && e.contains("kilobee run"), "{e}");
     }
 
-    /// Groups with `counted = false` are named for the legend and marked by
-    /// robot id; a run without a model shows counts per colour.
+    /// A run of groups shows every robot, and says which the camera counts.
     #[test]
-    fn facts_mark_uncounted_robots_and_camera_colours() {
+    fn groups_and_their_camera_status_reach_the_page() {
+        let text = r#"
+level = "kilobots"
+seed = 2
+replicates = 1
+[model]
+lambda = 0.6
+dance = "fixed"
+sites = [ { quality = 3, discovery = 0.3 }, { quality = 4, discovery = 0.3 } ]
+[time]
+steps = 2
+transient = 1
+[arena]
+radius = 12.0
+[record]
+trajectory_every = 400
+[[group]]
+name = "walkers"
+count = 3
+controller = "walk"
+counted = false
+[[group]]
+count = 10
+controller = "bee"
+initial = [2, 4, 4]
+"#;
+        let scenario = Scenario::from_toml(text, "groups.toml", &kilobee_run::Overrides::default()).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let mut out = kilobee_run::output::OutputDir::create(dir.path()).unwrap();
+        kilobee_run::files::write_run(&scenario, &mut out, &|| {}).unwrap();
+        out.commit().unwrap();
+        let replay = read(dir.path()).unwrap();
+        let f = &replay.facts;
+        assert_eq!((f.n, f.counted, f.k), (13, 10, 2));
+        assert_eq!(f.states, ["f_0", "f_1", "f_2"]);
+        assert!(!f.camera);
+        let shown: Vec<(&str, u32, u32, bool)> =
+            f.groups.iter().map(|g| (g.name.as_str(), g.first, g.count, g.counted)).collect();
+        assert_eq!(shown, [("walkers", 0, 3, false), ("group 1", 3, 10, true)]);
+        // Five frames of all 13 robots.
+        assert_eq!(replay.replicates[0].led.len(), 5 * 13);
+        // Without groups: no group listed, every robot counted.
+        let example = Scenario::example().edit([("level", "kilobots".into())]).unwrap();
+        let plain = Facts::of(&example, "example.toml").unwrap();
+        assert!(plain.groups.is_empty() && plain.counted == plain.n);
+    }
+
+    /// Groups with `counted = false` reach the page by name and ids; a run
+    /// without a model shows counts per colour and has no sites.
+    #[test]
+    fn facts_name_uncounted_groups_and_camera_colours() {
         let text = r#"level = "kilobots"
 [decision]
 controller = "walk"
@@ -379,13 +453,11 @@ counted = false
 "#;
         let s = Scenario::from_toml(text, "g.toml", &kilobee_run::Overrides::default()).unwrap();
         let f = Facts::of(&s, "g.toml").unwrap();
-        assert_eq!((f.n, f.counted_n, f.k, f.states), (6, 3, 0, 8));
-        assert_eq!(f.counted, [false, true, true, true, false, false]);
-        assert_eq!(f.uncounted_groups, ["beacon", "relays"]);
-        assert_eq!(f.colours, ["off", "red", "green", "blue", "white", "yellow", "magenta", "cyan"]);
-        // The one implicit group of a model run: every robot counted, no colours.
-        let f = Facts::of(&Scenario::example().edit([("level", "kilobots".into())]).unwrap(), "e.toml").unwrap();
-        assert_eq!((f.n, f.counted_n, f.k, f.states), (35, 35, 2, 3));
-        assert!(f.counted.is_empty() && f.uncounted_groups.is_empty() && f.colours.is_empty());
+        assert_eq!((f.n, f.counted, f.k), (6, 3, 0));
+        assert!(f.camera);
+        assert_eq!(f.states, ["off", "red", "green", "blue", "white", "yellow", "magenta", "cyan"]);
+        let shown: Vec<(&str, u32, u32, bool)> =
+            f.groups.iter().map(|g| (g.name.as_str(), g.first, g.count, g.counted)).collect();
+        assert_eq!(shown, [("beacon", 0, 1, false), ("walkers", 1, 3, true), ("relays", 4, 2, false)]);
     }
 }

@@ -85,7 +85,7 @@ counted = false
 "#;
 
 #[test]
-fn uncounted_groups_are_left_out_of_the_counts_and_drawn_hollow() {
+fn uncounted_groups_are_left_out_of_the_counts_and_ringed_in_the_viewer() {
     let dir = scratch("groups");
     let (out, stdout) = run(&dir, GROUPS);
     assert!(stdout.contains("6 of 9 robots counted"), "{stdout}");
@@ -103,35 +103,54 @@ fn uncounted_groups_are_left_out_of_the_counts_and_drawn_hollow() {
     let o = kilobee(&["view", s(&out), "--out", s(&page)]);
     assert!(o.status.success(), "{}", stderr(&o));
     let dom = browser::dom(&page, "frame=2").expect("chromium runs");
-    assert!(dom.contains("not counted: beacon, relays"), "the legend names the groups");
+    assert!(dom.contains("not counted (dashed grey ring): beacon (1), relays (2); counted: walkers (6)"), "the legend");
     assert!(dom.contains("(6 counted)") && dom.contains("camera counts"), "the title says so");
     let check: serde_json::Value = serde_json::from_str(browser::element_text(&dom, "selfcheck").unwrap()).unwrap();
     assert_eq!(check["robots_drawn"], 9, "{check}");
     assert_eq!(check["errors"], serde_json::json!([]), "{check}");
-    check_hollow(&page, &traj, 100);
+    check_rings(&page, &traj, 100);
 }
 
-/// At loop `loop_index` (frame 2), half a radius from each robot's centre
-/// (beside its heading line), walkers show their white LED and the robots
-/// not counted (ids 0, 7, 8) the arena's floor inside their ring.
-fn check_hollow(page: &Path, traj: &str, loop_index: u64) {
+/// At loop `loop_index` (frame 2) every robot shows its white LED half a
+/// radius from its centre (beside its heading line), and the robots not
+/// counted (ids 0, 7, 8) have a dashed grey ring 2 to 4 px beyond their disc.
+fn check_rings(page: &Path, traj: &str, loop_index: u64) {
     let png = page.with_extension("png");
     let (w, h) = (640u32, 640u32);
     browser::screenshot(page, "static&frame=2", &png, w, h).expect("chromium runs");
     let img = kilobee_video::frames::read(&png).unwrap();
     let scale = 0.95 * w.min(h) as f64 / (2.0 * 20.0);
+    let pixel = |px: f64, py: f64| img.get_pixel(px.round() as u32, py.round() as u32).0.map(i32::from);
+    let mut robots = Vec::new();
     for row in traj.lines().skip(1).map(|l| l.split(',').collect::<Vec<_>>()) {
-        if row[0] != "0" || row[1] != loop_index.to_string() {
-            continue;
+        if row[0] == "0" && row[1] == loop_index.to_string() {
+            let v: Vec<f64> = row[2..6].iter().map(|x| x.parse().unwrap()).collect();
+            robots.push((v[0] as u32, v[1], v[2], v[3]));
         }
-        let (id, x, y, heading): (u32, f64, f64, f64) =
-            (row[2].parse().unwrap(), row[3].parse().unwrap(), row[4].parse().unwrap(), row[5].parse().unwrap());
+    }
+    assert_eq!(robots.len(), 9);
+    for &(id, x, y, heading) in &robots {
+        let (cx, cy) = (w as f64 / 2.0 + x * scale, h as f64 / 2.0 - y * scale);
         let off = 0.25 * 3.3 * scale;
-        let (px, py) =
-            (w as f64 / 2.0 + x * scale - off * heading.sin(), h as f64 / 2.0 - y * scale - off * heading.cos());
-        let [r, g, b] = img.get_pixel(px as u32, py as u32).0;
-        let white = r > 200 && g > 200 && b > 200;
-        let counted = (1..=6).contains(&id);
-        assert_eq!(white, counted, "robot {id} at ({x:.2}, {y:.2}): pixel {:?}", [r, g, b]);
+        let [r, g, b] = pixel(cx - off * heading.sin(), cy - off * heading.cos());
+        assert!(r > 200 && g > 200 && b > 200, "robot {id} at ({x:.2}, {y:.2}) is not white: {:?}", [r, g, b]);
+        // Angles at which a pixel just beyond the disc is mid grey (the floor
+        // is darker, the LEDs white).
+        let ring = (0..32)
+            .filter(|q| {
+                let a = std::f64::consts::TAU * f64::from(*q) / 32.0;
+                [2.0, 2.5, 3.0, 3.5, 4.0].iter().any(|extra| {
+                    let d = 0.5 * 3.3 * scale + extra;
+                    let [r, g, b] = pixel(cx + d * a.cos(), cy + d * a.sin());
+                    (r - g).abs() < 25 && (g - b).abs() < 25 && (0x70..0xd0).contains(&g)
+                })
+            })
+            .count();
+        let near = robots.iter().any(|o| o.0 != id && (o.1 - x).hypot(o.2 - y) < 5.0);
+        match (id, near) {
+            (0 | 7 | 8, _) => assert!(ring >= 10, "robot {id} at ({x:.2}, {y:.2}) has no ring ({ring})"),
+            (_, false) => assert!(ring < 3, "robot {id} at ({x:.2}, {y:.2}) has a ring ({ring})"),
+            _ => {}
+        }
     }
 }
