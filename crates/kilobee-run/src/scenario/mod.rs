@@ -51,10 +51,11 @@ mod edit;
 mod file;
 mod group;
 mod positions;
+mod reads;
 pub mod tie;
 mod validate;
 
-pub use edit::set_path;
+pub use edit::{parse_assignment, set_path, set_paths};
 pub use group::Group;
 pub use positions::Positions;
 
@@ -281,6 +282,14 @@ pub(crate) fn parse_table(text: &str, file: &str) -> Result<toml::Table, Scenari
     })
 }
 
+/// `text` in the file's layout, an error located in `file`.
+fn read_raw(text: &str, file: &str) -> Result<FileScenario, ScenarioError> {
+    toml::from_str(text).map_err(|e| {
+        let (line, column) = e.span().map_or((1, 1), |s| line_column(text, s.start));
+        ScenarioError::Syntax { file: file.to_string(), line, column, message: e.message().trim().to_string() }
+    })
+}
+
 impl Scenario {
     /// Parses and validates a scenario; `file` names it in error messages and
     /// locates relative paths. Nothing is compiled or loaded.
@@ -291,11 +300,7 @@ impl Scenario {
     /// unknown keys and wrong types; [`ScenarioError::Param`] naming the field,
     /// value and allowed range for values out of range.
     pub fn from_toml(text: &str, file: &str, overrides: &Overrides) -> Result<Self, ScenarioError> {
-        let raw: FileScenario = toml::from_str(text).map_err(|e| {
-            let (line, column) = e.span().map_or((1, 1), |s| line_column(text, s.start));
-            ScenarioError::Syntax { file: file.to_string(), line, column, message: e.message().trim().to_string() }
-        })?;
-        Self::from_raw(raw, file, overrides)
+        Self::from_raw(read_raw(text, file)?, file, overrides)
     }
 
     /// Parses and validates a scenario given as a TOML table (a sweep point);

@@ -57,7 +57,7 @@ pub fn parse(define: &Define) -> Result<Option<Tie>, String> {
 }
 
 /// The value at `path` in `table` (list items by index).
-fn lookup<'a>(table: &'a toml::Table, path: &str) -> Option<&'a toml::Value> {
+pub(super) fn lookup<'a>(table: &'a toml::Table, path: &str) -> Option<&'a toml::Value> {
     let mut parts = path.split('.');
     let mut cur = table.get(parts.next()?)?;
     for part in parts {

@@ -180,6 +180,7 @@ impl Sweep {
                 points[p].scenario.states() - 1
             )));
         }
+        check_read(file, &axes, &points)?;
         let manifest = Manifest::new(&axes, &points);
         for (i, p) in points.iter_mut().enumerate() {
             p.scenario = p.scenario.with_seed(stream::point_seed(seed, i as u64));
@@ -223,6 +224,28 @@ impl Sweep {
             .flat_map(|p| (0..self.points[p].scenario.effective_replicates()).map(move |r| (p, r)))
             .collect()
     }
+}
+
+/// Every axis is read by some robot at every point: an axis no program
+/// reads would only relabel identical runs (see [`Scenario::reads`]).
+///
+/// # Errors
+///
+/// [`SweepError::Axis`] naming the axis, what the robots run and what to
+/// sweep instead; the point, when the axis is read at others.
+fn check_read(file: &str, axes: &[Axis], points: &[Point]) -> Result<(), SweepError> {
+    for axis in axes {
+        let unread =
+            points.iter().enumerate().find_map(|(p, point)| point.scenario.reads(&axis.path).err().map(|m| (p, m)));
+        let Some((p, message)) = unread else { continue };
+        let somewhere = points.iter().any(|point| point.scenario.reads(&axis.path).is_ok());
+        let message = match somewhere {
+            true => format!("at sweep point {p} ({}): {message}", axes::shown(axes, &points[p].values)),
+            false => message,
+        };
+        return Err(SweepError::Axis { file: file.into(), path: axis.path.clone(), message });
+    }
+    Ok(())
 }
 
 /// A shard `K/M`: tasks whose index `t` has `t % M == K - 1`.
