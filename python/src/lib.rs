@@ -147,12 +147,15 @@ fn dict_to_toml(json: &str) -> PyResult<String> {
 fn edit(text: &str, file: &str, edits: Vec<(String, String)>) -> PyResult<String> {
     let mut table: toml::Table =
         toml::from_str(text).map_err(|e| ScenarioError::new_err(format!("{file}: {}", e.message())))?;
+    let mut values = Vec::with_capacity(edits.len());
     for (path, json) in edits {
         let v: serde_json::Value =
             serde_json::from_str(&json).map_err(|e| ScenarioError::new_err(format!("{path}: {e}")))?;
-        kilobee_run::scenario::set_path(&mut table, &path, json_to_toml(v, &path)?)
-            .map_err(|m| ScenarioError::new_err(format!("{path}: {m}")))?;
+        let v = json_to_toml(v, &path)?;
+        values.push((path, v));
     }
+    // The path rules of sweep axes and the command line's --set.
+    kilobee_run::scenario::set_paths(&mut table, &values).map_err(ScenarioError::new_err)?;
     toml::to_string(&table).map_err(|e| ScenarioError::new_err(e.to_string()))
 }
 

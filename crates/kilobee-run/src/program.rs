@@ -10,7 +10,7 @@
 //! kept as notes, once per distinct source, for the caller to show
 //! ([`Programs::take_notes`]).
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -28,6 +28,8 @@ pub struct Programs {
     builds: usize,
     /// What the builds said, not yet taken.
     notes: Vec<String>,
+    /// Program files already noted as changed since their scenario was written.
+    noted: HashSet<String>,
 }
 
 impl Programs {
@@ -41,11 +43,21 @@ impl Programs {
     ///
     /// # Errors
     ///
-    /// [`ScenarioError::Program`], naming the scenario's file, when the
+    /// [`ScenarioError::Invalid`] when a program file does not resolve
+    /// ([`Scenario::check_program_files`]) or a define is in none of its
+    /// files; [`ScenarioError::Program`], naming the scenario's file, when the
     /// compiler is missing, the program does not compile or cannot be loaded.
+    /// A program file changed since the scenario recorded its SHA-256 is a
+    /// note ([`Scenario::program_changes`]).
     pub fn attach(&mut self, mut scenario: Scenario) -> Result<Scenario, ScenarioError> {
+        for change in scenario.program_changes() {
+            if self.noted.insert(change.clone()) {
+                self.notes.push(format!("{change}: the run uses the file as it is now"));
+            }
+        }
         for g in 0..scenario.groups().len() {
             let Some(source) = scenario.group_source(g).cloned() else { continue };
+            scenario.check_program_files(g)?;
             let program = match self.loaded.get(&source) {
                 Some(p) => p.clone(),
                 None => self.build(&scenario, g, source)?,

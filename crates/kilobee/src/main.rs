@@ -8,6 +8,7 @@ mod plot;
 mod render;
 mod reproduce;
 mod run;
+mod set;
 mod sweep;
 mod view;
 
@@ -94,6 +95,17 @@ pub fn bad_param(e: kilobee_model::ParamError, names: &[&str]) -> anyhow::Error 
     }
     flush(&mut word, &mut message);
     bad(message)
+}
+
+/// A note on stderr for each program file of a run directory's scenario
+/// that is gone or changed since the run (the run's files stay readable:
+/// only a new run needs the program).
+pub fn note_run_dir(dir: &std::path::Path) {
+    if let Ok(s) = kilobee_run::Scenario::from_run_dir(dir) {
+        for change in s.program_changes() {
+            eprintln!("note: {}: {change}", s.origin());
+        }
+    }
 }
 
 /// Applies `--call-timeout` (seconds) to the program hosts' watchdog.

@@ -76,6 +76,9 @@ pub struct PercolationArgs {
     /// with "hung" (with --source kilobots; default 10, or $KILOBEE_CALL_TIMEOUT).
     #[arg(long, value_name = "SECONDS")]
     call_timeout: Option<String>,
+    /// Scenario keys changed on the command line (with --source kilobots).
+    #[command(flatten)]
+    set: crate::set::SetArgs,
 }
 
 /// The radii, checked, with `--threads` applied.
@@ -98,7 +101,9 @@ fn run_kilobots(args: PercolationArgs) -> Result<()> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read scenario {file}: {e}")))?;
     let overrides = Overrides { level: Some(Level::Kilobots), seed: None, replicates: args.replicates };
-    let scenario = Scenario::from_toml(&text, &file, &overrides)?;
+    let edits = args.set.edits()?;
+    let scenario = Scenario::from_toml_edited(&text, &file, &overrides, &edits)?;
+    crate::set::note_unread(&scenario, &edits);
     let r_max = scenario.record().contacts_r_max.max(args.r_max);
     let scenario = kilobee_run::program::load(scenario.edit([("record.contacts_r_max", r_max.into())])?)?;
     if let Some(&dt) = args.delta_t.iter().find(|&&d| d > scenario.kilobots().decision.window) {

@@ -72,6 +72,7 @@ pub struct RenderArgs {
 
 fn facts(dir: &Path) -> Result<Facts> {
     let f = kilobee_view::replay::facts(dir).map_err(|e| bad(e.to_string()))?;
+    crate::note_run_dir(dir);
     if f.level != "kilobots" {
         return Err(bad(format!(
             "{}: level is not kilobots: render draws emulated robots",

@@ -52,6 +52,8 @@ pub struct RunArgs {
     /// "hung" (default 10, or $KILOBEE_CALL_TIMEOUT).
     #[arg(long, value_name = "SECONDS")]
     call_timeout: Option<String>,
+    #[command(flatten)]
+    set: crate::set::SetArgs,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
@@ -80,7 +82,10 @@ pub fn run(args: RunArgs) -> Result<()> {
     let file = args.scenario.display().to_string();
     let text = std::fs::read_to_string(&args.scenario).map_err(|e| bad(format!("cannot read scenario {file}: {e}")))?;
     let overrides = Overrides { level: args.level.map(Level::from), seed: args.seed, replicates: args.replicates };
-    let (scenario, notes) = kilobee_run::program::load_with_notes(Scenario::from_toml(&text, &file, &overrides)?)?;
+    let edits = args.set.edits()?;
+    let scenario = Scenario::from_toml_edited(&text, &file, &overrides, &edits)?;
+    crate::set::note_unread(&scenario, &edits);
+    let (scenario, notes) = kilobee_run::program::load_with_notes(scenario)?;
     crate::set_threads(args.threads)?;
     crate::set_call_timeout(args.call_timeout.as_deref())?;
 

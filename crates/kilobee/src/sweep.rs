@@ -27,6 +27,8 @@ pub struct SweepArgs {
     /// "hung" (default 10, or $KILOBEE_CALL_TIMEOUT).
     #[arg(long, value_name = "SECONDS")]
     call_timeout: Option<String>,
+    #[command(flatten)]
+    set: crate::set::SetArgs,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
@@ -42,13 +44,28 @@ pub struct MergeArgs {
     /// Shard output directories.
     #[arg(required = true)]
     shards: Vec<PathBuf>,
+    /// The sweep's `--set` changes, as given to `kilobee sweep`.
+    #[command(flatten)]
+    set: crate::set::SetArgs,
 }
 
-fn load(path: &PathBuf) -> Result<(String, Sweep)> {
+fn load(path: &PathBuf, set: &crate::set::SetArgs) -> Result<(String, Sweep)> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read scenario {file}: {e}")))?;
-    let sweep = Sweep::from_toml(&text, &file, &Overrides::default()).map_err(input)?;
+    let edits = set.edits()?;
+    let sweep = Sweep::from_toml_edited(&text, &file, &Overrides::default(), &edits).map_err(input)?;
+    if let Some(point) = sweep.points.first() {
+        crate::set::note_unread(&point.scenario, &edits);
+    }
     Ok((text, sweep))
+}
+
+/// The file's text as the sweep's copy keeps it: the `--set` changes first,
+/// as comments.
+fn with_sets(text: &str, set: &crate::set::SetArgs) -> String {
+    let mut copy: String = set.given().iter().map(|s| format!("# with --set {s}\n")).collect();
+    copy.push_str(text);
+    copy
 }
 
 fn input(e: SweepError) -> anyhow::Error {
@@ -56,7 +73,7 @@ fn input(e: SweepError) -> anyhow::Error {
 }
 
 pub fn sweep(args: SweepArgs) -> Result<()> {
-    let (text, mut sweep) = load(&args.scenario)?;
+    let (text, mut sweep) = load(&args.scenario, &args.set)?;
     let shard = match &args.shard {
         None => Shard::ALL,
         Some(s) => Shard::parse(s).ok_or_else(|| bad(format!("--shard = {s}: allowed K/M with 1 <= K <= M")))?,
@@ -64,7 +81,8 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
     crate::set_threads(args.threads)?;
     crate::set_call_timeout(args.call_timeout.as_deref())?;
     claim(&sweep, &args.out).map_err(input)?;
-    save_copy(&args.out, &text).with_context(|| format!("writing {}/sweep.toml", args.out.display()))?;
+    save_copy(&args.out, &with_sets(&text, &args.set))
+        .with_context(|| format!("writing {}/sweep.toml", args.out.display()))?;
     let (_, notes) = sweep.load_programs().map_err(input)?;
     crate::run::print_notes(&notes);
     let mine = shard.tasks(&sweep).len() as u64;
@@ -95,9 +113,10 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
 }
 
 pub fn merge_shards(args: MergeArgs) -> Result<()> {
-    let (text, sweep) = load(&args.scenario)?;
+    let (text, sweep) = load(&args.scenario, &args.set)?;
     merge(&sweep, &args.out, &args.shards).map_err(input)?;
-    save_copy(&args.out, &text).with_context(|| format!("writing {}/sweep.toml", args.out.display()))?;
+    save_copy(&args.out, &with_sets(&text, &args.set))
+        .with_context(|| format!("writing {}/sweep.toml", args.out.display()))?;
     println!("wrote {}/results.csv and points.csv", args.out.display());
     Ok(())
 }

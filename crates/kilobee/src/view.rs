@@ -33,6 +33,7 @@ pub fn run(args: ViewArgs) -> Result<()> {
         ViewError::Input(_) | ViewError::Trajectory(_) | ViewError::Row { .. } => bad(e.to_string()),
         e => anyhow::Error::new(e),
     })?;
+    crate::note_run_dir(&args.dir);
     let size = parse_size(&args.size)?;
     if args.screenshot.is_some() {
         kilobee_view::browser::chromium().map_err(|e| bad(e.to_string()))?;

@@ -45,6 +45,9 @@ pub(super) struct FileScenario {
     pub record: Record,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub group: Vec<FileGroup>,
+    /// SHA-256 of each C program file, by absolute path, as resolved.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub program_sha256: BTreeMap<String, String>,
 }
 
 /// One `[[group]]` table: robots with their own program, placement and

@@ -113,7 +113,7 @@ pub(super) fn resolve(
             None => (None, None),
             Some(GroupPositions::List(p)) => (Some(p.clone()), None),
             Some(GroupPositions::File(f)) => {
-                let path = dir.join(f);
+                let path = super::paths::existing_file(&field("positions"), f, dir)?;
                 let points = positions::read_field(&path, &field("positions"))?;
                 let shown = std::fs::canonicalize(&path).unwrap_or(path).display().to_string();
                 (Some(points), Some(shown))

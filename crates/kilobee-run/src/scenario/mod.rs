@@ -34,11 +34,12 @@
 //! (every default filled in, plus `kilobee_version`), which reads back to the
 //! same scenario.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
 
 pub use kilobee_kilobots::params::LedStates;
-use kilobee_kilobots::params::{ControllerKind, Params, ProgramFiles};
+use kilobee_kilobots::params::{ControllerKind, Params};
 use kilobee_kilolib::compile::Source;
 use kilobee_kilolib::program::Program;
 use kilobee_model::{Model, ParamError, Swarm};
@@ -50,6 +51,7 @@ use thiserror::Error;
 mod edit;
 mod file;
 mod group;
+mod paths;
 mod positions;
 mod reads;
 pub mod tie;
@@ -252,6 +254,11 @@ pub struct Scenario {
     /// Each group's loaded C program, attached by [`crate::program::load`];
     /// not part of the scenario's value.
     programs: Vec<Option<Arc<Program>>>,
+    /// SHA-256 of each C program file as read now, by absolute path: what
+    /// [`Scenario::to_toml`] records; not part of the scenario's value.
+    program_sha256: BTreeMap<String, String>,
+    /// The SHA-256 the file recorded (`[program_sha256]`), if any.
+    recorded_sha256: BTreeMap<String, String>,
 }
 
 impl PartialEq for Scenario {
@@ -347,17 +354,20 @@ impl Scenario {
         Self::from_toml(&text, &file, &Overrides::default())
     }
 
-    fn from_raw(raw: FileScenario, file: &str, overrides: &Overrides) -> Result<Self, ScenarioError> {
+    fn from_raw(mut raw: FileScenario, file: &str, overrides: &Overrides) -> Result<Self, ScenarioError> {
         let dir = Path::new(file).parent().unwrap_or(Path::new("."));
         let param = |error| ScenarioError::Param { file: file.to_string(), error };
+        let recorded = std::mem::take(&mut raw.program_sha256);
         let mut s = validate::resolve(raw, overrides, dir).map_err(param)?;
-        absolute_program_files(&mut s.kilobots.decision.program, dir);
+        paths::absolute_program_files(&mut s.kilobots.decision.program, dir);
         for g in &mut s.groups {
-            absolute_program_files(&mut g.program, dir);
+            paths::absolute_program_files(&mut g.program, dir);
         }
         s.render_sources().map_err(param)?;
         s.programs = vec![None; s.groups.len()];
         s.origin = file.to_string();
+        s.program_sha256 = paths::program_sha256(&s);
+        s.recorded_sha256 = recorded;
         Ok(s)
     }
 
@@ -629,25 +639,9 @@ impl Scenario {
             collision: self.kilobots.collision,
             record: self.record.clone(),
             group: if self.grouped { self.groups.iter().map(Group::to_file).collect() } else { Vec::new() },
+            program_sha256: self.program_sha256.clone(),
         }
     }
-}
-
-/// `decision.program`'s paths, made absolute from the scenario's directory
-/// (so a resolved scenario reads back from anywhere).
-fn absolute_program_files(program: &mut ProgramFiles, dir: &Path) {
-    let files = program.files();
-    if files.is_empty() {
-        return;
-    }
-    let shown = files
-        .iter()
-        .map(|f| {
-            let p = dir.join(f);
-            std::fs::canonicalize(&p).unwrap_or(p).display().to_string()
-        })
-        .collect();
-    *program = ProgramFiles::Many(shown);
 }
 
 #[cfg(test)]
@@ -755,9 +749,11 @@ mod tests {
         assert_eq!(source.files, vec![std::path::PathBuf::from("/nowhere/missing.c")]);
         assert_eq!(source.defines, vec![("LAMBDA".to_string(), "60".to_string())]);
         assert!(s.program().is_none());
+        // Before the compiler: one line naming the path as given and the file looked for.
         let e = crate::program::load(s).unwrap_err();
-        assert!(matches!(e, ScenarioError::Program { .. }), "{e}");
-        assert!(e.to_string().starts_with("/nowhere/s.toml: decision.program: "), "{e}");
+        assert!(matches!(e, ScenarioError::Invalid { .. }), "{e}");
+        let expect = "/nowhere/s.toml: decision.program: missing.c does not resolve relative to /nowhere/s.toml (no file /nowhere/missing.c)";
+        assert_eq!(e.to_string(), expect);
     }
 
     #[test]

@@ -11,6 +11,7 @@ use kilobee_swarm::well_mixed::{EngineKind, MAX_AGENTS};
 
 use super::file::{FileArena, FileGroup, FileScenario, FileSwarm};
 use super::group::{self, Group};
+use super::paths;
 use super::positions::{self, Positions};
 use super::{Level, MAX_N, MAX_REPLICATES, MAX_STEPS, Overrides, Record, Scenario};
 
@@ -52,7 +53,7 @@ pub(super) fn resolve(raw: FileScenario, overrides: &Overrides, dir: &Path) -> R
     group::check_positions(&groups, &arena)?;
     let positions = match &raw.arena.positions {
         None => None,
-        Some(given) => Some(given_positions(&dir.join(given), &arena, n)?),
+        Some(given) => Some(given_positions(&paths::existing_file("arena.positions", given, dir)?, &arena, n)?),
     };
     let r_int = raw.network.r_int.unwrap_or(6.5);
     if !(r_int.is_finite() && r_int >= 0.0) {
@@ -85,6 +86,8 @@ pub(super) fn resolve(raw: FileScenario, overrides: &Overrides, dir: &Path) -> R
         groups,
         origin: String::new(),
         programs: Vec::new(),
+        program_sha256: Default::default(),
+        recorded_sha256: Default::default(),
     })
 }
 

@@ -34,7 +34,7 @@ use thiserror::Error;
 use crate::output::AtomicFile;
 use crate::program::Programs;
 use crate::run::{RunError, replicate_stats};
-use crate::scenario::{Overrides, Scenario, ScenarioError, parse_table, set_path};
+use crate::scenario::{Overrides, Scenario, ScenarioError, parse_table, set_path, set_paths};
 
 mod axes;
 mod store;
@@ -153,8 +153,29 @@ impl Sweep {
     /// Malformed TOML (with line), bad axes, or an invalid point (naming it and
     /// its values).
     pub fn from_toml(text: &str, file: &str, overrides: &Overrides) -> Result<Self, SweepError> {
+        Self::from_toml_edited(text, file, overrides, &[])
+    }
+
+    /// As [`Sweep::from_toml`], with `edits` set in the file's table first
+    /// (the command line's `--set`), as [`Scenario::from_toml_edited`] does.
+    ///
+    /// # Errors
+    ///
+    /// As [`Sweep::from_toml`]; an edit of a path that does not fit, or of
+    /// a swept key.
+    pub fn from_toml_edited(
+        text: &str,
+        file: &str,
+        overrides: &Overrides,
+        edits: &[(String, toml::Value)],
+    ) -> Result<Self, SweepError> {
         let mut base = parse_table(text, file)?;
         let axes = axes::parse(file, base.remove("sweep"))?;
+        let invalid = |message: String| ScenarioError::Invalid { file: file.into(), message };
+        if let Some((path, _)) = edits.iter().find(|(path, _)| axes.iter().any(|a| &a.path == path)) {
+            return Err(invalid(format!("--set {path}: a sweep axis of this file (set its values in [sweep])")).into());
+        }
+        set_paths(&mut base, edits).map_err(invalid)?;
         let mut points = Vec::with_capacity(axes::count(&axes));
         for (p, values) in axes::product(&axes).enumerate() {
             let mut table = base.clone();
