@@ -184,9 +184,9 @@ fn the_c_bee_and_the_rust_bee_reach_the_same_stationary_state() {
 
 #[test]
 fn a_sweep_builds_and_loads_its_program_once() {
-    // 50 points over the model and the seed, one program: one build.
+    // 50 points over the IR and the seed, one program: one build.
     let text = scenario_text(&walk_c(), "defines = { STRAIGHT_MEAN_TICKS = 60 }")
-        + "[sweep]\n\"model.lambda\" = { from = 0.0, to = 0.98, step = 0.02 }\n";
+        + "[sweep]\n\"ir.range\" = { from = 5, to = 54, step = 1 }\n";
     let mut sweep = kilobee_run::sweep::Sweep::from_toml(&text, "c.toml", &Overrides::default()).unwrap();
     assert_eq!(sweep.points.len(), 50);
     assert!(sweep.points.iter().all(|p| p.scenario.program().is_none()));
