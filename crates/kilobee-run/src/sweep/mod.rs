@@ -201,7 +201,10 @@ impl Sweep {
                 points[p].scenario.states() - 1
             )));
         }
-        check_read(file, &axes, &points)?;
+        if axes.iter().any(|a| points.iter().any(|p| p.scenario.reads(&a.path).is_err())) {
+            let unswept = Scenario::from_table(base.clone(), file, overrides).ok();
+            check_read(file, unswept.as_ref(), &axes, &points)?;
+        }
         let manifest = Manifest::new(&axes, &points);
         for (i, p) in points.iter_mut().enumerate() {
             p.scenario = p.scenario.with_seed(stream::point_seed(seed, i as u64));
@@ -249,20 +252,26 @@ impl Sweep {
 
 /// Every axis is read by some robot at every point: an axis no program
 /// reads would only relabel identical runs (see [`Scenario::reads`]).
+/// `base` is the scenario without the axes, whose values tell a define's
+/// factor best.
 ///
 /// # Errors
 ///
 /// [`SweepError::Axis`] naming the axis, what the robots run and what to
 /// sweep instead; the point, when the axis is read at others.
-fn check_read(file: &str, axes: &[Axis], points: &[Point]) -> Result<(), SweepError> {
+fn check_read(file: &str, base: Option<&Scenario>, axes: &[Axis], points: &[Point]) -> Result<(), SweepError> {
     for axis in axes {
-        let unread =
-            points.iter().enumerate().find_map(|(p, point)| point.scenario.reads(&axis.path).err().map(|m| (p, m)));
-        let Some((p, message)) = unread else { continue };
-        let somewhere = points.iter().any(|point| point.scenario.reads(&axis.path).is_ok());
-        let message = match somewhere {
-            true => format!("at sweep point {p} ({}): {message}", axes::shown(axes, &points[p].values)),
-            false => message,
+        let unread: Vec<usize> = (0..points.len()).filter(|&p| points[p].scenario.reads(&axis.path).is_err()).collect();
+        let Some(&p) = unread.first() else { continue };
+        let message = match unread.len() < points.len() {
+            true => format!(
+                "at sweep point {p} ({}): {}",
+                axes::shown(axes, &points[p].values),
+                points[p].scenario.reads(&axis.path).expect_err("unread at this point")
+            ),
+            false => base
+                .and_then(|b| b.reads(&axis.path).err())
+                .unwrap_or_else(|| points[p].scenario.reads(&axis.path).expect_err("unread at this point")),
         };
         return Err(SweepError::Axis { file: file.into(), path: axis.path.clone(), message });
     }
