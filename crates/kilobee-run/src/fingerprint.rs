@@ -14,9 +14,14 @@ use sha2::{Digest, Sha256};
 use crate::output::push_f64;
 use crate::scenario::Scenario;
 
-/// SHA-256 of `data` (a text or a file's bytes), in lower-case hex.
-pub fn sha256_hex(data: impl AsRef<[u8]>) -> String {
-    let digest = Sha256::digest(data.as_ref());
+/// SHA-256 of `text`, in lower-case hex.
+pub fn sha256_hex(text: &str) -> String {
+    sha256_hex_bytes(text.as_bytes())
+}
+
+/// SHA-256 of `bytes` (a file's contents), in lower-case hex.
+pub fn sha256_hex_bytes(bytes: &[u8]) -> String {
+    let digest = Sha256::digest(bytes);
     let mut hex = String::with_capacity(64);
     for b in digest {
         let _ = write!(hex, "{b:02x}");

@@ -68,10 +68,9 @@ pub fn parse_assignment(arg: &str) -> Result<(String, toml::Value), String> {
         return Err(format!("--set {key}=: allowed a value after `=` (\"\" for an empty string)"));
     }
     // TOML has no bare top-level value: read it as the value of a key.
-    if let Ok(mut t) = toml::from_str::<toml::Table>(&format!("v = {text}")) {
-        if let Some(v) = t.remove("v").filter(|_| t.is_empty()) {
-            return Ok((key.to_string(), v));
-        }
+    let parsed = toml::from_str::<toml::Table>(&format!("v = {text}")).ok().filter(|t| t.len() == 1);
+    if let Some(v) = parsed.and_then(|mut t| t.remove("v")) {
+        return Ok((key.to_string(), v));
     }
     let bare = |c: char| c.is_alphanumeric() || "_-./+:@".contains(c);
     if text.chars().all(bare) {

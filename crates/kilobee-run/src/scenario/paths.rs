@@ -10,7 +10,7 @@ use kilobee_kilobots::params::ProgramFiles;
 use kilobee_model::ParamError;
 
 use super::{Scenario, ScenarioError};
-use crate::fingerprint::sha256_hex;
+use crate::fingerprint::sha256_hex_bytes;
 
 /// `program`'s paths, made absolute from the scenario's directory `dir` (so
 /// a resolved scenario reads back from anywhere). A file that does not
@@ -77,7 +77,7 @@ fn absolute(path: &Path) -> PathBuf {
 /// SHA-256 of each readable file of the C groups' programs, by path.
 pub(super) fn program_sha256(scenario: &Scenario) -> BTreeMap<String, String> {
     let files = scenario.groups().iter().filter_map(|g| g.source.as_ref()).flat_map(|s| s.files.iter());
-    files.filter_map(|f| Some((f.display().to_string(), sha256_hex(std::fs::read(f).ok()?)))).collect()
+    files.filter_map(|f| Some((f.display().to_string(), sha256_hex_bytes(&std::fs::read(f).ok()?)))).collect()
 }
 
 impl Scenario {
