@@ -12,9 +12,13 @@ fn robots() -> PathBuf {
 }
 
 /// kilobots-c.toml, shortened to `steps` windows and `replicates`, its
-/// program named by an absolute path (so the copy runs from anywhere).
+/// program named by an absolute path (so the copy runs from anywhere), with
+/// bee.c's parameters as plain defines (none tied to `[model]`).
 fn kilobots_c(steps: u64, replicates: u64) -> String {
-    scenario("kilobots-c.toml")
+    let plain = "defines = { LAMBDA = 60, PI_1 = 30, PI_2 = 30, DANCE_1 = 7, DANCE_2 = 10 }";
+    let text = scenario("kilobots-c.toml");
+    let defines = text.lines().find(|l| l.starts_with("defines = ")).expect("kilobots-c.toml has defines");
+    text.replace(defines, plain)
         .replace("replicates = 50", &format!("replicates = {replicates}"))
         .replace("steps = 200", &format!("steps = {steps}"))
         .replace("transient = 50", "transient = 2")
@@ -160,8 +164,10 @@ fn a_run_directory_notices_its_program_changed_or_gone() {
     let dir = scratch("moved");
     let program = dir.join("robots");
     std::fs::create_dir_all(&program).unwrap();
-    for f in ["bee.c", "beacon.h", "walk.h"] {
-        std::fs::copy(robots().join(f), program.join(f)).unwrap();
+    for f in std::fs::read_dir(robots()).unwrap().map(|e| e.unwrap().path()) {
+        if f.extension().is_some_and(|x| x == "c" || x == "h") {
+            std::fs::copy(&f, program.join(f.file_name().unwrap())).unwrap();
+        }
     }
     let text = kilobots_c(2, 1).replace(&robots().join("bee.c").display().to_string(), "robots/bee.c");
     std::fs::write(dir.join("c.toml"), text).unwrap();
