@@ -196,7 +196,7 @@ fn a_healthy_program_gives_the_same_bytes_in_process_and_in_hosts_at_any_thread_
 fn sweeps_and_percolation_report_faults_with_status_3() {
     let dir = scratch("sweep-faults");
     let file = scenario(&dir, "divide.c", 2, 2, "");
-    let text = std::fs::read_to_string(&file).unwrap() + "[sweep]\n\"model.lambda\" = [0.2, 0.4]\n";
+    let text = std::fs::read_to_string(&file).unwrap() + "[sweep]\n\"ir.range\" = [8.0, 10.0]\n";
     std::fs::write(&file, text).unwrap();
     let out = dir.join("sweep");
     let o = kilobee(&["sweep", s(&file), "--out", s(&out), "-q"]);

@@ -427,7 +427,7 @@ impl Scenario {
     ///
     /// ```
     /// let s = kilobee_run::Scenario::example().edit([("model.lambda", 0.3.into())])?;
-    /// assert_eq!((s.model().lambda(), s.swarm().n()), (0.3, 35));
+    /// assert_eq!((s.model().map(|m| m.lambda()), s.swarm().n()), (Some(0.3), 35));
     /// # Ok::<(), kilobee_run::ScenarioError>(())
     /// ```
     pub fn example() -> Self {

@@ -88,9 +88,9 @@ impl Scenario {
                 let tie = if s.scale == 1.0 { path.to_string() } else { format!("{path} * {}", s.scale) };
                 message.push_str(&format!(": sweep {}, or tie the define to it: {} = \"{tie}\"", s.field, s.name));
             }
-            None => message.push_str(
-                ": sweep the program's define instead (decision.defines.NAME), or tie the define to it: NAME = \"PATH * FACTOR\"",
-            ),
+            None => message.push_str(&format!(
+                ": sweep the program's define instead (decision.defines.NAME), or tie the define to it: NAME = \"{path} * FACTOR\""
+            )),
         }
         message
     }
