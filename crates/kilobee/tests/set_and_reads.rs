@@ -172,7 +172,7 @@ fn a_run_directory_notices_its_program_changed_or_gone() {
     let text = kilobots_c(2, 1).replace(&robots().join("bee.c").display().to_string(), "robots/bee.c");
     std::fs::write(dir.join("c.toml"), text).unwrap();
     let run = dir.join("run");
-    let o = kilobee(&["run", s(&dir.join("c.toml")), "--out", s(&run), "-q"]);
+    let o = kilobee(&["run", s(&dir.join("c.toml")), "--out", s(&run), "-q", "--set", "record.trajectory_every=400"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let resolved = std::fs::read_to_string(run.join("scenario.toml")).unwrap();
     let bee = program.join("bee.c").canonicalize().unwrap();
@@ -191,4 +191,9 @@ fn a_run_directory_notices_its_program_changed_or_gone() {
     let (code, e) = failure(&["run", s(&run.join("scenario.toml")), "--out", s(&again), "-q"]);
     assert_eq!(code, Some(2), "{e}");
     assert!(e.ends_with(&format!("decision.program: no file {} (moved or removed?)", bee.display())), "{e}");
+    // The viewer needs no program: it reads the directory and says the file is gone.
+    let o = kilobee(&["view", s(&run), "--out", s(&dir.join("view.html"))]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let note = format!("note: {}: {}: the program file is gone", run.join("scenario.toml").display(), bee.display());
+    assert!(stderr(&o).contains(&note), "{}", stderr(&o));
 }
