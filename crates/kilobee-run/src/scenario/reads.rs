@@ -32,21 +32,22 @@ impl Scenario {
     /// what to sweep instead (a define of their C program, or a tie of that
     /// define to the key).
     pub fn reads(&self, path: &str) -> Result<(), String> {
+        if self.is_read(path) { Ok(()) } else { Err(self.unread(path)) }
+    }
+
+    /// Whether some robot reads `path`, without the message of [`Scenario::reads`].
+    pub(crate) fn is_read(&self, path: &str) -> bool {
         if self.level != Level::Kilobots {
-            return Ok(());
+            return true;
         }
         let readers: &[ControllerKind] = match path.split('.').next().unwrap_or("") {
             "model" => &[ControllerKind::Bee],
             "walk" => &[ControllerKind::Bee, ControllerKind::Walk],
             _ if path == "decision.max_distance" => &[ControllerKind::Bee],
             _ if path.starts_with("decision.defines.") => &[ControllerKind::C],
-            _ => return Ok(()),
+            _ => return true,
         };
-        let runs = |g: &super::Group| readers.contains(&g.controller);
-        if self.groups.iter().any(runs) || self.tied_to(path) {
-            return Ok(());
-        }
-        Err(self.unread(path))
+        self.groups.iter().any(|g| readers.contains(&g.controller)) || self.tied_to(path)
     }
 
     /// Whether a define of a C group is tied to `path` or a key under it.

@@ -201,7 +201,7 @@ impl Sweep {
                 points[p].scenario.states() - 1
             )));
         }
-        if axes.iter().any(|a| points.iter().any(|p| p.scenario.reads(&a.path).is_err())) {
+        if axes.iter().any(|a| points.iter().any(|p| !p.scenario.is_read(&a.path))) {
             let unswept = Scenario::from_table(base.clone(), file, overrides).ok();
             check_read(file, unswept.as_ref(), &axes, &points)?;
         }
@@ -261,17 +261,14 @@ impl Sweep {
 /// sweep instead; the point, when the axis is read at others.
 fn check_read(file: &str, base: Option<&Scenario>, axes: &[Axis], points: &[Point]) -> Result<(), SweepError> {
     for axis in axes {
-        let unread: Vec<usize> = (0..points.len()).filter(|&p| points[p].scenario.reads(&axis.path).is_err()).collect();
+        let unread: Vec<usize> = (0..points.len()).filter(|&p| !points[p].scenario.is_read(&axis.path)).collect();
         let Some(&p) = unread.first() else { continue };
+        let why = base
+            .and_then(|b| b.reads(&axis.path).err())
+            .unwrap_or_else(|| points[p].scenario.reads(&axis.path).expect_err("unread at this point"));
         let message = match unread.len() < points.len() {
-            true => format!(
-                "at sweep point {p} ({}): {}",
-                axes::shown(axes, &points[p].values),
-                points[p].scenario.reads(&axis.path).expect_err("unread at this point")
-            ),
-            false => base
-                .and_then(|b| b.reads(&axis.path).err())
-                .unwrap_or_else(|| points[p].scenario.reads(&axis.path).expect_err("unread at this point")),
+            true => format!("at sweep point {p} ({}): {why}", axes::shown(axes, &points[p].values)),
+            false => why,
         };
         return Err(SweepError::Axis { file: file.into(), path: axis.path.clone(), message });
     }
@@ -423,6 +420,38 @@ mod tests {
         assert!(e.to_string().contains("from <= to"), "{e}");
         let e = sweep("[sweep]\n\"model.colour\" = [1]\n").unwrap_err();
         assert!(e.to_string().contains("colour"), "{e}");
+    }
+
+    #[test]
+    fn axes_no_robot_reads_are_refused() {
+        let c = "level = \"kilobots\"\n[model]\nlambda = 0.6\nsites = [{ quality = 7, discovery = 0.3 }]\n[decision]\ncontroller = \"c\"\nprogram = \"bee.c\"\ndefines = { LAMBDA = 60 }\n";
+        let sweep = |axes: &str| Sweep::from_toml(&format!("{c}[sweep]\n{axes}"), "/x/s.toml", &Overrides::default());
+        let e = sweep("\"model.lambda\" = [0.0, 0.9]\n").unwrap_err().to_string();
+        assert!(e.starts_with("/x/s.toml: sweep axis \"model.lambda\": no robot reads it"), "{e}");
+        assert!(
+            e.ends_with("sweep decision.defines.LAMBDA, or tie the define to it: LAMBDA = \"model.lambda * 100\""),
+            "{e}"
+        );
+        // Read at the well-mixed points only: the first point where no robot reads it is named.
+        let e = sweep("\"level\" = [\"well-mixed\", \"kilobots\"]\n\"model.lambda\" = [0.0, 0.9]\n").unwrap_err();
+        let e = e.to_string();
+        assert!(
+            e.contains("\"model.lambda\": at sweep point 2 (level = kilobots, model.lambda = 0.0): no robot"),
+            "{e}"
+        );
+        assert!(e.ends_with("LAMBDA = \"model.lambda * 100\""), "{e}");
+        let tied = c.replace("LAMBDA = 60", "LAMBDA = \"model.lambda * 100\"");
+        let s = Sweep::from_toml(
+            &format!("{tied}[sweep]\n\"model.lambda\" = [0.0, 0.9]\n"),
+            "/x/s.toml",
+            &Overrides::default(),
+        );
+        let defines: Vec<_> = s.unwrap().points.iter().map(|p| p.scenario.program_source().unwrap().defines).collect();
+        assert_eq!(
+            defines,
+            [vec![("LAMBDA".to_string(), "0".to_string())], vec![("LAMBDA".to_string(), "90".to_string())]]
+        );
+        assert!(sweep("\"ir.range\" = [5.0, 8.0]\n\"decision.defines.LAMBDA\" = [0, 90]\n").is_ok());
     }
 
     #[test]
