@@ -15,11 +15,12 @@ use kilobee_run::scenario::{Overrides, Scenario};
 use super::{Columns, Out, ReproduceError, Sim, figure, simulate, stationary_cells};
 
 /// The robots' programs, compiled in: what the section writes and runs.
-const PROGRAMS: [(&str, &str); 6] = [
+const PROGRAMS: [(&str, &str); 7] = [
     ("bee.c", include_str!("../../../robots/bee.c")),
     ("beacon.c", include_str!("../../../robots/beacon.c")),
     ("relay.c", include_str!("../../../robots/relay.c")),
     ("beacon.h", include_str!("../../../robots/beacon.h")),
+    ("check.h", include_str!("../../../robots/check.h")),
     ("walk.h", include_str!("../../../robots/walk.h")),
     ("walk.c", include_str!("../../../robots/walk.c")),
 ];
@@ -122,7 +123,7 @@ fn per_window_rows(sims: &[(&str, Sim)]) -> (super::Rows, Vec<Series>) {
                 m.push(f64::from(d.detected));
             }
         }
-        let mut points = vec![Vec::with_capacity(windows); 3];
+        let mut points: Vec<Vec<(f64, f64, f64)>> = (0..3).map(|_| Vec::with_capacity(windows)).collect();
         for t in 0..windows {
             let mean: Vec<f64> =
                 (0..3).map(|j| reps.iter().map(|r| r[t][j]).sum::<f64>() / reps.len() as f64).collect();
