@@ -34,7 +34,7 @@ use thiserror::Error;
 use crate::output::AtomicFile;
 use crate::program::Programs;
 use crate::run::{RunError, replicate_stats};
-use crate::scenario::{Overrides, Scenario, ScenarioError, parse_table, set_path};
+use crate::scenario::{Overrides, Scenario, ScenarioError, parse_table, set_path, set_paths};
 
 mod axes;
 mod store;
@@ -153,8 +153,29 @@ impl Sweep {
     /// Malformed TOML (with line), bad axes, or an invalid point (naming it and
     /// its values).
     pub fn from_toml(text: &str, file: &str, overrides: &Overrides) -> Result<Self, SweepError> {
+        Self::from_toml_edited(text, file, overrides, &[])
+    }
+
+    /// As [`Sweep::from_toml`], with `edits` set in the file's table first
+    /// (the command line's `--set`), as [`Scenario::from_toml_edited`] does.
+    ///
+    /// # Errors
+    ///
+    /// As [`Sweep::from_toml`]; an edit of a path that does not fit, or of
+    /// a swept key.
+    pub fn from_toml_edited(
+        text: &str,
+        file: &str,
+        overrides: &Overrides,
+        edits: &[(String, toml::Value)],
+    ) -> Result<Self, SweepError> {
         let mut base = parse_table(text, file)?;
         let axes = axes::parse(file, base.remove("sweep"))?;
+        let invalid = |message: String| ScenarioError::Invalid { file: file.into(), message };
+        if let Some((path, _)) = edits.iter().find(|(path, _)| axes.iter().any(|a| &a.path == path)) {
+            return Err(invalid(format!("--set {path}: a sweep axis of this file (set its values in [sweep])")).into());
+        }
+        set_paths(&mut base, edits).map_err(invalid)?;
         let mut points = Vec::with_capacity(axes::count(&axes));
         for (p, values) in axes::product(&axes).enumerate() {
             let mut table = base.clone();
@@ -179,6 +200,10 @@ impl Sweep {
                 "sweep point {p} has {} sites, point 0 has {k}: allowed the same number",
                 points[p].scenario.states() - 1
             )));
+        }
+        if axes.iter().any(|a| points.iter().any(|p| !p.scenario.is_read(&a.path))) {
+            let unswept = Scenario::from_table(base.clone(), file, overrides).ok();
+            check_read(file, unswept.as_ref(), &axes, &points)?;
         }
         let manifest = Manifest::new(&axes, &points);
         for (i, p) in points.iter_mut().enumerate() {
@@ -223,6 +248,31 @@ impl Sweep {
             .flat_map(|p| (0..self.points[p].scenario.effective_replicates()).map(move |r| (p, r)))
             .collect()
     }
+}
+
+/// Every axis is read by some robot at every point: an axis no program
+/// reads would only relabel identical runs (see [`Scenario::reads`]).
+/// `base` is the scenario without the axes, whose values tell a define's
+/// factor best.
+///
+/// # Errors
+///
+/// [`SweepError::Axis`] naming the axis, what the robots run and what to
+/// sweep instead; the point, when the axis is read at others.
+fn check_read(file: &str, base: Option<&Scenario>, axes: &[Axis], points: &[Point]) -> Result<(), SweepError> {
+    for axis in axes {
+        let unread: Vec<usize> = (0..points.len()).filter(|&p| !points[p].scenario.is_read(&axis.path)).collect();
+        let Some(&p) = unread.first() else { continue };
+        let why = base
+            .and_then(|b| b.reads(&axis.path).err())
+            .unwrap_or_else(|| points[p].scenario.reads(&axis.path).expect_err("unread at this point"));
+        let message = match unread.len() < points.len() {
+            true => format!("at sweep point {p} ({}): {why}", axes::shown(axes, &points[p].values)),
+            false => why,
+        };
+        return Err(SweepError::Axis { file: file.into(), path: axis.path.clone(), message });
+    }
+    Ok(())
 }
 
 /// A shard `K/M`: tasks whose index `t` has `t % M == K - 1`.
@@ -370,6 +420,38 @@ mod tests {
         assert!(e.to_string().contains("from <= to"), "{e}");
         let e = sweep("[sweep]\n\"model.colour\" = [1]\n").unwrap_err();
         assert!(e.to_string().contains("colour"), "{e}");
+    }
+
+    #[test]
+    fn axes_no_robot_reads_are_refused() {
+        let c = "level = \"kilobots\"\n[model]\nlambda = 0.6\nsites = [{ quality = 7, discovery = 0.3 }]\n[decision]\ncontroller = \"c\"\nprogram = \"bee.c\"\ndefines = { LAMBDA = 60 }\n";
+        let sweep = |axes: &str| Sweep::from_toml(&format!("{c}[sweep]\n{axes}"), "/x/s.toml", &Overrides::default());
+        let e = sweep("\"model.lambda\" = [0.0, 0.9]\n").unwrap_err().to_string();
+        assert!(e.starts_with("/x/s.toml: sweep axis \"model.lambda\": no robot reads it"), "{e}");
+        assert!(
+            e.ends_with("sweep decision.defines.LAMBDA, or tie the define to it: LAMBDA = \"model.lambda * 100\""),
+            "{e}"
+        );
+        // Read at the well-mixed points only: the first point where no robot reads it is named.
+        let e = sweep("\"level\" = [\"well-mixed\", \"kilobots\"]\n\"model.lambda\" = [0.0, 0.9]\n").unwrap_err();
+        let e = e.to_string();
+        assert!(
+            e.contains("\"model.lambda\": at sweep point 2 (level = kilobots, model.lambda = 0.0): no robot"),
+            "{e}"
+        );
+        assert!(e.ends_with("LAMBDA = \"model.lambda * 100\""), "{e}");
+        let tied = c.replace("LAMBDA = 60", "LAMBDA = \"model.lambda * 100\"");
+        let s = Sweep::from_toml(
+            &format!("{tied}[sweep]\n\"model.lambda\" = [0.0, 0.9]\n"),
+            "/x/s.toml",
+            &Overrides::default(),
+        );
+        let defines: Vec<_> = s.unwrap().points.iter().map(|p| p.scenario.program_source().unwrap().defines).collect();
+        assert_eq!(
+            defines,
+            [vec![("LAMBDA".to_string(), "0".to_string())], vec![("LAMBDA".to_string(), "90".to_string())]]
+        );
+        assert!(sweep("\"ir.range\" = [5.0, 8.0]\n\"decision.defines.LAMBDA\" = [0, 90]\n").is_ok());
     }
 
     #[test]
