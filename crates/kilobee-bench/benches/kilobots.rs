@@ -53,7 +53,8 @@ fn c_bee_window(bencher: Bencher, n: u64) {
     let params = Params::default();
     let initial = swarm::initial_states(&swarm, false, 1, 0);
     let e = swarm::programs(n, &arena, None, &params, 1, 0, |i| {
-        CRobot::new(program.clone(), params.robot.loop_s, [0, 0, 1, 2, 0]).with_initial_state(initial[i as usize])
+        CRobot::new(program.clone(), params.robot.loop_s, [0, 0, 1, 2, 0, 0, 0, 0])
+            .with_initial_state(initial[i as usize])
     })
     .unwrap();
     bench_windows(bencher, n, e);

@@ -3,6 +3,8 @@
 //!
 //! Names are what `trajectory.csv` holds; codes (0 off, 1 red, 2 green,
 //! 3 blue, 4 white) are what the replay viewer stores per robot and frame.
+//! A camera tells eight colour classes apart ([`COLOURS`], [`colour_class`]):
+//! the five LEDs and the three two-channel mixes.
 
 use std::str::FromStr;
 
@@ -65,6 +67,21 @@ impl Led {
     }
 }
 
+/// The colour classes a camera tells apart on a Kilobot's RGB LED, by class:
+/// the first five have the codes of [`Led`].
+pub const COLOURS: [&str; 8] = ["off", "red", "green", "blue", "white", "yellow", "magenta", "cyan"];
+
+/// The camera's colour class ([`COLOURS`]) of kilolib's `RGB(r, g, b)` byte
+/// (r in bits 0-1, g in 2-3, b in 4-5): which channels are on, whatever their
+/// intensity. The two top bits are ignored.
+#[inline]
+pub const fn colour_class(rgb: u8) -> u8 {
+    // Index: r on (bit 0), g on (bit 1), b on (bit 2).
+    const BY_CHANNELS: [u8; 8] = [0, 1, 2, 5, 3, 6, 7, 4];
+    let (r, g, b) = (rgb & 3 != 0, rgb & 12 != 0, rgb & 48 != 0);
+    BY_CHANNELS[r as usize + 2 * g as usize + 4 * b as usize]
+}
+
 impl FromStr for Led {
     type Err = UnknownLed;
 
@@ -98,6 +115,41 @@ mod tests {
         assert_eq!(e.to_string(), "led `purple`: allowed off, red, green, blue, white");
         assert!("Red".parse::<Led>().is_err());
         assert!(" red".parse::<Led>().is_err());
+    }
+
+    /// kilolib's `RGB(r, g, b)`.
+    fn rgb(r: u8, g: u8, b: u8) -> u8 {
+        (r & 3) | ((g & 3) << 2) | ((b & 3) << 4)
+    }
+
+    #[test]
+    fn colour_classes_are_the_channels_that_are_on() {
+        let name = |r, g, b| COLOURS[colour_class(rgb(r, g, b)) as usize];
+        assert_eq!(name(0, 0, 0), "off");
+        assert_eq!(name(1, 0, 0), "red");
+        assert_eq!(name(0, 3, 0), "green");
+        assert_eq!(name(0, 0, 2), "blue");
+        assert_eq!(name(1, 3, 2), "white");
+        assert_eq!(name(3, 1, 0), "yellow");
+        assert_eq!(name(2, 0, 1), "magenta");
+        assert_eq!(name(0, 1, 3), "cyan");
+        // Every byte, against the rule written out: intensity and the top bits ignored.
+        for byte in 0..=u8::MAX {
+            let on = [byte & 3 != 0, byte & 12 != 0, byte & 48 != 0];
+            let expected = match on {
+                [false, false, false] => "off",
+                [true, false, false] => "red",
+                [false, true, false] => "green",
+                [false, false, true] => "blue",
+                [true, true, true] => "white",
+                [true, true, false] => "yellow",
+                [true, false, true] => "magenta",
+                [false, true, true] => "cyan",
+            };
+            assert_eq!(COLOURS[colour_class(byte) as usize], expected, "byte {byte:#04x}");
+        }
+        // The first five classes are the LEDs' codes.
+        assert_eq!(COLOURS[..5], Led::NAMES);
     }
 
     #[test]

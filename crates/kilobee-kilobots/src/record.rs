@@ -47,6 +47,9 @@ use crate::controller::{Controller, Led};
 use crate::emulator::Emulator;
 use crate::walk::WalkController;
 
+/// The camera's colour classes, as [`Recorded::colour`] gives them.
+pub use kilobee_format::led::{COLOURS, colour_class};
+
 /// Why a robot's program stopped working (its own error type, boxed).
 pub type Fault = Box<dyn StdError + Send + Sync>;
 
@@ -60,6 +63,14 @@ pub trait Recorded: Controller {
     /// to load on a new thread) stops its robot and reports it here, since
     /// the controller's calls cannot return errors. Default: never.
     fn fault(&mut self) -> Option<Fault> {
+        None
+    }
+
+    /// The camera's colour class of the robot's LED
+    /// ([`COLOURS`]), when the program sets more colours
+    /// than [`Led`] has (a C program's `RGB` byte); `None`: the class is the
+    /// code of the emulator's [`Led`] ([`Led::code`]). Default: `None`.
+    fn colour(&self) -> Option<u8> {
         None
     }
 
@@ -140,7 +151,8 @@ pub struct ContactPlan {
 /// What to record and for how long.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plan {
-    /// Sites of the decision rule: observed states are `0..=sites`.
+    /// Sites of the decision rule: observed states are `0..=sites` (ignored
+    /// with [`Plan::camera`]).
     pub sites: usize,
     /// Loops per decision window.
     pub window: u64,
@@ -152,12 +164,36 @@ pub struct Plan {
     pub contacts: Option<ContactPlan>,
     /// Whether detections are read out.
     pub detections: bool,
+    /// Which robots the camera counts, by robot id (one entry per robot);
+    /// `None`: every robot. A robot not counted is left out of the counts
+    /// per window and of the detections, but keeps its poses, serial lines,
+    /// botinfo and contacts.
+    pub counted: Option<Vec<bool>>,
+    /// Count robots per camera colour class ([`COLOURS`]: 8 counts per
+    /// window, from [`Recorded::colour`] or the LED's code) instead of per
+    /// observed state: a run without a decision model.
+    pub camera: bool,
 }
 
 impl Plan {
-    /// States per window and detections only.
+    /// States per window and detections only, of every robot.
     pub fn windows(sites: usize, window: u64, windows: u64) -> Self {
-        Plan { sites, window, windows, trajectory_every: 0, contacts: None, detections: true }
+        Plan {
+            sites,
+            window,
+            windows,
+            trajectory_every: 0,
+            contacts: None,
+            detections: true,
+            counted: None,
+            camera: false,
+        }
+    }
+
+    /// Whether the camera counts robot `id`.
+    #[inline]
+    fn counts(&self, id: u32) -> bool {
+        self.counted.as_ref().is_none_or(|c| c[id as usize])
     }
 }
 
@@ -247,7 +283,7 @@ pub trait Observer {
 #[derive(Debug, Error)]
 pub enum RecordError {
     /// A program reported a state outside `0..=sites`.
-    #[error("robot {robot} reports state {state}: allowed 0..={sites} (a program bug)")]
+    #[error("{}", state_message(*robot, *state, *sites, *colour))]
     State {
         /// The robot's id.
         robot: u32,
@@ -255,6 +291,9 @@ pub enum RecordError {
         state: u8,
         /// Sites of the decision rule ([`Plan::sites`]).
         sites: usize,
+        /// The colour class its LED showed ([`Recorded::colour`]), when the
+        /// state came from a colour.
+        colour: Option<u8>,
     },
     /// A robot's program stopped working ([`Recorded::fault`]).
     #[error("robot {robot}'s program failed: {fault}")]
@@ -267,6 +306,19 @@ pub enum RecordError {
     /// The observer could not store a record.
     #[error(transparent)]
     Observer(#[from] io::Error),
+}
+
+/// What [`RecordError::State`] says: the colour and `led_states` when the
+/// state came from a colour (a C program), else the program's state.
+pub fn state_message(robot: u32, state: u8, sites: usize, colour: Option<u8>) -> String {
+    match colour {
+        Some(c) => format!(
+            "robot {robot} shows {}, which led_states maps to state {state}, but the model has {sites} site{}: set led_states or add a site",
+            COLOURS.get(c as usize).copied().unwrap_or("an unknown colour"),
+            if sites == 1 { "" } else { "s" },
+        ),
+        None => format!("robot {robot} reports state {state}: allowed 0..={sites} (a program bug)"),
+    }
 }
 
 /// The first fault of a program in `e`, by slot, as an error.
@@ -294,11 +346,36 @@ fn serial_lines<C: Recorded>(e: &mut Emulator<C>, lines: &mut Vec<String>, print
     }
 }
 
+/// The counted robots per observed state (or per colour class with
+/// [`Plan::camera`]) into `counts`.
+fn count<C: Recorded>(e: &Emulator<C>, plan: &Plan, counts: &mut [u64]) -> Result<(), RecordError> {
+    counts.fill(0);
+    let bodies = e.bodies();
+    for (k, (c, led)) in e.controllers().iter().zip(e.leds()).enumerate() {
+        if !plan.counts(bodies.id(k)) {
+            continue;
+        }
+        if plan.camera {
+            counts[c.colour().unwrap_or(led.code()) as usize] += 1;
+            continue;
+        }
+        let state = c.observed_state();
+        match counts.get_mut(state as usize) {
+            Some(n) => *n += 1,
+            None => {
+                return Err(RecordError::State { robot: bodies.id(k), state, sites: plan.sites, colour: c.colour() });
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Runs `e` for `plan.windows` windows and reports what it records to `obs`.
 ///
 /// # Errors
 ///
-/// [`RecordError::State`] when a program reports a state beyond the sites,
+/// [`RecordError::State`] when a counted robot's program reports a state
+/// beyond the sites,
 /// [`RecordError::Program`] when one stops working (seen at the next window
 /// boundary); [`RecordError::Observer`] when the observer fails.
 ///
@@ -316,7 +393,7 @@ pub fn record<C: Recorded, O: Observer + ?Sized>(
         .as_ref()
         .filter(|c| !c.delta_t.is_empty())
         .map(|c| (ContactRecorder::new(window, &c.delta_t, c.r_max, c.skin), c.delta_t.clone()));
-    let mut counts = vec![0u64; plan.sites + 1];
+    let mut counts = vec![0u64; if plan.camera { COLOURS.len() } else { plan.sites + 1 }];
     let mut found: Vec<(u32, Detection)> = Vec::new();
     let mut lines: Vec<String> = Vec::new();
     let mut printed: Vec<(u32, String)> = Vec::new();
@@ -365,14 +442,7 @@ pub fn record<C: Recorded, O: Observer + ?Sized>(
         }
         let w = l / window;
         check_faults(e)?;
-        counts.fill(0);
-        for (k, c) in e.controllers().iter().enumerate() {
-            let state = c.observed_state();
-            match counts.get_mut(state as usize) {
-                Some(n) => *n += 1,
-                None => return Err(RecordError::State { robot: e.bodies().id(k), state, sites: plan.sites }),
-            }
-        }
+        count(e, plan, &mut counts)?;
         obs.counts(w, &counts)?;
         if w == 0 || !plan.detections {
             continue;
@@ -381,7 +451,10 @@ pub fn record<C: Recorded, O: Observer + ?Sized>(
         // Controllers are in storage order; report by robot id.
         let (controllers, bodies) = e.controllers_and_bodies();
         for (k, c) in controllers.iter_mut().enumerate() {
-            if let Some(d) = c.detection() {
+            // Taken from every robot, so that none keeps a stale one.
+            if let Some(d) = c.detection()
+                && plan.counts(bodies.id(k))
+            {
                 found.push((bodies.id(k), d));
             }
         }
@@ -566,12 +639,9 @@ mod tests {
         let params = Params::default();
         let mut e = swarm::walkers(6, &Arena::new(10.0, 3.3).unwrap(), None, &params, 3, 0).unwrap();
         let plan = Plan {
-            sites: 1,
-            window: 20,
-            windows: 2,
             trajectory_every: 10,
             contacts: Some(ContactPlan { delta_t: vec![0, 20], r_max: 8.0, skin: 1.0 }),
-            detections: true,
+            ..Plan::windows(1, 20, 2)
         };
         let mut c = Collect::default();
         record(&mut e, &plan, &mut c).unwrap();
@@ -582,5 +652,99 @@ mod tests {
         assert!(c.contacts.iter().all(|k| k.i < k.j && k.distance < 8.0 && k.window < 2));
         assert!(c.contacts.windows(2).all(|p| (p[0].window, p[0].delta_t) <= (p[1].window, p[1].delta_t)));
         assert!(c.detections.is_empty());
+    }
+
+    /// A program showing colour class `uid % 8`, counted as `state`, that
+    /// reports a detection at every window boundary.
+    #[derive(Debug, Default)]
+    struct Painted {
+        uid: u32,
+        state: u8,
+    }
+
+    impl Controller for Painted {
+        fn setup(&mut self, kilo: &mut Kilo) {
+            self.uid = kilo.uid();
+        }
+        fn tick(&mut self, _: &mut Kilo) {}
+        fn message_tx(&mut self, _: &mut Kilo) -> Option<Message> {
+            None
+        }
+        fn message_rx(&mut self, _: &mut Kilo, _: &Message, _: f64) {}
+        fn observed_state(&self) -> u8 {
+            self.state
+        }
+    }
+
+    impl Recorded for Painted {
+        fn detection(&mut self) -> Option<Detection> {
+            Some(Detection { window: 0, detected: self.uid, per_site: vec![] })
+        }
+        fn colour(&self) -> Option<u8> {
+            Some((self.uid % 8) as u8)
+        }
+    }
+
+    fn painted(n: u64, state: impl Fn(u64) -> u8) -> Emulator<Painted> {
+        let params = Params::default();
+        swarm::programs(n, &Arena::new(20.0, 3.3).unwrap(), None, &params, 1, 0, |i| Painted {
+            uid: 0,
+            state: state(i),
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn robots_not_counted_are_left_out_of_counts_and_detections_only() {
+        let counted: Vec<bool> = (0..6).map(|i| i % 3 != 1).collect(); // 1 and 4 not counted
+        let plan = Plan { trajectory_every: 10, counted: Some(counted), ..Plan::windows(1, 10, 2) };
+        let mut c = Collect::default();
+        record(&mut painted(6, |i| (i % 2) as u8), &plan, &mut c).unwrap();
+        // Counted: 0, 2, 5 in state 0 or 1 by parity: 0 -> 0, 2 -> 0, 3 -> 1, 5 -> 1.
+        assert_eq!(c.windows, vec![vec![2, 2]; 3]);
+        let heard: Vec<u32> = c.detections.iter().map(|d| d.0).collect();
+        assert_eq!(heard, [0, 2, 3, 5, 0, 2, 3, 5]);
+        // Poses of every robot, counted or not.
+        assert_eq!(c.poses.len(), 3 * 6);
+        // Every robot counted: today's behaviour.
+        let mut every = Collect::default();
+        record(&mut painted(6, |i| (i % 2) as u8), &Plan::windows(1, 10, 2), &mut every).unwrap();
+        assert_eq!(every.windows, vec![vec![3, 3]; 3]);
+        assert_eq!(every.detections.len(), 12);
+    }
+
+    #[test]
+    fn a_camera_counts_colour_classes() {
+        // Classes uid % 8 of 11 robots: 0, 1, 2 twice, the others once; the
+        // state (9, beyond any site) is not looked at.
+        let plan = Plan { camera: true, detections: false, ..Plan::windows(0, 10, 1) };
+        let mut c = Collect::default();
+        record(&mut painted(11, |_| 9), &plan, &mut c).unwrap();
+        assert_eq!(c.windows, vec![vec![2, 2, 2, 1, 1, 1, 1, 1]; 2]);
+        // Without a colour of its own a robot counts as its LED: walkers show white.
+        let params = Params::default();
+        let mut e = swarm::walkers(5, &Arena::new(20.0, 3.3).unwrap(), None, &params, 3, 0).unwrap();
+        let mut c = Collect::default();
+        let counted = Some(vec![true, true, false, true, true]);
+        record(&mut e, &Plan { counted, ..plan }, &mut c).unwrap();
+        assert_eq!(c.windows, vec![vec![0, 0, 0, 0, 4, 0, 0, 0]; 2]);
+    }
+
+    #[test]
+    fn a_colour_mapped_beyond_the_sites_is_named() {
+        let plan = Plan::windows(1, 10, 1);
+        let e = record(&mut painted(6, |i| if i == 3 { 2 } else { 0 }), &plan, &mut Collect::default()).unwrap_err();
+        assert!(matches!(e, RecordError::State { robot: 3, state: 2, sites: 1, colour: Some(3) }), "{e}");
+        assert_eq!(
+            e.to_string(),
+            "robot 3 shows blue, which led_states maps to state 2, but the model has 1 site: set led_states or add a site"
+        );
+        assert_eq!(
+            state_message(4, 3, 2, Some(6)),
+            "robot 4 shows magenta, which led_states maps to state 3, but the model has 2 sites: set led_states or add a site"
+        );
+        // A robot not counted is not checked.
+        let plan = Plan { counted: Some(vec![true, true, true, false, true, true]), ..plan };
+        record(&mut painted(6, |i| if i == 3 { 2 } else { 0 }), &plan, &mut Collect::default()).unwrap();
     }
 }

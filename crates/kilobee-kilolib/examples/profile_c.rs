@@ -42,7 +42,8 @@ fn main() {
     let params = Params::default();
     let initial = swarm::initial_states(&swarm, false, 1, 0);
     let mut c = swarm::programs(n, &arena, None, &params, 1, 0, |i| {
-        CRobot::new(program.clone(), params.robot.loop_s, [0, 0, 1, 2, 0]).with_initial_state(initial[i as usize])
+        CRobot::new(program.clone(), params.robot.loop_s, [0, 0, 1, 2, 0, 0, 0, 0])
+            .with_initial_state(initial[i as usize])
     })
     .unwrap();
     let model = Model::new(vec![Site::new(7.0, 0.3), Site::new(10.0, 0.3)], 0.6, Dance::Fixed).unwrap();

@@ -38,7 +38,7 @@ fn example(name: &str) -> Arc<Program> {
 fn robots(program: &Arc<Program>, points: &[Point], params: &Params, seed: u64) -> Emulator<CRobot> {
     let arena = Arena::new(60.0, 3.3).unwrap();
     swarm::programs(points.len() as u64, &arena, Some(points), params, seed, 0, |_| {
-        CRobot::new(program.clone(), params.robot.loop_s, [0, 1, 2, 3, 4])
+        CRobot::new(program.clone(), params.robot.loop_s, [0, 1, 2, 3, 4, 5, 6, 7])
     })
     .unwrap()
 }

@@ -39,7 +39,7 @@ fn still_swarm(program: &Arc<Program>, points: &[[f64; 2]], seed: u64) -> Emulat
     let arena = Arena::new(40.0, 3.3).unwrap();
     let loop_s = params.robot.loop_s;
     swarm::programs(points.len() as u64, &arena, Some(points), &params, seed, 0, |_| {
-        CRobot::new(program.clone(), loop_s, [0, 0, 1, 2, 0])
+        CRobot::new(program.clone(), loop_s, [0, 0, 1, 2, 0, 0, 0, 0])
     })
     .unwrap()
 }
@@ -207,9 +207,10 @@ fn the_walk_moves_every_robot_and_keeps_them_apart() {
     let program = load(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/walk.c")).unwrap();
     let params = Params::default();
     let arena = Arena::new(20.0, 3.3).unwrap();
-    let mut e =
-        swarm::programs(20, &arena, None, &params, 2, 0, |_| CRobot::new(program.clone(), 0.0103, [0, 0, 1, 2, 0]))
-            .unwrap();
+    let mut e = swarm::programs(20, &arena, None, &params, 2, 0, |_| {
+        CRobot::new(program.clone(), 0.0103, [0, 0, 1, 2, 0, 0, 0, 0])
+    })
+    .unwrap();
     // Path length per robot over 31 s: at 0.9 cm/s a robot that walks covers
     // centimetres even if it ends near where it started.
     let by_id = |e: &Emulator<CRobot>| {
@@ -258,7 +259,7 @@ fn botsseen_shows_the_count_of_robots_detected_as_a_colour_bin() {
     let params = Params::default();
     let arena = Arena::new(15.0, 3.3).unwrap();
     let mut e = swarm::programs(35, &arena, None, &params, 6, 0, |i| {
-        CRobot::new(program.clone(), params.robot.loop_s, [9, 0, 1, 2, 3]).with_initial_state((i % 3) as u8)
+        CRobot::new(program.clone(), params.robot.loop_s, [9, 0, 1, 2, 3, 0, 0, 0]).with_initial_state((i % 3) as u8)
     })
     .unwrap();
     let mut bins = [0u32; 4];
@@ -307,7 +308,7 @@ fn bees_follow_the_beacon_and_leave_it_out_of_their_counts() {
         params.ir.success = 1.0;
         let arena = Arena::new(15.0, 3.3).unwrap();
         let mut e = swarm::programs(20, &arena, None, &params, 8, 0, |_| {
-            CRobot::new(program.clone(), params.robot.loop_s, [0, 0, 1, 2, 0])
+            CRobot::new(program.clone(), params.robot.loop_s, [0, 0, 1, 2, 0, 0, 0, 0])
         })
         .unwrap();
         let mut found = Vec::new();

@@ -20,8 +20,9 @@ pub enum RunError {
     #[error(transparent)]
     /// Random positions could not be placed without overlap.
     Placement(#[from] PlacementError),
-    /// A robot program reported a state that is no site.
-    #[error("replicate {replicate}: robot {robot} reports state {state}: allowed 0..={sites} (a program bug)")]
+    /// A robot program reported a state that is no site (or showed a colour
+    /// that `led_states` maps to one).
+    #[error("replicate {replicate}: {}", kilobee_kilobots::record::state_message(*robot, *state, *sites, *colour))]
     State {
         /// The replicate it happened in.
         replicate: u64,
@@ -31,6 +32,9 @@ pub enum RunError {
         state: u8,
         /// Sites of the model (states 0..=sites are allowed).
         sites: usize,
+        /// The colour class the robot showed (`kilobee_kilobots::record::COLOURS`),
+        /// when its state came from a colour (a C program).
+        colour: Option<u8>,
     },
     /// A C-controller scenario run before its program was built and loaded
     /// (`kilobee_run::program`).

@@ -27,7 +27,9 @@ impl From<BuildError> for RunError {
 /// A recording's error as the run's, in replicate `replicate`.
 fn run_error(replicate: u64, e: RecordError) -> RunError {
     match e {
-        RecordError::State { robot, state, sites } => RunError::State { replicate, robot, state, sites },
+        RecordError::State { robot, state, sites, colour } => {
+            RunError::State { replicate, robot, state, sites, colour }
+        }
         RecordError::Program { robot, fault } => RunError::Program { replicate, robot, fault },
         RecordError::Observer(io) => RunError::Io(io),
     }
@@ -58,7 +60,9 @@ fn with_swarm<J: WithSwarm>(scenario: &Scenario, replicate: u64, job: J) -> Resu
         }
         ControllerKind::C => {
             let program = scenario.program().ok_or(RunError::ProgramNotLoaded)?;
-            let states = p.decision.led_states.to_array();
+            let [off, red, green, blue, white] = p.decision.led_states.to_array();
+            // A mix counts as the channel a camera sees first at equal intensity.
+            let states = [off, red, green, blue, white, red, red, green];
             let initial = swarm::initial_states(scenario.swarm(), positions.is_some(), scenario.seed(), replicate);
             job.with(swarm::programs(
                 scenario.swarm().n(),
@@ -112,6 +116,8 @@ pub(crate) fn replicate<O: Recorder + ?Sized>(
                 trajectory_every: if self.wants.trajectory { record.trajectory_every } else { 0 },
                 contacts: self.wants.contacts.then(|| contact_plan(s, &record.contacts_delta_t)),
                 detections: true,
+                counted: None,
+                camera: false,
             };
             record::record(&mut e, &plan, self.obs).map_err(|e| run_error(self.replicate, e))
         }

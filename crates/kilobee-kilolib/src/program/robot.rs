@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use kilobee_kilobots::bee::Detection;
 use kilobee_kilobots::controller::{Controller, Kilo, Led, Message, Motion};
-use kilobee_kilobots::record::{Fault, Recorded};
+use kilobee_kilobots::record::{Fault, Recorded, colour_class};
 use rand::Rng;
 
 use super::Program;
@@ -41,14 +41,16 @@ pub struct CRobot {
     /// The outputs word (`left`, `right`, `color`, `flags`) last seen.
     outputs: u32,
     uid: u32,
-    led: Led,
+    /// The camera's colour class of the program's `RGB` byte
+    /// ([`kilobee_kilobots::record::colour_class`]).
+    class: u8,
     /// Whether whole serial lines wait in the serial buffers.
     printed: bool,
     /// The flags the program set (botinfo, obstacles).
     flags: u8,
     initial: u8,
-    /// Observed state of each LED colour: off, red, green, blue, white.
-    led_states: [u8; 5],
+    /// Observed state of each colour class ([`kilobee_kilobots::record::COLOURS`]).
+    led_states: [u8; 8],
     cold: Box<Cold>,
 }
 
@@ -95,9 +97,10 @@ unsafe impl Send for CRobot {}
 
 impl CRobot {
     /// A robot of `program` whose `kilo_ticks` follow loops of `loop_s` s and
-    /// whose camera state is `led_states` for an LED off, red, green, blue or
-    /// white. It boots in [`Controller::setup`].
-    pub fn new(program: Arc<Program>, loop_s: f64, led_states: [u8; 5]) -> Self {
+    /// whose camera state is `led_states[class]` for the colour class its
+    /// LED shows (off, red, green, blue, white, yellow, magenta, cyan:
+    /// [`kilobee_kilobots::record::COLOURS`]). It boots in [`Controller::setup`].
+    pub fn new(program: Arc<Program>, loop_s: f64, led_states: [u8; 8]) -> Self {
         let cold = Cold {
             program,
             calibration: Calibration::NOMINAL,
@@ -115,7 +118,7 @@ impl CRobot {
             ticks: 0,
             outputs: 0,
             uid: 0,
-            led: Led::Off,
+            class: 0,
             printed: false,
             flags: 0,
             initial: 0,
@@ -252,8 +255,8 @@ impl CRobot {
             kilo.set_motion(self.cold.calibration.motion(left, right));
         }
         if color != old_color {
-            self.led = led_of(color);
-            kilo.set_led(self.led);
+            self.class = colour_class(color);
+            kilo.set_led(led_of(color));
         }
         // SAFETY: the robot's host state, and no call runs.
         let host = unsafe { &mut *host };
@@ -335,6 +338,12 @@ impl Recorded for CRobot {
     /// Why the program cannot run on this robot, if so.
     fn fault(&mut self) -> Option<Fault> {
         self.cold.fault.clone().map(|e| Box::new(e) as Fault)
+    }
+
+    /// The colour class of the program's `RGB` byte, mixes included.
+    #[inline]
+    fn colour(&self) -> Option<u8> {
+        Some(self.class)
     }
 
     #[inline]
@@ -507,7 +516,7 @@ impl Controller for CRobot {
     }
 
     fn observed_state(&self) -> u8 {
-        self.led_states[self.led.code() as usize]
+        self.led_states[self.class as usize]
     }
 }
 

@@ -347,8 +347,9 @@ pub(crate) fn decode_networks(d: &mut Dec) -> Result<Vec<Vec<Network>>, Malforme
 pub(crate) fn encode_error(e: &mut Enc, error: &RunError) {
     let at = e.begin(Tag::Failed);
     match error {
-        RunError::State { robot, state, sites, .. } => {
-            e.u8(1).u32(*robot).u8(*state).u64(*sites as u64);
+        RunError::State { robot, state, sites, colour, .. } => {
+            // No colour travels as u8::MAX (classes are 0..8).
+            e.u8(1).u32(*robot).u8(*state).u64(*sites as u64).u8(colour.unwrap_or(u8::MAX));
         }
         RunError::Program { robot, fault, .. } => {
             e.u8(2).u32(*robot).str(&fault.to_string());
@@ -372,7 +373,13 @@ pub(crate) fn encode_error(e: &mut Enc, error: &RunError) {
 /// The error of a [`Tag::Failed`] frame, in replicate `replicate`.
 pub(crate) fn decode_error(d: &mut Dec, replicate: u64) -> Result<RunError, Malformed> {
     Ok(match d.u8()? {
-        1 => RunError::State { replicate, robot: d.u32()?, state: d.u8()?, sites: d.u64()? as usize },
+        1 => RunError::State {
+            replicate,
+            robot: d.u32()?,
+            state: d.u8()?,
+            sites: d.u64()? as usize,
+            colour: Some(d.u8()?).filter(|&c| c != u8::MAX),
+        },
         2 => RunError::Program { replicate, robot: d.u32()?, fault: d.str()?.to_string().into() },
         3 => RunError::Param(kilobee_model::ParamError::new(d.str()?, d.str()?, d.str()?)),
         4 => RunError::Placement(PlacementError::TooDense {
@@ -527,10 +534,16 @@ mod tests {
             assert_eq!(decode_end(&mut Dec::new(&payload)).unwrap(), (site, end));
         }
         let mut e = Enc::default();
-        encode_error(&mut e, &RunError::State { replicate: 0, robot: 3, state: 9, sites: 2 });
+        encode_error(&mut e, &RunError::State { replicate: 0, robot: 3, state: 9, sites: 2, colour: None });
+        encode_error(&mut e, &RunError::State { replicate: 0, robot: 4, state: 2, sites: 1, colour: Some(3) });
         let got = frames(&e);
         let back = decode_error(&mut Dec::new(&got[0].1), 5).unwrap();
         assert_eq!(back.to_string(), "replicate 5: robot 3 reports state 9: allowed 0..=2 (a program bug)");
+        let back = decode_error(&mut Dec::new(&got[1].1), 5).unwrap();
+        assert_eq!(
+            back.to_string(),
+            "replicate 5: robot 4 shows blue, which led_states maps to state 2, but the model has 1 site: set led_states or add a site"
+        );
     }
 
     #[test]
