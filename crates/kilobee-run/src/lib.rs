@@ -7,6 +7,7 @@ pub mod files;
 pub mod fingerprint;
 pub mod host;
 pub mod kilobots;
+mod mixed;
 pub mod output;
 pub mod percolation;
 pub mod program;

@@ -121,15 +121,48 @@ impl Arena {
     ///
     /// O(1) expected per attempt (a grid of cells of side d); O(n) memory.
     pub fn place<R: Rng + ?Sized>(&self, n: u64, rng: &mut R) -> Result<Vec<Point>, PlacementError> {
+        self.place_among(n, &[], rng)
+    }
+
+    /// `m` disc centres placed as [`Arena::place`] places them, that also keep
+    /// clear of the discs already at `fixed` (a beacon at the centre, robots
+    /// at set places): the same draws and rejection rule, with the fixed
+    /// discs counted in the density check and the errors (`n` is then
+    /// `m + fixed.len()`, `placed` includes the fixed). With no fixed disc it
+    /// is exactly [`Arena::place`]. Returns the `m` new centres only.
+    ///
+    /// `fixed` must be positions [`Arena::validate`] accepts (inside the
+    /// wall, no two closer than the diameter).
+    ///
+    /// # Errors
+    ///
+    /// As [`Arena::place`]: [`PlacementError::TooDense`] at once,
+    /// [`PlacementError::Stuck`] after [`ATTEMPTS_PER_DISC`] x m attempts.
+    ///
+    /// # Complexity
+    ///
+    /// O(1) expected per attempt; O(m + fixed) memory.
+    pub fn place_among<R: Rng + ?Sized>(
+        &self,
+        m: u64,
+        fixed: &[Point],
+        rng: &mut R,
+    ) -> Result<Vec<Point>, PlacementError> {
         let d = self.bot_diameter;
+        let n = m + fixed.len() as u64;
         let fraction = n as f64 * (0.5 * d).powi(2) / self.radius.powi(2);
         if fraction > RSA_JAMMING {
             return Err(PlacementError::TooDense { n, radius: self.radius, d, fraction });
         }
         let rc = self.centre_radius();
         let mut grid = PlacementGrid::new(rc, d);
+        // The fixed discs first, then the new ones: the grid indexes both.
         let mut points: Vec<Point> = Vec::with_capacity(n as usize);
-        let budget = ATTEMPTS_PER_DISC.saturating_mul(n.max(1));
+        for &p in fixed {
+            grid.insert(points.len(), p);
+            points.push(p);
+        }
+        let budget = ATTEMPTS_PER_DISC.saturating_mul(m.max(1));
         let mut attempts = 0;
         let d2 = d * d;
         while (points.len() as u64) < n {
@@ -145,7 +178,7 @@ impl Arena {
                 points.push(p);
             }
         }
-        Ok(points)
+        Ok(points.split_off(fixed.len()))
     }
 }
 
@@ -216,6 +249,28 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn placing_among_fixed_discs_avoids_them() {
+        let arena = Arena::new(20.0, 3.3).unwrap();
+        // No fixed disc: exactly `place`, draw for draw.
+        assert_eq!(arena.place_among(35, &[], &mut rng(4, 0, 1)).unwrap(), arena.place(35, &mut rng(4, 0, 1)).unwrap());
+        let fixed = [[0.0, 0.0], [5.0, 0.0], [-8.0, 3.0]];
+        for rep in 0..50 {
+            let new = arena.place_among(40, &fixed, &mut rng(2, rep, 1)).unwrap();
+            assert_eq!(new.len(), 40);
+            let all: Vec<Point> = fixed.iter().copied().chain(new).collect();
+            assert!(arena.validate(&all, 43, "placed").is_ok(), "replicate {rep}");
+        }
+        // The fixed discs count towards the density and the errors.
+        let e = arena.place_among(60, &[[0.0, 0.0]; 30], &mut rng(1, 0, 1)).unwrap_err();
+        assert!(matches!(e, PlacementError::TooDense { n: 90, .. }), "{e}");
+        let small = Arena::new(3.3, 3.3).unwrap();
+        let e = small.place_among(1, &[[0.0, 0.0]], &mut rng(1, 0, 1)).unwrap_err();
+        assert!(matches!(e, PlacementError::Stuck { n: 2, placed: 1, attempts: ATTEMPTS_PER_DISC, .. }), "{e}");
+        // Nothing to place: no draw and no error.
+        assert_eq!(small.place_among(0, &[[0.0, 0.0]], &mut rng(1, 0, 1)).unwrap(), Vec::<Point>::new());
     }
 
     #[test]
