@@ -522,7 +522,67 @@ impl Controller for CRobot {
 
 #[cfg(test)]
 mod tests {
-    use super::distance_mm;
+    use super::*;
+    use crate::compile::{Source, build};
+    use kilobee_kilobots::params::Params;
+    use kilobee_kilobots::record::{COLOURS, Collect, Plan, RecordError, record};
+    use kilobee_kilobots::swarm;
+    use kilobee_space::Arena;
+
+    /// Robot `i` shows the colour `RGB` byte `i % 8` of a table with one
+    /// colour of each class, at mixed intensities.
+    const PAINTER: &str = "#include <kilolib.h>
+static const uint8_t colours[8] = {
+    RGB(0, 0, 0), RGB(2, 0, 0), RGB(0, 1, 0), RGB(0, 0, 3),
+    RGB(1, 3, 1), RGB(1, 2, 0), RGB(3, 0, 1), RGB(0, 1, 2),
+};
+static void setup(void) { set_color(colours[kilo_uid % 8]); }
+static void loop(void) {}
+int main(void) { kilo_init(); kilo_start(setup, loop); return 0; }
+";
+
+    fn painter() -> Arc<Program> {
+        let dir = std::env::temp_dir().join(format!("kilobee-kilolib-{}-painter", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("painter.c");
+        std::fs::write(&file, PAINTER).unwrap();
+        Program::load(&build(&Source { files: vec![file], defines: vec![] }).unwrap().library).unwrap()
+    }
+
+    #[test]
+    fn the_camera_sees_the_colour_class_and_the_trajectory_the_led() {
+        let program = painter();
+        let params = Params::default();
+        let arena = Arena::new(20.0, 3.3).unwrap();
+        let states = [7, 6, 5, 4, 3, 2, 1, 0];
+        let mut e = swarm::programs(8, &arena, None, &params, 1, 0, |_| CRobot::new(program.clone(), 0.0103, states))
+            .unwrap();
+        e.step();
+        let leds = [Led::Off, Led::Red, Led::Green, Led::Blue, Led::White, Led::Green, Led::Red, Led::Blue];
+        for id in 0..8u32 {
+            let k = e.bodies().slot(id);
+            let robot = &e.controllers()[k];
+            assert_eq!(robot.colour(), Some(id as u8), "robot {id} shows {}", COLOURS[id as usize]);
+            assert_eq!(robot.observed_state(), 7 - id as u8);
+            assert_eq!(e.leds()[k], leds[id as usize], "robot {id}");
+        }
+        // A colour mapped beyond the sites is named, with led_states.
+        let mut e = swarm::programs(8, &arena, None, &params, 1, 0, |_| {
+            CRobot::new(program.clone(), 0.0103, [0, 0, 1, 1, 0, 0, 2, 0])
+        })
+        .unwrap();
+        let err = record(&mut e, &Plan::windows(1, 10, 1), &mut Collect::default()).unwrap_err();
+        assert!(matches!(err, RecordError::State { robot: 6, state: 2, sites: 1, colour: Some(6) }), "{err}");
+        assert_eq!(
+            err.to_string(),
+            "robot 6 shows magenta, which led_states maps to state 2, but the model has 1 site: set led_states or add a site"
+        );
+        // Counted by a camera: one robot per class.
+        let mut seen = Collect::default();
+        let plan = Plan { camera: true, ..Plan::windows(1, 10, 1) };
+        record(&mut e, &plan, &mut seen).unwrap();
+        assert_eq!(seen.windows, vec![vec![1; 8]; 2]);
+    }
 
     #[test]
     fn distance_mm_is_the_clamped_ceiling_of_tenths() {
