@@ -4,14 +4,18 @@
 //! emulator's observer is this crate's [`crate::Recorder`]); in a program
 //! host ([`crate::host`]) into the frames it streams back to the run.
 
+use kilobee_kilobots::bee::{Bee, BeeSettings};
 use kilobee_kilobots::contacts::Network;
 use kilobee_kilobots::emulator::Emulator;
-use kilobee_kilobots::params::ControllerKind;
+use kilobee_kilobots::params::{ControllerKind, LedStates};
 use kilobee_kilobots::record::{self, ContactPlan, Plan, RecordError, Recorded};
-use kilobee_kilobots::swarm::{self, BuildError};
+use kilobee_kilobots::swarm::{self, BuildError, GroupStates};
+use kilobee_kilobots::walk::WalkController;
 use kilobee_kilolib::program::CRobot;
+use kilobee_space::Point;
 
 use crate::error::RunError;
+use crate::mixed::Mixed;
 use crate::record::{Recorder, Wants};
 use crate::scenario::Scenario;
 
@@ -41,8 +45,12 @@ trait WithSwarm {
     fn with<C: Recorded>(self, e: Emulator<C>) -> Result<Self::Out, RunError>;
 }
 
-/// Builds replicate `replicate`'s swarm with the scenario's controller and hands it to `job`.
+/// Builds replicate `replicate`'s swarm with the scenario's controller (or
+/// its groups' controllers) and hands it to `job`.
 fn with_swarm<J: WithSwarm>(scenario: &Scenario, replicate: u64, job: J) -> Result<J::Out, RunError> {
+    if scenario.has_groups() {
+        return job.with(groups(scenario, replicate)?);
+    }
     let positions = scenario.positions().as_ref().map(|p| p.points.as_slice());
     let p = &scenario.kilobots();
     match p.decision.controller {
@@ -60,9 +68,7 @@ fn with_swarm<J: WithSwarm>(scenario: &Scenario, replicate: u64, job: J) -> Resu
         }
         ControllerKind::C => {
             let program = scenario.program().ok_or(RunError::ProgramNotLoaded)?;
-            let [off, red, green, blue, white] = p.decision.led_states.to_array();
-            // A mix counts as the channel a camera sees first at equal intensity.
-            let states = [off, red, green, blue, white, red, red, green];
+            let states = colour_states(scenario, p.decision.led_states);
             let initial = swarm::initial_states(scenario.swarm(), positions.is_some(), scenario.seed(), replicate);
             job.with(swarm::programs(
                 scenario.swarm().n(),
@@ -75,6 +81,69 @@ fn with_swarm<J: WithSwarm>(scenario: &Scenario, replicate: u64, job: J) -> Resu
             )?)
         }
     }
+}
+
+/// The state a C robot is counted in for each camera colour class: its
+/// `led_states`, or the class itself in a run without a model.
+fn colour_states(scenario: &Scenario, led_states: LedStates) -> [u8; 8] {
+    match scenario.model() {
+        Some(_) => led_states.to_colours(),
+        None => [0, 1, 2, 3, 4, 5, 6, 7],
+    }
+}
+
+/// Whether every C program of the scenario's groups is loaded.
+///
+/// # Errors
+///
+/// [`RunError::ProgramNotLoaded`] when one is not.
+pub(crate) fn programs_loaded(scenario: &Scenario) -> Result<(), RunError> {
+    let missing =
+        (0..scenario.groups().len()).any(|g| scenario.group_source(g).is_some() && scenario.group_program(g).is_none());
+    if missing { Err(RunError::ProgramNotLoaded) } else { Ok(()) }
+}
+
+/// Replicate `replicate`'s swarm of the scenario's `[[group]]` tables: each
+/// group's robots at their fixed positions or at random ones among the
+/// others ([`swarm::placed_programs`]), with the group's controller and
+/// initial states ([`swarm::group_initial_states`]).
+fn groups(scenario: &Scenario, replicate: u64) -> Result<Emulator<Mixed>, RunError> {
+    programs_loaded(scenario)?;
+    let p = scenario.kilobots();
+    let groups = scenario.groups();
+    let fixed: Vec<Option<Point>> = groups
+        .iter()
+        .flat_map(|g| match &g.positions {
+            Some(points) => points.iter().copied().map(Some).collect(),
+            None => vec![None; g.count() as usize],
+        })
+        .collect();
+    let shares: Vec<GroupStates<'_>> = groups
+        .iter()
+        .map(|g| GroupStates { ids: g.ids.clone(), initial: &g.initial, by_rank: g.positions.is_some() })
+        .collect();
+    let initial = swarm::group_initial_states(&shares, scenario.seed(), replicate);
+    let bees = scenario.model().map(|m| BeeSettings::new(m, p));
+    let states: Vec<[u8; 8]> = groups.iter().map(|g| colour_states(scenario, g.led_states)).collect();
+    let mut g = 0;
+    let e = swarm::placed_programs(scenario.arena(), &fixed, p, scenario.seed(), replicate, |i| {
+        // Ids come in order and the groups hold consecutive ranges.
+        while !groups[g].ids.contains(&(i as u32)) {
+            g += 1;
+        }
+        let state = initial[i as usize];
+        match groups[g].controller {
+            ControllerKind::Bee => {
+                Mixed::Bee(Bee::new(bees.clone().expect("validated: bee groups have a model"), state))
+            }
+            ControllerKind::Walk => Mixed::Walk(WalkController::new(p)),
+            ControllerKind::C => {
+                let program = scenario.group_program(g).expect("checked above").clone();
+                Mixed::C(CRobot::new(program, p.robot.loop_s, states[g]).with_initial_state(state))
+            }
+        }
+    })?;
+    Ok(e)
 }
 
 fn contact_plan(scenario: &Scenario, delta_t: &[u64]) -> ContactPlan {
@@ -116,8 +185,8 @@ pub(crate) fn replicate<O: Recorder + ?Sized>(
                 trajectory_every: if self.wants.trajectory { record.trajectory_every } else { 0 },
                 contacts: self.wants.contacts.then(|| contact_plan(s, &record.contacts_delta_t)),
                 detections: true,
-                counted: None,
-                camera: false,
+                counted: s.counted(),
+                camera: s.model().is_none(),
             };
             record::record(&mut e, &plan, self.obs).map_err(|e| run_error(self.replicate, e))
         }
@@ -161,4 +230,62 @@ pub(crate) fn networks_here(
         }
     }
     with_swarm(scenario, replicate, Networks { scenario, replicate, delta_t })
+}
+
+#[cfg(test)]
+mod tests {
+    use kilobee_kilobots::record::Collect;
+
+    use super::*;
+    use crate::scenario::Overrides;
+
+    fn robot(name: &str) -> String {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots").join(name);
+        path.canonicalize().unwrap().display().to_string()
+    }
+
+    /// Six robots of walk.c (white) around a beacon (off), counted or not.
+    fn camera(counted: bool) -> Scenario {
+        let text = format!(
+            r#"
+level = "kilobots"
+seed = 4
+replicates = 1
+[time]
+steps = 3
+transient = 1
+[arena]
+radius = 12.0
+bot_diameter = 3.3
+[[group]]
+name = "beacon"
+controller = "c"
+program = "{}"
+positions = [[0.0, 0.0]]
+counted = {counted}
+[[group]]
+name = "walkers"
+count = 6
+controller = "c"
+program = "{}"
+"#,
+            robot("beacon.c"),
+            robot("walk.c"),
+        );
+        crate::program::load(Scenario::from_toml(&text, "camera.toml", &Overrides::default()).unwrap()).unwrap()
+    }
+
+    #[test]
+    fn without_a_model_the_camera_counts_the_colours_of_the_counted_robots() {
+        let s = camera(false);
+        assert!(s.model().is_none());
+        let mut seen = Collect::default();
+        replicate(&s, 0, Wants::ALL, &mut seen).unwrap();
+        assert_eq!(seen.windows, vec![vec![0, 0, 0, 0, 6, 0, 0, 0]; 4]);
+        assert!(seen.detections.is_empty());
+        // Counted, the beacon is one more robot with its LED off.
+        let mut seen = Collect::default();
+        replicate(&camera(true), 0, Wants::ALL, &mut seen).unwrap();
+        assert_eq!(seen.windows, vec![vec![1, 0, 0, 0, 6, 0, 0, 0]; 4]);
+    }
 }

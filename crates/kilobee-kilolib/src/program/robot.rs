@@ -555,8 +555,8 @@ int main(void) { kilo_init(); kilo_start(setup, loop); return 0; }
         let params = Params::default();
         let arena = Arena::new(20.0, 3.3).unwrap();
         let states = [7, 6, 5, 4, 3, 2, 1, 0];
-        let mut e = swarm::programs(8, &arena, None, &params, 1, 0, |_| CRobot::new(program.clone(), 0.0103, states))
-            .unwrap();
+        let mut e =
+            swarm::programs(8, &arena, None, &params, 1, 0, |_| CRobot::new(program.clone(), 0.0103, states)).unwrap();
         e.step();
         let leds = [Led::Off, Led::Red, Led::Green, Led::Blue, Led::White, Led::Green, Led::Red, Led::Blue];
         for id in 0..8u32 {

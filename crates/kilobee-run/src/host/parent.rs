@@ -279,7 +279,7 @@ fn on_host(
 /// [`RunError::ProgramNotLoaded`]; [`RunError::Param`] for a bad
 /// `KILOBEE_CALL_TIMEOUT`.
 fn limit_ms(scenario: &Scenario) -> Result<u64, RunError> {
-    scenario.program().ok_or(RunError::ProgramNotLoaded)?;
+    crate::kilobots::programs_loaded(scenario)?;
     Ok(call_timeout()?.as_millis() as u64)
 }
 
