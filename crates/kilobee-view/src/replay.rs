@@ -84,10 +84,21 @@ pub struct Facts {
     pub level: String,
     /// The run's seed.
     pub seed: u64,
-    /// Number of robots `N`.
+    /// Number of robots `N` in the trajectory, counted or not.
     pub n: u64,
-    /// Number of sites `k`.
+    /// Robots the camera counts (beacons and relays are not).
+    pub counted: u64,
+    /// The robot groups of a scenario with `[[group]]` tables, in id order;
+    /// empty without them (one swarm, every robot counted).
+    pub groups: Vec<GroupFacts>,
+    /// Number of sites `k`; without a model, 7 (the fractions are the 8
+    /// camera colours of [`Facts::states`]).
     pub k: usize,
+    /// The names of the fractions per time point: `f_0..f_k`, or the camera
+    /// colours (off, red, .., cyan) of a run without a model.
+    pub states: Vec<String>,
+    /// A run without a model: the fractions count robots per camera colour.
+    pub camera: bool,
     /// Arena radius, cm.
     pub arena_radius: f64,
     /// Robot diameter, cm.
@@ -106,6 +117,19 @@ pub struct Facts {
     pub delta_t: Vec<u64>,
     /// Largest contact distance recorded, cm.
     pub contacts_r_max: f64,
+}
+
+/// One robot group as the page shows it.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct GroupFacts {
+    /// Its name.
+    pub name: String,
+    /// Its first robot id.
+    pub first: u32,
+    /// Its robots (ids `first..first + count`).
+    pub count: u32,
+    /// Whether the camera counts them.
+    pub counted: bool,
 }
 
 /// A whole run.
@@ -139,11 +163,28 @@ impl Facts {
             )));
         }
         let (p, record) = (scenario.kilobots(), scenario.record());
+        let groups = match scenario.has_groups() {
+            true => scenario
+                .groups()
+                .iter()
+                .map(|g| GroupFacts {
+                    name: g.name.clone(),
+                    first: g.ids.start,
+                    count: g.ids.end - g.ids.start,
+                    counted: g.counted,
+                })
+                .collect(),
+            false => Vec::new(),
+        };
         Ok(Facts {
             level: level.name().to_string(),
             seed: scenario.seed(),
-            n: scenario.swarm().n(),
+            n: scenario.robots(),
+            counted: scenario.swarm().n(),
+            groups,
             k: scenario.states() - 1,
+            states: scenario.state_names(),
+            camera: scenario.model().is_none(),
             arena_radius: scenario.arena().radius(),
             bot_diameter: scenario.arena().bot_diameter(),
             window: if kilobots { p.decision.window } else { 1 },
@@ -207,7 +248,7 @@ pub fn read(dir: &Path) -> Result<Replay, ViewError> {
         let r = reps.last_mut().expect("just pushed");
         if f.robots.len() != n {
             return Err(ViewError::Input(format!(
-                "{file}: loop {} has {} robots: allowed swarm.n = {n}",
+                "{file}: loop {} has {} robots: allowed the scenario's {n}",
                 f.loop_index,
                 f.robots.len()
             )));
@@ -338,5 +379,54 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let e = facts(dir.path()).unwrap_err().to_string();
         assert!(e.contains("scenario.toml") && e.contains("kilobee run"), "{e}");
+    }
+
+    /// A run of groups shows every robot, and says which the camera counts.
+    #[test]
+    fn groups_and_their_camera_status_reach_the_page() {
+        let text = r#"
+level = "kilobots"
+seed = 2
+replicates = 1
+[model]
+lambda = 0.6
+dance = "fixed"
+sites = [ { quality = 3, discovery = 0.3 }, { quality = 4, discovery = 0.3 } ]
+[time]
+steps = 2
+transient = 1
+[arena]
+radius = 12.0
+[record]
+trajectory_every = 400
+[[group]]
+name = "walkers"
+count = 3
+controller = "walk"
+counted = false
+[[group]]
+count = 10
+controller = "bee"
+initial = [2, 4, 4]
+"#;
+        let scenario = Scenario::from_toml(text, "groups.toml", &kilobee_run::Overrides::default()).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let mut out = kilobee_run::output::OutputDir::create(dir.path()).unwrap();
+        kilobee_run::files::write_run(&scenario, &mut out, &|| {}).unwrap();
+        out.commit().unwrap();
+        let replay = read(dir.path()).unwrap();
+        let f = &replay.facts;
+        assert_eq!((f.n, f.counted, f.k), (13, 10, 2));
+        assert_eq!(f.states, ["f_0", "f_1", "f_2"]);
+        assert!(!f.camera);
+        let shown: Vec<(&str, u32, u32, bool)> =
+            f.groups.iter().map(|g| (g.name.as_str(), g.first, g.count, g.counted)).collect();
+        assert_eq!(shown, [("walkers", 0, 3, false), ("group 1", 3, 10, true)]);
+        // Five frames of all 13 robots.
+        assert_eq!(replay.replicates[0].led.len(), 5 * 13);
+        // Without groups: no group listed, every robot counted.
+        let example = Scenario::example().edit([("level", "kilobots".into())]).unwrap();
+        let plain = Facts::of(&example, "example.toml").unwrap();
+        assert!(plain.groups.is_empty() && plain.counted == plain.n);
     }
 }

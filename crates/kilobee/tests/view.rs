@@ -127,3 +127,75 @@ fn view_needs_a_trajectory() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("scenario.toml"), "{}", stderr(&o));
 }
+
+#[test]
+fn groups_page_rings_the_robots_the_camera_does_not_count() {
+    let dir = scratch("groups");
+    let text = r#"
+level = "kilobots"
+seed = 2
+replicates = 1
+[model]
+lambda = 0.6
+dance = "fixed"
+sites = [ { quality = 7, discovery = 0.3 }, { quality = 10, discovery = 0.3 } ]
+[time]
+steps = 4
+transient = 1
+[arena]
+radius = 20.0
+[record]
+trajectory_every = 400
+[[group]]
+name = "walkers"
+count = 3
+controller = "walk"
+counted = false
+[[group]]
+name = "bees"
+count = 20
+controller = "bee"
+initial = [4, 8, 8]
+"#;
+    let (run, page) = run_and_view(&dir, text);
+    let dom = browser::dom(&page, "test").expect("chromium runs");
+    let tests: serde_json::Value = serde_json::from_str(browser::element_text(&dom, "tests").unwrap()).unwrap();
+    assert_eq!(tests["failed"], 0, "{tests}");
+    let check = self_check(&page, "frame=4");
+    assert_eq!(check["robots_drawn"], 23, "{check}");
+    assert_eq!(check["errors"], serde_json::json!([]), "{check}");
+    // Every robot in its LED colour; the walkers (ids 0..3) inside a dashed
+    // grey ring 3 px beyond their disc.
+    check_screenshot(&page, &run, 4, 1600, 20.0, 3.3);
+    let png = page.with_extension("png");
+    let img = kilobee_video::frames::read(&png).unwrap();
+    let scale = 0.95 * 640.0 / 40.0;
+    // Angles at which some pixel 2 to 4 px beyond the disc is light grey
+    // (the background and the wall are darker, LEDs are coloured or white).
+    let ring = |x: f64, y: f64| {
+        (0..32)
+            .filter(|q| {
+                let a = std::f64::consts::TAU * f64::from(*q) / 32.0;
+                [2.0, 2.5, 3.0, 3.5, 4.0].iter().any(|extra| {
+                    let r = 0.5 * 3.3 * scale + extra;
+                    let (px, py) = (320.0 + x * scale + r * a.cos(), 320.0 - y * scale + r * a.sin());
+                    let [r, g, b] = img.get_pixel(px.round() as u32, py.round() as u32).0.map(i32::from);
+                    let grey = (r - g).abs() < 25 && (g - b).abs() < 25;
+                    grey && (0x70..0xd0).contains(&g)
+                })
+            })
+            .count()
+    };
+    let robots = poses(&run, 1600);
+    for (i, (x, y, _, _)) in robots.iter().enumerate().take(3) {
+        assert!(ring(*x, *y) >= 10, "walker {i} at ({x:.2}, {y:.2}) has no ring");
+    }
+    // A bee away from the walkers (whose rings reach 1.9 cm) has none: its
+    // neighbours are bees, red, green or blue.
+    let alone: Vec<&(f64, f64, f64, String)> =
+        robots[3..].iter().filter(|a| robots[..3].iter().all(|b| (a.0 - b.0).hypot(a.1 - b.1) > 5.0)).collect();
+    assert!(alone.len() >= 10);
+    for (x, y, _, _) in alone {
+        assert!(ring(*x, *y) < 3, "the bee at ({x:.2}, {y:.2}) has a ring");
+    }
+}
