@@ -39,7 +39,7 @@ fn swarm_of(programs: &[Arc<Program>], points: &[[f64; 2]]) -> Emulator<CRobot> 
     let arena = Arena::new(40.0, 3.3).unwrap();
     let loop_s = params.robot.loop_s;
     swarm::programs(points.len() as u64, &arena, Some(points), &params, 3, 0, |i| {
-        CRobot::new(programs[i as usize].clone(), loop_s, [0, 0, 1, 2, 0])
+        CRobot::new(programs[i as usize].clone(), loop_s, [0, 0, 1, 2, 0, 0, 0, 0])
     })
     .unwrap()
 }
