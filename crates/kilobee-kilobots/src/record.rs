@@ -79,6 +79,14 @@ pub trait Recorded: Controller {
     /// nothing. Default: false.
     const PRINTS: bool = false;
 
+    /// Whether this robot's program can print ([`Recorded::PRINTS`] of its
+    /// type, by default): a controller of several kinds (robot groups) says
+    /// so per robot, and [`record`] asks for serial lines and botinfo only
+    /// when some robot can.
+    fn prints(&self) -> bool {
+        Self::PRINTS
+    }
+
     /// Appends to `lines` the whole lines the program printed since it was
     /// last asked (a C program's `printf` through kilolib's `debug.h`: what
     /// the serial cable shows), without their newlines; asked after every
@@ -397,9 +405,10 @@ pub fn record<C: Recorded, O: Observer + ?Sized>(
     let mut found: Vec<(u32, Detection)> = Vec::new();
     let mut lines: Vec<String> = Vec::new();
     let mut printed: Vec<(u32, String)> = Vec::new();
+    let prints = C::PRINTS && e.controllers().iter().any(Recorded::prints);
     for l in 0..=plan.windows * window {
         e.step();
-        if C::PRINTS {
+        if prints {
             serial_lines(e, &mut lines, &mut printed);
             for (robot, line) in printed.drain(..) {
                 obs.serial(robot, l, &line)?;
@@ -419,7 +428,7 @@ pub fn record<C: Recorded, O: Observer + ?Sized>(
                 };
                 obs.pose(&pose)?;
             }
-            if C::PRINTS {
+            if prints {
                 for id in 0..e.slots().len() {
                     let k = e.slots()[id] as usize;
                     if let Some(text) = e.controllers_mut()[k].botinfo() {

@@ -59,6 +59,10 @@ impl Recorded for Mixed {
     // A group may run a C program.
     const PRINTS: bool = true;
 
+    fn prints(&self) -> bool {
+        matches!(self, Mixed::C(_))
+    }
+
     fn detection(&mut self) -> Option<Detection> {
         each!(self, c => c.detection())
     }
