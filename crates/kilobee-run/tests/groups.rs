@@ -27,6 +27,7 @@ struct Seen {
     fractions: Vec<Vec<f64>>,
     detections: Vec<(u64, u32, Detection)>,
     poses: Vec<Pose>,
+    serial: Vec<(u32, u64, String)>,
 }
 
 impl Recorder for Seen {
@@ -43,6 +44,11 @@ impl Recorder for Seen {
 
     fn pose(&mut self, pose: &Pose) -> io::Result<()> {
         self.poses.push(*pose);
+        Ok(())
+    }
+
+    fn serial(&mut self, robot: u32, loop_index: u64, line: &str) -> io::Result<()> {
+        self.serial.push((robot, loop_index, line.to_string()));
         Ok(())
     }
 }
@@ -231,4 +237,44 @@ fn one_group_runs_as_the_swarm_without_groups() {
         assert!(out.iter().all(|o| !o.is_empty()));
         assert!(out == outputs(&grouped), "{decision}: a single group differs from the plain swarm");
     }
+}
+
+#[test]
+fn a_c_program_among_rust_bees_prints_through_its_group() {
+    // counter.c, not counted, at the centre of twenty Rust bees: its serial
+    // line of every window reaches the run, the bees print nothing.
+    let text = format!(
+        r#"{MODEL}
+[[group]]
+name = "counter"
+controller = "c"
+program = "{counter}"
+positions = [[0.0, 0.0]]
+counted = false
+
+[[group]]
+name = "bees"
+count = 20
+controller = "bee"
+initial = [4, 8, 8]
+"#,
+        counter = robot("counter.c").display(),
+    );
+    let s = load(&text);
+    let seen = seen(&s, 0);
+    counts_of(&seen.fractions, 20);
+    let windows: Vec<u64> = seen
+        .serial
+        .iter()
+        .map(|(robot, l, line)| {
+            assert_eq!(*robot, 0, "{line}");
+            let w: u64 = line.strip_prefix("window ").and_then(|l| l.split(' ').next()).unwrap().parse().unwrap();
+            // Printed as the window closes (up to a tick, 3 loops, early).
+            assert!(((w + 1) * 800).abs_diff(*l) <= 3, "{line} at loop {l}");
+            w
+        })
+        .collect();
+    // Windows 0..=14 close within the run's 15 windows.
+    assert_eq!(windows, (0..15).collect::<Vec<u64>>(), "{:?}", seen.serial);
+    assert!(seen.detections.iter().all(|d| d.1 != 0));
 }
