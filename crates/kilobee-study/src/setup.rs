@@ -124,17 +124,9 @@ fn per_window_rows(sims: &[(&str, Sim)]) -> (super::Rows, Vec<Series>) {
         }
         let mut points = vec![Vec::with_capacity(windows); 3];
         for t in 0..windows {
-            let mean: Vec<f64> =
-                (0..3).map(|j| reps.iter().map(|r| r[t][j]).sum::<f64>() / reps.len() as f64).collect();
+            let mean: Vec<f64> = (0..3).map(|j| reps.iter().map(|r| r[t][j]).sum::<f64>() / reps.len() as f64).collect();
             let d = if detected[t].count > 0 { detected[t].mean } else { f64::NAN };
-            rows.push(vec![
-                (*name).into(),
-                (t as u64).into(),
-                mean[0].into(),
-                mean[1].into(),
-                mean[2].into(),
-                d.into(),
-            ]);
+            rows.push(vec![(*name).into(), (t as u64).into(), mean[0].into(), mean[1].into(), mean[2].into(), d.into()]);
             for j in 0..3 {
                 points[j].push((t as f64, mean[j], 0.0));
             }
