@@ -190,6 +190,11 @@ impl Out {
         Ok(())
     }
 
+    /// Lists `name`, a file or directory the section wrote itself, among its data.
+    pub fn listed(&mut self, name: &str, caption: &str) {
+        self.current().items.push(Item { name: name.into(), caption: caption.into(), figure: false });
+    }
+
     /// Writes each figure in order, stopping at the first that fails.
     ///
     /// # Errors

@@ -36,6 +36,10 @@ const SETUPS: [(&str, &str, &str); 2] = [
 pub(crate) fn beacon_and_relays(out: &mut Out, study: super::Study) -> Result<(), ReproduceError> {
     let dir = out.dir.join("10_programs");
     let scenarios = write_setups(&dir)?;
+    out.listed(
+        "10_programs",
+        "the robots' programs and both scenarios as run (kilobee run 10_programs/scenarios/study-setup.toml repeats the set-up with the beacon, at the shipped replicates)",
+    );
     let mut sims = Vec::new();
     for (name, scenario) in scenarios {
         let mut s = scenario;

@@ -69,7 +69,7 @@ fn quick_reproduction_writes_every_listed_file_for_every_section() {
         }
     }
     // Each of the eight analyses has at least one figure (SVG + PNG) and one CSV.
-    for section in 1..=9 {
+    for section in 1..=10 {
         let prefix = format!("{section}_");
         let of = |ext: &str| files.iter().filter(|f| f.starts_with(&prefix) && f.ends_with(ext)).count();
         assert!(of(".csv") >= 1 && of(".png") >= 1 && of(".svg") == of(".png"), "section {section}: {files:?}");
