@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use kilobee_kilobots::bee::Detection;
 use kilobee_kilobots::controller::{Controller, Kilo, Led, Message, Motion};
-use kilobee_kilobots::record::{Fault, Recorded};
+use kilobee_kilobots::record::{Fault, Recorded, colour_class};
 use rand::Rng;
 
 use super::Program;
@@ -41,14 +41,16 @@ pub struct CRobot {
     /// The outputs word (`left`, `right`, `color`, `flags`) last seen.
     outputs: u32,
     uid: u32,
-    led: Led,
+    /// The camera's colour class of the program's `RGB` byte
+    /// ([`kilobee_kilobots::record::colour_class`]).
+    class: u8,
     /// Whether whole serial lines wait in the serial buffers.
     printed: bool,
     /// The flags the program set (botinfo, obstacles).
     flags: u8,
     initial: u8,
-    /// Observed state of each LED colour: off, red, green, blue, white.
-    led_states: [u8; 5],
+    /// Observed state of each colour class ([`kilobee_kilobots::record::COLOURS`]).
+    led_states: [u8; 8],
     cold: Box<Cold>,
 }
 
@@ -95,9 +97,10 @@ unsafe impl Send for CRobot {}
 
 impl CRobot {
     /// A robot of `program` whose `kilo_ticks` follow loops of `loop_s` s and
-    /// whose camera state is `led_states` for an LED off, red, green, blue or
-    /// white. It boots in [`Controller::setup`].
-    pub fn new(program: Arc<Program>, loop_s: f64, led_states: [u8; 5]) -> Self {
+    /// whose camera state is `led_states[class]` for the colour class its
+    /// LED shows (off, red, green, blue, white, yellow, magenta, cyan:
+    /// [`kilobee_kilobots::record::COLOURS`]). It boots in [`Controller::setup`].
+    pub fn new(program: Arc<Program>, loop_s: f64, led_states: [u8; 8]) -> Self {
         let cold = Cold {
             program,
             calibration: Calibration::NOMINAL,
@@ -115,7 +118,7 @@ impl CRobot {
             ticks: 0,
             outputs: 0,
             uid: 0,
-            led: Led::Off,
+            class: 0,
             printed: false,
             flags: 0,
             initial: 0,
@@ -252,8 +255,8 @@ impl CRobot {
             kilo.set_motion(self.cold.calibration.motion(left, right));
         }
         if color != old_color {
-            self.led = led_of(color);
-            kilo.set_led(self.led);
+            self.class = colour_class(color);
+            kilo.set_led(led_of(color));
         }
         // SAFETY: the robot's host state, and no call runs.
         let host = unsafe { &mut *host };
@@ -335,6 +338,12 @@ impl Recorded for CRobot {
     /// Why the program cannot run on this robot, if so.
     fn fault(&mut self) -> Option<Fault> {
         self.cold.fault.clone().map(|e| Box::new(e) as Fault)
+    }
+
+    /// The colour class of the program's `RGB` byte, mixes included.
+    #[inline]
+    fn colour(&self) -> Option<u8> {
+        Some(self.class)
     }
 
     #[inline]
@@ -507,13 +516,73 @@ impl Controller for CRobot {
     }
 
     fn observed_state(&self) -> u8 {
-        self.led_states[self.led.code() as usize]
+        self.led_states[self.class as usize]
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::distance_mm;
+    use super::*;
+    use crate::compile::{Source, build};
+    use kilobee_kilobots::params::Params;
+    use kilobee_kilobots::record::{COLOURS, Collect, Plan, RecordError, record};
+    use kilobee_kilobots::swarm;
+    use kilobee_space::Arena;
+
+    /// Robot `i` shows the colour `RGB` byte `i % 8` of a table with one
+    /// colour of each class, at mixed intensities.
+    const PAINTER: &str = "#include <kilolib.h>
+static const uint8_t colours[8] = {
+    RGB(0, 0, 0), RGB(2, 0, 0), RGB(0, 1, 0), RGB(0, 0, 3),
+    RGB(1, 3, 1), RGB(1, 2, 0), RGB(3, 0, 1), RGB(0, 1, 2),
+};
+static void setup(void) { set_color(colours[kilo_uid % 8]); }
+static void loop(void) {}
+int main(void) { kilo_init(); kilo_start(setup, loop); return 0; }
+";
+
+    fn painter() -> Arc<Program> {
+        let dir = std::env::temp_dir().join(format!("kilobee-kilolib-{}-painter", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("painter.c");
+        std::fs::write(&file, PAINTER).unwrap();
+        Program::load(&build(&Source { files: vec![file], defines: vec![] }).unwrap().library).unwrap()
+    }
+
+    #[test]
+    fn the_camera_sees_the_colour_class_and_the_trajectory_the_led() {
+        let program = painter();
+        let params = Params::default();
+        let arena = Arena::new(20.0, 3.3).unwrap();
+        let states = [7, 6, 5, 4, 3, 2, 1, 0];
+        let mut e =
+            swarm::programs(8, &arena, None, &params, 1, 0, |_| CRobot::new(program.clone(), 0.0103, states)).unwrap();
+        e.step();
+        let leds = [Led::Off, Led::Red, Led::Green, Led::Blue, Led::White, Led::Green, Led::Red, Led::Blue];
+        for id in 0..8u32 {
+            let k = e.bodies().slot(id);
+            let robot = &e.controllers()[k];
+            assert_eq!(robot.colour(), Some(id as u8), "robot {id} shows {}", COLOURS[id as usize]);
+            assert_eq!(robot.observed_state(), 7 - id as u8);
+            assert_eq!(e.leds()[k], leds[id as usize], "robot {id}");
+        }
+        // A colour mapped beyond the sites is named, with led_states.
+        let mut e = swarm::programs(8, &arena, None, &params, 1, 0, |_| {
+            CRobot::new(program.clone(), 0.0103, [0, 0, 1, 1, 0, 0, 2, 0])
+        })
+        .unwrap();
+        let err = record(&mut e, &Plan::windows(1, 10, 1), &mut Collect::default()).unwrap_err();
+        assert!(matches!(err, RecordError::State { robot: 6, state: 2, sites: 1, colour: Some(6) }), "{err}");
+        assert_eq!(
+            err.to_string(),
+            "robot 6 shows magenta, which led_states maps to state 2, but the model has 1 site: set led_states or add a site"
+        );
+        // Counted by a camera: one robot per class.
+        let mut seen = Collect::default();
+        let plan = Plan { camera: true, ..Plan::windows(1, 10, 1) };
+        record(&mut e, &plan, &mut seen).unwrap();
+        assert_eq!(seen.windows, vec![vec![1; 8]; 2]);
+    }
 
     #[test]
     fn distance_mm_is_the_clamped_ceiling_of_tenths() {
