@@ -126,3 +126,56 @@ fn detections_are_reported_only_by_programs_that_report_them() {
     assert!((d.mean - 3.0).abs() < 1e-12);
     assert!((d.std - (4.0 * 28.0 / 27.0f64).sqrt()).abs() < 1e-12, "{d:?}");
 }
+
+/// robots/gradient.c on a line of 10 still robots 6 cm apart (only
+/// neighbours within the 10 cm IR range), no model: robot 0 holds 0 (white),
+/// robot `i` settles at `i` hops, shown red for 1, 4, 7, green for 2, 5, 8 and
+/// blue for 3, 6, 9; a robot that has heard nothing yet is off.
+#[test]
+fn a_gradient_program_without_a_model_is_counted_by_colour() {
+    let program = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/gradient.c");
+    let positions: Vec<String> = (0..10).map(|i| format!("[{}.0, 0.0]", 6 * i - 27)).collect();
+    let text = format!(
+        r#"
+level = "kilobots"
+seed = 5
+replicates = 2
+[time]
+steps = 6
+transient = 3
+[arena]
+radius = 30.0
+[ir]
+success = 1.0
+[decision]
+window = 400
+[[group]]
+name = "line"
+controller = "c"
+program = "{}"
+positions = [{}]
+"#,
+        program.display(),
+        positions.join(", ")
+    );
+    let s = Scenario::from_toml(&text, "gradient.toml", &Overrides::default()).unwrap();
+    let s = kilobee_run::program::load(s).unwrap();
+    let (ts, det, summary) = outputs(&s);
+    let rows: Vec<&str> = ts.lines().collect();
+    assert_eq!(rows[0], "replicate,window,off,red,green,blue,white,yellow,magenta,cyan");
+    for r in 0..2 {
+        // Window 0 is the first loop: only the seed has a value.
+        assert_eq!(rows[1 + r * 7], format!("{r},0,9,0,0,0,1,0,0,0"));
+        // Every broadcast arrives (success 1): the gradient crosses the line
+        // in 9 broadcast periods (423 loops), settled from window 2 on.
+        for w in 2..=6 {
+            assert_eq!(rows[1 + r * 7 + w], format!("{r},{w},0,3,3,3,1,0,0,0"), "replicate {r} window {w}");
+        }
+    }
+    assert_eq!(det.lines().count(), 1, "gradient.c reports no detections: {det}");
+    let colours = summary.colours().unwrap();
+    for (name, mean) in [("off", 0.0), ("red", 3.0), ("green", 3.0), ("blue", 3.0), ("white", 1.0), ("cyan", 0.0)] {
+        assert_eq!(colours.get(name).unwrap().mean, mean, "{name}");
+    }
+    assert!(summary.model().is_none() && summary.detected.is_none());
+}

@@ -194,6 +194,17 @@ impl Sweep {
             points.push(Point { values, scenario });
         }
         let first = &points[0].scenario;
+        if let Some(p) = points.iter().position(|p| p.scenario.model().is_none()) {
+            return Err(SweepError::Point {
+                point: p,
+                values: axes::shown(&axes, &points[p].values),
+                error: Box::new(invalid(
+                    "a sweep keeps stationary fractions, which need a [model]: a run without one counts LED \
+                     colours (run each point with `kilobee run --set KEY=VALUE`)"
+                        .into(),
+                )),
+            });
+        }
         let (seed, replicates, k) = (first.seed(), first.replicates(), first.states() - 1);
         if let Some(p) = points.iter().position(|p| p.scenario.states() - 1 != k) {
             return Err(SweepError::Merge(format!(
