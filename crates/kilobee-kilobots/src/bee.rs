@@ -14,7 +14,7 @@ use std::sync::Arc;
 use kilobee_model::{Dance, Model};
 use kilobee_random::uniform;
 
-use crate::controller::{Controller, Kilo, Led, Message, Motion};
+use crate::controller::{Controller, Kilo, Led, Message, Motion, Reception};
 use crate::params::Params;
 use crate::walk::{Walk, WalkLoops};
 
@@ -184,8 +184,8 @@ impl Controller for Bee {
         Some(Message::new(data))
     }
 
-    fn message_rx(&mut self, _: &mut Kilo, message: &Message, distance: f64) {
-        if self.site != 0 || distance > self.settings.max_distance {
+    fn message_rx(&mut self, _: &mut Kilo, message: &Message, reception: &Reception) {
+        if self.site != 0 || reception.distance > self.settings.max_distance {
             return;
         }
         let id = u32::from_le_bytes([message.data[0], message.data[1], message.data[2], message.data[3]]);

@@ -78,6 +78,38 @@ impl Message {
     }
 }
 
+/// kilolib's `distance_measurement_t`: the receiver's two ADC readings of
+/// a message's leading byte, high and low amplifier gain.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct DistanceMeasurement {
+    /// Reading at high gain (saturates close by).
+    pub high_gain: i16,
+    /// Reading at low gain.
+    pub low_gain: i16,
+}
+
+/// A receiver's distance calibration, kilolib's `kilo_irhigh` and
+/// `kilo_irlow`: its high- and low-gain readings at 14 distances 5 mm apart
+/// (`estimate_distance` interpolates them).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct IrCalibration {
+    /// `kilo_irhigh`.
+    pub high: [u16; 14],
+    /// `kilo_irlow`.
+    pub low: [u16; 14],
+}
+
+/// What a receiver gets with a message.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Reception {
+    /// The receiver's estimate of the distance to the sender, cm: what
+    /// `estimate_distance` gives for [`Reception::measurement`] under the
+    /// robot model, the true distance plus noise under the ideal one.
+    pub distance: f64,
+    /// The raw readings the estimate came from (robot model only).
+    pub measurement: Option<DistanceMeasurement>,
+}
+
 /// The robot as its program sees it.
 pub struct Kilo<'a> {
     pub(crate) uid: u32,
@@ -85,6 +117,14 @@ pub struct Kilo<'a> {
     pub(crate) rng: &'a mut StreamRng,
     pub(crate) motion: &'a mut Motion,
     pub(crate) led: &'a mut Led,
+    /// The robot's own 30.5 Hz clock (robot model), `None` under the ideal
+    /// model, whose programs' hosts derive `kilo_ticks` from the loop count.
+    pub(crate) clock_ticks: Option<u32>,
+    /// The receiver's distance calibration (robot model).
+    pub(crate) calibration: Option<&'a IrCalibration>,
+    /// Serial output of this loop: (lines, bytes), which lengthen it under
+    /// the robot model.
+    pub(crate) printed: &'a mut (u32, u32),
 }
 
 impl Kilo<'_> {
@@ -115,6 +155,25 @@ impl Kilo<'_> {
     pub fn set_led(&mut self, led: Led) {
         *self.led = led;
     }
+
+    /// `kilo_ticks` on the robot's own clock under the robot model (about
+    /// 30.5 a second, 8 MHz / 1024 / 256); `None` under the ideal model.
+    pub fn clock_ticks(&self) -> Option<u32> {
+        self.clock_ticks
+    }
+
+    /// This robot's distance calibration (`kilo_irhigh`, `kilo_irlow`)
+    /// under the robot model.
+    pub fn calibration(&self) -> Option<&IrCalibration> {
+        self.calibration
+    }
+
+    /// Notes serial output of this loop: `lines` lines of `bytes` bytes in
+    /// all (the robot model lengthens the loop by the time they take).
+    pub fn printed(&mut self, lines: u32, bytes: u32) {
+        self.printed.0 += lines;
+        self.printed.1 += bytes;
+    }
 }
 
 /// A robot program. The emulator calls, in its fixed order, `setup` once, then
@@ -130,8 +189,8 @@ pub trait Controller: Send {
     /// The message to broadcast now, if any.
     fn message_tx(&mut self, kilo: &mut Kilo) -> Option<Message>;
 
-    /// A message arrived, with the estimated distance to its sender in cm.
-    fn message_rx(&mut self, kilo: &mut Kilo, message: &Message, distance: f64);
+    /// A message arrived, with the receiver's distance estimate.
+    fn message_rx(&mut self, kilo: &mut Kilo, message: &Message, reception: &Reception);
 
     /// The state a camera would count for this robot (0 = uncommitted, j =
     /// site j), for the per-window fractions.

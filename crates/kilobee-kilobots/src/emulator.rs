@@ -22,6 +22,8 @@ pub struct Emulator<C: Controller> {
     controllers: Vec<C>,
     rngs: Vec<StreamRng>,
     leds: Vec<Led>,
+    /// Serial output of each robot's current loop: (lines, bytes).
+    printed: Vec<(u32, u32)>,
     ticks: u64,
     reorder_every: u64,
 }
@@ -35,7 +37,16 @@ impl<C: Controller> Emulator<C> {
     pub fn new(world: World, medium: Medium, controllers: Vec<C>, rngs: Vec<StreamRng>, reorder_every: u64) -> Self {
         assert!(world.bodies().len() == controllers.len() && rngs.len() == controllers.len());
         let n = controllers.len();
-        let mut e = Emulator { world, medium, controllers, rngs, leds: vec![Led::Off; n], ticks: 0, reorder_every };
+        let mut e = Emulator {
+            world,
+            medium,
+            controllers,
+            rngs,
+            leds: vec![Led::Off; n],
+            printed: vec![(0, 0); n],
+            ticks: 0,
+            reorder_every,
+        };
         for i in 0..n {
             let (c, mut kilo) = e.kilo(i);
             c.setup(&mut kilo);
@@ -52,6 +63,9 @@ impl<C: Controller> Emulator<C> {
             rng: &mut self.rngs[i],
             motion: &mut b.motion[i],
             led: &mut self.leds[i],
+            clock_ticks: None,
+            calibration: None,
+            printed: &mut self.printed[i],
         };
         (&mut self.controllers[i], kilo)
     }
@@ -100,6 +114,7 @@ impl<C: Controller> Emulator<C> {
         self.controllers = reorder_vec(std::mem::take(&mut self.controllers), &order);
         self.rngs = reorder_vec(std::mem::take(&mut self.rngs), &order);
         self.leds = crate::bodies::permuted(&self.leds, &order);
+        self.printed = crate::bodies::permuted(&self.printed, &order);
     }
 
     /// One controller loop for every robot.
@@ -110,10 +125,15 @@ impl<C: Controller> Emulator<C> {
         // Zipped slices: one Kilo view per robot without bounds checks.
         let ticks = self.ticks;
         let b = self.world.bodies_mut();
-        let views =
-            self.controllers.iter_mut().zip(self.rngs.iter_mut()).zip(b.motion.iter_mut()).zip(self.leds.iter_mut());
-        for ((((c, rng), motion), led), &uid) in views.zip(b.ids.iter()) {
-            c.tick(&mut Kilo { uid, ticks, rng, motion, led });
+        let views = self
+            .controllers
+            .iter_mut()
+            .zip(self.rngs.iter_mut())
+            .zip(b.motion.iter_mut())
+            .zip(self.leds.iter_mut())
+            .zip(self.printed.iter_mut());
+        for (((((c, rng), motion), led), printed), &uid) in views.zip(b.ids.iter()) {
+            c.tick(&mut Kilo { uid, ticks, rng, motion, led, clock_ticks: None, calibration: None, printed });
         }
         self.world.step();
         let phase = self.medium.phase(self.ticks);
@@ -125,9 +145,9 @@ impl<C: Controller> Emulator<C> {
             }
         }
         let inbox = self.medium.take_inbox();
-        for (j, m, d) in &inbox {
+        for (j, m, r) in &inbox {
             let (c, mut kilo) = self.kilo(*j as usize);
-            c.message_rx(&mut kilo, m, *d);
+            c.message_rx(&mut kilo, m, r);
         }
         self.medium.return_inbox(inbox);
         self.ticks += 1;

@@ -3,6 +3,7 @@
 
 pub mod bee;
 pub mod bodies;
+pub mod channel;
 pub mod collision;
 pub mod contacts;
 pub mod controller;

@@ -12,7 +12,7 @@ use kilobee_random::stream::StreamRng;
 use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
 
-use crate::controller::Message;
+use crate::controller::{Message, Reception};
 use crate::world::World;
 
 /// Broadcast schedule and channel of one swarm.
@@ -25,7 +25,7 @@ pub struct Medium {
     success: f64,
     noise: f64,
     rng: StreamRng,
-    inbox: Vec<(u32, Message, f64)>,
+    inbox: Vec<(u32, Message, Reception)>,
     /// Receivers of one broadcast: (robot, squared distance).
     scratch: Vec<(u32, f64)>,
 }
@@ -99,17 +99,18 @@ impl Medium {
         }
         for &(j, d2) in &near[..kept] {
             let z: f64 = if self.noise > 0.0 { StandardNormal.sample(&mut self.rng) } else { 0.0 };
-            self.inbox.push((j, message, (d2.sqrt() + self.noise * z).max(0.0)));
+            let distance = (d2.sqrt() + self.noise * z).max(0.0);
+            self.inbox.push((j, message, Reception { distance, measurement: None }));
         }
     }
 
     /// Takes this loop's deliveries: `(receiver, message, distance estimate)`.
-    pub fn take_inbox(&mut self) -> Vec<(u32, Message, f64)> {
+    pub fn take_inbox(&mut self) -> Vec<(u32, Message, Reception)> {
         std::mem::take(&mut self.inbox)
     }
 
     /// Gives back the (emptied) inbox so its allocation is reused.
-    pub fn return_inbox(&mut self, mut inbox: Vec<(u32, Message, f64)>) {
+    pub fn return_inbox(&mut self, mut inbox: Vec<(u32, Message, Reception)>) {
         inbox.clear();
         self.inbox = inbox;
     }

@@ -24,6 +24,15 @@ pub struct RobotParams {
     /// the left of the turn); mirrored for the other turn. Default [-0.8, 1.2]:
     /// the centre swings on a circle of radius 1.44 cm. [0, 0] turns on the spot.
     pub pivot: [f64; 2],
+    /// `ir.model = "robot"` only: relative standard deviation of each
+    /// robot's clock rate (drawn once, clamped to [0.9, 1.1]); its loop, its
+    /// broadcast timer and its `kilo_ticks` all run on it. Default 0.01 (an
+    /// ATmega328P's RC oscillator after calibration).
+    pub clock_spread: f64,
+    /// `ir.model = "robot"` only: the serial port's rate, bits/s (10 bits
+    /// a byte); what a program prints in a loop lengthens that loop. Default
+    /// 38400 (kilolib's `debug.h`). 0 makes printing free.
+    pub serial_baud: f64,
 }
 
 impl Default for RobotParams {
@@ -35,29 +44,97 @@ impl Default for RobotParams {
             turn_rate: 45.0,
             turn_spread: 0.1,
             pivot: [-0.8, 1.2],
+            clock_spread: 0.01,
+            serial_baud: 38400.0,
         }
     }
+}
+
+/// Which infrared channel the swarm talks over (docs/channel.md).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IrModel {
+    /// Kilombo's channel: broadcasts every `period` at a fixed phase, one
+    /// `success` for every pair in `range`, the true distance plus Gaussian
+    /// noise. Every robot steps together on one clock. The default: results
+    /// of earlier scenario files stay as they were, and it is the model
+    /// kilobee was checked against Kilombo with.
+    #[default]
+    Ideal,
+    /// The robots' channel: per-robot clocks, jittered broadcasts,
+    /// per-robot transmitter power and receiver sensitivity with a smooth
+    /// fall-off, distance estimates from a signal strength through each
+    /// receiver's calibration, loops lengthened by serial printing; fitted
+    /// to real Kilobots' logs.
+    Robot,
 }
 
 /// The infrared medium.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct IrParams {
-    /// Broadcast period, s (random phase per robot). Default 0.48 (47 loops).
+    /// The channel model: `ideal` or `robot`. Default ideal.
+    pub model: IrModel,
+    /// Broadcast period, s: the ideal model's fixed interval (random phase
+    /// per robot), the robot model's nominal interval on the robot's own
+    /// clock. Default 0.48 (47 loops).
     pub period: f64,
     /// Physical range: centre distance below which a message can arrive, cm.
     /// Default 10 (a Kilobot's IR reaches about 10 cm; the controller's own
-    /// filter is `decision.max_distance`).
+    /// filter is `decision.max_distance`). The robot model's fall-off is cut here.
     pub range: f64,
-    /// Probability that each receiver in range gets a message. Default 0.5.
+    /// Ideal model: probability that each receiver in range gets a message. Default 0.5.
     pub success: f64,
-    /// Standard deviation of the distance estimate, cm (Gaussian). Default 0.5.
+    /// Ideal model: standard deviation of the distance estimate, cm (Gaussian). Default 0.5.
     pub distance_noise: f64,
+    /// Robot model: largest extra delay added to each broadcast interval, s (uniform):
+    /// kilolib's transmit timer fires on 32.8 ms ticks, waits a tick while
+    /// the robot receives and backs off part of a tick on a busy channel.
+    /// Default 0.0328.
+    pub jitter: f64,
+    /// Robot model: probability of receiving a message from a sender close by, for a
+    /// pair of nominal gains (the plateau of the fall-off). Default 0.8.
+    pub peak: f64,
+    /// Robot model: distance at which a pair of nominal gains receives half as often as
+    /// close by, cm. Default 8.
+    pub reach: f64,
+    /// Robot model: width of the fall-off in the log of the received signal: small is a
+    /// sharp edge at `reach`, large a gradual one. Default 0.3.
+    pub softness: f64,
+    /// Robot model: standard deviation of the log of each robot's transmitter power
+    /// (drawn once per robot). Default 0.3.
+    pub tx_spread: f64,
+    /// Robot model: standard deviation of the log of each robot's receiver sensitivity
+    /// (drawn once per robot). Default 0.5.
+    pub rx_spread: f64,
+    /// Robot model: mean log error of the receivers' distance calibration: estimates are
+    /// `exp(distance_bias)` times too long on average. Default 0.25.
+    pub distance_bias: f64,
+    /// Robot model: standard deviation of each receiver's log calibration error (drawn
+    /// once per robot). Default 0.1.
+    pub calibration_spread: f64,
+    /// Robot model: standard deviation of the log signal strength of each message. Default 0.1.
+    pub signal_noise: f64,
 }
 
 impl Default for IrParams {
     fn default() -> Self {
-        IrParams { period: 0.48, range: 10.0, success: 0.5, distance_noise: 0.5 }
+        IrParams {
+            model: IrModel::Ideal,
+            period: 0.48,
+            range: 10.0,
+            success: 0.5,
+            distance_noise: 0.5,
+            jitter: 0.0328,
+            peak: 0.8,
+            reach: 8.0,
+            softness: 0.3,
+            tx_spread: 0.3,
+            rx_spread: 0.5,
+            distance_bias: 0.25,
+            calibration_spread: 0.1,
+            signal_noise: 0.1,
+        }
     }
 }
 
@@ -332,6 +409,35 @@ impl Params {
             return Err(ParamError::new("ir.success", ir.success, "[0, 1]"));
         }
         non_negative("ir.distance_noise", ir.distance_noise)?;
+        let rb = ir;
+        if !(0.0..=1.0).contains(&(rb.jitter / ir.period)) || !rb.jitter.is_finite() {
+            return Err(ParamError::new("ir.jitter", rb.jitter, "[0, ir.period] s"));
+        }
+        if !(0.0..=1.0).contains(&rb.peak) {
+            return Err(ParamError::new("ir.peak", rb.peak, "[0, 1]"));
+        }
+        positive("ir.reach", rb.reach)?;
+        if rb.reach > 1e4 {
+            return Err(ParamError::new("ir.reach", rb.reach, "at most 10^4 cm"));
+        }
+        positive("ir.softness", rb.softness)?;
+        for (field, x) in [
+            ("ir.tx_spread", rb.tx_spread),
+            ("ir.rx_spread", rb.rx_spread),
+            ("ir.calibration_spread", rb.calibration_spread),
+            ("ir.signal_noise", rb.signal_noise),
+        ] {
+            if !(x.is_finite() && (0.0..=3.0).contains(&x)) {
+                return Err(ParamError::new(field, x, "[0, 3] (a standard deviation of a log)"));
+            }
+        }
+        if !(rb.distance_bias.is_finite() && (-3.0..=3.0).contains(&rb.distance_bias)) {
+            return Err(ParamError::new("ir.distance_bias", rb.distance_bias, "[-3, 3] (a log)"));
+        }
+        if !(r.clock_spread.is_finite() && (0.0..=0.1).contains(&r.clock_spread)) {
+            return Err(ParamError::new("robot.clock_spread", r.clock_spread, "[0, 0.1]"));
+        }
+        non_negative("robot.serial_baud", r.serial_baud)?;
         let w = &self.walk;
         positive("walk.straight_mean", w.straight_mean)?;
         positive("walk.short_turn", w.short_turn)?;

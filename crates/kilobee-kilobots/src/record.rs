@@ -563,7 +563,7 @@ pub fn contact_networks<C: Recorded>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::controller::{Kilo, Message};
+    use crate::controller::{Kilo, Message, Reception};
     use crate::params::Params;
     use crate::swarm;
     use kilobee_space::Arena;
@@ -578,7 +578,7 @@ mod tests {
         fn message_tx(&mut self, _: &mut Kilo) -> Option<Message> {
             None
         }
-        fn message_rx(&mut self, _: &mut Kilo, _: &Message, _: f64) {}
+        fn message_rx(&mut self, _: &mut Kilo, _: &Message, _: &Reception) {}
         fn observed_state(&self) -> u8 {
             3
         }
@@ -615,7 +615,7 @@ mod tests {
         fn message_tx(&mut self, _: &mut Kilo) -> Option<Message> {
             None
         }
-        fn message_rx(&mut self, _: &mut Kilo, _: &Message, _: f64) {}
+        fn message_rx(&mut self, _: &mut Kilo, _: &Message, _: &Reception) {}
         fn observed_state(&self) -> u8 {
             0
         }
@@ -679,7 +679,7 @@ mod tests {
         fn message_tx(&mut self, _: &mut Kilo) -> Option<Message> {
             None
         }
-        fn message_rx(&mut self, _: &mut Kilo, _: &Message, _: f64) {}
+        fn message_rx(&mut self, _: &mut Kilo, _: &Message, _: &Reception) {}
         fn observed_state(&self) -> u8 {
             self.state
         }

@@ -4,7 +4,7 @@ use kilobee_model::{Dance, Model, Site, Swarm};
 use kilobee_random::stream;
 use kilobee_space::Arena;
 
-use crate::controller::{Controller, Kilo, Message, Motion};
+use crate::controller::{Controller, Kilo, Message, Motion, Reception};
 use crate::emulator::Emulator;
 use crate::medium::Medium;
 use crate::params::Params;
@@ -108,7 +108,8 @@ impl Controller for Counter {
         self.sent += 1;
         Some(Message::default())
     }
-    fn message_rx(&mut self, _: &mut Kilo, _: &Message, distance: f64) {
+    fn message_rx(&mut self, _: &mut Kilo, _: &Message, reception: &Reception) {
+        let distance = reception.distance;
         self.received += 1;
         self.max_distance = self.max_distance.max(distance);
         self.distances.push(distance);

@@ -4,7 +4,7 @@
 use rand::Rng;
 use rand_distr::{Distribution, Exp};
 
-use crate::controller::{Controller, Kilo, Led, Message, Motion};
+use crate::controller::{Controller, Kilo, Led, Message, Motion, Reception};
 use crate::params::Params;
 
 /// Walk durations in loops.
@@ -105,7 +105,7 @@ impl Controller for WalkController {
         Some(Message::new(data))
     }
 
-    fn message_rx(&mut self, _: &mut Kilo, _: &Message, _: f64) {}
+    fn message_rx(&mut self, _: &mut Kilo, _: &Message, _: &Reception) {}
 
     fn observed_state(&self) -> u8 {
         0

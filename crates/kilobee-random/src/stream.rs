@@ -30,6 +30,11 @@ pub const MEDIUM: u64 = 4;
 pub const STATES: u64 = 5;
 /// Stream of synthetic camera frames: sensor noise, LED brightness.
 pub const CAMERA: u64 = 6;
+/// Stream of the robot channel model's per-robot draws: clock rates,
+/// transmitter powers, receiver sensitivities, calibration errors.
+pub const CHANNEL: u64 = 7;
+/// Stream of `kilobee calibrate`: bootstrap resampling of logged pairs.
+pub const CALIBRATE: u64 = 8;
 /// Robot `i`'s own stream (its controller's random numbers) is `ROBOT + i`.
 pub const ROBOT: u64 = 1 << 32;
 

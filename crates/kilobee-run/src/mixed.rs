@@ -3,7 +3,7 @@
 //! emulator holds Rust bees, walkers and C programs side by side.
 
 use kilobee_kilobots::bee::{Bee, Detection};
-use kilobee_kilobots::controller::{Controller, Kilo, Message};
+use kilobee_kilobots::controller::{Controller, Kilo, Message, Reception};
 use kilobee_kilobots::record::{Fault, Recorded};
 use kilobee_kilobots::walk::WalkController;
 use kilobee_kilolib::program::CRobot;
@@ -45,8 +45,8 @@ impl Controller for Mixed {
     }
 
     #[inline]
-    fn message_rx(&mut self, kilo: &mut Kilo, message: &Message, distance: f64) {
-        each!(self, c => c.message_rx(kilo, message, distance))
+    fn message_rx(&mut self, kilo: &mut Kilo, message: &Message, reception: &Reception) {
+        each!(self, c => c.message_rx(kilo, message, reception))
     }
 
     #[inline]

@@ -6,7 +6,7 @@
 use std::sync::Arc;
 
 use kilobee_kilobots::bee::Detection;
-use kilobee_kilobots::controller::{Controller, Kilo, Led, Message, Motion};
+use kilobee_kilobots::controller::{Controller, Kilo, Led, Message, Motion, Reception};
 use kilobee_kilobots::record::{Fault, Recorded, colour_class};
 use rand::Rng;
 
@@ -503,14 +503,14 @@ impl Controller for CRobot {
         Some(Message { data: m.data, kind: m.kind, crc: m.crc })
     }
 
-    fn message_rx(&mut self, kilo: &mut Kilo, message: &Message, distance: f64) {
+    fn message_rx(&mut self, kilo: &mut Kilo, message: &Message, reception: &Reception) {
         // kilolib's firmware drops what fails its checksum and keeps system
         // messages (from BOOT on) to itself.
         if message.kind >= 0x80 || !intact(message) {
             return;
         }
         let mut m = CMessage { data: message.data, kind: message.kind, crc: message.crc };
-        let mm = distance_mm(distance);
+        let mm = distance_mm(reception.distance);
         // SAFETY: the image is resident within `call`; `m` lives through it.
         self.call(kilo, Callback::MessageRx, |i, t| unsafe { (i.entry.rx)(t, &mut m, mm) });
     }
