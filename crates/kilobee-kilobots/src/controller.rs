@@ -127,7 +127,27 @@ pub struct Kilo<'a> {
     pub(crate) printed: &'a mut (u32, u32),
 }
 
-impl Kilo<'_> {
+impl<'a> Kilo<'a> {
+    /// The view of one robot a host hands its program outside an emulator
+    /// (a host's own tests): ideal-model clock, no calibration.
+    pub fn new(
+        uid: u32,
+        ticks: u64,
+        rng: &'a mut StreamRng,
+        motion: &'a mut Motion,
+        led: &'a mut Led,
+        printed: &'a mut (u32, u32),
+    ) -> Self {
+        Kilo { uid, ticks, rng, motion, led, clock_ticks: None, calibration: None, printed }
+    }
+
+    /// This view with the robot model's own clock and calibration.
+    pub fn with_robot(mut self, clock_ticks: u32, calibration: &'a IrCalibration) -> Self {
+        self.clock_ticks = Some(clock_ticks);
+        self.calibration = Some(calibration);
+        self
+    }
+
     /// The robot's id (`kilo_uid`; 32 bits here so that swarms above 65 536
     /// robots keep distinct ids).
     pub fn uid(&self) -> u32 {
