@@ -73,6 +73,8 @@ pub(super) struct FileGroup {
     pub positions: Option<GroupPositions>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub counted: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub loop_s: Option<f64>,
 }
 
 /// A group's fixed positions: a list of `[x, y]` (cm) or a CSV file with

@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 use std::ops::Range;
 use std::path::Path;
 
-use kilobee_kilobots::params::{ControllerKind, DecisionParams, Define, LedStates, ProgramFiles};
+use kilobee_kilobots::params::{ControllerKind, DecisionParams, Define, IrModel, LedStates, Params, ProgramFiles};
 use kilobee_kilolib::compile::Source;
 use kilobee_model::ParamError;
 use kilobee_space::{Arena, Point};
@@ -43,6 +43,10 @@ pub struct Group {
     /// Whether the camera counts its robots (default true): uncounted robots
     /// (beacons, relays) are left out of the fractions, detections and outcomes.
     pub counted: bool,
+    /// Its robots' loop duration without printing, s (`group.N.loop_s`,
+    /// default `robot.loop_s`); other than `robot.loop_s` only under
+    /// `ir.model = "robot"`, whose robots keep their own clocks.
+    pub loop_s: f64,
     /// The C program's source with every define rendered (ties evaluated);
     /// set by the scenario once resolved.
     pub source: Option<Source>,
@@ -55,7 +59,7 @@ impl Group {
     }
 
     /// The group of the whole swarm when the file lists no groups.
-    pub(super) fn implicit(n: u64, decision: &DecisionParams, initial: Vec<u64>) -> Group {
+    pub(super) fn implicit(n: u64, decision: &DecisionParams, initial: Vec<u64>, loop_s: f64) -> Group {
         Group {
             name: "swarm".into(),
             ids: 0..n as u32,
@@ -67,6 +71,7 @@ impl Group {
             positions: None,
             positions_file: None,
             counted: true,
+            loop_s,
             source: None,
         }
     }
@@ -87,6 +92,7 @@ impl Group {
                 (None, None) => None,
             },
             counted: Some(self.counted),
+            loop_s: Some(self.loop_s),
         }
     }
 }
@@ -99,12 +105,8 @@ impl Group {
 /// # Errors
 ///
 /// A [`ParamError`] naming `group.N.FIELD`.
-pub(super) fn resolve(
-    raw: &[FileGroup],
-    decision: &DecisionParams,
-    states: usize,
-    dir: &Path,
-) -> Result<Vec<Group>, ParamError> {
+pub(super) fn resolve(raw: &[FileGroup], params: &Params, states: usize, dir: &Path) -> Result<Vec<Group>, ParamError> {
+    let decision = &params.decision;
     let mut groups = Vec::with_capacity(raw.len());
     let mut next: u64 = 0;
     for (g, file) in raw.iter().enumerate() {
@@ -154,6 +156,20 @@ pub(super) fn resolve(
         next += count;
         let led_states = file.led_states.unwrap_or(decision.led_states);
         let counted = file.counted.unwrap_or(true);
+        let loop_s = file.loop_s.unwrap_or(params.robot.loop_s);
+        if !(loop_s.is_finite() && loop_s > 0.0 && loop_s <= 100.0 * params.robot.loop_s) {
+            return Err(ParamError::new(field("loop_s"), loop_s, "a duration > 0 s, at most 100 robot.loop_s"));
+        }
+        if loop_s != params.robot.loop_s && params.ir.model == IrModel::Ideal {
+            return Err(ParamError::new(
+                field("loop_s"),
+                loop_s,
+                format!(
+                    "robot.loop_s ({}) under ir.model = \"ideal\", which steps every robot together (set ir.model = \"robot\")",
+                    params.robot.loop_s
+                ),
+            ));
+        }
         groups.push(Group {
             name,
             ids,
@@ -165,6 +181,7 @@ pub(super) fn resolve(
             positions,
             positions_file,
             counted,
+            loop_s,
             source: None,
         });
     }

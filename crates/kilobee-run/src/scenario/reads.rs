@@ -10,9 +10,33 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use kilobee_kilobots::params::ControllerKind;
+use kilobee_kilobots::params::{ControllerKind, IrModel};
 
 use super::{Level, Scenario, tie};
+
+/// The channel model a key belongs to, for keys one model alone reads.
+fn channel_of(path: &str) -> Option<IrModel> {
+    const ROBOT: [&str; 11] = [
+        "ir.jitter",
+        "ir.peak",
+        "ir.reach",
+        "ir.softness",
+        "ir.tx_spread",
+        "ir.rx_spread",
+        "ir.distance_bias",
+        "ir.calibration_spread",
+        "ir.signal_noise",
+        "robot.clock_spread",
+        "robot.serial_baud",
+    ];
+    if ROBOT.contains(&path) {
+        Some(IrModel::Robot)
+    } else if path == "ir.success" || path == "ir.distance_noise" {
+        Some(IrModel::Ideal)
+    } else {
+        None
+    }
+}
 
 /// A define a key could be swept through instead: its name, the field to
 /// sweep and the factor from the key's value to the define's.
@@ -40,6 +64,9 @@ impl Scenario {
         if self.level != Level::Kilobots {
             return true;
         }
+        if channel_of(path).is_some_and(|m| m != self.kilobots.ir.model) {
+            return false;
+        }
         let readers: &[ControllerKind] = match path.split('.').next().unwrap_or("") {
             "model" => &[ControllerKind::Bee],
             "walk" => &[ControllerKind::Bee, ControllerKind::Walk],
@@ -61,6 +88,15 @@ impl Scenario {
 
     /// The message of a key no robot reads.
     fn unread(&self, path: &str) -> String {
+        if let Some(model) = channel_of(path).filter(|&m| m != self.kilobots.ir.model) {
+            let (name, other) = match model {
+                IrModel::Robot => ("robot", "ideal"),
+                IrModel::Ideal => ("ideal", "robot"),
+            };
+            return format!(
+                "only the {name} channel model reads it, and this scenario runs the {other} one (set ir.model = \"{name}\")"
+            );
+        }
         let c: Vec<String> = {
             let mut files: Vec<String> =
                 self.groups.iter().filter_map(|g| g.source.as_ref()).map(|s| shown_files(&s.files)).collect();
@@ -224,5 +260,40 @@ defines = { LAMBDA = 60, PI_1 = 30, PI_2 = 30 }
         );
         // Below the kilobots level every key is read.
         assert_eq!(Scenario::example().reads("walk.straight_mean"), Ok(()));
+    }
+
+    #[test]
+    fn a_channel_models_keys_are_read_under_that_model_only() {
+        let ideal = read(C);
+        assert_eq!(
+            ideal.reads("ir.reach").unwrap_err(),
+            "only the robot channel model reads it, and this scenario runs the ideal one (set ir.model = \"robot\")"
+        );
+        assert!(ideal.reads("robot.serial_baud").is_err());
+        assert_eq!(ideal.reads("ir.success"), Ok(()));
+        let robot = ideal.edit([("ir.model", "robot".into())]).unwrap();
+        assert_eq!(robot.reads("ir.reach"), Ok(()));
+        assert_eq!(robot.reads("ir.period"), Ok(()));
+        assert!(robot.reads("ir.distance_noise").unwrap_err().contains("only the ideal channel model"));
+    }
+
+    #[test]
+    fn a_group_keeps_its_own_loop_under_the_robot_model_only() {
+        let groups = r#"level = "kilobots"
+[decision]
+controller = "walk"
+[[group]]
+count = 3
+loop_s = 0.0188
+[[group]]
+count = 2
+"#;
+        let e = Scenario::from_toml(groups, "/nowhere/s.toml", &Overrides::default()).unwrap_err().to_string();
+        assert!(e.contains("group.0.loop_s") && e.contains("ir.model = \"robot\""), "{e}");
+        let robot = format!("{groups}[ir]\nmodel = \"robot\"\n");
+        let s = read(&robot);
+        assert_eq!(s.groups()[0].loop_s, 0.0188);
+        assert_eq!(s.groups()[1].loop_s, 0.0103);
+        assert_eq!(read(&s.to_toml()).groups()[0].loop_s, 0.0188);
     }
 }

@@ -111,7 +111,7 @@ fn one_group(
         (Some(initial), Some(_)) => Swarm::new(n, initial.clone(), states - 1)?,
         (None, _) => Swarm::uncommitted(n, states - 1)?,
     };
-    let group = Group::implicit(n, &kilobots.decision, swarm.initial().to_vec());
+    let group = Group::implicit(n, &kilobots.decision, swarm.initial().to_vec(), kilobots.robot.loop_s);
     Ok((n, swarm, vec![group]))
 }
 
@@ -129,7 +129,7 @@ fn listed_groups(
     if level != Level::Kilobots {
         return Err(ParamError::new("group", level.name(), "[[group]] tables only at level = \"kilobots\""));
     }
-    let groups = group::resolve(raw_groups, &kilobots.decision, states, dir)?;
+    let groups = group::resolve(raw_groups, kilobots, states, dir)?;
     let total: u64 = groups.iter().map(Group::count).sum();
     if let Some(n) = raw_swarm.n.filter(|&n| n != total) {
         return Err(ParamError::new("swarm.n", n, format!("{total}, the robots of the groups (or leave it out)")));
