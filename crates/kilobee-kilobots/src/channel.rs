@@ -6,6 +6,23 @@
 //! controller see the same millimetres.
 
 use crate::controller::{DistanceMeasurement, IrCalibration};
+use crate::params::IrParams;
+
+/// The probability that a message from a sender of transmitter power `a`
+/// reaches a receiver of sensitivity `b` at `d` cm (docs/channel.md):
+/// `peak / (1 + (d / (reach sqrt(a b)))^(2 / softness))` with the `[ir]`
+/// table's `peak`, `reach` (cm) and `softness`; the emulator cuts it at
+/// `ir.range`.
+pub fn reception_probability(ir: &IrParams, d: f64, a: f64, b: f64) -> f64 {
+    ir.peak / (1.0 + (d / (ir.reach * (a * b).sqrt())).powf(2.0 / ir.softness))
+}
+
+/// The received signal of a message sent `d` cm by a pair of gains `a`, `b`,
+/// in mm of a nominal pair: `10 d / sqrt(a b) * exp(signal_noise * z)`, with
+/// `z` the message's standard normal draw.
+pub fn signal(ir: &IrParams, d: f64, a: f64, b: f64, z: f64) -> f64 {
+    10.0 * d / (a * b).sqrt() * (ir.signal_noise * z).exp()
+}
 
 /// Distance (mm) at which the nominal high-gain reading is 1020 counts.
 const HIGH_AT: f64 = 38.0;

@@ -5,19 +5,28 @@
 //! 3. the medium: due senders' `message_tx` (in slot order), then every
 //!    `message_rx` (in the order sent);
 //! 4. the loop counter advances.
+//!
+//! Under the robot model (docs/channel.md) a step is `robot.loop_s` of swarm
+//! time: in step 1 each robot runs every loop of its own clock that starts
+//! within the step (none, one or more), in slot order; in step 3 the
+//! broadcasts whose time falls within the step are sent in time order, and
+//! delivered in that order before any robot's next loop.
 
+use kilobee_model::ParamError;
 use kilobee_random::stream::StreamRng;
 
 use crate::bodies::Bodies;
 use crate::controller::{Controller, Kilo, Led};
 use crate::medium::Medium;
+use crate::robot_model::{RobotModel, clock_ticks};
 use crate::world::World;
 
 /// A swarm of robots running controllers of type `C`.
 pub struct Emulator<C: Controller> {
     /// The physics: arena, bodies, kinematics and contact solver.
     pub world: World,
-    /// The infrared channel: broadcast schedule, range, success and noise.
+    /// The ideal model's infrared channel: broadcast schedule, range, success
+    /// and noise (it schedules nobody under the robot model).
     pub medium: Medium,
     controllers: Vec<C>,
     rngs: Vec<StreamRng>,
@@ -26,6 +35,10 @@ pub struct Emulator<C: Controller> {
     printed: Vec<(u32, u32)>,
     ticks: u64,
     reorder_every: u64,
+    /// `robot.loop_s`, when the swarm was built from its parameters.
+    pub(crate) loop_s: Option<f64>,
+    /// The robot model's clocks and channel; `None` under the ideal model.
+    robot: Option<Box<RobotModel>>,
 }
 
 impl<C: Controller> Emulator<C> {
@@ -46,12 +59,87 @@ impl<C: Controller> Emulator<C> {
             printed: vec![(0, 0); n],
             ticks: 0,
             reorder_every,
+            loop_s: None,
+            robot: None,
         };
         for i in 0..n {
             let (c, mut kilo) = e.kilo(i);
             c.setup(&mut kilo);
         }
         e
+    }
+
+    /// Builds a swarm under the robot model (`model` built for these robots'
+    /// slots) and calls every controller's `setup`, each at time 0 of its
+    /// own clock.
+    ///
+    /// # Panics
+    ///
+    /// When the numbers of bodies, controllers, random streams and the
+    /// model's robots differ.
+    pub fn robot(
+        world: World,
+        model: RobotModel,
+        controllers: Vec<C>,
+        rngs: Vec<StreamRng>,
+        reorder_every: u64,
+    ) -> Self {
+        let n = controllers.len();
+        assert!(world.bodies().len() == n && rngs.len() == n && model.draws().len() == n);
+        let step = model.step_s;
+        let mut e = Emulator {
+            world,
+            medium: Medium::silent(),
+            controllers,
+            rngs,
+            leds: vec![Led::Off; n],
+            printed: vec![(0, 0); n],
+            ticks: 0,
+            reorder_every,
+            loop_s: Some(step),
+            robot: Some(Box::new(model)),
+        };
+        for i in 0..n {
+            let (c, mut kilo) = e.robot_kilo(i, 0.0);
+            c.setup(&mut kilo);
+        }
+        e
+    }
+
+    /// The robot model's state (its draws), `None` under the ideal model.
+    pub fn robot_model(&self) -> Option<&RobotModel> {
+        self.robot.as_deref()
+    }
+
+    /// Sets each robot's loop duration, s, by id (robots of a group with its
+    /// own `loop_s`). Under the robot model each robot's loop then lasts
+    /// `(loop_s + bytes * 10 / robot.serial_baud) / c_i` of swarm time.
+    ///
+    /// # Errors
+    ///
+    /// Not one value per robot; under the ideal model, a value other than
+    /// `robot.loop_s` (every robot runs the swarm's loop); under the robot
+    /// model, a value not within `[robot.loop_s / 100, 100 robot.loop_s]`.
+    pub fn set_loop_s(&mut self, by_id: &[f64]) -> Result<(), ParamError> {
+        let n = self.controllers.len();
+        if by_id.len() != n {
+            return Err(ParamError::new("loop_s", format!("{} values", by_id.len()), format!("one per robot ({n})")));
+        }
+        let slots = self.world.bodies().slots();
+        match self.robot.as_deref_mut() {
+            Some(model) => model.set_loop_s(by_id, slots),
+            None => {
+                let base = self.loop_s.or(by_id.first().copied()).unwrap_or(0.0);
+                match by_id.iter().find(|&&v| v != base) {
+                    Some(&v) => Err(ParamError::new(
+                        "loop_s",
+                        v,
+                        format!("robot.loop_s ({base} s) under ir.model = \"ideal\" (set ir.model = \"robot\")"),
+                    )),
+                    None => Ok(()),
+                }
+            }
+        }
     }
 
     #[inline]
@@ -70,7 +158,29 @@ impl<C: Controller> Emulator<C> {
         (&mut self.controllers[i], kilo)
     }
 
-    /// Loops run so far.
+    /// Robot `i`'s view under the robot model at swarm time `t`, in its
+    /// current loop.
+    #[inline]
+    fn robot_kilo(&mut self, i: usize, t: f64) -> (&mut C, Kilo<'_>) {
+        let model = self.robot.as_deref().expect("the robot model");
+        let clock = &model.clocks[i];
+        let b = self.world.bodies_mut();
+        let kilo = Kilo {
+            uid: b.ids[i],
+            ticks: clock.loops.saturating_sub(1),
+            rng: &mut self.rngs[i],
+            motion: &mut b.motion[i],
+            led: &mut self.leds[i],
+            clock_ticks: Some(clock_ticks(t * clock.rate)),
+            calibration: Some(&model.tables[i]),
+            printed: &mut self.printed[i],
+        };
+        (&mut self.controllers[i], kilo)
+    }
+
+    /// Steps (of `robot.loop_s`) run so far: under the ideal model every
+    /// robot's loops, under the robot model the swarm's clock (each robot's
+    /// own loops are its `Kilo::ticks`).
     pub fn ticks(&self) -> u64 {
         self.ticks
     }
@@ -115,12 +225,21 @@ impl<C: Controller> Emulator<C> {
         self.rngs = reorder_vec(std::mem::take(&mut self.rngs), &order);
         self.leds = crate::bodies::permuted(&self.leds, &order);
         self.printed = crate::bodies::permuted(&self.printed, &order);
+        if let Some(model) = self.robot.as_deref_mut() {
+            model.permute(&order);
+        }
     }
 
-    /// One controller loop for every robot.
+    /// One controller loop for every robot (under the robot model: one
+    /// step of `robot.loop_s`, each robot running the loops of its own
+    /// clock that start within it).
     pub fn step(&mut self) {
         if self.reorder_every > 0 && self.ticks > 0 && self.ticks.is_multiple_of(self.reorder_every) {
             self.reorder();
+        }
+        if self.robot.is_some() {
+            self.step_robot();
+            return;
         }
         // Zipped slices: one Kilo view per robot without bounds checks.
         let ticks = self.ticks;
@@ -133,6 +252,7 @@ impl<C: Controller> Emulator<C> {
             .zip(self.leds.iter_mut())
             .zip(self.printed.iter_mut());
         for (((((c, rng), motion), led), printed), &uid) in views.zip(b.ids.iter()) {
+            *printed = (0, 0);
             c.tick(&mut Kilo { uid, ticks, rng, motion, led, clock_ticks: None, calibration: None, printed });
         }
         self.world.step();
@@ -150,6 +270,68 @@ impl<C: Controller> Emulator<C> {
             c.message_rx(&mut kilo, m, r);
         }
         self.medium.return_inbox(inbox);
+        self.ticks += 1;
+    }
+}
+
+impl<C: Controller> Emulator<C> {
+    /// One step of the robot model (docs/channel.md).
+    fn step_robot(&mut self) {
+        let model = self.robot.as_deref_mut().expect("the robot model");
+        let end = (self.ticks + 1) as f64 * model.step_s;
+        let byte_s = model.byte_s;
+        let b = self.world.bodies_mut();
+        let views = self
+            .controllers
+            .iter_mut()
+            .zip(self.rngs.iter_mut())
+            .zip(b.motion.iter_mut())
+            .zip(self.leds.iter_mut())
+            .zip(self.printed.iter_mut())
+            .zip(model.clocks.iter_mut().zip(model.tables.iter()));
+        for ((((((c, rng), motion), led), printed), (clock, table)), &uid) in views.zip(b.ids.iter()) {
+            while clock.next_loop < end {
+                let t = clock.next_loop;
+                let clock_ticks = Some(clock_ticks(t * clock.rate));
+                c.tick(&mut Kilo {
+                    uid,
+                    ticks: clock.loops,
+                    rng,
+                    motion,
+                    led,
+                    clock_ticks,
+                    calibration: Some(table),
+                    printed,
+                });
+                // What it printed since its last loop was timed: this loop's
+                // tick and the message handlers that ran since.
+                let bytes = std::mem::take(printed).1;
+                clock.next_loop = t + (clock.loop_s + f64::from(bytes) * byte_s) / clock.rate;
+                clock.loops += 1;
+            }
+        }
+        self.world.step();
+        model.collect_due(end, self.world.bodies().ids());
+        let mut k = 0;
+        while k < self.robot.as_deref().map_or(0, |m| m.due.len()) {
+            let model = self.robot.as_deref_mut().expect("the robot model");
+            let (t, _, i) = model.due[k];
+            model.reschedule(k, end);
+            let (c, mut kilo) = self.robot_kilo(i as usize, t);
+            if let Some(m) = c.message_tx(&mut kilo) {
+                let model = self.robot.as_deref_mut().expect("the robot model");
+                model.broadcast(&self.world, i as usize, m, t);
+            }
+            k += 1;
+        }
+        let inbox = std::mem::take(&mut self.robot.as_deref_mut().expect("the robot model").inbox);
+        for d in &inbox {
+            let (c, mut kilo) = self.robot_kilo(d.to as usize, d.time);
+            c.message_rx(&mut kilo, &d.message, &d.reception);
+        }
+        let model = self.robot.as_deref_mut().expect("the robot model");
+        model.inbox = inbox;
+        model.inbox.clear();
         self.ticks += 1;
     }
 }

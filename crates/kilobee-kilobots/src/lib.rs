@@ -12,6 +12,7 @@ pub mod kinematics;
 pub mod medium;
 pub mod params;
 pub mod record;
+pub mod robot_model;
 pub mod swarm;
 pub mod walk;
 pub mod world;

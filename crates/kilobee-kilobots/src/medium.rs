@@ -40,6 +40,13 @@ impl Medium {
         Medium { period, by_phase, range, success, noise, rng, inbox: Vec::new(), scratch: Vec::new() }
     }
 
+    /// A medium that schedules nobody: the robot model's swarms, whose
+    /// broadcasts run on the robots' own clocks ([`crate::robot_model`]).
+    pub fn silent() -> Self {
+        let rng = kilobee_random::stream::rng(0, 0, kilobee_random::stream::MEDIUM);
+        Medium::new(0, 1, 0.0, 0.0, 0.0, rng)
+    }
+
     /// Follows a storage reorder: `order[k]` is the old slot of new slot `k`.
     pub fn permute(&mut self, order: &[u32]) {
         let mut new_slot = vec![0u32; order.len()];

@@ -15,7 +15,8 @@ use crate::bee::{Bee, BeeSettings};
 use crate::controller::Controller;
 use crate::emulator::Emulator;
 use crate::medium::Medium;
-use crate::params::Params;
+use crate::params::{IrModel, Params};
+use crate::robot_model::RobotModel;
 use crate::walk::WalkController;
 use crate::world::World;
 
@@ -180,14 +181,21 @@ pub fn group_initial_states(groups: &[GroupStates<'_>], seed: u64, replicate: u6
     states
 }
 
+/// The emulator of `world` under `params.ir.model`: the ideal medium, or the
+/// robot model's clocks and channel ([`RobotModel`]).
 fn emulator<C: Controller>(
     world: World,
     params: &Params,
     seed: u64,
     replicate: u64,
     controllers: Vec<C>,
-) -> Emulator<C> {
+) -> Result<Emulator<C>, BuildError> {
     let n = controllers.len();
+    let rngs: Vec<StreamRng> = (0..n as u64).map(|i| stream::rng(seed, replicate, stream::ROBOT + i)).collect();
+    if params.ir.model == IrModel::Robot {
+        let model = RobotModel::new(params, world.bodies().slots(), seed, replicate)?;
+        return Ok(Emulator::robot(world, model, controllers, rngs, params.collision.reorder_every));
+    }
     let medium = Medium::new(
         n,
         params.loops(params.ir.period),
@@ -196,8 +204,9 @@ fn emulator<C: Controller>(
         params.ir.distance_noise,
         stream::rng(seed, replicate, stream::MEDIUM),
     );
-    let rngs: Vec<StreamRng> = (0..n as u64).map(|i| stream::rng(seed, replicate, stream::ROBOT + i)).collect();
-    Emulator::new(world, medium, controllers, rngs, params.collision.reorder_every)
+    let mut e = Emulator::new(world, medium, controllers, rngs, params.collision.reorder_every);
+    e.loop_s = Some(params.robot.loop_s);
+    Ok(e)
 }
 
 /// A swarm running the bee decision controller. With random positions the
@@ -221,7 +230,7 @@ pub fn bees(
     let settings = BeeSettings::new(model, params);
     let states = initial_states(swarm, positions.is_some(), seed, replicate);
     let controllers = states.into_iter().map(|s| Bee::new(settings.clone(), s)).collect();
-    Ok(emulator(world, params, seed, replicate, controllers))
+    emulator(world, params, seed, replicate, controllers)
 }
 
 /// A swarm in which every robot runs the persistent random walk.
@@ -258,7 +267,7 @@ pub fn placed_programs<C: Controller>(
     params.validate()?;
     let world = world_placed(arena, fixed, params, seed, replicate)?;
     let controllers = (0..fixed.len() as u64).map(program).collect();
-    Ok(emulator(world, params, seed, replicate, controllers))
+    emulator(world, params, seed, replicate, controllers)
 }
 
 /// A swarm in which robot `i` runs `program(i)`: any controller, with the
@@ -279,7 +288,7 @@ pub fn programs<C: Controller>(
     params.validate()?;
     let world = world(n, arena, positions, params, seed, replicate)?;
     let controllers = (0..n).map(program).collect();
-    Ok(emulator(world, params, seed, replicate, controllers))
+    emulator(world, params, seed, replicate, controllers)
 }
 
 #[cfg(test)]

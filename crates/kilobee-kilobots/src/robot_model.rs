@@ -1,0 +1,296 @@
+//! The robot model (`ir.model = "robot"`, docs/channel.md): each robot's own
+//! clock, loop and broadcast timer, and an infrared channel with per-robot
+//! transmitter power, receiver sensitivity and distance calibration.
+//!
+//! Per-robot values are drawn once, in robot id order, from the replicate's
+//! `CHANNEL` stream ([`RobotDraw`]); per-broadcast and per-message values from
+//! its `MEDIUM` stream, in a fixed order: broadcasts in time order (ties by
+//! id), and for each its next interval's jitter, then the receptions of the
+//! robots in range in id order, then the signal noise of each message
+//! received. Nothing depends on the storage order of the robots.
+
+use kilobee_model::ParamError;
+use kilobee_random::stream::{self, StreamRng};
+use kilobee_random::uniform;
+use rand_distr::{Distribution, StandardNormal};
+
+use crate::channel;
+use crate::controller::{IrCalibration, Message, Reception};
+use crate::params::Params;
+use crate::world::World;
+
+/// kilolib's clock: 8 MHz / 1024 / 256 timer interrupts a second (30.52).
+pub const CLOCK_HZ: f64 = 8e6 / 1024.0 / 256.0;
+
+/// Largest and smallest clock rate a robot may draw.
+const RATE_CLAMP: (f64, f64) = (0.9, 1.1);
+
+/// `kilo_ticks` at `own` seconds of a robot's own clock: `floor(own * 30.52)`.
+#[inline]
+pub fn clock_ticks(own: f64) -> u32 {
+    (own * CLOCK_HZ) as u32
+}
+
+/// What one robot drew when the swarm was built.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobotDraw {
+    /// `c_i`: how fast its clock runs against the swarm's
+    /// (`1 + robot.clock_spread * Z`, clamped to [0.9, 1.1]).
+    pub clock_rate: f64,
+    /// `a_i`: its transmitter power (`exp(ir.tx_spread * Z)`).
+    pub tx_power: f64,
+    /// `b_i`: its receiver sensitivity (`exp(ir.rx_spread * Z)`).
+    pub rx_sensitivity: f64,
+    /// `k_i`: how many times too long its distance estimates are
+    /// (`exp(ir.distance_bias + ir.calibration_spread * Z)`); its
+    /// calibration table is [`channel::calibration`]`(k_i)`.
+    pub calibration_error: f64,
+    /// Swarm time of its first broadcast, s (`U(0, ir.period)`).
+    pub first_broadcast: f64,
+}
+
+impl RobotDraw {
+    /// The draws of robots `0..n`, in id order, each `Z, Z, Z, Z, U` in the
+    /// order of the fields (drawn whatever the spreads, so that changing one
+    /// parameter leaves the others' draws alone).
+    pub fn all(params: &Params, n: usize, seed: u64, replicate: u64) -> Vec<RobotDraw> {
+        let mut rng = stream::rng(seed, replicate, stream::CHANNEL);
+        let ir = &params.ir;
+        (0..n)
+            .map(|_| {
+                let mut z = || -> f64 { StandardNormal.sample(&mut rng) };
+                let clock_rate = (1.0 + params.robot.clock_spread * z()).clamp(RATE_CLAMP.0, RATE_CLAMP.1);
+                let tx_power = (ir.tx_spread * z()).exp();
+                let rx_sensitivity = (ir.rx_spread * z()).exp();
+                let calibration_error = (ir.distance_bias + ir.calibration_spread * z()).exp();
+                let first_broadcast = ir.period * uniform(&mut rng);
+                RobotDraw { clock_rate, tx_power, rx_sensitivity, calibration_error, first_broadcast }
+            })
+            .collect()
+    }
+}
+
+/// One robot's running state (kept by storage slot).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Clock {
+    /// `c_i`.
+    pub(crate) rate: f64,
+    /// Swarm time at which its next loop starts, s.
+    pub(crate) next_loop: f64,
+    /// Its loop on its own clock before printing, s.
+    pub(crate) loop_s: f64,
+    /// Loops it has started.
+    pub(crate) loops: u64,
+    /// Swarm time of its next broadcast, s.
+    next_tx: f64,
+    /// `1 / sqrt(a_i)`.
+    inv_tx: f64,
+    /// `1 / sqrt(b_i)`.
+    inv_rx: f64,
+}
+
+/// A message on its way: receiver slot, message, what the receiver measured,
+/// swarm time it was sent.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Delivery {
+    pub(crate) to: u32,
+    pub(crate) message: Message,
+    pub(crate) reception: Reception,
+    pub(crate) time: f64,
+}
+
+/// The robot model's state of one swarm: clocks, gains, calibrations and the
+/// channel's random stream.
+#[derive(Debug, Clone)]
+pub struct RobotModel {
+    /// By robot id.
+    draws: Vec<RobotDraw>,
+    /// By slot.
+    pub(crate) clocks: Vec<Clock>,
+    /// By slot.
+    pub(crate) tables: Vec<IrCalibration>,
+    /// The swarm's step, `robot.loop_s`, s.
+    pub(crate) step_s: f64,
+    /// Serial time of one byte, s (`10 / robot.serial_baud`, 0 when free).
+    pub(crate) byte_s: f64,
+    period: f64,
+    jitter: f64,
+    peak: f64,
+    inv_reach2: f64,
+    /// `1 / ir.softness`.
+    exponent: f64,
+    range2: f64,
+    signal_noise: f64,
+    rng: StreamRng,
+    /// Broadcasts due this step: (time, id, slot), in time order.
+    pub(crate) due: Vec<(f64, u32, u32)>,
+    /// Receivers in range of one broadcast: (id, slot, squared distance).
+    scratch: Vec<(u32, u32, f64)>,
+    pub(crate) inbox: Vec<Delivery>,
+}
+
+impl RobotModel {
+    /// The model of `n` robots, robot `id` in slot `slots[id]`, with its
+    /// draws from `(seed, replicate)`'s `CHANNEL` stream and the `MEDIUM`
+    /// stream for its messages. Every loop starts at swarm time 0 and lasts
+    /// `robot.loop_s` on the robot's clock until [`RobotModel::set_loop_s`].
+    ///
+    /// # Errors
+    ///
+    /// Parameters out of range ([`Params::validate`]), or `ir.period`
+    /// shorter than `robot.loop_s` (a timer that fires more than once a step).
+    pub fn new(params: &Params, slots: &[u32], seed: u64, replicate: u64) -> Result<Self, ParamError> {
+        params.validate()?;
+        let (ir, robot) = (&params.ir, &params.robot);
+        if ir.period < robot.loop_s {
+            return Err(ParamError::new(
+                "ir.period",
+                ir.period,
+                format!("at least robot.loop_s ({} s) under ir.model = \"robot\"", robot.loop_s),
+            ));
+        }
+        let n = slots.len();
+        let draws = RobotDraw::all(params, n, seed, replicate);
+        let blank =
+            Clock { rate: 1.0, next_loop: 0.0, loop_s: robot.loop_s, loops: 0, next_tx: 0.0, inv_tx: 1.0, inv_rx: 1.0 };
+        let mut clocks = vec![blank; n];
+        let mut tables = vec![IrCalibration::default(); n];
+        for (id, d) in draws.iter().enumerate() {
+            let k = slots[id] as usize;
+            clocks[k] = Clock {
+                rate: d.clock_rate,
+                next_tx: d.first_broadcast,
+                inv_tx: d.tx_power.sqrt().recip(),
+                inv_rx: d.rx_sensitivity.sqrt().recip(),
+                ..blank
+            };
+            tables[k] = channel::calibration(d.calibration_error);
+        }
+        Ok(RobotModel {
+            draws,
+            clocks,
+            tables,
+            step_s: robot.loop_s,
+            byte_s: if robot.serial_baud > 0.0 { 10.0 / robot.serial_baud } else { 0.0 },
+            period: ir.period,
+            jitter: ir.jitter,
+            peak: ir.peak,
+            inv_reach2: (ir.reach * ir.reach).recip(),
+            exponent: ir.softness.recip(),
+            range2: ir.range * ir.range,
+            signal_noise: ir.signal_noise,
+            rng: stream::rng(seed, replicate, stream::MEDIUM),
+            due: Vec::new(),
+            scratch: Vec::new(),
+            inbox: Vec::new(),
+        })
+    }
+
+    /// What each robot drew, by id.
+    pub fn draws(&self) -> &[RobotDraw] {
+        &self.draws
+    }
+
+    /// Loops each robot has started, by slot.
+    pub fn loops(&self) -> impl Iterator<Item = u64> + '_ {
+        self.clocks.iter().map(|c| c.loops)
+    }
+
+    /// Sets each robot's loop on its own clock, by id (`slots[id]` its slot).
+    ///
+    /// # Errors
+    ///
+    /// A value not finite, or below `robot.loop_s / 100` or above 100
+    /// `robot.loop_s` (a step would run too many loops, or too few to count).
+    pub(crate) fn set_loop_s(&mut self, by_id: &[f64], slots: &[u32]) -> Result<(), ParamError> {
+        let (lo, hi) = (self.step_s / 100.0, self.step_s * 100.0);
+        if let Some(&v) = by_id.iter().find(|v| !(v.is_finite() && (lo..=hi).contains(*v))) {
+            return Err(ParamError::new(
+                "loop_s",
+                v,
+                format!("[{lo}, {hi}] s (robot.loop_s / 100 to 100 robot.loop_s)"),
+            ));
+        }
+        for (id, &v) in by_id.iter().enumerate() {
+            self.clocks[slots[id] as usize].loop_s = v;
+        }
+        Ok(())
+    }
+
+    /// Follows a storage reorder: `order[k]` is the old slot of new slot `k`.
+    pub(crate) fn permute(&mut self, order: &[u32]) {
+        self.clocks = crate::bodies::permuted(&self.clocks, order);
+        self.tables = crate::bodies::permuted(&self.tables, order);
+    }
+
+    /// Collects the broadcasts due before swarm time `end`, in time order
+    /// (ties by id).
+    pub(crate) fn collect_due(&mut self, end: f64, ids: &[u32]) {
+        self.due.clear();
+        for (k, c) in self.clocks.iter().enumerate() {
+            if c.next_tx < end {
+                self.due.push((c.next_tx, ids[k], k as u32));
+            }
+        }
+        self.due.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    }
+
+    /// Sets the next broadcast time of due broadcast `at`: one period on the
+    /// robot's clock plus `U(0, jitter)` (drawn now); a broadcast that is
+    /// due again before `end` joins the list in time order.
+    pub(crate) fn reschedule(&mut self, at: usize, end: f64) {
+        let (t, id, k) = self.due[at];
+        let c = &mut self.clocks[k as usize];
+        c.next_tx = t + self.period / c.rate + self.jitter * uniform(&mut self.rng);
+        if c.next_tx < end {
+            let next = (c.next_tx, id, k);
+            let later = self.due[at + 1..].partition_point(|d| d.0 < next.0 || (d.0 == next.0 && d.1 < id));
+            self.due.insert(at + 1 + later, next);
+        }
+    }
+
+    /// Queues the deliveries of `message` sent by slot `sender` at swarm time
+    /// `time`: each robot in range (in id order) receives it with
+    /// probability `p_ij(d)`, then each received message gets its signal,
+    /// raw readings and the receiver's estimate.
+    pub(crate) fn broadcast(&mut self, world: &World, sender: usize, message: Message, time: f64) {
+        let b = world.bodies();
+        let (pos, ids) = (b.positions(), b.ids());
+        let (x, y) = (pos[sender][0], pos[sender][1]);
+        let near = &mut self.scratch;
+        near.clear();
+        let r2 = self.range2;
+        world.for_each_ir_candidate(sender, |j| {
+            let (dx, dy) = (pos[j][0] - x, pos[j][1] - y);
+            let d2 = dx * dx + dy * dy;
+            if d2 < r2 {
+                near.push((ids[j], j as u32, d2));
+            }
+        });
+        near.sort_unstable_by_key(|c| c.0);
+        let tx = self.clocks[sender].inv_tx;
+        let mut kept = 0;
+        for k in 0..near.len() {
+            let (_, j, d2) = near[k];
+            let g = tx * self.clocks[j as usize].inv_rx;
+            // (d / (reach sqrt(a b)))^(2 / softness) = (d^2 / (reach^2 a b))^(1 / softness).
+            let p = self.peak / (1.0 + (d2 * self.inv_reach2 * g * g).powf(self.exponent));
+            let u = uniform(&mut self.rng);
+            near[kept] = near[k];
+            kept += (u < p) as usize;
+        }
+        for &(_, j, d2) in &near[..kept] {
+            let z: f64 = StandardNormal.sample(&mut self.rng);
+            let g = tx * self.clocks[j as usize].inv_rx;
+            let s = 10.0 * d2.sqrt() * g * (self.signal_noise * z).exp();
+            let raw = channel::measurement(s);
+            let mm = channel::estimate_distance(&self.tables[j as usize], &raw);
+            let reception = Reception { distance: f64::from(mm) / 10.0, measurement: Some(raw) };
+            self.inbox.push(Delivery { to: j, message, reception, time });
+        }
+    }
+}
+
+#[cfg(test)]
+#[path = "robot_tests.rs"]
+mod tests;
