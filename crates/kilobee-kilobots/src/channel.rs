@@ -27,20 +27,45 @@ pub fn signal(ir: &IrParams, d: f64, a: f64, b: f64, z: f64) -> f64 {
 /// Distance (mm) at which the nominal high-gain reading is 1020 counts.
 const HIGH_AT: f64 = 38.0;
 
+/// `x` rounded half away from zero, as `f64::round`, for `0 <= x < 2^31`
+/// (without a call to libm's `round`).
+#[inline]
+fn round_small(x: f64) -> f64 {
+    let t = f64::from(x as i32);
+    if x - t >= 0.5 { t + 1.0 } else { t }
+}
+
+/// A reading of `scale (38 / s)^2` counts, rounded and clamped to the
+/// 10-bit ADC's [0, 1023].
+#[inline]
+fn reading(scale: f64, ratio2: f64) -> i16 {
+    // Clamped first: rounding cannot cross 1023 or 0, and the argument of
+    // `round_small` stays small.
+    round_small((scale * ratio2).clamp(0.0, 1023.0)) as i16
+}
+
+/// `(38 / s)^2`, with `s` at least 1 mm.
+#[inline]
+fn ratio2(s: f64) -> f64 {
+    (HIGH_AT / s.max(1.0)).powi(2)
+}
+
 /// The nominal high-gain reading of a signal as bright as a nominal pair's
 /// at `s` mm: `1020 (38 / s)^2`, clamped to the 10-bit ADC's [0, 1023].
 pub fn high_gain(s: f64) -> i16 {
-    (1020.0 * (HIGH_AT / s.max(1.0)).powi(2)).round().clamp(0.0, 1023.0) as i16
+    reading(1020.0, ratio2(s))
 }
 
 /// The nominal low-gain reading: `300 (38 / s)^2`, clamped to [0, 1023].
 pub fn low_gain(s: f64) -> i16 {
-    (300.0 * (HIGH_AT / s.max(1.0)).powi(2)).round().clamp(0.0, 1023.0) as i16
+    reading(300.0, ratio2(s))
 }
 
 /// The raw readings of a signal as bright as a nominal pair's at `s` mm.
+#[inline]
 pub fn measurement(s: f64) -> DistanceMeasurement {
-    DistanceMeasurement { high_gain: high_gain(s), low_gain: low_gain(s) }
+    let r2 = ratio2(s);
+    DistanceMeasurement { high_gain: reading(1020.0, r2), low_gain: reading(300.0, r2) }
 }
 
 /// The calibration table of a receiver whose estimates are `k` times too
@@ -57,27 +82,38 @@ pub fn calibration(k: f64) -> IrCalibration {
 /// the first entry the reading exceeds and the segment before it (the last
 /// segment when it exceeds none), integer division of the scaled offset by
 /// the slope, stored in a byte.
+///
+/// kilolib computes in doubles, but every value is a whole number exactly
+/// representable (slope `2 (t_i - t_{i-1})`, intercept `t_i - (t_i -
+/// t_{i-1}) i`), so integers give the same result.
+#[inline]
 fn from_table(reading: i16, table: &[u16; 14], none_above: Option<u8>) -> u8 {
-    if i32::from(reading) > i32::from(table[0]) {
+    let reading = i32::from(reading);
+    if reading > i32::from(table[0]) {
         return 0;
     }
-    let index = match (1..14).find(|&i| i32::from(reading) > i32::from(table[i])) {
-        Some(i) => i,
-        None => match none_above {
+    // Bit i set when the reading exceeds entry i (i = 1..13): the first
+    // such entry is the lowest bit, found without a branch per entry.
+    let mut above = 0u32;
+    for (i, &t) in table.iter().enumerate().skip(1) {
+        above |= u32::from(reading > i32::from(t)) << i;
+    }
+    let mut index = above.trailing_zeros() as usize;
+    if above == 0 {
+        match none_above {
             Some(d) => return d,
-            None => 13,
-        },
-    };
-    let slope = (i32::from(table[index]) - i32::from(table[index - 1])) as f64 / 0.5;
-    let b = f64::from(table[index]) - slope * (index as f64 * 0.5);
-    let b = (f64::from(reading) - b) * 10.0;
-    let slope = slope as i32;
+            None => index = 13,
+        }
+    }
+    let (t, before) = (i32::from(table[index]), i32::from(table[index - 1]));
+    let slope = 2 * (t - before);
     if slope == 0 {
         // kilolib divides by zero here; a flat segment carries no distance.
         return 255;
     }
-    // Rust's `as` saturates where C's conversion is undefined.
-    ((b as i32) / slope) as u8
+    let b = (reading - (t - (t - before) * index as i32)) * 10;
+    // A byte, as kilolib's assignment to `uint8_t` keeps it.
+    (b / slope) as u8
 }
 
 /// kilolib's `estimate_distance`: millimetres from the high-gain reading
@@ -102,6 +138,73 @@ pub fn estimate_distance(calibration: &IrCalibration, m: &DistanceMeasurement) -
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// kilolib's arithmetic in doubles, step by step, for the integer version.
+    fn from_table_in_doubles(reading: i16, table: &[u16; 14], none_above: Option<u8>) -> u8 {
+        if i32::from(reading) > i32::from(table[0]) {
+            return 0;
+        }
+        let index = match (1..14).find(|&i| i32::from(reading) > i32::from(table[i])) {
+            Some(i) => i,
+            None => match none_above {
+                Some(d) => return d,
+                None => 13,
+            },
+        };
+        let slope = (i32::from(table[index]) - i32::from(table[index - 1])) as f64 / 0.5;
+        let b = f64::from(table[index]) - slope * (index as f64 * 0.5);
+        let b = (f64::from(reading) - b) * 10.0;
+        let slope = slope as i32;
+        if slope == 0 {
+            return 255;
+        }
+        ((b as i32) / slope) as u8
+    }
+
+    #[test]
+    fn readings_round_as_f64_round_does() {
+        // The definition, with libm's round, over signals from touching to
+        // far beyond range, and every half-count boundary of both gains.
+        let reference = |scale: f64, s: f64| (scale * (38.0 / s.max(1.0)).powi(2)).round().clamp(0.0, 1023.0) as i16;
+        let mut signals: Vec<f64> = (0..200_000).map(|i| 0.5 + i as f64 * 0.001).collect();
+        for scale in [1020.0f64, 300.0] {
+            for c in 0..1024 {
+                // s at which the reading is c + 0.5, and its neighbours.
+                let s = 38.0 * (scale / (c as f64 + 0.5)).sqrt();
+                signals.extend([s, s.next_up(), s.next_down()]);
+            }
+        }
+        signals.extend([f64::INFINITY, 1e300, 0.0, -1.0, f64::NAN]);
+        for &s in &signals {
+            assert_eq!(high_gain(s), reference(1020.0, s), "s {s}");
+            assert_eq!(low_gain(s), reference(300.0, s), "s {s}");
+            assert_eq!(measurement(s), DistanceMeasurement { high_gain: high_gain(s), low_gain: low_gain(s) });
+        }
+    }
+
+    #[test]
+    fn integer_table_arithmetic_is_kilolibs_in_doubles_for_every_reading() {
+        let mut tables: Vec<[u16; 14]> = Vec::new();
+        for k in [0.6, 0.8, 1.0, 1.1, 1.284, 1.5, 2.0] {
+            let c = calibration(k);
+            tables.push(c.high);
+            tables.push(c.low);
+        }
+        // Not monotone, with flat segments and rises: every branch.
+        tables.push([900, 900, 800, 850, 600, 600, 400, 500, 200, 100, 100, 50, 60, 0]);
+        tables.push([1023; 14]);
+        for t in &tables {
+            for reading in -3..1030i16 {
+                for none in [None, Some(90)] {
+                    assert_eq!(
+                        from_table(reading, t, none),
+                        from_table_in_doubles(reading, t, none),
+                        "{reading} {t:?}"
+                    );
+                }
+            }
+        }
+    }
 
     #[test]
     fn a_nominal_receiver_estimates_the_signal_distance_to_a_few_mm() {

@@ -18,7 +18,7 @@ use kilobee_random::stream::StreamRng;
 use crate::bodies::Bodies;
 use crate::controller::{Controller, Kilo, Led};
 use crate::medium::Medium;
-use crate::robot_model::{RobotModel, clock_ticks};
+use crate::robot_model::RobotModel;
 use crate::world::World;
 
 /// A swarm of robots running controllers of type `C`.
@@ -171,7 +171,7 @@ impl<C: Controller> Emulator<C> {
             rng: &mut self.rngs[i],
             motion: &mut b.motion[i],
             led: &mut self.leds[i],
-            clock_ticks: Some(clock_ticks(t * clock.rate)),
+            clock_ticks: Some(clock.kilo_ticks(t)),
             calibration: Some(&model.tables[i]),
             printed: &mut self.printed[i],
         };
@@ -292,7 +292,7 @@ impl<C: Controller> Emulator<C> {
         for ((((((c, rng), motion), led), printed), (clock, table)), &uid) in views.zip(b.ids.iter()) {
             while clock.next_loop < end {
                 let t = clock.next_loop;
-                let clock_ticks = Some(clock_ticks(t * clock.rate));
+                let clock_ticks = Some(clock.kilo_ticks(t));
                 c.tick(&mut Kilo {
                     uid,
                     ticks: clock.loops,
@@ -305,22 +305,18 @@ impl<C: Controller> Emulator<C> {
                 });
                 // What it printed since its last loop was timed: this loop's
                 // tick and the message handlers that ran since.
-                let bytes = std::mem::take(printed).1;
-                clock.next_loop = t + (clock.loop_s + f64::from(bytes) * byte_s) / clock.rate;
-                clock.loops += 1;
+                clock.end_loop(std::mem::take(printed).1, byte_s);
             }
         }
         self.world.step();
-        model.collect_due(end, self.world.bodies().ids());
+        model.take_due(self.ticks);
         let mut k = 0;
-        while k < self.robot.as_deref().map_or(0, |m| m.due.len()) {
-            let model = self.robot.as_deref_mut().expect("the robot model");
-            let (t, _, i) = model.due[k];
-            model.reschedule(k, end);
-            let (c, mut kilo) = self.robot_kilo(i as usize, t);
+        while let Some(&(t, id)) = self.robot.as_deref().and_then(|m| m.due.get(k)) {
+            let i = self.world.bodies().slot(id);
+            self.robot.as_deref_mut().expect("the robot model").reschedule(k, i, self.ticks);
+            let (c, mut kilo) = self.robot_kilo(i, t);
             if let Some(m) = c.message_tx(&mut kilo) {
-                let model = self.robot.as_deref_mut().expect("the robot model");
-                model.broadcast(&self.world, i as usize, m, t);
+                self.robot.as_deref_mut().expect("the robot model").broadcast(&self.world, i, m, t);
             }
             k += 1;
         }

@@ -31,6 +31,14 @@ pub fn clock_ticks(own: f64) -> u32 {
     (own * CLOCK_HZ) as u32
 }
 
+impl Clock {
+    /// `kilo_ticks` at swarm time `t`: `floor(t * c_i * 30.52)`.
+    #[inline]
+    pub(crate) fn kilo_ticks(&self, t: f64) -> u32 {
+        (t * self.ticks_hz) as u32
+    }
+}
+
 /// What one robot drew when the swarm was built.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RobotDraw {
@@ -73,20 +81,32 @@ impl RobotDraw {
 /// One robot's running state (kept by storage slot).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Clock {
-    /// `c_i`.
-    pub(crate) rate: f64,
+    /// `1 / c_i`.
+    pub(crate) inv_rate: f64,
+    /// `c_i * 30.52`: `kilo_ticks` per second of swarm time.
+    pub(crate) ticks_hz: f64,
     /// Swarm time at which its next loop starts, s.
     pub(crate) next_loop: f64,
     /// Its loop on its own clock before printing, s.
     pub(crate) loop_s: f64,
+    /// `loop_s / c_i`: a loop without printing in swarm time, s.
+    pub(crate) base: f64,
     /// Loops it has started.
     pub(crate) loops: u64,
-    /// Swarm time of its next broadcast, s.
-    next_tx: f64,
     /// `1 / sqrt(a_i)`.
     inv_tx: f64,
-    /// `1 / sqrt(b_i)`.
-    inv_rx: f64,
+}
+
+impl Clock {
+    /// Starts the loop due at `next_loop`, returns its start time; `bytes`
+    /// printed since the last loop was timed lengthen it by `bytes * byte_s`
+    /// on the robot's clock.
+    #[inline]
+    pub(crate) fn end_loop(&mut self, bytes: u32, byte_s: f64) {
+        let length = if bytes == 0 { self.base } else { (self.loop_s + f64::from(bytes) * byte_s) * self.inv_rate };
+        self.next_loop += length;
+        self.loops += 1;
+    }
 }
 
 /// A message on its way: receiver slot, message, what the receiver measured,
@@ -99,14 +119,47 @@ pub(crate) struct Delivery {
     pub(crate) time: f64,
 }
 
-/// The robot model's state of one swarm: clocks, gains, calibrations and the
-/// channel's random stream.
+/// The reception probability's constants.
+#[derive(Debug, Clone, Copy)]
+struct Falloff {
+    peak: f64,
+    inv_reach2: f64,
+    /// `1 / ir.softness`.
+    exponent: f64,
+    /// `floor(1 / ir.softness)`: `x^e` lies between `x^lo` and `x^(lo + 1)`.
+    lo_exponent: i32,
+}
+
+impl Falloff {
+    /// Whether a message of uniform draw `u < peak` is received at `x =
+    /// (d / (reach sqrt(a b)))^2`: `u < peak / (1 + x^(1 / softness))`.
+    /// Bounds of `x^(1 / softness)` by whole powers decide most draws
+    /// without `powf`; the margins keep every decision the one `powf` gives.
+    #[inline]
+    fn received(&self, u: f64, x: f64) -> bool {
+        let lo = x.powi(self.lo_exponent);
+        let hi = lo * x;
+        let (below, above) = if x <= 1.0 { (hi, lo) } else { (lo, hi) };
+        if u * (1.0 + above * (1.0 + 1e-9)) < self.peak {
+            true
+        } else if u * (1.0 + below * (1.0 - 1e-9)) >= self.peak {
+            false
+        } else {
+            u * (1.0 + x.powf(self.exponent)) < self.peak
+        }
+    }
+}
+
+/// The robot model's state of one swarm: clocks, gains, calibrations, the
+/// broadcast schedule and the channel's random stream.
 #[derive(Debug, Clone)]
 pub struct RobotModel {
     /// By robot id.
     draws: Vec<RobotDraw>,
     /// By slot.
     pub(crate) clocks: Vec<Clock>,
+    /// `1 / sqrt(b_j)`, by slot.
+    inv_rx: Vec<f64>,
     /// By slot.
     pub(crate) tables: Vec<IrCalibration>,
     /// The swarm's step, `robot.loop_s`, s.
@@ -115,16 +168,16 @@ pub struct RobotModel {
     pub(crate) byte_s: f64,
     period: f64,
     jitter: f64,
-    peak: f64,
-    inv_reach2: f64,
-    /// `1 / ir.softness`.
-    exponent: f64,
+    falloff: Falloff,
     range2: f64,
     signal_noise: f64,
     rng: StreamRng,
-    /// Broadcasts due this step: (time, id, slot), in time order.
-    pub(crate) due: Vec<(f64, u32, u32)>,
-    /// Receivers in range of one broadcast: (id, slot, squared distance).
+    /// Broadcasts by the step they fall in (`floor(time / step_s)`), step
+    /// `s` in `wheel[s % wheel.len()]`: (time, id), in no order.
+    wheel: Vec<Vec<(f64, u32)>>,
+    /// Broadcasts of this step, (time, id) in time order (ties by id).
+    pub(crate) due: Vec<(f64, u32)>,
+    /// Robots in range of one broadcast: (id, slot, squared distance).
     scratch: Vec<(u32, u32, f64)>,
     pub(crate) inbox: Vec<Delivery>,
 }
@@ -151,39 +204,63 @@ impl RobotModel {
         }
         let n = slots.len();
         let draws = RobotDraw::all(params, n, seed, replicate);
-        let blank =
-            Clock { rate: 1.0, next_loop: 0.0, loop_s: robot.loop_s, loops: 0, next_tx: 0.0, inv_tx: 1.0, inv_rx: 1.0 };
+        let blank = Clock {
+            inv_rate: 1.0,
+            ticks_hz: CLOCK_HZ,
+            next_loop: 0.0,
+            loop_s: robot.loop_s,
+            base: robot.loop_s,
+            loops: 0,
+            inv_tx: 1.0,
+        };
         let mut clocks = vec![blank; n];
+        let mut inv_rx = vec![1.0; n];
         let mut tables = vec![IrCalibration::default(); n];
         for (id, d) in draws.iter().enumerate() {
             let k = slots[id] as usize;
+            let inv_rate = d.clock_rate.recip();
             clocks[k] = Clock {
-                rate: d.clock_rate,
-                next_tx: d.first_broadcast,
+                inv_rate,
+                ticks_hz: d.clock_rate * CLOCK_HZ,
+                base: robot.loop_s * inv_rate,
                 inv_tx: d.tx_power.sqrt().recip(),
-                inv_rx: d.rx_sensitivity.sqrt().recip(),
                 ..blank
             };
+            inv_rx[k] = d.rx_sensitivity.sqrt().recip();
             tables[k] = channel::calibration(d.calibration_error);
         }
-        Ok(RobotModel {
+        // A broadcast is at most period / 0.9 + jitter ahead.
+        let horizon = ((ir.period / RATE_CLAMP.0 + ir.jitter) / robot.loop_s).ceil() as usize + 2;
+        let mut model = RobotModel {
             draws,
             clocks,
+            inv_rx,
             tables,
             step_s: robot.loop_s,
             byte_s: if robot.serial_baud > 0.0 { 10.0 / robot.serial_baud } else { 0.0 },
             period: ir.period,
             jitter: ir.jitter,
-            peak: ir.peak,
-            inv_reach2: (ir.reach * ir.reach).recip(),
-            exponent: ir.softness.recip(),
+            falloff: Falloff {
+                peak: ir.peak,
+                inv_reach2: (ir.reach * ir.reach).recip(),
+                exponent: ir.softness.recip(),
+                lo_exponent: ir.softness.recip().floor().min(1e3) as i32,
+            },
             range2: ir.range * ir.range,
             signal_noise: ir.signal_noise,
             rng: stream::rng(seed, replicate, stream::MEDIUM),
+            wheel: vec![Vec::new(); horizon],
             due: Vec::new(),
             scratch: Vec::new(),
             inbox: Vec::new(),
-        })
+        };
+        for id in 0..n {
+            let t = model.draws[id].first_broadcast;
+            let step = model.step_of(t);
+            let w = model.wheel.len();
+            model.wheel[(step % w as u64) as usize].push((t, id as u32));
+        }
+        Ok(model)
     }
 
     /// What each robot drew, by id.
@@ -194,6 +271,12 @@ impl RobotModel {
     /// Loops each robot has started, by slot.
     pub fn loops(&self) -> impl Iterator<Item = u64> + '_ {
         self.clocks.iter().map(|c| c.loops)
+    }
+
+    /// The step a broadcast at swarm time `t` falls in.
+    #[inline]
+    fn step_of(&self, t: f64) -> u64 {
+        (t / self.step_s) as u64
     }
 
     /// Sets each robot's loop on its own clock, by id (`slots[id]` its slot).
@@ -212,7 +295,9 @@ impl RobotModel {
             ));
         }
         for (id, &v) in by_id.iter().enumerate() {
-            self.clocks[slots[id] as usize].loop_s = v;
+            let c = &mut self.clocks[slots[id] as usize];
+            c.loop_s = v;
+            c.base = v * c.inv_rate;
         }
         Ok(())
     }
@@ -220,32 +305,35 @@ impl RobotModel {
     /// Follows a storage reorder: `order[k]` is the old slot of new slot `k`.
     pub(crate) fn permute(&mut self, order: &[u32]) {
         self.clocks = crate::bodies::permuted(&self.clocks, order);
+        self.inv_rx = crate::bodies::permuted(&self.inv_rx, order);
         self.tables = crate::bodies::permuted(&self.tables, order);
     }
 
-    /// Collects the broadcasts due before swarm time `end`, in time order
-    /// (ties by id).
-    pub(crate) fn collect_due(&mut self, end: f64, ids: &[u32]) {
+    /// Takes the broadcasts of step `step` into [`RobotModel::due`], in time
+    /// order (ties by id).
+    pub(crate) fn take_due(&mut self, step: u64) {
+        let w = self.wheel.len();
         self.due.clear();
-        for (k, c) in self.clocks.iter().enumerate() {
-            if c.next_tx < end {
-                self.due.push((c.next_tx, ids[k], k as u32));
-            }
-        }
-        self.due.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        std::mem::swap(&mut self.due, &mut self.wheel[(step % w as u64) as usize]);
+        // Times are positive: their bits order as they do.
+        self.due.sort_unstable_by_key(|&(t, id)| (t.to_bits(), id));
     }
 
-    /// Sets the next broadcast time of due broadcast `at`: one period on the
-    /// robot's clock plus `U(0, jitter)` (drawn now); a broadcast that is
-    /// due again before `end` joins the list in time order.
-    pub(crate) fn reschedule(&mut self, at: usize, end: f64) {
-        let (t, id, k) = self.due[at];
-        let c = &mut self.clocks[k as usize];
-        c.next_tx = t + self.period / c.rate + self.jitter * uniform(&mut self.rng);
-        if c.next_tx < end {
-            let next = (c.next_tx, id, k);
-            let later = self.due[at + 1..].partition_point(|d| d.0 < next.0 || (d.0 == next.0 && d.1 < id));
-            self.due.insert(at + 1 + later, next);
+    /// Schedules the next broadcast of due broadcast `at` (of step `step`,
+    /// robot in slot `slot`): one period on the robot's clock plus
+    /// `U(0, jitter)`, drawn now. One that falls in this step joins
+    /// [`RobotModel::due`] in time order.
+    pub(crate) fn reschedule(&mut self, at: usize, slot: usize, step: u64) {
+        let (t, id) = self.due[at];
+        let next = t + self.period * self.clocks[slot].inv_rate + self.jitter * uniform(&mut self.rng);
+        let s = self.step_of(next);
+        if s == step {
+            let key = (next.to_bits(), id);
+            let later = self.due[at + 1..].partition_point(|d| (d.0.to_bits(), d.1) < key);
+            self.due.insert(at + 1 + later, (next, id));
+        } else {
+            let w = self.wheel.len();
+            self.wheel[(s % w as u64) as usize].push((next, id));
         }
     }
 
@@ -258,30 +346,35 @@ impl RobotModel {
         let (pos, ids) = (b.positions(), b.ids());
         let (x, y) = (pos[sender][0], pos[sender][1]);
         let near = &mut self.scratch;
-        near.clear();
+        near.resize(pos.len(), (0, 0, 0.0));
         let r2 = self.range2;
+        let mut count = 0;
+        // Candidates are distinct robots other than the sender: fewer than N.
         world.for_each_ir_candidate(sender, |j| {
             let (dx, dy) = (pos[j][0] - x, pos[j][1] - y);
             let d2 = dx * dx + dy * dy;
-            if d2 < r2 {
-                near.push((ids[j], j as u32, d2));
-            }
+            near[count] = (0, j as u32, d2);
+            count += (d2 < r2) as usize;
         });
+        let near = &mut near[..count];
+        for c in near.iter_mut() {
+            c.0 = ids[c.1 as usize];
+        }
         near.sort_unstable_by_key(|c| c.0);
         let tx = self.clocks[sender].inv_tx;
         let mut kept = 0;
         for k in 0..near.len() {
             let (_, j, d2) = near[k];
-            let g = tx * self.clocks[j as usize].inv_rx;
-            // (d / (reach sqrt(a b)))^(2 / softness) = (d^2 / (reach^2 a b))^(1 / softness).
-            let p = self.peak / (1.0 + (d2 * self.inv_reach2 * g * g).powf(self.exponent));
+            let g = tx * self.inv_rx[j as usize];
             let u = uniform(&mut self.rng);
+            let f = &self.falloff;
+            let keep = u < f.peak && f.received(u, d2 * f.inv_reach2 * g * g);
             near[kept] = near[k];
-            kept += (u < p) as usize;
+            kept += keep as usize;
         }
         for &(_, j, d2) in &near[..kept] {
             let z: f64 = StandardNormal.sample(&mut self.rng);
-            let g = tx * self.clocks[j as usize].inv_rx;
+            let g = tx * self.inv_rx[j as usize];
             let s = 10.0 * d2.sqrt() * g * (self.signal_noise * z).exp();
             let raw = channel::measurement(s);
             let mm = channel::estimate_distance(&self.tables[j as usize], &raw);

@@ -108,3 +108,35 @@ fn still_robots_hear_each_other_with_estimates_from_their_own_calibration() {
         assert!(c.received > 50, "robot {}: {} messages", c.id, c.received);
     }
 }
+
+#[test]
+#[ignore]
+fn scratch_counts() {
+    let model = Model::new(vec![Site::new(7.0, 0.3), Site::new(10.0, 0.3)], 0.6, Dance::Fixed).unwrap();
+    let n: u64 = std::env::var("N").unwrap().parse().unwrap();
+    let d = n * 3 / 7;
+    let s = Swarm::new(n, vec![n - 2 * d, d, d], 2).unwrap();
+    let arena = Arena::with_density(n, 0.028, 3.3).unwrap();
+    let m = if std::env::var("M").unwrap() == "robot" { IrModel::Robot } else { IrModel::Ideal };
+    let mut p = Params::default();
+    p.ir.model = m;
+    if std::env::var("SILENT").is_ok() {
+        p.ir.peak = 0.0;
+        p.ir.success = 0.0;
+    }
+    let mut e = swarm::bees(&model, &s, &arena, None, &p, 1, 0).unwrap();
+    for _ in 0..1600 {
+        e.step();
+    }
+    let mut best = f64::INFINITY;
+    let reps = 40_000_000 / (n * 800);
+    for _ in 0..reps.max(3) {
+        let t = std::time::Instant::now();
+        for _ in 0..800 {
+            e.step();
+        }
+        best = best.min(t.elapsed().as_secs_f64());
+    }
+    let unc = e.controllers().iter().filter(|c| c.observed_state() == 0).count();
+    println!("{m:?} {n}: {:.1} ns per robot-loop, uncommitted {unc}", best / (800 * n) as f64 * 1e9);
+}
