@@ -143,6 +143,11 @@ fn groups(scenario: &Scenario, replicate: u64) -> Result<Emulator<Mixed>, RunErr
             }
         }
     })?;
+    let mut e = e;
+    if groups.iter().any(|g| g.loop_s != p.robot.loop_s) {
+        let by_id: Vec<f64> = groups.iter().flat_map(|g| std::iter::repeat_n(g.loop_s, g.count() as usize)).collect();
+        e.set_loop_s(&by_id).expect("validated: group loops under the robot model, within 100x of robot.loop_s");
+    }
     Ok(e)
 }
 

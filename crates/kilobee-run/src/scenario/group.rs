@@ -157,8 +157,9 @@ pub(super) fn resolve(raw: &[FileGroup], params: &Params, states: usize, dir: &P
         let led_states = file.led_states.unwrap_or(decision.led_states);
         let counted = file.counted.unwrap_or(true);
         let loop_s = file.loop_s.unwrap_or(params.robot.loop_s);
-        if !(loop_s.is_finite() && loop_s > 0.0 && loop_s <= 100.0 * params.robot.loop_s) {
-            return Err(ParamError::new(field("loop_s"), loop_s, "a duration > 0 s, at most 100 robot.loop_s"));
+        let base = params.robot.loop_s;
+        if !(loop_s.is_finite() && loop_s >= base / 100.0 && loop_s <= 100.0 * base) {
+            return Err(ParamError::new(field("loop_s"), loop_s, "[robot.loop_s / 100, 100 robot.loop_s] s"));
         }
         if loop_s != params.robot.loop_s && params.ir.model == IrModel::Ideal {
             return Err(ParamError::new(
