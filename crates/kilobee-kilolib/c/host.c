@@ -20,11 +20,13 @@
 #define KILOBEE_OBSTACLES 2u
 #define KILOBEE_BOTINFO 4u
 #define KILOBEE_SERIAL 8u
+#define KILOBEE_PRINTED 16u
 
 /* A serial line's longest text; the rest of a longer line is dropped. */
 #define KILOBEE_LINE 255u
 
 typedef void (*kilobee_emit_t)(void *sink, const char *line, uint32_t len);
+typedef struct kilobee_sink kilobee_sink_t;
 
 /* One robot's host state, outside its image (Rust allocates one per robot
  * and fills it before boot), shared with Rust by layout (program/layout.rs,
@@ -41,9 +43,10 @@ typedef struct {
     uint32_t delay_ticks;
     void (*setup)(void);
     char *(*botinfo)(void);
-    /* Where complete serial lines go (Rust's per-robot sink), and the line
-     * being printed (a per-robot buffer of KILOBEE_LINE bytes). */
-    void *sink;
+    /* Where complete serial lines go (Rust's per-robot sink, which starts
+     * with a kilobee_sink_t), and the line being printed (a per-robot
+     * buffer of KILOBEE_LINE bytes). */
+    kilobee_sink_t *sink;
     kilobee_emit_t emit;
     char *line;
     uint32_t soft;
@@ -56,6 +59,23 @@ typedef struct {
     uint8_t initial;
     uint8_t detection_sites;
 } kilobee_host_t;
+
+/* What the sink points to starts with this (Rust's per-robot side state,
+ * program/serial.rs, shared by layout and checked on load through
+ * kilobee_sink_layout): what only some calls touch, kept out of the host
+ * state so that it stays small. */
+struct kilobee_sink {
+    /* The robot's distance calibration (kilolib's kilo_irhigh, kilo_irlow),
+     * NULL for a robot without one: where estimate_distance reads it (the
+     * program's own tables in its image when it names them, else the
+     * robot's copy in the sink). */
+    const uint16_t *ir_high;
+    const uint16_t *ir_low;
+    /* What the program printed since Rust last took it (KILOBEE_PRINTED):
+     * bytes, newlines included, and lines. */
+    uint32_t printed_bytes;
+    uint32_t printed_lines;
+};
 
 
 /* Sizes and offsets Rust relies on, in the order of LAYOUT in
@@ -84,6 +104,16 @@ const uint32_t kilobee_layout[] = {
     offsetof(message_t, crc),
 };
 const uint32_t kilobee_layout_len = sizeof(kilobee_layout) / sizeof(kilobee_layout[0]);
+
+/* The same for kilobee_sink_t (SINK_LAYOUT in program/layout.rs). */
+const uint32_t kilobee_sink_layout[] = {
+    sizeof(kilobee_sink_t),
+    offsetof(kilobee_sink_t, ir_high),
+    offsetof(kilobee_sink_t, ir_low),
+    offsetof(kilobee_sink_t, printed_bytes),
+    offsetof(kilobee_sink_t, printed_lines),
+};
+const uint32_t kilobee_sink_layout_len = sizeof(kilobee_sink_layout) / sizeof(kilobee_sink_layout[0]);
 
 /* kilolib's state, in .data beside the program's initialised globals (and
  * Kilombo's mydata) rather than in .bss, in this order (host.c is compiled
@@ -122,7 +152,8 @@ void kilobee_boot(kilobee_host_t *host, uint16_t uid, uint32_t calibration) {
     kilo_turn_right = (uint8_t)(calibration >> 24);
 }
 
-/* kilo_ticks at the emulator's tick count `t`, plus what delay() added. */
+/* kilo_ticks at `t` (the robot's own clock, or the ticks of its loop count
+ * under the ideal model), plus what delay() added. */
 static inline void kilobee_at(uint32_t t) { kilo_ticks = t + kilobee_h->delay_ticks; }
 
 void kilobee_main(uint32_t t) {
@@ -151,11 +182,14 @@ void kilobee_tx_success(uint32_t t) {
     if (kilo_message_tx_success) kilo_message_tx_success();
 }
 
-void kilobee_rx(uint32_t t, message_t *m, uint16_t distance_mm) {
+/* A message received with `measurement`: the low-gain reading in the low 16
+ * bits, the high-gain one in the high 16 (the robot model's raw readings, or
+ * the ideal model's distance in mm in both). */
+void kilobee_rx(uint32_t t, message_t *m, uint32_t measurement) {
     kilobee_at(t);
     distance_measurement_t d;
-    d.low_gain = (int16_t)distance_mm;
-    d.high_gain = (int16_t)distance_mm;
+    d.low_gain = (int16_t)(uint16_t)measurement;
+    d.high_gain = (int16_t)(uint16_t)(measurement >> 16);
     if (kilo_message_rx) kilo_message_rx(m, &d);
 }
 
@@ -236,9 +270,54 @@ void kilobee_report_detection(uint32_t window, uint16_t detected, const uint16_t
     for (uint8_t j = 0; j < h->detection_sites; j++) h->per_site[j] = per_site[j];
 }
 
+/* One gain's distance beyond 33 mm from its calibration table, as kilolib
+ * finds it: 0 above the first entry; else the segment that ends at the first
+ * entry the reading exceeds (the last one when it exceeds none, or 90 for
+ * the low gain), extrapolated in tenths of the table's 5 mm steps and stored
+ * in a byte. kilolib computes it in doubles: slope = diff / 0.5 = 2 diff,
+ * intercept = table[i] - slope * i * 0.5 = table[i] - diff * i, and
+ * (int)((reading - intercept) * 10) / (int)slope. Every one of those values
+ * is an integer far inside a double's 53 bits, so int arithmetic gives the
+ * same bits. A flat segment (kilolib divides by zero) gives 255. */
+static uint8_t kilobee_from_table(int reading, const uint16_t *table, int low) {
+    if (reading > table[0]) return 0;
+    int i = 1;
+    while (i < 14 && !(reading > table[i])) i++;
+    if (i == 14) {
+        if (low) return 90;
+        i = 13;
+    }
+    int diff = (int)table[i] - (int)table[i - 1];
+    if (diff == 0) return 255;
+    int scaled = (reading - ((int)table[i] - diff * i)) * 10;
+    return (uint8_t)(scaled / (2 * diff));
+}
+
+/* kilolib's estimate for a calibrated robot: the high gain's distance
+ * while its reading is below 900, the low gain's while it is above 700, a
+ * blend weighted by the high-gain reading between, plus the robots' 33 mm,
+ * returned in a byte (it wraps). kilolib blends in doubles, 33 + (h (900 -
+ * g) + l (g - 700)) / 200.0 truncated: with both weights positive and the
+ * numerator an integer, that is the integer quotient below. Without a
+ * calibration (the ideal model) the reading is the distance in mm, at most
+ * 255. */
 uint8_t estimate_distance(const distance_measurement_t *d) {
-    int16_t mm = d->low_gain;
-    return (uint8_t)(mm < 0 ? 0 : (mm > 255 ? 255 : mm));
+    const kilobee_sink_t *h = kilobee_h->sink;
+    if (!h || !h->ir_high) {
+        int16_t mm = d->low_gain;
+        return (uint8_t)(mm < 0 ? 0 : (mm > 255 ? 255 : mm));
+    }
+    int g = d->high_gain;
+    int high = g < 900, low = g > 700;
+    int dh = high ? kilobee_from_table(g, h->ir_high, 0) : 0;
+    int dl = low ? kilobee_from_table(d->low_gain, h->ir_low, 1) : 0;
+    int mm;
+    if (high && low) {
+        mm = (33 * 200 + dh * (900 - g) + dl * (g - 700)) / 200;
+    } else {
+        mm = 33 + (low ? dl : dh);
+    }
+    return (uint8_t)mm;
 }
 
 /* CRC-CCITT, reflected (polynomial 0x8408, initial 0xffff), of the data and
@@ -286,16 +365,22 @@ uint16_t message_crc(const message_t *msg) {
     return crc;
 }
 
-/* The serial port (debug.h, and every printf, puts, putchar and vprintf of
- * the program, redirected here at link time with --wrap): characters go into
- * the robot's line, and each complete line to its sink. */
+/* The serial port (debug.h, and every printf, puts, putchar, vprintf, and
+ * putc and fputc to stdout of the program, redirected here at link time
+ * with --wrap): characters go into the robot's line, and each complete line
+ * to its sink. */
 static void kilobee_serial(const char *s, size_t n) {
     kilobee_host_t *h = kilobee_h;
-    if (!h->line) return;
+    if (!h->line || n == 0) return;
+    /* Every byte goes down the robot's serial line, and takes its time. */
+    kilobee_sink_t *sink = h->sink;
+    sink->printed_bytes += (uint32_t)n;
+    h->flags = (uint8_t)(h->flags | KILOBEE_PRINTED);
     for (size_t i = 0; i < n; i++) {
         if (s[i] == '\n') {
             h->emit(h->sink, h->line, h->line_len);
             h->line_len = 0;
+            sink->printed_lines++;
             h->flags = (uint8_t)(h->flags | KILOBEE_SERIAL);
         } else if (h->line_len < KILOBEE_LINE) {
             h->line[h->line_len++] = s[i];
@@ -343,6 +428,18 @@ int __wrap_putchar(int c) {
     kilobee_serial(&ch, 1);
     return (unsigned char)c;
 }
+
+/* glibc's optimised putchar is an inline putc(c, stdout), and programs
+ * write fputc(c, stdout): to stdout both go to the serial port too, to any
+ * other stream as they would (fwrite is not redirected). */
+static int kilobee_putc(int c, FILE *stream) {
+    if (stream == stdout) return __wrap_putchar(c);
+    unsigned char ch = (unsigned char)c;
+    return fwrite(&ch, 1, 1, stream) == 1 ? ch : EOF;
+}
+
+int __wrap_putc(int c, FILE *stream) { return kilobee_putc(c, stream); }
+int __wrap_fputc(int c, FILE *stream) { return kilobee_putc(c, stream); }
 
 /* Jansson, for Kilombo's json_state callbacks (never called by kilobee). */
 typedef struct json_t json_t;

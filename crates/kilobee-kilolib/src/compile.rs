@@ -24,6 +24,11 @@ pub const HEADERS: [(&str, &str); 6] = [
     ("jansson.h", include_str!("../c/include/jansson.h")),
 ];
 const HOST: &str = include_str!("../c/host.c");
+/// kilolib's calibration tables (`kilo_irhigh`, `kilo_irlow`), linked only
+/// into programs that name them.
+const IR: &str = include_str!("../c/ir.c");
+/// The names whose use by the program links `c/ir.c`.
+pub const IR_TABLES: [&str; 2] = ["kilo_irhigh", "kilo_irlow"];
 
 /// The flags of the program's files: the robot's C semantics (unsigned
 /// `char` and bitfields, packed structs, short enums, kilolib's `-std`),
@@ -66,7 +71,7 @@ pub const HOST_FLAGS: [&str; 9] = [
 /// The link: a shared library in which every symbol is defined (`-z defs`)
 /// and bound at load (`-z now`), the program's printing sent to its robot's
 /// serial log.
-pub const LINK_FLAGS: [&str; 7] = [
+pub const LINK_FLAGS: [&str; 9] = [
     "-shared",
     "-Wl,-z,defs",
     "-Wl,-z,now",
@@ -74,6 +79,9 @@ pub const LINK_FLAGS: [&str; 7] = [
     "-Wl,--wrap=vprintf",
     "-Wl,--wrap=puts",
     "-Wl,--wrap=putchar",
+    // glibc's putchar at -O2 is an inline putc(c, stdout).
+    "-Wl,--wrap=putc",
+    "-Wl,--wrap=fputc",
 ];
 
 /// A program to build: its files and `-D` defines.
@@ -223,7 +231,7 @@ fn key(source: &Source, cc: &str, avr: Option<&str>) -> Result<String, KilolibEr
         hash.update(b"\n");
     }
     hash.update(avr.unwrap_or("no avr-gcc").as_bytes());
-    for (name, text) in HEADERS.iter().chain([&("host.c", HOST)]) {
+    for (name, text) in HEADERS.iter().chain([&("host.c", HOST), &("ir.c", IR)]) {
         hash.update(name.as_bytes());
         hash.update(text.as_bytes());
     }
@@ -344,16 +352,14 @@ fn compile_and_link(
         read.extend(deps::parse(&fs::read_to_string(&rule).map_err(io_error(&rule))?));
         objects.push(object);
     }
-    let host = work.join("host.c");
-    fs::write(&host, HOST).map_err(io_error(&host))?;
-    let mut cmd = Command::new(cc);
-    cmd.args(HOST_FLAGS).arg("-I").arg(include).arg(&host).arg("-o").arg(work.join("host.o"));
-    let ran = cc::run(cmd, "host.c", &work.join("host.log"), seconds)?;
-    if !ran.ok {
-        return Err(KilolibError::Compile { files: "kilobee's host.c".into(), message: ran.output });
+    // The calibration tables come before host.c, beside the program's data
+    // (one run of words for a swap), and only when the program names them.
+    if names_ir_tables(&objects)? {
+        objects.push(host_object(cc, include, work, seconds, "ir", IR)?);
     }
+    objects.push(host_object(cc, include, work, seconds, "host", HOST)?);
     let mut cmd = Command::new(cc);
-    cmd.args(LINK_FLAGS).args(&objects).arg(work.join("host.o")).arg("-o").arg(work.join("program.so")).arg("-lm");
+    cmd.args(LINK_FLAGS).args(&objects).arg("-o").arg(work.join("program.so")).arg("-lm");
     let ran = cc::run(cmd, "link", &work.join("link.log"), seconds)?;
     if !ran.ok {
         return Err(
@@ -362,6 +368,42 @@ fn compile_and_link(
     }
     avr::push_text(&mut warnings, &ran.output);
     Ok((warnings, deps::normalise(read)))
+}
+
+/// Compiles kilobee's `name.c` (`text`) with the host's flags into
+/// `work/name.o`.
+fn host_object(
+    cc: &str,
+    include: &Path,
+    work: &Path,
+    seconds: u64,
+    name: &str,
+    text: &str,
+) -> Result<PathBuf, KilolibError> {
+    let (file, object) = (work.join(format!("{name}.c")), work.join(format!("{name}.o")));
+    fs::write(&file, text).map_err(io_error(&file))?;
+    let mut cmd = Command::new(cc);
+    cmd.args(HOST_FLAGS).arg("-I").arg(include).arg(&file).arg("-o").arg(&object);
+    let ran = cc::run(cmd, &format!("{name}.c"), &work.join(format!("{name}.log")), seconds)?;
+    if !ran.ok {
+        return Err(KilolibError::Compile { files: format!("kilobee's {name}.c"), message: ran.output });
+    }
+    Ok(object)
+}
+
+/// Whether any of the program's `objects` uses kilolib's calibration tables
+/// without defining them ([`IR_TABLES`]).
+fn names_ir_tables(objects: &[PathBuf]) -> Result<bool, KilolibError> {
+    use object::{Object, ObjectSymbol};
+    for path in objects {
+        let bytes = fs::read(path).map_err(io_error(path))?;
+        let file = object::File::parse(&*bytes)
+            .map_err(|e| KilolibError::Read { file: path.display().to_string(), message: e.to_string() })?;
+        if file.symbols().any(|s| s.is_undefined() && s.name().is_ok_and(|n| IR_TABLES.contains(&n))) {
+            return Ok(true);
+        }
+    }
+    Ok(false)
 }
 
 /// The SHA-256 of every file a build of `source` reads (found by the

@@ -15,7 +15,9 @@ use crate::{KilolibError, cc};
 type Boot = unsafe extern "C" fn(*mut Host, u16, u32);
 type Call = unsafe extern "C" fn(u32);
 type Tx = unsafe extern "C" fn(u32) -> *mut CMessage;
-type Rx = unsafe extern "C" fn(u32, *mut CMessage, u16);
+/// `kilobee_rx(t, message, measurement)`: the low-gain reading in the low
+/// 16 bits of `measurement`, the high-gain one in the high 16.
+type Rx = unsafe extern "C" fn(u32, *mut CMessage, u32);
 type Info = unsafe extern "C" fn(u32) -> *const std::ffi::c_char;
 
 /// The host runtime's entry points (`c/host.c`); each takes the robot's
@@ -114,8 +116,8 @@ impl Instance {
         })?;
         // SAFETY: host.c exports exactly these functions and variables with
         // these types; kilobee_layout is an array of kilobee_layout_len u32
-        // that lives as long as the library.
-        let (entry, layout) = unsafe {
+        // that lives as long as the library, and so is kilobee_sink_layout.
+        let (entry, layout, sink) = unsafe {
             let entry = Entry {
                 boot: symbol(&library, b"kilobee_boot\0")?,
                 main: symbol(&library, b"kilobee_main\0")?,
@@ -126,11 +128,19 @@ impl Instance {
                 rx: symbol(&library, b"kilobee_rx\0")?,
                 botinfo: symbol(&library, b"kilobee_botinfo\0")?,
             };
-            let len: *const u32 = symbol(&library, b"kilobee_layout_len\0")?;
-            let layout: *const u32 = symbol(&library, b"kilobee_layout\0")?;
-            (entry, std::slice::from_raw_parts(layout, *len as usize).to_vec())
+            let table = |name: &[u8], len: &[u8]| -> Result<Vec<u32>, KilolibError> {
+                let len: *const u32 = symbol(&library, len)?;
+                let table: *const u32 = symbol(&library, name)?;
+                Ok(std::slice::from_raw_parts(table, *len as usize).to_vec())
+            };
+            (
+                entry,
+                table(b"kilobee_layout\0", b"kilobee_layout_len\0")?,
+                table(b"kilobee_sink_layout\0", b"kilobee_sink_layout_len\0")?,
+            )
         };
         layout::check(&layout)?;
+        layout::check_sink(&sink)?;
         // The load base: where kilobee_boot is, less its address in the file.
         let base = (entry.boot as usize).wrapping_sub(image.boot as usize);
         let region = base.wrapping_add(image.start as usize) as *mut u8;
@@ -175,6 +185,12 @@ impl Instance {
             order_at: Cell::new(0),
             copy: None,
         })
+    }
+
+    /// The address of the region's byte `offset` (where the resident robot's
+    /// variable at that offset is during a call).
+    pub fn region_at(&self, offset: usize) -> *mut u8 {
+        self.region.wrapping_add(offset)
     }
 
     /// The region's value of the pointer at `offset` (`mydata`).

@@ -14,6 +14,8 @@ pub const OBSTACLES: u8 = 2;
 pub const BOTINFO: u8 = 4;
 /// `kilobee_host.flags`: the program printed a whole line.
 pub const SERIAL: u8 = 8;
+/// `kilobee_host.flags`: the program printed (counted in [`SinkHead`]).
+pub const PRINTED: u8 = 16;
 
 /// The serial sink's function (`kilobee_emit_t`).
 pub type Emit = unsafe extern "C" fn(sink: *mut c_void, line: *const c_char, len: u32);
@@ -45,6 +47,28 @@ pub struct Host {
     pub initial: u8,
     pub detection_sites: u8,
 }
+
+/// The start of a robot's serial sink (`kilobee_sink_t` in `c/host.c`),
+/// what only some calls touch.
+#[repr(C)]
+pub struct SinkHead {
+    /// The robot's `kilo_irhigh` and `kilo_irlow` as `estimate_distance`
+    /// reads them; null without a calibration.
+    pub ir_high: *const u16,
+    pub ir_low: *const u16,
+    /// Bytes and lines printed since the flag [`PRINTED`] was last cleared.
+    pub printed_bytes: u32,
+    pub printed_lines: u32,
+}
+
+/// Sizes and offsets of [`SinkHead`], in the order of `kilobee_sink_layout`.
+pub const SINK_LAYOUT: [(&str, usize); 5] = [
+    ("sizeof(kilobee_sink_t)", size_of::<SinkHead>()),
+    ("offsetof(kilobee_sink_t, ir_high)", offset_of!(SinkHead, ir_high)),
+    ("offsetof(kilobee_sink_t, ir_low)", offset_of!(SinkHead, ir_low)),
+    ("offsetof(kilobee_sink_t, printed_bytes)", offset_of!(SinkHead, printed_bytes)),
+    ("offsetof(kilobee_sink_t, printed_lines)", offset_of!(SinkHead, printed_lines)),
+];
 
 /// `left`, `right`, `color` and `flags` as one little-endian word (read
 /// after every call).
@@ -93,11 +117,24 @@ pub const LAYOUT: [(&str, usize); 21] = [
 ///
 /// [`KilolibError::Layout`] at the first size or offset that differs.
 pub fn check(c: &[u32]) -> Result<(), KilolibError> {
-    if c.len() != LAYOUT.len() {
-        let (c, rust) = (c.len() as u64, LAYOUT.len() as u64);
-        return Err(KilolibError::Layout { item: "entries of kilobee_layout".into(), c, rust });
+    check_table(c, &LAYOUT, "kilobee_layout")
+}
+
+/// Compares `kilobee_sink_layout` with Rust's [`SINK_LAYOUT`].
+///
+/// # Errors
+///
+/// As [`check`].
+pub fn check_sink(c: &[u32]) -> Result<(), KilolibError> {
+    check_table(c, &SINK_LAYOUT, "kilobee_sink_layout")
+}
+
+fn check_table(c: &[u32], table: &[(&str, usize)], name: &str) -> Result<(), KilolibError> {
+    if c.len() != table.len() {
+        let (c, rust) = (c.len() as u64, table.len() as u64);
+        return Err(KilolibError::Layout { item: format!("entries of {name}"), c, rust });
     }
-    for (&(item, rust), &c) in LAYOUT.iter().zip(c) {
+    for (&(item, rust), &c) in table.iter().zip(c) {
         if u64::from(c) != rust as u64 {
             return Err(KilolibError::Layout { item: item.into(), c: c.into(), rust: rust as u64 });
         }
@@ -120,5 +157,17 @@ mod tests {
         assert_eq!(check(&wrong), Err(expect));
         let e = check(&rust[..20]).unwrap_err();
         assert!(matches!(e, KilolibError::Layout { c: 20, rust: 21, .. }), "{e}");
+    }
+
+    #[test]
+    fn the_sink_layout_check_names_its_table() {
+        let rust: Vec<u32> = SINK_LAYOUT.iter().map(|&(_, v)| v as u32).collect();
+        assert_eq!(check_sink(&rust), Ok(()));
+        let mut wrong = rust.clone();
+        wrong[3] += 4;
+        let item = "offsetof(kilobee_sink_t, printed_bytes)".to_string();
+        assert_eq!(check_sink(&wrong), Err(KilolibError::Layout { item, c: 20, rust: 16 }));
+        let item = "entries of kilobee_sink_layout".to_string();
+        assert_eq!(check_sink(&rust[..4]), Err(KilolibError::Layout { item, c: 4, rust: 5 }));
     }
 }

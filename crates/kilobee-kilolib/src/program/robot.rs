@@ -35,7 +35,8 @@ pub struct CRobot {
     image: *mut u64,
     /// Seconds per loop, for the 31 Hz `kilo_ticks`.
     loop_s: f64,
-    /// `kilo_ticks` of the loop `ticks_at`.
+    /// `kilo_ticks` of the loop `ticks_at` (before any `delay`): the robot's
+    /// own clock when the emulator keeps one, else [`ticks_of`] the loop.
     ticks_at: u64,
     ticks: u32,
     /// The outputs word (`left`, `right`, `color`, `flags`) last seen.
@@ -213,10 +214,14 @@ impl CRobot {
         None
     }
 
-    /// `kilo_ticks` at loop `loops` (before any `delay`).
+    /// `kilo_ticks` now (before any `delay`): the robot's own clock when the
+    /// emulator keeps one, else those of loop `loops`. A robot runs under one
+    /// model: the two are not mixed.
     #[inline]
-    fn ticks(&mut self, loops: u64) -> u32 {
-        if loops != self.ticks_at {
+    fn ticks(&mut self, loops: u64, clock: Option<u32>) -> u32 {
+        if let Some(t) = clock {
+            (self.ticks_at, self.ticks) = (loops, t);
+        } else if loops != self.ticks_at {
             self.ticks_at = loops;
             self.ticks = if self.thread == 0 {
                 ticks_of(loops, self.loop_s)
@@ -260,6 +265,12 @@ impl CRobot {
         }
         // SAFETY: the robot's host state, and no call runs.
         let host = unsafe { &mut *host };
+        if flags & layout::PRINTED != 0 {
+            // What this callback printed lengthens the robot's loop (robot
+            // model). SAFETY: no call runs.
+            let (lines, bytes) = unsafe { self.cold.serial.take_printed() };
+            kilo.printed(lines, bytes);
+        }
         if flags & layout::DETECTION != 0 {
             let per_site = host.per_site[..usize::from(host.detection_sites.min(8))].iter().map(|&c| u32::from(c));
             self.cold.detection = Some(Detection {
@@ -269,7 +280,7 @@ impl CRobot {
             });
         }
         self.printed |= flags & layout::SERIAL != 0;
-        flags &= !(layout::DETECTION | layout::SERIAL);
+        flags &= !(layout::DETECTION | layout::SERIAL | layout::PRINTED);
         host.flags = flags;
         self.flags |= flags;
         self.outputs = u32::from_le_bytes([left, right, color, flags]);
@@ -281,7 +292,7 @@ impl CRobot {
     #[inline]
     fn call<T>(&mut self, kilo: &mut Kilo, callback: Callback, f: impl FnOnce(&Instance, u32) -> T) -> Option<T> {
         let loops = kilo.ticks();
-        let t = self.ticks(loops);
+        let t = self.ticks(loops, kilo.clock_ticks());
         let inst = self.resident(kilo)?;
         call::enter(self.uid, callback, loops);
         let out = f(inst, t);
@@ -291,9 +302,12 @@ impl CRobot {
     }
 
     /// Binds the robot to this thread's copy of the program and boots it:
-    /// its memory from the boot image, kilolib's EEPROM values, then `main`.
+    /// its memory from the boot image, kilolib's EEPROM values (the motor
+    /// duties and, under the robot model, the distance calibration), then
+    /// `main`.
     fn boot(&mut self, kilo: &mut Kilo) -> Result<(), KilolibError> {
         self.uid = kilo.uid();
+        let ir = kilo.calibration().copied();
         let seed = kilo.rng().next_u64();
         let cold = &mut *self.cold;
         cold.calibration = Calibration::draw(kilo.rng());
@@ -301,6 +315,15 @@ impl CRobot {
         let instance = instance::for_this_thread(&p.library, &p.image, &p.spans)?;
         // SAFETY: just found or loaded on this thread, alive while it is.
         let memory = Memory::new(p, unsafe { &*instance });
+        if let Some(ir) = ir {
+            // SAFETY: as above.
+            let inst = unsafe { &*instance };
+            let high = tables(p, inst, &memory, "kilo_irhigh", &ir.high);
+            let low = tables(p, inst, &memory, "kilo_irlow", &ir.low);
+            // SAFETY: nothing of the program ran yet; the image's tables are
+            // where the region holds them during calls.
+            unsafe { cold.serial.calibrate(ir, high.zip(low)) };
+        }
         // SAFETY: the robot's own host state, not yet seen by the program.
         unsafe {
             let host = &mut *memory.host;
@@ -381,6 +404,22 @@ impl Recorded for CRobot {
     }
 }
 
+/// The program's calibration table `name` (kilolib's `kilo_irhigh` or
+/// `kilo_irlow`), when it names it: filled with `values` in the robot's
+/// image, as kilolib fills it from the EEPROM, and where the variable is
+/// during the robot's calls (`estimate_distance` reads it there). `None`
+/// when the program does not name it.
+fn tables(p: &Program, inst: &Instance, memory: &Memory, name: &str, values: &[u16; 14]) -> Option<*const u16> {
+    let bytes = std::mem::size_of_val(values);
+    let &(address, size) = p.image.symbols.get(name)?;
+    let offset = (address - p.image.start) as usize;
+    let at = inst.image_offset(offset, bytes).filter(|_| size == bytes)?;
+    // SAFETY: the table's bytes in the robot's image (a span holds them),
+    // not resident yet.
+    unsafe { std::ptr::copy_nonoverlapping(values.as_ptr().cast::<u8>(), memory.image.cast::<u8>().add(at), bytes) };
+    Some(inst.region_at(offset).cast_const().cast())
+}
+
 /// `ceil(distance * 10)` in 0..=65535 (0 for NaN), without a call to libm's
 /// `ceil` (x86-64's baseline has no rounding instruction).
 #[inline]
@@ -394,6 +433,22 @@ fn distance_mm(distance: f64) -> u16 {
     }
     let t = x as u16;
     if f64::from(t) < x { t + 1 } else { t }
+}
+
+/// The `distance_measurement_t` a program gets, as `kilobee_rx` takes it
+/// (low gain in the low 16 bits, high gain in the high 16): the raw readings
+/// under the robot model, else the estimated distance in mm
+/// ([`distance_mm`]) in both.
+#[inline]
+fn packed(reception: &Reception) -> u32 {
+    let (low, high) = match reception.measurement {
+        Some(m) => (m.low_gain as u16, m.high_gain as u16),
+        None => {
+            let mm = distance_mm(reception.distance);
+            (mm, mm)
+        }
+    };
+    u32::from(low) | (u32::from(high) << 16)
 }
 
 /// `floor(loops * loop_s * 31)`: the robots' 31 Hz clock at loop `loops`.
@@ -476,11 +531,20 @@ impl Controller for CRobot {
         if inst.robots.get() >= instance::PREFETCH_FROM {
             inst.ahead(loops, self.image.cast_const().cast());
         }
-        // Booted here: the copy's clock, with no check for an unbooted robot.
-        if loops != self.ticks_at {
-            (self.ticks_at, self.ticks) = (loops, inst.ticks(loops, self.loop_s));
-        }
-        let t = self.ticks;
+        // Booted here: the robot's own clock, or the copy's, with no check for
+        // an unbooted robot.
+        let t = match kilo.clock_ticks() {
+            None => {
+                if loops != self.ticks_at {
+                    (self.ticks_at, self.ticks) = (loops, inst.ticks(loops, self.loop_s));
+                }
+                self.ticks
+            }
+            Some(t) => {
+                (self.ticks_at, self.ticks) = (loops, t);
+                t
+            }
+        };
         // SAFETY: the image is this robot's, of the copy's length.
         unsafe { inst.make_resident(self.image) };
         call::enter(self.uid, Callback::Loop, loops);
@@ -510,9 +574,9 @@ impl Controller for CRobot {
             return;
         }
         let mut m = CMessage { data: message.data, kind: message.kind, crc: message.crc };
-        let mm = distance_mm(reception.distance);
+        let measurement = packed(reception);
         // SAFETY: the image is resident within `call`; `m` lives through it.
-        self.call(kilo, Callback::MessageRx, |i, t| unsafe { (i.entry.rx)(t, &mut m, mm) });
+        self.call(kilo, Callback::MessageRx, |i, t| unsafe { (i.entry.rx)(t, &mut m, measurement) });
     }
 
     fn observed_state(&self) -> u8 {

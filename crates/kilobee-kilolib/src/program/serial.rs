@@ -1,8 +1,14 @@
 //! A robot's serial port: the line its program is printing (a buffer the C
-//! side writes) and the whole lines printed since the recorder last asked.
+//! side writes) and the whole lines printed since the recorder last asked;
+//! beside them, what else only some calls touch (the sink's head, shared
+//! with the C side: the bytes and lines printed, the calibration tables).
 
 use std::ffi::{c_char, c_void};
 use std::ptr::NonNull;
+
+use kilobee_kilobots::controller::IrCalibration;
+
+use super::layout::SinkHead;
 
 /// The longest line kept, bytes (`KILOBEE_LINE` in `c/host.c`): the rest of
 /// a longer line is dropped.
@@ -12,15 +18,25 @@ pub const LINE: usize = 255;
 /// robot (which moves when the emulator reorders its storage).
 pub struct Serial {
     line: NonNull<[u8; LINE + 1]>,
-    lines: NonNull<Vec<String>>,
+    sink: NonNull<Sink>,
+}
+
+/// What the C side's `sink` points to: the head it reads and writes, the
+/// robot's copy of its calibration tables, the whole lines.
+#[repr(C)]
+struct Sink {
+    head: SinkHead,
+    ir: IrCalibration,
+    lines: Vec<String>,
 }
 
 impl Serial {
     /// Empty buffers.
     pub fn new() -> Self {
         let line = NonNull::from(Box::leak(Box::new([0u8; LINE + 1])));
-        let lines = NonNull::from(Box::leak(Box::new(Vec::new())));
-        Serial { line, lines }
+        let head = SinkHead { ir_high: std::ptr::null(), ir_low: std::ptr::null(), printed_bytes: 0, printed_lines: 0 };
+        let sink = NonNull::from(Box::leak(Box::new(Sink { head, ir: IrCalibration::default(), lines: Vec::new() })));
+        Serial { line, sink }
     }
 
     /// The line buffer, for `kilobee_boot`.
@@ -30,7 +46,42 @@ impl Serial {
 
     /// The sink, for `kilobee_boot`.
     pub fn sink(&self) -> *mut c_void {
-        self.lines.as_ptr().cast()
+        self.sink.as_ptr().cast()
+    }
+
+    /// Keeps `calibration` as the robot's own copy of its tables and points
+    /// `estimate_distance` at them: at `high` and `low` when given (the
+    /// program's own tables in its image), else at the copy.
+    ///
+    /// # Safety
+    ///
+    /// No call into the program is running; `high` and `low` point to 14
+    /// values each while the robot's calls run.
+    pub unsafe fn calibrate(&mut self, calibration: IrCalibration, tables: Option<(*const u16, *const u16)>) {
+        let sink = self.sink.as_ptr();
+        // SAFETY: allocated in `new`; the C side does not touch it now. The
+        // copy stays where it is while the robot lives.
+        unsafe {
+            (*sink).ir = calibration;
+            let (high, low) = tables.unwrap_or(((*sink).ir.high.as_ptr(), (*sink).ir.low.as_ptr()));
+            ((*sink).head.ir_high, (*sink).head.ir_low) = (high, low);
+        }
+    }
+
+    /// The bytes and lines printed since last asked, as (lines, bytes), and
+    /// starts counting again.
+    ///
+    /// # Safety
+    ///
+    /// No call into the program is running (it counts into them).
+    pub unsafe fn take_printed(&mut self) -> (u32, u32) {
+        let head = self.sink.as_ptr();
+        // SAFETY: allocated in `new`, not otherwise borrowed outside calls.
+        unsafe {
+            let printed = ((*head).head.printed_lines, (*head).head.printed_bytes);
+            ((*head).head.printed_lines, (*head).head.printed_bytes) = (0, 0);
+            printed
+        }
     }
 
     /// Moves the whole lines printed so far to `out`.
@@ -40,7 +91,7 @@ impl Serial {
     /// No call into the program is running (it may append to the lines).
     pub unsafe fn drain_into(&mut self, out: &mut Vec<String>) {
         // SAFETY: allocated in `new`, not otherwise borrowed outside calls.
-        out.append(unsafe { self.lines.as_mut() });
+        out.append(unsafe { &mut (*self.sink.as_ptr()).lines });
     }
 }
 
@@ -49,7 +100,7 @@ impl Drop for Serial {
         // SAFETY: allocated in `new` by Box, freed once here.
         unsafe {
             drop(Box::from_raw(self.line.as_ptr()));
-            drop(Box::from_raw(self.lines.as_ptr()));
+            drop(Box::from_raw(self.sink.as_ptr()));
         }
     }
 }
@@ -63,6 +114,6 @@ pub unsafe extern "C" fn emit(sink: *mut c_void, line: *const c_char, len: u32) 
     // SAFETY: as the caller (host.c's serial port) promises; the robot does
     // not touch its lines during a call.
     let (lines, bytes) =
-        unsafe { (&mut *sink.cast::<Vec<String>>(), std::slice::from_raw_parts(line.cast::<u8>(), len as usize)) };
+        unsafe { (&mut (*sink.cast::<Sink>()).lines, std::slice::from_raw_parts(line.cast::<u8>(), len as usize)) };
     lines.push(String::from_utf8_lossy(bytes).into_owned());
 }
