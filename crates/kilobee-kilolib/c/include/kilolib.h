@@ -23,11 +23,13 @@
 #endif
 /* An LED colour with 2 bits (0..3) per channel: kilolib's exact expression. */
 #define RGB(r,g,b) (r&3)|(((g&3)<<2))|((b&3)<<4)
-/* kilo_ticks advance about 31 times a second. */
+/* kilo_ticks advance about 31 times a second (in kilobee's robot channel
+ * model 30.52 a second of the robot's own clock, as the robot's timer). */
 #define TICKS_PER_SEC 31
 
 /* What a receiver measured of a message's signal; read it with
- * estimate_distance. */
+ * estimate_distance. In kilobee's robot channel model the two raw ADC
+ * readings; in its ideal model the distance in mm in both. */
 typedef struct {
     int16_t low_gain;
     int16_t high_gain;
@@ -57,10 +59,16 @@ extern message_rx_t kilo_message_rx;
 extern message_tx_t kilo_message_tx;
 extern message_tx_success_t kilo_message_tx_success;
 
-/* The distance to the sender in whole mm (in kilobee rounded up, at most
- * 255). */
+/* The distance to the sender in whole mm, from the robot's calibration
+ * tables (kilolib's kilo_irhigh and kilo_irlow, which this header does not
+ * declare, as kilolib's does not: a program that reads them declares
+ * extern uint16_t kilo_irhigh[14], kilo_irlow[14]). In kilobee's robot
+ * channel model kilolib's interpolation of those tables; in its ideal
+ * model (no calibration) the true distance plus noise rounded up, at most
+ * 255. */
 uint8_t estimate_distance(const distance_measurement_t *d);
-/* Busy-waits ms milliseconds (in kilobee: advances the robot's clock). */
+/* Busy-waits ms milliseconds (in kilobee: advances the robot's kilo_ticks,
+ * but does not lengthen its loop). */
 void delay(uint16_t ms);
 uint8_t rand_hard(void);
 uint8_t rand_soft(void);
