@@ -337,3 +337,165 @@ fn the_bytes_and_lines_each_callback_prints_are_reported_to_the_emulator() {
     kilobee_kilobots::record::Recorded::serial(&mut ideal.c, &mut lines);
     assert_eq!(lines, ["setup", "x=0;line 1"]);
 }
+
+/// Broadcasts its id every time its timer fires, counts what it sent and its
+/// loops, keeps its last loop's kilo_ticks, and prints every message it
+/// hears: "sender high_gain low_gain estimate".
+const PAIR: &str = r#"#include <kilolib.h>
+#define DEBUG
+#include <debug.h>
+static message_t msg;
+uint32_t sent, loops, last_ticks;
+static message_t *tx(void) { return &msg; }
+static void tx_success(void) { sent++; }
+static void rx(message_t *m, distance_measurement_t *d) {
+    printf("%d %d %d %d\n", m->data[0], d->high_gain, d->low_gain, estimate_distance(d));
+}
+static void setup(void) {
+    debug_init();
+    msg.type = NORMAL;
+    msg.data[0] = (uint8_t)kilo_uid;
+    msg.crc = message_crc(&msg);
+}
+static void loop(void) {
+    loops++;
+    last_ticks = kilo_ticks;
+}
+int main(void) {
+    kilo_init();
+    kilo_message_rx = rx;
+    kilo_message_tx = tx;
+    kilo_message_tx_success = tx_success;
+    kilo_start(setup, loop);
+    return 0;
+}
+"#;
+
+/// The distribution of the estimate of a receiver with table `cal` for a
+/// signal `s0 exp(signal_noise Z)` (docs/channel.md), by the midpoint rule
+/// over Z in [-8, 8] in steps of 1e-4 (each step between two of the
+/// estimate's jumps moves at most 4e-5 of probability: well below the
+/// tolerances below): probability by estimate.
+fn estimate_pmf(cal: &IrCalibration, s0: f64, signal_noise: f64) -> [f64; 256] {
+    let mut pmf = [0.0; 256];
+    let h = 1e-4;
+    for i in 0..160_000 {
+        let z = -8.0 + (f64::from(i) + 0.5) * h;
+        let w = h * (-0.5 * z * z).exp() / (2.0 * std::f64::consts::PI).sqrt();
+        let e = channel::estimate_distance(cal, &channel::measurement(s0 * (signal_noise * z).exp()));
+        pmf[usize::from(e)] += w;
+    }
+    pmf
+}
+
+#[test]
+fn still_pairs_of_c_robots_under_the_robot_model_estimate_as_the_channel_does() {
+    use kilobee_kilobots::params::{IrModel, Params};
+    use kilobee_kilobots::record::Recorded;
+    use kilobee_kilobots::swarm;
+    use kilobee_space::Arena;
+
+    let program = load("pair", PAIR, &[]);
+    let mut params = Params::default();
+    params.ir.model = IrModel::Robot;
+    // Three pairs 40 cm apart (out of each other's range), 4, 6 and 8 cm
+    // between the robots of a pair; robot 2p and 2p + 1 are pair p.
+    let gaps = [4.0, 6.0, 8.0];
+    let points: Vec<[f64; 2]> = gaps
+        .iter()
+        .enumerate()
+        .flat_map(|(p, g)| [[40.0 * p as f64 - 40.0 - g / 2.0, 0.0], [40.0 * p as f64 - 40.0 + g / 2.0, 0.0]])
+        .collect();
+    let arena = Arena::new(80.0, 3.3).unwrap();
+    let loop_s = params.robot.loop_s;
+    let mut e =
+        swarm::programs(6, &arena, Some(&points), &params, 22, 0, |_| CRobot::new(program.clone(), loop_s, [0; 8]))
+            .unwrap();
+    let steps = 60_000u64;
+    let mut lines: Vec<Vec<String>> = vec![Vec::new(); 6];
+    let mut drain = |e: &mut kilobee_kilobots::emulator::Emulator<CRobot>| {
+        for (id, l) in lines.iter_mut().enumerate() {
+            let k = e.slots()[id] as usize;
+            e.controllers_mut()[k].serial(l);
+        }
+    };
+    for step in 0..steps {
+        e.step();
+        if step % 5000 == 4999 {
+            drain(&mut e);
+        }
+    }
+    drain(&mut e);
+    let model = e.robot_model().unwrap();
+    let draws = model.draws().to_vec();
+    let loops_by_slot: Vec<u64> = model.loops().collect();
+    let swarm_s = steps as f64 * loop_s;
+    let ir = params.ir;
+    for j in 0..6usize {
+        let (i, d) = (j ^ 1, gaps[j / 2]);
+        let k = e.slots()[j] as usize;
+        let robot = &e.controllers()[k];
+        let global = |name: &str| u32::from_le_bytes(robot.global(name).unwrap().try_into().unwrap());
+        let (a, b) = (draws[i].tx_power, draws[j].rx_sensitivity);
+        let cal = channel::calibration(draws[j].calibration_error);
+        // Every message the receiver heard came from its partner, and its
+        // estimate is the channel's of the raw readings it got, through its
+        // own drawn calibration.
+        let mut estimates = Vec::new();
+        for line in &lines[j] {
+            let f: Vec<i32> = line.split(' ').map(|x| x.parse().unwrap()).collect();
+            let m = DistanceMeasurement { high_gain: f[1] as i16, low_gain: f[2] as i16 };
+            assert_eq!(f[0] as usize, i, "robot {j}: {line}");
+            assert_eq!(f[3], i32::from(channel::estimate_distance(&cal, &m)), "robot {j}: {line}");
+            estimates.push(f[3] as usize);
+        }
+        // It heard each of its partner's broadcasts with p_ij(d): binomial,
+        // within 4 standard errors.
+        let sent = e.controllers()[e.slots()[i] as usize].global("sent").unwrap();
+        let sent = f64::from(u32::from_le_bytes(sent.try_into().unwrap()));
+        let p = channel::reception_probability(&ir, d, a, b);
+        let n = estimates.len() as f64;
+        let se = (sent * p * (1.0 - p)).sqrt();
+        assert!((n - sent * p).abs() <= 4.0 * se, "robot {j}: heard {n} of {sent}, p {p:.3}, se {se:.1}");
+        // The estimates are distributed as the channel's model for the
+        // pair's gains and the receiver's calibration: the mean within 4
+        // standard errors (the model's standard deviation / sqrt(n)), the
+        // largest gap between the empirical and model distribution functions
+        // within 1.95 / sqrt(n) (Kolmogorov's 0.1% level, conservative for a
+        // discrete distribution).
+        let pmf = estimate_pmf(&cal, 10.0 * d / (a * b).sqrt(), ir.signal_noise);
+        let mean: f64 = pmf.iter().enumerate().map(|(v, q)| v as f64 * q).sum();
+        let var: f64 = pmf.iter().enumerate().map(|(v, q)| (v as f64 - mean).powi(2) * q).sum();
+        let sample = estimates.iter().sum::<usize>() as f64 / n;
+        let se = (var / n).sqrt();
+        assert!((sample - mean).abs() <= 4.0 * se, "robot {j}: mean {sample:.2} mm, model {mean:.2} ± {se:.2}");
+        let mut counts = [0usize; 256];
+        for &v in &estimates {
+            counts[v] += 1;
+        }
+        let (mut empirical, mut model_cdf, mut gap) = (0.0, 0.0, 0.0f64);
+        for v in 0..256 {
+            empirical += counts[v] as f64 / n;
+            model_cdf += pmf[v];
+            gap = gap.max((empirical - model_cdf).abs());
+        }
+        assert!(gap <= 1.95 / n.sqrt(), "robot {j}: distribution functions {gap:.3} apart over {n} messages");
+        // Its loops ran on its own clock, each lengthened by what it printed
+        // (a byte is 10 bits at robot.serial_baud): the loops started cover
+        // the swarm's time, to within one loop and the few lines printed
+        // after the last loop ended; its last loop saw kilo_ticks of its own
+        // clock at that loop's start.
+        let c = draws[j].clock_rate;
+        let loops = global("loops");
+        assert_eq!(u64::from(loops), loops_by_slot[k], "robot {j}");
+        let bytes: usize = lines[j].iter().map(|l| l.len() + 1).sum();
+        let byte_s = 10.0 / params.robot.serial_baud;
+        let covered = (f64::from(loops) * loop_s + bytes as f64 * byte_s) / c;
+        let slack = (loop_s + 3.0 * 20.0 * byte_s) / c;
+        assert!((covered - swarm_s).abs() <= slack, "robot {j}: loops cover {covered:.3} s of {swarm_s:.3} s");
+        let ticks = f64::from(global("last_ticks"));
+        let hz = 8e6 / 1024.0 / 256.0 * c;
+        assert!(ticks <= swarm_s * hz && ticks >= (swarm_s - slack) * hz - 1.0, "robot {j}: kilo_ticks {ticks}, c {c}");
+        assert!(n > 300.0, "robot {j}: {n} messages");
+    }
+}
