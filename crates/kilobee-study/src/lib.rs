@@ -1,6 +1,7 @@
 #![warn(missing_docs)]
 #![doc = include_str!("../README.md")]
 
+mod channel;
 mod columns;
 mod detected;
 mod dynamics;
@@ -282,6 +283,12 @@ pub fn reproduce(dir: &Path, study: Study, progress: &dyn Fn(&str)) -> Result<Re
     step(&mut out, 10, "The real set-up: a beacon and relays as robot groups against one program", &mut |out| {
         setup::beacon_and_relays(out, study)
     })?;
+    step(
+        &mut out,
+        11,
+        "The robot channel model against the ideal one: fractions and detections against lambda",
+        &mut |out| channel::models(out, study),
+    )?;
     let total = start.elapsed().as_secs_f64();
     out.sections.sort_by_key(|s| s.number);
     out.write_index(study, total)?;

@@ -105,7 +105,7 @@ fn write_setups(dir: &Path) -> Result<Vec<(&'static str, Scenario)>, ReproduceEr
 
 /// Mean and standard deviation of distinct robots detected from the
 /// transient on, and the detections counted.
-fn detected(sim: &Sim) -> (f64, f64, u64) {
+pub(crate) fn detected(sim: &Sim) -> (f64, f64, u64) {
     let mut m = kilobee_model::stats::Moments::default();
     let transient = sim.analysis.transient as u64;
     for (_, _, d) in sim.detections.iter().flatten().filter(|(_, _, d)| d.window >= transient) {

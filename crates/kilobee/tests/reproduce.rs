@@ -113,7 +113,7 @@ fn quick_reproduction_writes_every_listed_file_for_every_section() {
     }
     numbers_agree_with_the_mean_field(&tables);
     let timings = fs::read_to_string(one.join("timings.csv")).unwrap();
-    assert_eq!(timings.lines().count(), 11, "{timings}");
+    assert_eq!(timings.lines().count(), 12, "{timings}");
     // Section 9: every rendered frame counted exactly (frames,accepted,exact,...).
     let counting = fs::read_to_string(one.join("9_counting_error.csv")).unwrap();
     let row: Vec<&str> = counting.lines().nth(1).unwrap().split(',').collect();
