@@ -278,7 +278,7 @@ impl<C: Controller> Emulator<C> {
     /// One step of the robot model (docs/channel.md).
     fn step_robot(&mut self) {
         let model = self.robot.as_deref_mut().expect("the robot model");
-        let end = (self.ticks + 1) as f64 * model.step_s;
+        let end = model.step_end(self.ticks);
         let byte_s = model.byte_s;
         let b = self.world.bodies_mut();
         let views = self

@@ -22,6 +22,10 @@ use crate::world::World;
 /// kilolib's clock: 8 MHz / 1024 / 256 timer interrupts a second (30.52).
 pub const CLOCK_HZ: f64 = 8e6 / 1024.0 / 256.0;
 
+/// Fraction of a step by which times before a step's end count as the next
+/// step's (see [`RobotModel::step_end`]).
+const STEP_SLACK: f64 = 1e-9;
+
 /// Largest and smallest clock rate a robot may draw.
 const RATE_CLAMP: (f64, f64) = (0.9, 1.1);
 
@@ -273,10 +277,18 @@ impl RobotModel {
         self.clocks.iter().map(|c| c.loops)
     }
 
-    /// The step a broadcast at swarm time `t` falls in.
+    /// The step a broadcast at swarm time `t` falls in. A time within
+    /// 10^-9 of a step of the next step's start belongs to that step, so
+    /// that rounding in sums of loop durations does not decide it.
     #[inline]
     fn step_of(&self, t: f64) -> u64 {
-        (t / self.step_s) as u64
+        (t / self.step_s + STEP_SLACK) as u64
+    }
+
+    /// Swarm time before which a loop starts in step `step`.
+    #[inline]
+    pub(crate) fn step_end(&self, step: u64) -> f64 {
+        ((step + 1) as f64 - STEP_SLACK) * self.step_s
     }
 
     /// Sets each robot's loop on its own clock, by id (`slots[id]` its slot).

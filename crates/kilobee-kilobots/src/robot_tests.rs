@@ -1,9 +1,12 @@
 //! The robot model against docs/channel.md.
 
 use kilobee_model::{Dance, Model, Site, Swarm};
-use kilobee_space::Arena;
+use kilobee_random::stream;
+use kilobee_space::{Arena, Point};
+use rand_distr::{Distribution, StandardNormal};
 
 use crate::controller::{Controller, Kilo, Message, Motion, Reception};
+use crate::emulator::Emulator;
 use crate::params::{IrModel, Params};
 use crate::swarm;
 
@@ -109,34 +112,481 @@ fn still_robots_hear_each_other_with_estimates_from_their_own_calibration() {
     }
 }
 
-#[test]
-#[ignore]
-fn scratch_counts() {
-    let model = Model::new(vec![Site::new(7.0, 0.3), Site::new(10.0, 0.3)], 0.6, Dance::Fixed).unwrap();
-    let n: u64 = std::env::var("N").unwrap().parse().unwrap();
-    let d = n * 3 / 7;
-    let s = Swarm::new(n, vec![n - 2 * d, d, d], 2).unwrap();
-    let arena = Arena::with_density(n, 0.028, 3.3).unwrap();
-    let m = if std::env::var("M").unwrap() == "robot" { IrModel::Robot } else { IrModel::Ideal };
-    let mut p = Params::default();
-    p.ir.model = m;
-    if std::env::var("SILENT").is_ok() {
-        p.ir.peak = 0.0;
-        p.ir.success = 0.0;
+/// The centre of a hexagonal lattice of spacing 3.4 cm and its 29 nearest
+/// sites: 6 at 3.4 cm, 6 at 5.9, 6 at 6.8 and 11 of the 12 at 9.0 (all in
+/// `ir.range`, none touching).
+fn hexagon_of_30() -> Vec<Point> {
+    let a = 3.4;
+    let mut pts: Vec<Point> = Vec::new();
+    for i in -3i32..=3 {
+        for j in -3i32..=3 {
+            let p = [a * (f64::from(i) + 0.5 * f64::from(j)), a * f64::from(j) * 3f64.sqrt() / 2.0];
+            if p[0].hypot(p[1]) < 9.5 {
+                pts.push(p);
+            }
+        }
     }
-    let mut e = swarm::bees(&model, &s, &arena, None, &p, 1, 0).unwrap();
-    for _ in 0..1600 {
+    pts.sort_by(|p, q| p[0].hypot(p[1]).total_cmp(&q[0].hypot(q[1])));
+    assert_eq!(pts.len(), 31);
+    pts.truncate(30);
+    pts
+}
+
+/// Distinct senders robot 0 has kept (one message a loop) after `steps`.
+fn heard_by_centre(e: &mut Emulator<Listener>, steps: u64) -> usize {
+    for _ in 0..steps {
         e.step();
     }
-    let mut best = f64::INFINITY;
-    let reps = 40_000_000 / (n * 800);
-    for _ in 0..reps.max(3) {
-        let t = std::time::Instant::now();
-        for _ in 0..800 {
+    let c = &e.controllers()[e.bodies().slot(0)];
+    c.heard.iter().filter(|&&k| k > 0).count()
+}
+
+#[test]
+fn jitter_and_clock_spread_let_a_still_robot_hear_all_29_neighbours() {
+    // Reception made certain (peak 1, a sharp fall-off far beyond range, equal
+    // gains) and a period of exactly 47 steps: without jitter and clock
+    // spread, senders whose broadcasts fall in the same step mask one another
+    // for ever in a program that keeps one message per loop (the issue's
+    // masking). 29 senders in 47 steps: some share one with probability
+    // 1 - 47! / (18! 47^29) > 0.9999.
+    let mut p = robot_params();
+    p.ir.peak = 1.0;
+    p.ir.reach = 20.0;
+    p.ir.softness = 0.05;
+    p.ir.tx_spread = 0.0;
+    p.ir.rx_spread = 0.0;
+    p.ir.period = 47.0 * p.robot.loop_s;
+    let arena = Arena::new(20.0, 3.3).unwrap();
+    let pts = hexagon_of_30();
+    let build = |p: &Params| swarm::programs(30, &arena, Some(&pts), p, 5, 0, |_| Listener::default()).unwrap();
+    let mut jittered = build(&p);
+    assert_eq!(heard_by_centre(&mut jittered, 10_000), 29);
+    let mut fixed = p;
+    fixed.ir.jitter = 0.0;
+    fixed.robot.clock_spread = 0.0;
+    let mut e = build(&fixed);
+    let early = heard_by_centre(&mut e, 5_000);
+    let late = heard_by_centre(&mut e, 5_000);
+    assert!(late < 29, "heard {late} of 29 without jitter");
+    assert_eq!(early, late, "masking is permanent");
+}
+
+#[test]
+fn with_the_default_channel_a_still_robot_hears_all_29_given_time() {
+    // Default robot parameters: the weakest pair's reception probability
+    // p_min sets the time; run until the weakest sender's expected
+    // unmasked receptions reach 20 (at least half of its messages are
+    // unmasked: about 0.3 of them share a step with a later sender), after
+    // which missing one has probability below e^-20 * ... ~ 1e-8.
+    let p = robot_params();
+    let arena = Arena::new(20.0, 3.3).unwrap();
+    let pts = hexagon_of_30();
+    let mut e = swarm::programs(30, &arena, Some(&pts), &p, 5, 0, |_| Listener::default()).unwrap();
+    let draws = e.robot_model().unwrap().draws().to_vec();
+    let p_min = (1..30)
+        .map(|i| {
+            let d = pts[i][0].hypot(pts[i][1]);
+            crate::channel::reception_probability(&p.ir, d, draws[i].tx_power, draws[0].rx_sensitivity)
+        })
+        .fold(1.0, f64::min);
+    let periods = 20.0 / (0.5 * p_min);
+    let steps = (periods * p.ir.period / p.robot.loop_s).ceil() as u64;
+    assert!(steps < 2_000_000, "p_min {p_min}: {steps} steps");
+    assert_eq!(heard_by_centre(&mut e, steps), 29, "p_min {p_min}, {steps} steps");
+}
+
+/// One message as a receiver got it: (sender, estimate mm, raw readings).
+type Got = (u32, u8, crate::controller::DistanceMeasurement);
+
+/// A still robot that broadcasts its id and tallies every message by sender.
+#[derive(Default, Clone)]
+struct Tally {
+    id: u32,
+    sent: u64,
+    /// (sender, estimate mm, raw readings) of every message.
+    got: Vec<Got>,
+}
+
+impl Controller for Tally {
+    fn setup(&mut self, kilo: &mut Kilo) {
+        self.id = kilo.uid();
+    }
+    fn tick(&mut self, kilo: &mut Kilo) {
+        kilo.set_motion(Motion::Stop);
+    }
+    fn message_tx(&mut self, _: &mut Kilo) -> Option<Message> {
+        self.sent += 1;
+        let mut data = [0; 9];
+        data[..4].copy_from_slice(&self.id.to_le_bytes());
+        Some(Message::new(data))
+    }
+    fn message_rx(&mut self, _: &mut Kilo, message: &Message, reception: &Reception) {
+        let from = u32::from_le_bytes([message.data[0], message.data[1], message.data[2], message.data[3]]);
+        let mm = (reception.distance * 10.0).round() as u8;
+        self.got.push((from, mm, reception.measurement.unwrap()));
+    }
+    fn observed_state(&self) -> u8 {
+        0
+    }
+}
+
+/// `pairs` pairs of robots `d` cm apart (robots 2k and 2k + 1), 30 cm from
+/// any other pair, in an arena large enough to hold them.
+fn pairs(distances: &[f64]) -> (Arena, Vec<Point>) {
+    let side = (distances.len() as f64).sqrt().ceil() as usize;
+    let spacing = 30.0;
+    let mut pts = Vec::new();
+    for (k, &d) in distances.iter().enumerate() {
+        let (x, y) = ((k % side) as f64 * spacing, (k / side) as f64 * spacing);
+        let c = 0.5 * (side as f64 - 1.0) * spacing;
+        pts.push([x - c - 0.5 * d, y - c]);
+        pts.push([x - c + 0.5 * d, y - c]);
+    }
+    (Arena::new(spacing * side as f64, 3.3).unwrap(), pts)
+}
+
+/// Coefficient of variation (sample standard deviation over mean).
+fn cv(x: &[f64]) -> f64 {
+    let m = kilobee_model::stats::Moments::of(x.iter().copied());
+    m.std() / m.mean
+}
+
+/// Sample standard deviation.
+fn std(x: &[f64]) -> f64 {
+    kilobee_model::stats::Moments::of(x.iter().copied()).std()
+}
+
+/// The fraction each robot received of its partner's messages, with what
+/// the drawn gains imply for it: (received, sent, p_ij).
+fn pair_successes(p: &Params, distance: f64, n_pairs: usize, steps: u64) -> Vec<(u64, u64, f64)> {
+    let (arena, pts) = pairs(&vec![distance; n_pairs]);
+    let n = pts.len() as u64;
+    let mut e = swarm::programs(n, &arena, Some(&pts), p, 21, 0, |_| Tally::default()).unwrap();
+    for _ in 0..steps {
+        e.step();
+    }
+    let draws = e.robot_model().unwrap().draws().to_vec();
+    let by_id = |id: u32| &e.controllers()[e.bodies().slot(id)];
+    (0..n as u32)
+        .map(|j| {
+            let i = j ^ 1;
+            let got = by_id(j).got.iter().filter(|g| g.0 == i).count() as u64;
+            let (a, b) = (draws[i as usize].tx_power, draws[j as usize].rx_sensitivity);
+            // docs/channel.md, written out here rather than called.
+            let p_ij = p.ir.peak / (1.0 + (distance / (p.ir.reach * (a * b).sqrt())).powf(2.0 / p.ir.softness));
+            (got, by_id(i).sent, p_ij)
+        })
+        .collect()
+}
+
+#[test]
+fn per_robot_gains_give_each_receiver_the_rate_its_pair_implies() {
+    // 150 isolated pairs 7 cm apart, 240 s (about 500 messages a sender).
+    // Each receiver's count is Binomial(sent, p_ij) for the drawn a_i, b_j:
+    // every z-score within 5, and their squares' sum within 5 standard
+    // deviations of chi^2(300).
+    let p = robot_params();
+    let steps = (240.0 / p.robot.loop_s) as u64;
+    let rows = pair_successes(&p, 7.0, 150, steps);
+    let mut chi2 = 0.0;
+    for &(got, sent, q) in &rows {
+        assert!(sent > 450, "{sent} messages sent");
+        let z = (got as f64 - sent as f64 * q) / (sent as f64 * q * (1.0 - q)).sqrt();
+        assert!(z.abs() < 5.0, "received {got} of {sent}, p_ij {q}: z {z}");
+        chi2 += z * z;
+    }
+    let dof = rows.len() as f64;
+    assert!((chi2 - dof).abs() < 5.0 * (2.0 * dof).sqrt(), "chi^2 {chi2} over {dof}");
+}
+
+/// The coefficient of variation across receivers of the fraction received
+/// that `tx_spread` and `rx_spread` imply at `d` cm, with binomial noise of
+/// `sent` messages: log(a b) is normal with variance tx^2 + rx^2
+/// (quadrature over 4001 points within 8 standard deviations).
+fn implied_cv(p: &Params, d: f64, sent: f64) -> f64 {
+    let sigma = (p.ir.tx_spread.powi(2) + p.ir.rx_spread.powi(2)).sqrt();
+    let (mut w, mut m1, mut m2, mut binomial) = (0.0, 0.0, 0.0, 0.0);
+    for k in -2000..=2000 {
+        let z = f64::from(k) * 8.0 / 2000.0;
+        let weight = (-0.5 * z * z).exp();
+        let ab = (sigma * z).exp();
+        let q = p.ir.peak / (1.0 + (d / (p.ir.reach * ab.sqrt())).powf(2.0 / p.ir.softness));
+        w += weight;
+        m1 += weight * q;
+        m2 += weight * q * q;
+        binomial += weight * q * (1.0 - q) / sent;
+    }
+    let (m1, m2, binomial) = (m1 / w, m2 / w, binomial / w);
+    (m2 - m1 * m1 + binomial).sqrt() / m1
+}
+
+#[test]
+fn the_spread_of_rates_across_receivers_is_the_one_the_gain_spreads_imply() {
+    // The measured CV across the 300 receivers of their fraction received
+    // against the CV implied by tx_spread and rx_spread, within 4 bootstrap
+    // standard errors (2000 resamples of receivers); and equal gains would
+    // be told apart: their implied CV lies beyond 4 standard errors.
+    let p = robot_params();
+    let steps = (240.0 / p.robot.loop_s) as u64;
+    let rows = pair_successes(&p, 7.0, 150, steps);
+    let fractions: Vec<f64> = rows.iter().map(|r| r.0 as f64 / r.1 as f64).collect();
+    let sent = rows.iter().map(|r| r.1 as f64).sum::<f64>() / rows.len() as f64;
+    let measured = cv(&fractions);
+    let mut rng = stream::rng(21, 0, stream::BOOTSTRAP);
+    let boot = kilobee_analysis::bootstrap(fractions.len(), 2000, &mut rng, |idx| {
+        cv(&idx.iter().map(|&i| fractions[i]).collect::<Vec<f64>>())
+    });
+    let se = std(&boot);
+    let implied = implied_cv(&p, 7.0, sent);
+    assert!((measured - implied).abs() < 4.0 * se, "CV {measured} against {implied} (se {se})");
+    let mut equal = p;
+    equal.ir.tx_spread = 0.0;
+    equal.ir.rx_spread = 0.0;
+    let flat = implied_cv(&equal, 7.0, sent);
+    assert!((measured - flat).abs() > 4.0 * se, "CV {measured}, equal gains {flat} (se {se})");
+}
+
+/// The fraction of `sorted` at or below `x`.
+fn cdf(sorted: &[f64], x: f64) -> f64 {
+    sorted.partition_point(|&v| v <= x) as f64 / sorted.len() as f64
+}
+
+/// Whether two samples agree at their 10th, 50th and 90th percentiles: at the
+/// second sample's percentile `q`, the first's distribution function is
+/// within 4.5 standard errors of the second's, `sqrt(F (1 - F) (1/n1 + 1/n2))`.
+fn same_quantiles(a: &[f64], b: &[f64]) -> Result<(), String> {
+    for q in [0.1, 0.5, 0.9] {
+        let x = kilobee_analysis::percentile(b, q);
+        let (fa, fb) = (cdf(a, x), cdf(b, x));
+        let se = (fb * (1.0 - fb) * (1.0 / a.len() as f64 + 1.0 / b.len() as f64)).sqrt();
+        if (fa - fb).abs() > 4.5 * se.max(1e-3) {
+            return Err(format!("at the {q} quantile {x} mm: F {fa} against {fb} (se {se})"));
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn distance_estimates_follow_the_documented_signal_and_calibration() {
+    // 30 pairs at each of 4, 6 and 8 cm, 120 s. For every message received,
+    // an independent draw of the documented model for the same pair:
+    // s = 10 d / sqrt(a_i b_j) exp(signal_noise Z) mm, the readings of s, the
+    // receiver's table for k_j and kilolib's estimate. The samples agree at
+    // their 10th, 50th and 90th percentiles per distance; a model without
+    // the calibration bias (k_j / exp(distance_bias)) is told apart.
+    let p = robot_params();
+    let set = [4.0, 6.0, 8.0];
+    let distances: Vec<f64> = set.iter().flat_map(|&d| std::iter::repeat_n(d, 30)).collect();
+    let (arena, pts) = pairs(&distances);
+    let n = pts.len() as u64;
+    let mut e = swarm::programs(n, &arena, Some(&pts), &p, 8, 0, |_| Tally::default()).unwrap();
+    for _ in 0..(120.0 / p.robot.loop_s) as u64 {
+        e.step();
+    }
+    let draws = e.robot_model().unwrap().draws().to_vec();
+    let mut rng = stream::rng(8, 0, stream::BOOTSTRAP);
+    for (g, &d) in set.iter().enumerate() {
+        let (mut emulated, mut model, mut unbiased) = (Vec::new(), Vec::new(), Vec::new());
+        for j in (60 * g as u32)..(60 * (g as u32 + 1)) {
+            let c = &e.controllers()[e.bodies().slot(j)];
+            let i = j ^ 1;
+            let (a, b, k) =
+                (draws[i as usize].tx_power, draws[j as usize].rx_sensitivity, draws[j as usize].calibration_error);
+            let table = crate::channel::calibration(k);
+            let flat = crate::channel::calibration(k / p.ir.distance_bias.exp());
+            for &(from, mm, raw) in &c.got {
+                assert_eq!(from, i);
+                assert!(mm >= 33, "an estimate below the diameter: {mm}");
+                assert_eq!(crate::channel::estimate_distance(&table, &raw), mm);
+                emulated.push(f64::from(mm));
+                let z: f64 = StandardNormal.sample(&mut rng);
+                let s = 10.0 * d / (a * b).sqrt() * (p.ir.signal_noise * z).exp();
+                let raw = crate::channel::measurement(s);
+                model.push(f64::from(crate::channel::estimate_distance(&table, &raw)));
+                unbiased.push(f64::from(crate::channel::estimate_distance(&flat, &raw)));
+            }
+        }
+        for v in [&mut emulated, &mut model, &mut unbiased] {
+            v.sort_by(f64::total_cmp);
+        }
+        assert!(emulated.len() > 3000, "{d} cm: {} messages", emulated.len());
+        same_quantiles(&emulated, &model).unwrap_or_else(|m| panic!("{d} cm: {m}"));
+        assert!(same_quantiles(&emulated, &unbiased).is_err(), "{d} cm: the bias is not seen");
+        // Estimates are about exp(distance_bias) too long: the median within
+        // the spread of the receivers' tables and gains.
+        let median = kilobee_analysis::percentile(&emulated, 0.5);
+        assert!((median / (10.0 * d * p.ir.distance_bias.exp()) - 1.0).abs() < 0.25, "{d} cm: median {median}");
+    }
+}
+
+/// A still robot that prints `bytes` a loop and notes its clock.
+#[derive(Default, Clone)]
+struct Printer {
+    bytes: u32,
+    loops: u64,
+    first: Option<u32>,
+    last: u32,
+}
+
+impl Controller for Printer {
+    fn setup(&mut self, _: &mut Kilo) {}
+    fn tick(&mut self, kilo: &mut Kilo) {
+        assert_eq!(kilo.ticks(), self.loops, "Kilo::ticks is the robot's own loop count");
+        self.loops += 1;
+        let t = kilo.clock_ticks().unwrap();
+        self.first.get_or_insert(t);
+        self.last = t;
+        if self.bytes > 0 {
+            kilo.printed(1, self.bytes);
+        }
+    }
+    fn message_tx(&mut self, _: &mut Kilo) -> Option<Message> {
+        None
+    }
+    fn message_rx(&mut self, _: &mut Kilo, _: &Message, _: &Reception) {}
+    fn observed_state(&self) -> u8 {
+        0
+    }
+}
+
+#[test]
+fn kilo_ticks_per_loop_follow_the_loop_and_its_printing() {
+    // kilo_ticks per loop = (loop_s + bytes * 10 / baud) * 30.52 on the
+    // robot's own clock, whatever its rate: floor() makes the mean over L
+    // loops exact to 1 / L tick.
+    let p = robot_params();
+    let arena = Arena::new(40.0, 3.3).unwrap();
+    let bytes = [0u32, 40, 200, 0];
+    let pts: Vec<Point> = (0..4).map(|i| [-15.0 + 10.0 * f64::from(i), 0.0]).collect();
+    let mut e = swarm::programs(4, &arena, Some(&pts), &p, 2, 0, |i| Printer {
+        bytes: bytes[i as usize],
+        ..Printer::default()
+    })
+    .unwrap();
+    e.set_loop_s(&[p.robot.loop_s, p.robot.loop_s, p.robot.loop_s, 0.02]).unwrap();
+    let steps = 20_000;
+    for _ in 0..steps {
+        e.step();
+    }
+    let draws = e.robot_model().unwrap().draws().to_vec();
+    let hz = 8e6 / 1024.0 / 256.0;
+    for id in 0..4u32 {
+        let c = &e.controllers()[e.bodies().slot(id)];
+        let loop_s = if id == 3 { 0.02 } else { p.robot.loop_s };
+        let own = loop_s + f64::from(c.bytes) * 10.0 / p.robot.serial_baud;
+        let spans = (c.loops - 1) as f64;
+        let per_loop = f64::from(c.last - c.first.unwrap()) / spans;
+        assert!(
+            (per_loop - own * hz).abs() <= 1.0 / spans + 1e-9,
+            "robot {id}: {per_loop} ticks a loop, not {}",
+            own * hz
+        );
+        // Loops in the run's swarm time: T c_i / own, within one.
+        let expect = steps as f64 * p.robot.loop_s * draws[id as usize].clock_rate / own;
+        assert!((c.loops as f64 - expect).abs() <= 1.0, "robot {id}: {} loops, not {expect}", c.loops);
+    }
+    // Printing is free at serial_baud 0.
+    let mut free = p;
+    free.robot.serial_baud = 0.0;
+    let mut e =
+        swarm::programs(1, &arena, Some(&pts[..1]), &free, 2, 0, |_| Printer { bytes: 200, ..Printer::default() })
+            .unwrap();
+    for _ in 0..1000 {
+        e.step();
+    }
+    let c = &e.controllers()[0];
+    assert!((c.loops as f64 - 1000.0 * e.robot_model().unwrap().draws()[0].clock_rate).abs() <= 1.0);
+}
+
+#[test]
+fn loops_per_robot_are_set_by_id_and_checked() {
+    let mut p = robot_params();
+    p.robot.clock_spread = 0.0;
+    let arena = Arena::new(40.0, 3.3).unwrap();
+    let pts: Vec<Point> = (0..3).map(|i| [-10.0 + 10.0 * f64::from(i), 0.0]).collect();
+    let mut e = swarm::programs(3, &arena, Some(&pts), &p, 2, 0, |_| Printer::default()).unwrap();
+    let l = p.robot.loop_s;
+    e.set_loop_s(&[l, 2.0 * l, 0.5 * l]).unwrap();
+    for _ in 0..1000 {
+        e.step();
+    }
+    let loops: Vec<u64> = (0..3).map(|id| e.controllers()[e.bodies().slot(id)].loops).collect();
+    assert_eq!(loops, [1000, 500, 2000]);
+    let err = e.set_loop_s(&[l, l]).unwrap_err();
+    assert_eq!((err.field.as_str(), err.value.as_str()), ("loop_s", "2 values"));
+    let err = e.set_loop_s(&[l, l, 0.0]).unwrap_err();
+    assert_eq!(err.value, "0");
+    assert!(err.allowed.contains("robot.loop_s / 100"), "{}", err.allowed);
+    assert!(e.set_loop_s(&[l, l, f64::NAN]).is_err());
+    // The ideal model runs one loop for every robot.
+    let ideal = Params::default();
+    let mut e = swarm::programs(3, &arena, Some(&pts), &ideal, 2, 0, |_| Printer::default()).unwrap();
+    assert!(e.set_loop_s(&[l; 3]).is_ok());
+    let err = e.set_loop_s(&[l, 2.0 * l, l]).unwrap_err();
+    assert_eq!(err.value, (2.0 * l).to_string());
+    assert!(err.allowed.contains("ideal"), "{}", err.allowed);
+}
+
+#[test]
+fn a_period_shorter_than_a_step_is_refused_under_the_robot_model() {
+    let mut p = robot_params();
+    p.ir.period = 0.5 * p.robot.loop_s;
+    p.ir.jitter = 0.0;
+    let arena = Arena::new(20.0, 3.3).unwrap();
+    let Err(swarm::BuildError::Param(e)) = swarm::walkers(3, &arena, None, &p, 1, 0) else { panic!("accepted") };
+    assert_eq!(e.field, "ir.period");
+}
+
+/// Everything a run of `Tally` robots heard, by receiver id.
+fn tallies(e: &Emulator<Tally>) -> Vec<(u64, Vec<Got>)> {
+    (0..e.controllers().len() as u32)
+        .map(|id| {
+            let c = &e.controllers()[e.bodies().slot(id)];
+            (c.sent, c.got.clone())
+        })
+        .collect()
+}
+
+#[test]
+fn one_seed_gives_one_run_whatever_the_storage_order() {
+    // Still robots (their physics does not depend on storage order): 60
+    // robots in a 5 x 12 block, renumbered every 37 steps or never, give the
+    // same messages, estimates and raw readings by id; so does a rerun.
+    let p = robot_params();
+    let arena = Arena::new(30.0, 3.3).unwrap();
+    let pts: Vec<Point> = (0..60).map(|k| [-20.0 + 3.6 * f64::from(k % 12), -8.0 + 3.6 * f64::from(k / 12)]).collect();
+    let run = |reorder: u64, seed: u64| {
+        let mut q = p.clone();
+        q.collision.reorder_every = reorder;
+        let mut e = swarm::programs(60, &arena, Some(&pts), &q, seed, 0, |_| Tally::default()).unwrap();
+        for _ in 0..3000 {
             e.step();
         }
-        best = best.min(t.elapsed().as_secs_f64());
-    }
-    let unc = e.controllers().iter().filter(|c| c.observed_state() == 0).count();
-    println!("{m:?} {n}: {:.1} ns per robot-loop, uncommitted {unc}", best / (800 * n) as f64 * 1e9);
+        (tallies(&e), e.world.generation())
+    };
+    let (plain, g0) = run(0, 4);
+    let (renumbered, g1) = run(37, 4);
+    assert_eq!(g0, 0);
+    assert!(g1 >= 80, "{g1} reorders");
+    assert!(plain.iter().map(|t| t.1.len()).sum::<usize>() > 10_000);
+    assert!(plain == renumbered, "storage order changed the run");
+    assert!(plain == run(0, 4).0);
+    assert!(plain != run(0, 5).0, "another seed, another run");
+}
+
+#[test]
+fn bees_under_the_robot_model_repeat_exactly() {
+    let model = Model::new(vec![Site::new(7.0, 0.3), Site::new(10.0, 0.3)], 0.6, Dance::Fixed).unwrap();
+    let s = Swarm::new(35, vec![5, 15, 15], 2).unwrap();
+    let arena = Arena::new(20.0, 3.3).unwrap();
+    let p = robot_params();
+    let run = || {
+        let mut e = swarm::bees(&model, &s, &arena, None, &p, 3, 1).unwrap();
+        let mut c = crate::record::Collect::default();
+        crate::record::record(&mut e, &crate::record::Plan::windows(2, 800, 8), &mut c).unwrap();
+        (c, format!("{:?}", e.world))
+    };
+    let (a, world) = run();
+    assert!(!a.detections.is_empty());
+    assert!(run() == (a, world));
 }
