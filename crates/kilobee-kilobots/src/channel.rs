@@ -112,8 +112,11 @@ fn from_table(reading: i16, table: &[u16; 14], none_above: Option<u8>) -> u8 {
         return 255;
     }
     let b = (reading - (t - (t - before) * index as i32)) * 10;
-    // A byte, as kilolib's assignment to `uint8_t` keeps it.
-    (b / slope) as u8
+    // |b| < 2^18 and 0 < |slope| < 2^11: a quotient that is not whole is
+    // 1 / |slope| from the nearest integer, far beyond the division's
+    // rounding, so the truncated double is the integer quotient (cheaper
+    // than an integer division). A byte, as kilolib's `uint8_t` keeps it.
+    (f64::from(b) / f64::from(slope)) as i32 as u8
 }
 
 /// kilolib's `estimate_distance`: millimetres from the high-gain reading

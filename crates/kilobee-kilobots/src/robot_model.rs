@@ -5,9 +5,9 @@
 //! Per-robot values are drawn once, in robot id order, from the replicate's
 //! `CHANNEL` stream ([`RobotDraw`]); per-broadcast and per-message values from
 //! its `MEDIUM` stream, in a fixed order: broadcasts in time order (ties by
-//! id), and for each its next interval's jitter, then the receptions of the
-//! robots in range in id order, then the signal noise of each message
-//! received. Nothing depends on the storage order of the robots.
+//! id), and for each its next interval's jitter, then for each robot in
+//! range, in id order, its reception and, when received, its signal noise.
+//! Nothing depends on the storage order of the robots.
 
 use kilobee_model::ParamError;
 use kilobee_random::stream::{self, StreamRng};
@@ -29,17 +29,29 @@ const STEP_SLACK: f64 = 1e-9;
 /// Largest and smallest clock rate a robot may draw.
 const RATE_CLAMP: (f64, f64) = (0.9, 1.1);
 
-/// `kilo_ticks` at `own` seconds of a robot's own clock: `floor(own * 30.52)`.
+/// `kilo_ticks` at `own` seconds of a robot's own clock: `floor(own * 30.52)`,
+/// wrapping at 2^32 as the robots' 32-bit counter does (after 4.5 years).
 #[inline]
 pub fn clock_ticks(own: f64) -> u32 {
-    (own * CLOCK_HZ) as u32
+    (own * CLOCK_HZ) as i64 as u32
 }
+
+/// `mm / 10` for every byte: a reception's distance in cm, without a division.
+static CM: [f64; 256] = {
+    let mut t = [0.0; 256];
+    let mut i = 0;
+    while i < 256 {
+        t[i] = i as f64 / 10.0;
+        i += 1;
+    }
+    t
+};
 
 impl Clock {
     /// `kilo_ticks` at swarm time `t`: `floor(t * c_i * 30.52)`.
     #[inline]
     pub(crate) fn kilo_ticks(&self, t: f64) -> u32 {
-        (t * self.ticks_hz) as u32
+        (t * self.ticks_hz) as i64 as u32
     }
 }
 
@@ -350,9 +362,9 @@ impl RobotModel {
     }
 
     /// Queues the deliveries of `message` sent by slot `sender` at swarm time
-    /// `time`: each robot in range (in id order) receives it with
-    /// probability `p_ij(d)`, then each received message gets its signal,
-    /// raw readings and the receiver's estimate.
+    /// `time`: each robot in range, in id order, receives it with
+    /// probability `p_ij(d)` and, when it does, gets its signal, raw
+    /// readings and estimate.
     pub(crate) fn broadcast(&mut self, world: &World, sender: usize, message: Message, time: f64) {
         let b = world.bodies();
         let (pos, ids) = (b.positions(), b.ids());
@@ -374,23 +386,18 @@ impl RobotModel {
         }
         near.sort_unstable_by_key(|c| c.0);
         let tx = self.clocks[sender].inv_tx;
-        let mut kept = 0;
-        for k in 0..near.len() {
-            let (_, j, d2) = near[k];
+        for &(_, j, d2) in near.iter() {
             let g = tx * self.inv_rx[j as usize];
             let u = uniform(&mut self.rng);
             let f = &self.falloff;
-            let keep = u < f.peak && f.received(u, d2 * f.inv_reach2 * g * g);
-            near[kept] = near[k];
-            kept += keep as usize;
-        }
-        for &(_, j, d2) in &near[..kept] {
+            if !(u < f.peak && f.received(u, d2 * f.inv_reach2 * g * g)) {
+                continue;
+            }
             let z: f64 = StandardNormal.sample(&mut self.rng);
-            let g = tx * self.inv_rx[j as usize];
             let s = 10.0 * d2.sqrt() * g * (self.signal_noise * z).exp();
             let raw = channel::measurement(s);
             let mm = channel::estimate_distance(&self.tables[j as usize], &raw);
-            let reception = Reception { distance: f64::from(mm) / 10.0, measurement: Some(raw) };
+            let reception = Reception { distance: CM[usize::from(mm)], measurement: Some(raw) };
             self.inbox.push(Delivery { to: j, message, reception, time });
         }
     }
