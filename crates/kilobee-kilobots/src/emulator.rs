@@ -241,6 +241,11 @@ impl<C: Controller> Emulator<C> {
             self.step_robot();
             return;
         }
+        // Printing costs no time under the ideal model: the counts are only
+        // kept from overflowing.
+        if self.ticks & 0xffff == 0 {
+            self.printed.fill((0, 0));
+        }
         // Zipped slices: one Kilo view per robot without bounds checks.
         let ticks = self.ticks;
         let b = self.world.bodies_mut();
@@ -252,7 +257,6 @@ impl<C: Controller> Emulator<C> {
             .zip(self.leds.iter_mut())
             .zip(self.printed.iter_mut());
         for (((((c, rng), motion), led), printed), &uid) in views.zip(b.ids.iter()) {
-            *printed = (0, 0);
             c.tick(&mut Kilo { uid, ticks, rng, motion, led, clock_ticks: None, calibration: None, printed });
         }
         self.world.step();

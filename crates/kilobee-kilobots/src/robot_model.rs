@@ -202,7 +202,7 @@ impl RobotModel {
     /// The model of `n` robots, robot `id` in slot `slots[id]`, with its
     /// draws from `(seed, replicate)`'s `CHANNEL` stream and the `MEDIUM`
     /// stream for its messages. Every loop starts at swarm time 0 and lasts
-    /// `robot.loop_s` on the robot's clock until [`RobotModel::set_loop_s`].
+    /// `robot.loop_s` on the robot's clock until [`crate::emulator::Emulator::set_loop_s`].
     ///
     /// # Errors
     ///

@@ -401,6 +401,7 @@ fn distance_estimates_follow_the_documented_signal_and_calibration() {
                 emulated.push(f64::from(mm));
                 let z: f64 = StandardNormal.sample(&mut rng);
                 let s = 10.0 * d / (a * b).sqrt() * (p.ir.signal_noise * z).exp();
+                assert!((crate::channel::signal(&p.ir, d, a, b, z) / s - 1.0).abs() < 1e-12);
                 let raw = crate::channel::measurement(s);
                 model.push(f64::from(crate::channel::estimate_distance(&table, &raw)));
                 unbiased.push(f64::from(crate::channel::estimate_distance(&flat, &raw)));
