@@ -292,8 +292,8 @@ impl<C: Controller> Emulator<C> {
             .zip(b.motion.iter_mut())
             .zip(self.leds.iter_mut())
             .zip(self.printed.iter_mut())
-            .zip(model.clocks.iter_mut().zip(model.tables.iter()));
-        for ((((((c, rng), motion), led), printed), (clock, table)), &uid) in views.zip(b.ids.iter()) {
+            .zip(model.clocks.iter_mut().zip(model.tables.iter()).zip(model.rates.iter()));
+        for ((((((c, rng), motion), led), printed), ((clock, table), rates)), &uid) in views.zip(b.ids.iter()) {
             while clock.next_loop < end {
                 let t = clock.next_loop;
                 let clock_ticks = Some(clock.kilo_ticks(t));
@@ -309,7 +309,7 @@ impl<C: Controller> Emulator<C> {
                 });
                 // What it printed since its last loop was timed: this loop's
                 // tick and the message handlers that ran since.
-                clock.end_loop(std::mem::take(printed).1, byte_s);
+                clock.end_loop(std::mem::take(printed).1, byte_s, rates);
             }
         }
         self.world.step();

@@ -94,32 +94,38 @@ impl RobotDraw {
     }
 }
 
-/// One robot's running state (kept by storage slot).
+/// One robot's running state (kept by storage slot): what every loop and
+/// every message it gets reads, in half a cache line.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Clock {
-    /// `1 / c_i`.
-    pub(crate) inv_rate: f64,
-    /// `c_i * 30.52`: `kilo_ticks` per second of swarm time.
-    pub(crate) ticks_hz: f64,
     /// Swarm time at which its next loop starts, s.
     pub(crate) next_loop: f64,
-    /// Its loop on its own clock before printing, s.
-    pub(crate) loop_s: f64,
     /// `loop_s / c_i`: a loop without printing in swarm time, s.
     pub(crate) base: f64,
     /// Loops it has started.
     pub(crate) loops: u64,
+    /// `c_i * 30.52`: `kilo_ticks` per second of swarm time.
+    pub(crate) ticks_hz: f64,
+}
+
+/// What a robot's printing loops, its timer and its broadcasts read (by slot).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Rates {
+    /// Its loop on its own clock before printing, s.
+    pub(crate) loop_s: f64,
+    /// `1 / c_i`.
+    pub(crate) inv_rate: f64,
     /// `1 / sqrt(a_i)`.
     inv_tx: f64,
 }
 
 impl Clock {
-    /// Starts the loop due at `next_loop`, returns its start time; `bytes`
-    /// printed since the last loop was timed lengthen it by `bytes * byte_s`
-    /// on the robot's clock.
+    /// Ends the loop that started at `next_loop`: `bytes` printed since the
+    /// last loop was timed lengthen it by `bytes * byte_s` on the robot's
+    /// clock.
     #[inline]
-    pub(crate) fn end_loop(&mut self, bytes: u32, byte_s: f64) {
-        let length = if bytes == 0 { self.base } else { (self.loop_s + f64::from(bytes) * byte_s) * self.inv_rate };
+    pub(crate) fn end_loop(&mut self, bytes: u32, byte_s: f64, rates: &Rates) {
+        let length = if bytes == 0 { self.base } else { (rates.loop_s + f64::from(bytes) * byte_s) * rates.inv_rate };
         self.next_loop += length;
         self.loops += 1;
     }
@@ -174,6 +180,8 @@ pub struct RobotModel {
     draws: Vec<RobotDraw>,
     /// By slot.
     pub(crate) clocks: Vec<Clock>,
+    /// By slot.
+    pub(crate) rates: Vec<Rates>,
     /// `1 / sqrt(b_j)`, by slot.
     inv_rx: Vec<f64>,
     /// By slot.
@@ -220,28 +228,16 @@ impl RobotModel {
         }
         let n = slots.len();
         let draws = RobotDraw::all(params, n, seed, replicate);
-        let blank = Clock {
-            inv_rate: 1.0,
-            ticks_hz: CLOCK_HZ,
-            next_loop: 0.0,
-            loop_s: robot.loop_s,
-            base: robot.loop_s,
-            loops: 0,
-            inv_tx: 1.0,
-        };
+        let blank = Clock { next_loop: 0.0, base: robot.loop_s, loops: 0, ticks_hz: CLOCK_HZ };
         let mut clocks = vec![blank; n];
+        let mut rates = vec![Rates { loop_s: robot.loop_s, inv_rate: 1.0, inv_tx: 1.0 }; n];
         let mut inv_rx = vec![1.0; n];
         let mut tables = vec![IrCalibration::default(); n];
         for (id, d) in draws.iter().enumerate() {
             let k = slots[id] as usize;
             let inv_rate = d.clock_rate.recip();
-            clocks[k] = Clock {
-                inv_rate,
-                ticks_hz: d.clock_rate * CLOCK_HZ,
-                base: robot.loop_s * inv_rate,
-                inv_tx: d.tx_power.sqrt().recip(),
-                ..blank
-            };
+            clocks[k] = Clock { base: robot.loop_s * inv_rate, ticks_hz: d.clock_rate * CLOCK_HZ, ..blank };
+            rates[k] = Rates { loop_s: robot.loop_s, inv_rate, inv_tx: d.tx_power.sqrt().recip() };
             inv_rx[k] = d.rx_sensitivity.sqrt().recip();
             tables[k] = channel::calibration(d.calibration_error);
         }
@@ -250,6 +246,7 @@ impl RobotModel {
         let mut model = RobotModel {
             draws,
             clocks,
+            rates,
             inv_rx,
             tables,
             step_s: robot.loop_s,
@@ -319,9 +316,9 @@ impl RobotModel {
             ));
         }
         for (id, &v) in by_id.iter().enumerate() {
-            let c = &mut self.clocks[slots[id] as usize];
-            c.loop_s = v;
-            c.base = v * c.inv_rate;
+            let k = slots[id] as usize;
+            self.rates[k].loop_s = v;
+            self.clocks[k].base = v * self.rates[k].inv_rate;
         }
         Ok(())
     }
@@ -329,6 +326,7 @@ impl RobotModel {
     /// Follows a storage reorder: `order[k]` is the old slot of new slot `k`.
     pub(crate) fn permute(&mut self, order: &[u32]) {
         self.clocks = crate::bodies::permuted(&self.clocks, order);
+        self.rates = crate::bodies::permuted(&self.rates, order);
         self.inv_rx = crate::bodies::permuted(&self.inv_rx, order);
         self.tables = crate::bodies::permuted(&self.tables, order);
     }
@@ -349,7 +347,7 @@ impl RobotModel {
     /// [`RobotModel::due`] in time order.
     pub(crate) fn reschedule(&mut self, at: usize, slot: usize, step: u64) {
         let (t, id) = self.due[at];
-        let next = t + self.period * self.clocks[slot].inv_rate + self.jitter * uniform(&mut self.rng);
+        let next = t + self.period * self.rates[slot].inv_rate + self.jitter * uniform(&mut self.rng);
         let s = self.step_of(next);
         if s == step {
             let key = (next.to_bits(), id);
@@ -385,7 +383,7 @@ impl RobotModel {
             c.0 = ids[c.1 as usize];
         }
         near.sort_unstable_by_key(|c| c.0);
-        let tx = self.clocks[sender].inv_tx;
+        let tx = self.rates[sender].inv_tx;
         for &(_, j, d2) in near.iter() {
             let g = tx * self.inv_rx[j as usize];
             let u = uniform(&mut self.rng);
