@@ -5,9 +5,9 @@
 //! Per-robot values are drawn once, in robot id order, from the replicate's
 //! `CHANNEL` stream ([`RobotDraw`]); per-broadcast and per-message values from
 //! its `MEDIUM` stream, in a fixed order: broadcasts in time order (ties by
-//! id), and for each its next interval's jitter, then the receptions of the
-//! robots in range in id order, then the signal noise of each message
-//! received. Nothing depends on the storage order of the robots.
+//! id), and for each its next interval's jitter, then for each robot in
+//! range, in id order, its reception and, when received, its signal noise.
+//! Nothing depends on the storage order of the robots.
 
 use kilobee_model::ParamError;
 use kilobee_random::stream::{self, StreamRng};
@@ -22,20 +22,36 @@ use crate::world::World;
 /// kilolib's clock: 8 MHz / 1024 / 256 timer interrupts a second (30.52).
 pub const CLOCK_HZ: f64 = 8e6 / 1024.0 / 256.0;
 
+/// Fraction of a step by which times before a step's end count as the next
+/// step's (see [`RobotModel::step_end`]).
+const STEP_SLACK: f64 = 1e-9;
+
 /// Largest and smallest clock rate a robot may draw.
 const RATE_CLAMP: (f64, f64) = (0.9, 1.1);
 
-/// `kilo_ticks` at `own` seconds of a robot's own clock: `floor(own * 30.52)`.
+/// `kilo_ticks` at `own` seconds of a robot's own clock: `floor(own * 30.52)`,
+/// wrapping at 2^32 as the robots' 32-bit counter does (after 4.5 years).
 #[inline]
 pub fn clock_ticks(own: f64) -> u32 {
-    (own * CLOCK_HZ) as u32
+    (own * CLOCK_HZ) as i64 as u32
 }
+
+/// `mm / 10` for every byte: a reception's distance in cm, without a division.
+static CM: [f64; 256] = {
+    let mut t = [0.0; 256];
+    let mut i = 0;
+    while i < 256 {
+        t[i] = i as f64 / 10.0;
+        i += 1;
+    }
+    t
+};
 
 impl Clock {
     /// `kilo_ticks` at swarm time `t`: `floor(t * c_i * 30.52)`.
     #[inline]
     pub(crate) fn kilo_ticks(&self, t: f64) -> u32 {
-        (t * self.ticks_hz) as u32
+        (t * self.ticks_hz) as i64 as u32
     }
 }
 
@@ -78,32 +94,38 @@ impl RobotDraw {
     }
 }
 
-/// One robot's running state (kept by storage slot).
+/// One robot's running state (kept by storage slot): what every loop and
+/// every message it gets reads, in half a cache line.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Clock {
-    /// `1 / c_i`.
-    pub(crate) inv_rate: f64,
-    /// `c_i * 30.52`: `kilo_ticks` per second of swarm time.
-    pub(crate) ticks_hz: f64,
     /// Swarm time at which its next loop starts, s.
     pub(crate) next_loop: f64,
-    /// Its loop on its own clock before printing, s.
-    pub(crate) loop_s: f64,
     /// `loop_s / c_i`: a loop without printing in swarm time, s.
     pub(crate) base: f64,
     /// Loops it has started.
     pub(crate) loops: u64,
+    /// `c_i * 30.52`: `kilo_ticks` per second of swarm time.
+    pub(crate) ticks_hz: f64,
+}
+
+/// What a robot's printing loops, its timer and its broadcasts read (by slot).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Rates {
+    /// Its loop on its own clock before printing, s.
+    pub(crate) loop_s: f64,
+    /// `1 / c_i`.
+    pub(crate) inv_rate: f64,
     /// `1 / sqrt(a_i)`.
     inv_tx: f64,
 }
 
 impl Clock {
-    /// Starts the loop due at `next_loop`, returns its start time; `bytes`
-    /// printed since the last loop was timed lengthen it by `bytes * byte_s`
-    /// on the robot's clock.
+    /// Ends the loop that started at `next_loop`: `bytes` printed since the
+    /// last loop was timed lengthen it by `bytes * byte_s` on the robot's
+    /// clock.
     #[inline]
-    pub(crate) fn end_loop(&mut self, bytes: u32, byte_s: f64) {
-        let length = if bytes == 0 { self.base } else { (self.loop_s + f64::from(bytes) * byte_s) * self.inv_rate };
+    pub(crate) fn end_loop(&mut self, bytes: u32, byte_s: f64, rates: &Rates) {
+        let length = if bytes == 0 { self.base } else { (rates.loop_s + f64::from(bytes) * byte_s) * rates.inv_rate };
         self.next_loop += length;
         self.loops += 1;
     }
@@ -158,6 +180,8 @@ pub struct RobotModel {
     draws: Vec<RobotDraw>,
     /// By slot.
     pub(crate) clocks: Vec<Clock>,
+    /// By slot.
+    pub(crate) rates: Vec<Rates>,
     /// `1 / sqrt(b_j)`, by slot.
     inv_rx: Vec<f64>,
     /// By slot.
@@ -186,7 +210,7 @@ impl RobotModel {
     /// The model of `n` robots, robot `id` in slot `slots[id]`, with its
     /// draws from `(seed, replicate)`'s `CHANNEL` stream and the `MEDIUM`
     /// stream for its messages. Every loop starts at swarm time 0 and lasts
-    /// `robot.loop_s` on the robot's clock until [`RobotModel::set_loop_s`].
+    /// `robot.loop_s` on the robot's clock until [`crate::emulator::Emulator::set_loop_s`].
     ///
     /// # Errors
     ///
@@ -204,28 +228,16 @@ impl RobotModel {
         }
         let n = slots.len();
         let draws = RobotDraw::all(params, n, seed, replicate);
-        let blank = Clock {
-            inv_rate: 1.0,
-            ticks_hz: CLOCK_HZ,
-            next_loop: 0.0,
-            loop_s: robot.loop_s,
-            base: robot.loop_s,
-            loops: 0,
-            inv_tx: 1.0,
-        };
+        let blank = Clock { next_loop: 0.0, base: robot.loop_s, loops: 0, ticks_hz: CLOCK_HZ };
         let mut clocks = vec![blank; n];
+        let mut rates = vec![Rates { loop_s: robot.loop_s, inv_rate: 1.0, inv_tx: 1.0 }; n];
         let mut inv_rx = vec![1.0; n];
         let mut tables = vec![IrCalibration::default(); n];
         for (id, d) in draws.iter().enumerate() {
             let k = slots[id] as usize;
             let inv_rate = d.clock_rate.recip();
-            clocks[k] = Clock {
-                inv_rate,
-                ticks_hz: d.clock_rate * CLOCK_HZ,
-                base: robot.loop_s * inv_rate,
-                inv_tx: d.tx_power.sqrt().recip(),
-                ..blank
-            };
+            clocks[k] = Clock { base: robot.loop_s * inv_rate, ticks_hz: d.clock_rate * CLOCK_HZ, ..blank };
+            rates[k] = Rates { loop_s: robot.loop_s, inv_rate, inv_tx: d.tx_power.sqrt().recip() };
             inv_rx[k] = d.rx_sensitivity.sqrt().recip();
             tables[k] = channel::calibration(d.calibration_error);
         }
@@ -234,6 +246,7 @@ impl RobotModel {
         let mut model = RobotModel {
             draws,
             clocks,
+            rates,
             inv_rx,
             tables,
             step_s: robot.loop_s,
@@ -273,10 +286,18 @@ impl RobotModel {
         self.clocks.iter().map(|c| c.loops)
     }
 
-    /// The step a broadcast at swarm time `t` falls in.
+    /// The step a broadcast at swarm time `t` falls in. A time within
+    /// 10^-9 of a step of the next step's start belongs to that step, so
+    /// that rounding in sums of loop durations does not decide it.
     #[inline]
     fn step_of(&self, t: f64) -> u64 {
-        (t / self.step_s) as u64
+        (t / self.step_s + STEP_SLACK) as u64
+    }
+
+    /// Swarm time before which a loop starts in step `step`.
+    #[inline]
+    pub(crate) fn step_end(&self, step: u64) -> f64 {
+        ((step + 1) as f64 - STEP_SLACK) * self.step_s
     }
 
     /// Sets each robot's loop on its own clock, by id (`slots[id]` its slot).
@@ -295,9 +316,9 @@ impl RobotModel {
             ));
         }
         for (id, &v) in by_id.iter().enumerate() {
-            let c = &mut self.clocks[slots[id] as usize];
-            c.loop_s = v;
-            c.base = v * c.inv_rate;
+            let k = slots[id] as usize;
+            self.rates[k].loop_s = v;
+            self.clocks[k].base = v * self.rates[k].inv_rate;
         }
         Ok(())
     }
@@ -305,6 +326,7 @@ impl RobotModel {
     /// Follows a storage reorder: `order[k]` is the old slot of new slot `k`.
     pub(crate) fn permute(&mut self, order: &[u32]) {
         self.clocks = crate::bodies::permuted(&self.clocks, order);
+        self.rates = crate::bodies::permuted(&self.rates, order);
         self.inv_rx = crate::bodies::permuted(&self.inv_rx, order);
         self.tables = crate::bodies::permuted(&self.tables, order);
     }
@@ -325,7 +347,7 @@ impl RobotModel {
     /// [`RobotModel::due`] in time order.
     pub(crate) fn reschedule(&mut self, at: usize, slot: usize, step: u64) {
         let (t, id) = self.due[at];
-        let next = t + self.period * self.clocks[slot].inv_rate + self.jitter * uniform(&mut self.rng);
+        let next = t + self.period * self.rates[slot].inv_rate + self.jitter * uniform(&mut self.rng);
         let s = self.step_of(next);
         if s == step {
             let key = (next.to_bits(), id);
@@ -338,9 +360,9 @@ impl RobotModel {
     }
 
     /// Queues the deliveries of `message` sent by slot `sender` at swarm time
-    /// `time`: each robot in range (in id order) receives it with
-    /// probability `p_ij(d)`, then each received message gets its signal,
-    /// raw readings and the receiver's estimate.
+    /// `time`: each robot in range, in id order, receives it with
+    /// probability `p_ij(d)` and, when it does, gets its signal, raw
+    /// readings and estimate.
     pub(crate) fn broadcast(&mut self, world: &World, sender: usize, message: Message, time: f64) {
         let b = world.bodies();
         let (pos, ids) = (b.positions(), b.ids());
@@ -361,24 +383,19 @@ impl RobotModel {
             c.0 = ids[c.1 as usize];
         }
         near.sort_unstable_by_key(|c| c.0);
-        let tx = self.clocks[sender].inv_tx;
-        let mut kept = 0;
-        for k in 0..near.len() {
-            let (_, j, d2) = near[k];
+        let tx = self.rates[sender].inv_tx;
+        for &(_, j, d2) in near.iter() {
             let g = tx * self.inv_rx[j as usize];
             let u = uniform(&mut self.rng);
             let f = &self.falloff;
-            let keep = u < f.peak && f.received(u, d2 * f.inv_reach2 * g * g);
-            near[kept] = near[k];
-            kept += keep as usize;
-        }
-        for &(_, j, d2) in &near[..kept] {
+            if !(u < f.peak && f.received(u, d2 * f.inv_reach2 * g * g)) {
+                continue;
+            }
             let z: f64 = StandardNormal.sample(&mut self.rng);
-            let g = tx * self.inv_rx[j as usize];
             let s = 10.0 * d2.sqrt() * g * (self.signal_noise * z).exp();
             let raw = channel::measurement(s);
             let mm = channel::estimate_distance(&self.tables[j as usize], &raw);
-            let reception = Reception { distance: f64::from(mm) / 10.0, measurement: Some(raw) };
+            let reception = Reception { distance: CM[usize::from(mm)], measurement: Some(raw) };
             self.inbox.push(Delivery { to: j, message, reception, time });
         }
     }
