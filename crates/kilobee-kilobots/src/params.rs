@@ -410,6 +410,13 @@ impl Params {
         }
         non_negative("ir.distance_noise", ir.distance_noise)?;
         let rb = ir;
+        if ir.model == IrModel::Robot && ir.period < r.loop_s {
+            return Err(ParamError::new(
+                "ir.period",
+                ir.period,
+                format!("at least robot.loop_s ({} s) under ir.model = \"robot\"", r.loop_s),
+            ));
+        }
         if !(0.0..=1.0).contains(&(rb.jitter / ir.period)) || !rb.jitter.is_finite() {
             return Err(ParamError::new("ir.jitter", rb.jitter, "[0, ir.period] s"));
         }
