@@ -591,3 +591,139 @@ fn bees_under_the_robot_model_repeat_exactly() {
     assert!(!a.detections.is_empty());
     assert!(run() == (a, world));
 }
+
+/// FNV-1a over 64-bit words: a fingerprint of a run that stays the same
+/// across platforms and Rust versions.
+#[derive(Clone, Copy)]
+struct Fnv(u64);
+
+impl Fnv {
+    fn new() -> Self {
+        Fnv(0xcbf2_9ce4_8422_2325)
+    }
+    fn add(&mut self, v: u64) {
+        for b in v.to_le_bytes() {
+            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+}
+
+/// A controller `C` whose every call (robot, its loop count and clock, and
+/// what it sent or received, estimate and raw readings) goes into a
+/// fingerprint.
+#[derive(Clone)]
+struct Pinned<C> {
+    inner: C,
+    fp: Fnv,
+    events: u64,
+}
+
+impl<C: Controller> Pinned<C> {
+    fn new(inner: C) -> Self {
+        Pinned { inner, fp: Fnv::new(), events: 0 }
+    }
+    fn note(&mut self, kind: u64, kilo: &Kilo) {
+        self.events += 1;
+        self.fp.add(kind);
+        self.fp.add(u64::from(kilo.uid()));
+        self.fp.add(kilo.ticks());
+        self.fp.add(kilo.clock_ticks().map_or(u64::MAX, u64::from));
+    }
+}
+
+impl<C: Controller> Controller for Pinned<C> {
+    fn setup(&mut self, kilo: &mut Kilo) {
+        self.note(0, kilo);
+        self.inner.setup(kilo);
+    }
+    fn tick(&mut self, kilo: &mut Kilo) {
+        self.note(1, kilo);
+        self.inner.tick(kilo);
+    }
+    fn message_tx(&mut self, kilo: &mut Kilo) -> Option<Message> {
+        self.note(2, kilo);
+        let m = self.inner.message_tx(kilo);
+        if let Some(m) = &m {
+            m.data.iter().for_each(|&b| self.fp.add(u64::from(b)));
+        }
+        m
+    }
+    fn message_rx(&mut self, kilo: &mut Kilo, message: &Message, reception: &Reception) {
+        self.note(3, kilo);
+        message.data.iter().for_each(|&b| self.fp.add(u64::from(b)));
+        self.fp.add(reception.distance.to_bits());
+        let raw = reception.measurement.expect("raw readings");
+        self.fp.add(raw.high_gain as u64);
+        self.fp.add(raw.low_gain as u64);
+        self.inner.message_rx(kilo, message, reception);
+    }
+    fn observed_state(&self) -> u8 {
+        self.inner.observed_state()
+    }
+}
+
+/// A run's fingerprint: every robot's calls (by id) and its final position,
+/// LED and state; and the number of calls.
+fn fingerprint<C: Controller>(e: &Emulator<Pinned<C>>) -> (u64, u64) {
+    let mut fp = Fnv::new();
+    let mut events = 0;
+    let b = e.bodies();
+    for id in 0..e.controllers().len() as u32 {
+        let k = b.slot(id);
+        let c = &e.controllers()[k];
+        fp.add(c.fp.0);
+        events += c.events;
+        fp.add(b.positions()[k][0].to_bits());
+        fp.add(b.positions()[k][1].to_bits());
+        fp.add(e.leds()[k] as u64);
+        fp.add(u64::from(c.observed_state()));
+    }
+    (fp.0, events)
+}
+
+#[test]
+fn robot_model_runs_are_pinned_exactly() {
+    // Fingerprints of the code the robot model first shipped with
+    // (commit 6f948cb): optimisations must leave every call, estimate,
+    // reading and final position as they were.
+    let rule = Model::new(vec![Site::new(7.0, 0.3), Site::new(10.0, 0.3)], 0.6, Dance::Fixed).unwrap();
+    let p = robot_params();
+    let bee_run = |n: u64, steps: u64, loops: Option<fn(u32) -> f64>| {
+        let d = n * 3 / 7;
+        let s = Swarm::new(n, vec![n - 2 * d, d, d], 2).unwrap();
+        let arena = Arena::with_density(n, 0.028, 3.3).unwrap();
+        let settings = crate::bee::BeeSettings::new(&rule, &p);
+        let states = swarm::initial_states(&s, false, 7, 2);
+        let mut e = swarm::programs(n, &arena, None, &p, 7, 2, |i| {
+            Pinned::new(crate::bee::Bee::new(settings.clone(), states[i as usize]))
+        })
+        .unwrap();
+        if let Some(f) = loops {
+            let by_id: Vec<f64> = (0..n as u32).map(f).collect();
+            e.set_loop_s(&by_id).unwrap();
+        }
+        for _ in 0..steps {
+            e.step();
+        }
+        fingerprint(&e)
+    };
+    let bees = bee_run(35, 4000, None);
+    // Loops from a third of a step to two steps: none, one or several a step.
+    let mixed = bee_run(35, 3000, Some(|id| 0.0103 * (0.34 + 0.05 * f64::from(id % 34))));
+    let big = bee_run(400, 1000, None);
+    // A still cluster of listeners, some printing.
+    let pts = hexagon_of_30();
+    let arena = Arena::new(20.0, 3.3).unwrap();
+    let mut e = swarm::programs(30, &arena, Some(&pts), &p, 5, 1, |i| {
+        Pinned::new(Listener { print: (i % 4) as u32 * 7, ..Listener::default() })
+    })
+    .unwrap();
+    for _ in 0..3000 {
+        e.step();
+    }
+    let still = fingerprint(&e);
+    assert_eq!(bees, (17336184378665029659, 153942));
+    assert_eq!(mixed, (13949210505213070369, 130772));
+    assert_eq!(big, (11132108895681211892, 440142));
+    assert_eq!(still, (3596966645215203254, 93267));
+}
