@@ -112,30 +112,51 @@ fn from_table(reading: i16, table: &[u16; 14], none_above: Option<u8>) -> u8 {
         return 255;
     }
     let b = (reading - (t - (t - before) * index as i32)) * 10;
-    // |b| < 2^18 and 0 < |slope| < 2^11: a quotient that is not whole is
-    // 1 / |slope| from the nearest integer, far beyond the division's
-    // rounding, so the truncated double is the integer quotient (cheaper
-    // than an integer division). A byte, as kilolib's `uint8_t` keeps it.
-    (f64::from(b) / f64::from(slope)) as i32 as u8
+    // |b| < 2^18 and 0 < |slope| <= 2046: a quotient that is not whole is
+    // at least 1 / 2046 from the nearest integer, and `b * (1 / |slope|)`
+    // is within 2^-32 of the quotient. Nudged 2^-20 away from zero (a whole
+    // quotient computed just short of itself then truncates to itself), its
+    // truncation is the integer quotient, without a division. A byte, as
+    // kilolib's `uint8_t` keeps it.
+    let b = if slope < 0 { -b } else { b };
+    let q = f64::from(b) * RECIP[slope.unsigned_abs() as usize];
+    (q + NUDGE.copysign(q)) as i32 as u8
 }
+
+/// See [`from_table`].
+const NUDGE: f64 = 1.0 / (1u32 << 20) as f64;
+
+/// `1 / s` for every slope magnitude `s` of a table of 10-bit readings
+/// (0 for 0, never read).
+static RECIP: [f64; 2048] = {
+    let mut t = [0.0; 2048];
+    let mut i = 1;
+    while i < 2048 {
+        t[i] = 1.0 / i as f64;
+        i += 1;
+    }
+    t
+};
 
 /// kilolib's `estimate_distance`: millimetres from the high-gain reading
 /// while it is below 900, the low-gain one while the high-gain is above 700,
 /// a blend of both between, 33 mm added (the robots' diameter).
 pub fn estimate_distance(calibration: &IrCalibration, m: &DistanceMeasurement) -> u8 {
-    let high = (m.high_gain < 900).then(|| from_table(m.high_gain, &calibration.high, None));
-    let low = (m.high_gain > 700).then(|| from_table(m.low_gain, &calibration.low, Some(90)));
-    let mm = match (high, low) {
-        (Some(h), Some(l)) => {
-            33.0 + (f64::from(h) * (900.0 - f64::from(m.high_gain)) + f64::from(l) * (f64::from(m.high_gain) - 700.0))
-                / 200.0
-        }
-        (None, Some(l)) => 33.0 + f64::from(l),
-        (Some(h), None) => 33.0 + f64::from(h),
-        (None, None) => unreachable!("a reading is below 900 or above 700"),
+    let hg = i32::from(m.high_gain);
+    // kilolib blends in doubles: `33 + (h (900 - hg) + l (hg - 700)) / 200`
+    // of whole, non-negative terms, whose fraction (a multiple of 1 / 200)
+    // no rounding moves across an integer, so integers give its truncation.
+    let mm = if hg >= 900 {
+        33 + i32::from(from_table(m.low_gain, &calibration.low, Some(90)))
+    } else if hg <= 700 {
+        33 + i32::from(from_table(m.high_gain, &calibration.high, None))
+    } else {
+        let h = i32::from(from_table(m.high_gain, &calibration.high, None));
+        let l = i32::from(from_table(m.low_gain, &calibration.low, Some(90)));
+        33 + (h * (900 - hg) + l * (hg - 700)) / 200
     };
     // The C function returns a byte: the sum wraps.
-    (mm as i32 as u32 & 0xff) as u8
+    (mm as u32 & 0xff) as u8
 }
 
 #[cfg(test)]
@@ -162,6 +183,56 @@ mod tests {
             return 255;
         }
         ((b as i32) / slope) as u8
+    }
+
+    /// kilolib's `estimate_distance` in doubles, over [`from_table_in_doubles`].
+    fn estimate_in_doubles(calibration: &IrCalibration, m: &DistanceMeasurement) -> u8 {
+        let high = (m.high_gain < 900).then(|| from_table_in_doubles(m.high_gain, &calibration.high, None));
+        let low = (m.high_gain > 700).then(|| from_table_in_doubles(m.low_gain, &calibration.low, Some(90)));
+        let mm = match (high, low) {
+            (Some(h), Some(l)) => {
+                33.0 + (f64::from(h) * (900.0 - f64::from(m.high_gain))
+                    + f64::from(l) * (f64::from(m.high_gain) - 700.0))
+                    / 200.0
+            }
+            (None, Some(l)) => 33.0 + f64::from(l),
+            (Some(h), None) => 33.0 + f64::from(h),
+            (None, None) => unreachable!("a reading is below 900 or above 700"),
+        };
+        (mm as i32 as u32 & 0xff) as u8
+    }
+
+    #[test]
+    fn estimates_are_kilolibs_in_doubles_for_every_pair_of_readings() {
+        let mut cals: Vec<IrCalibration> = [0.6, 1.0, 1.284, 2.0].iter().map(|&k| calibration(k)).collect();
+        // Steep and flat segments: slopes up to 2046 of either sign.
+        cals.push(IrCalibration {
+            high: [1023, 0, 1023, 5, 1000, 1000, 3, 700, 699, 2, 1, 900, 0, 1023],
+            low: [1023, 0, 512, 511, 300, 300, 1, 1023, 7, 3, 1000, 2, 1, 0],
+        });
+        for cal in &cals {
+            for high_gain in -2..1027i16 {
+                for low_gain in -2..1027i16 {
+                    let m = DistanceMeasurement { high_gain, low_gain };
+                    assert_eq!(estimate_distance(cal, &m), estimate_in_doubles(cal, &m), "{m:?} {cal:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn every_quotient_of_a_table_is_the_integer_one() {
+        // Every slope magnitude and every offset a reading can give.
+        for slope in (-2046..=2046i32).filter(|s| s % 2 == 0 && *s != 0) {
+            for b in (-(1 << 18)..(1 << 18)).step_by(13).chain([-262_143, 262_143, 0, slope, -slope, 10 * slope]) {
+                let nudged = {
+                    let n = if slope < 0 { -b } else { b };
+                    let q = f64::from(n) * RECIP[slope.unsigned_abs() as usize];
+                    (q + NUDGE.copysign(q)) as i32
+                };
+                assert_eq!(nudged, b / slope, "{b} / {slope}");
+            }
+        }
     }
 
     #[test]

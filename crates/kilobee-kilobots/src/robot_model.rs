@@ -149,7 +149,24 @@ struct Falloff {
     /// `1 / ir.softness`.
     exponent: f64,
     /// `floor(1 / ir.softness)`: `x^e` lies between `x^lo` and `x^(lo + 1)`.
-    lo_exponent: i32,
+    lo_exponent: u32,
+}
+
+/// `x^n` by repeated squaring, inline (`f64::powi` with an exponent known
+/// only at run time calls libgcc's `__powidf2`).
+#[inline]
+fn powi(mut x: f64, mut n: u32) -> f64 {
+    let mut r = 1.0;
+    loop {
+        if n & 1 == 1 {
+            r *= x;
+        }
+        n >>= 1;
+        if n == 0 {
+            return r;
+        }
+        x *= x;
+    }
 }
 
 impl Falloff {
@@ -159,7 +176,7 @@ impl Falloff {
     /// without `powf`; the margins keep every decision the one `powf` gives.
     #[inline]
     fn received(&self, u: f64, x: f64) -> bool {
-        let lo = x.powi(self.lo_exponent);
+        let lo = powi(x, self.lo_exponent);
         let hi = lo * x;
         let (below, above) = if x <= 1.0 { (hi, lo) } else { (lo, hi) };
         if u * (1.0 + above * (1.0 + 1e-9)) < self.peak {
@@ -257,7 +274,7 @@ impl RobotModel {
                 peak: ir.peak,
                 inv_reach2: (ir.reach * ir.reach).recip(),
                 exponent: ir.softness.recip(),
-                lo_exponent: ir.softness.recip().floor().min(1e3) as i32,
+                lo_exponent: ir.softness.recip().floor().min(1e3) as u32,
             },
             range2: ir.range * ir.range,
             signal_noise: ir.signal_noise,
