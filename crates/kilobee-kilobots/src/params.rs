@@ -93,27 +93,27 @@ pub struct IrParams {
     /// Default 0.0328.
     pub jitter: f64,
     /// Robot model: probability of receiving a message from a sender close by, for a
-    /// pair of nominal gains (the plateau of the fall-off). Default 0.8.
+    /// pair of nominal gains (the plateau of the fall-off). Default 0.848 (fitted, docs/calibrate.md).
     pub peak: f64,
     /// Robot model: distance at which a pair of nominal gains receives half as often as
-    /// close by, cm. Default 8.
+    /// close by, cm. Default 15.4 (fitted).
     pub reach: f64,
     /// Robot model: width of the fall-off in the log of the received signal: small is a
     /// sharp edge at `reach`, large a gradual one. Default 0.3.
     pub softness: f64,
     /// Robot model: standard deviation of the log of each robot's transmitter power
-    /// (drawn once per robot). Default 0.3.
+    /// (drawn once per robot). Default 0.261 (fitted, weakly identified).
     pub tx_spread: f64,
     /// Robot model: standard deviation of the log of each robot's receiver sensitivity
-    /// (drawn once per robot). Default 0.5.
+    /// (drawn once per robot). Default 0.598 (fitted, weakly identified).
     pub rx_spread: f64,
     /// Robot model: mean log error of the receivers' distance calibration: estimates are
-    /// `exp(distance_bias)` times too long on average. Default 0.25.
+    /// `exp(distance_bias)` times too long on average. Default 0.314 (fitted).
     pub distance_bias: f64,
     /// Robot model: standard deviation of each receiver's log calibration error (drawn
-    /// once per robot). Default 0.1.
+    /// once per robot). Default 0.189 (fitted).
     pub calibration_spread: f64,
-    /// Robot model: standard deviation of the log signal strength of each message. Default 0.1.
+    /// Robot model: standard deviation of the log signal strength of each message. Default 0.062 (fitted).
     pub signal_noise: f64,
 }
 
@@ -126,14 +126,14 @@ impl Default for IrParams {
             success: 0.5,
             distance_noise: 0.5,
             jitter: 0.0328,
-            peak: 0.8,
-            reach: 8.0,
+            peak: 0.848,
+            reach: 15.4,
             softness: 0.3,
-            tx_spread: 0.3,
-            rx_spread: 0.5,
-            distance_bias: 0.25,
-            calibration_spread: 0.1,
-            signal_noise: 0.1,
+            tx_spread: 0.261,
+            rx_spread: 0.598,
+            distance_bias: 0.314,
+            calibration_spread: 0.189,
+            signal_noise: 0.062,
         }
     }
 }

@@ -722,8 +722,8 @@ fn robot_model_runs_are_pinned_exactly() {
         e.step();
     }
     let still = fingerprint(&e);
-    assert_eq!(bees, (17336184378665029659, 153942));
-    assert_eq!(mixed, (13949210505213070369, 130772));
-    assert_eq!(big, (11132108895681211892, 440142));
-    assert_eq!(still, (3596966645215203254, 93267));
+    assert_eq!(bees, (14582083415127670510, 159512));
+    assert_eq!(mixed, (7091918717758875842, 135133));
+    assert_eq!(big, (6712289036347928788, 460433));
+    assert_eq!(still, (7289630133678016846, 101431));
 }
