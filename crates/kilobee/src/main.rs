@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 
 mod analyse;
+mod calibrate;
 mod count;
 mod mean_field;
 mod percolation;
@@ -51,6 +52,8 @@ enum Command {
     Plot(plot::PlotArgs),
     /// Every analysis of the study (docs/study.md): data, figures and DIR/index.html.
     Reproduce(reproduce::ReproduceArgs),
+    /// Fit the robot model's channel and clock to robots' serial logs: fitted.toml, report, figures.
+    Calibrate(calibrate::CalibrateArgs),
 }
 
 /// Input the user can fix: exit code 2.
@@ -201,6 +204,7 @@ fn main() -> ExitCode {
         Command::View(args) => view::run(args),
         Command::Plot(args) => plot::run(args),
         Command::Reproduce(args) => reproduce::run(args),
+        Command::Calibrate(args) => calibrate::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,83 @@
+//! Standard errors of a data set's quantities by bootstrap: resamples of its
+//! pairs (receiver and sender) drawn with replacement, and, for the loop
+//! duration and the bytes a loop printed, of its receivers, from the
+//! `CALIBRATE` stream (`kilobee_random::stream`).
+//!
+//! A pair is the unit because its messages and estimates share the pair's
+//! gains and the receiver's calibration: resampling messages would treat
+//! thousands of correlated estimates as independent and understate the
+//! error. Each resample draws the pairs first, then the receivers; a
+//! quantity's standard error is the standard deviation (n - 1) of its
+//! values over the resamples in which it exists (the receivers' CV needs two
+//! receivers among the drawn pairs).
+
+use std::collections::BTreeMap;
+
+use rand::{Rng, RngExt};
+
+use crate::quantities::{Observed, Quantity};
+
+/// Resamples of a calibration's bootstrap.
+pub const RESAMPLES: usize = 200;
+
+/// The bootstrap standard error of every quantity of `obs`, from
+/// `resamples` resamples drawn with `rng`.
+pub fn standard_errors<R: Rng + ?Sized>(obs: &Observed, resamples: usize, rng: &mut R) -> BTreeMap<Quantity, f64> {
+    let (np, nr) = (obs.pairs.len(), obs.receivers.len());
+    let mut values: BTreeMap<Quantity, Vec<f64>> = BTreeMap::new();
+    let mut pairs = vec![0; np];
+    let mut receivers = vec![0; nr];
+    for _ in 0..resamples {
+        pairs.iter_mut().for_each(|p| *p = rng.random_range(0..np));
+        receivers.iter_mut().for_each(|r| *r = rng.random_range(0..nr));
+        for (q, v) in obs.measure(&pairs, &receivers) {
+            values.entry(q).or_default().push(v);
+        }
+    }
+    values
+        .into_iter()
+        .filter(|(_, v)| v.len() >= 2)
+        .map(|(q, v)| {
+            let m = v.iter().sum::<f64>() / v.len() as f64;
+            let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64;
+            (q, var.sqrt())
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::format::LogFormat;
+    use crate::logs::parse_text;
+    use kilobee_random::stream;
+
+    #[test]
+    fn the_standard_error_of_a_mean_rate_is_the_spread_over_pairs_by_root_n() {
+        // One receiver hearing 40 senders at rates 1, 2, 1, 2, ... in a
+        // per-message log of 30.52 s: the rates' SD is 0.5064 (n - 1), so the
+        // bootstrap SE of their mean is about 0.5 / sqrt(40) = 0.079. With
+        // 2000 resamples its own relative error is about 1/sqrt(2 * 2000) =
+        // 1.6%: within 5% of the exact plug-in value 0.5 / sqrt(40).
+        let f = LogFormat::built_in("distance").unwrap();
+        let mut text = String::new();
+        for s in 1..=40 {
+            let n = if s % 2 == 0 { 2 } else { 1 };
+            for k in 0..n {
+                text.push_str(&format!("0,0,{s},{},60,0,0\n", s * 10 + k));
+            }
+        }
+        text.push_str("0,0,1,916,60,0,0\n");
+        let log = parse_text("d.csv", &text, &f, 0).unwrap();
+        let obs = Observed::from_logs(&[log], &f, &[vec![]], 0.0);
+        assert_eq!(obs.pairs.len(), 40);
+        let se = standard_errors(&obs, 2000, &mut stream::rng(1, 0, stream::CALIBRATE));
+        let rates: Vec<f64> = (0..40).map(|p| obs.rate(p)).collect();
+        let m = rates.iter().sum::<f64>() / 40.0;
+        let plug_in = (rates.iter().map(|r| (r - m).powi(2)).sum::<f64>() / 40.0).sqrt() / 40f64.sqrt();
+        let got = se[&Quantity::RateMean];
+        assert!((got / plug_in - 1.0).abs() < 0.05, "bootstrap {got}, plug-in {plug_in}");
+        // One receiver: its loop and CV have no spread to resample.
+        assert!(!se.contains_key(&Quantity::ReceiverCv));
+    }
+}

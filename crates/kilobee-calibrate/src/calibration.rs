@@ -1,0 +1,406 @@
+//! A whole calibration: logs read, standard errors bootstrapped, set-ups
+//! simulated with candidate parameters, the loss minimised, and the three
+//! models compared (the ideal channel, the robot model at its starting
+//! values, and fitted).
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use kilobee_random::stream;
+use kilobee_run::program::Programs;
+
+use crate::CalibrateError;
+use crate::bootstrap::{self, RESAMPLES};
+use crate::format::LogFormat;
+use crate::logs::read_log;
+use crate::loss::{self, Target};
+use crate::optimiser::{NelderMead, Transform};
+use crate::quantities::{Observed, Quantity};
+use crate::simulate::{Edit, Setup, Simulated};
+
+/// How long a set-up is simulated when its logs have no clock (estimates
+/// only): 120 s.
+pub const SPAN_WITHOUT_CLOCK: f64 = 120.0;
+
+/// One data set: the logs of one experiment and the set-up that simulates it.
+#[derive(Debug, Clone)]
+pub struct DataSpec {
+    /// The log files.
+    pub logs: Vec<PathBuf>,
+    /// The set-up scenario.
+    pub setup: PathBuf,
+    /// The logs' format; `None`: the built-in format of the program the
+    /// set-up runs (logs of kilobee's own calibration programs).
+    pub format: Option<LogFormat>,
+    /// Senders left out of each log (by position in `logs`; missing: none).
+    pub leave_out: Vec<Vec<i64>>,
+}
+
+/// What to calibrate and how.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// The data sets, fitted together.
+    pub data: Vec<DataSpec>,
+    /// Dotted scenario keys to fit; `None`: those the data identify
+    /// ([`identified`]).
+    pub fit: Option<Vec<String>>,
+    /// Seed of every simulation (common random numbers: one seed for every
+    /// evaluation) and of the bootstrap; `None`: the first set-up's seed.
+    pub seed: Option<u64>,
+    /// The optimiser's settings (its evaluation limit).
+    pub optimiser: NelderMead,
+    /// Bootstrap resamples.
+    pub resamples: usize,
+    /// Receivers logged for less than this are left out, s.
+    pub min_seconds: f64,
+}
+
+impl Options {
+    /// Options for `data` with the defaults: the identified parameters, 80
+    /// evaluations, 200 resamples, receivers of 5 s or more.
+    pub fn new(data: Vec<DataSpec>) -> Self {
+        Options {
+            data,
+            fit: None,
+            seed: None,
+            optimiser: NelderMead::default(),
+            resamples: RESAMPLES,
+            min_seconds: 5.0,
+        }
+    }
+}
+
+/// Where a calibration is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Progress {
+    /// Logs read and set-ups built: `evaluations` simulations of every data
+    /// set to come at most (the fit's, then the ideal channel's).
+    Started {
+        /// Evaluations at most.
+        evaluations: usize,
+    },
+    /// One evaluation done.
+    Evaluated {
+        /// Evaluations done.
+        done: usize,
+        /// Its loss.
+        loss: f64,
+        /// The best loss so far.
+        best: f64,
+    },
+}
+
+/// A fitted parameter.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fitted {
+    /// Its dotted scenario key.
+    pub key: String,
+    /// Its value in the first set-up, where the fit started.
+    pub start: f64,
+    /// Its fitted value.
+    pub value: f64,
+}
+
+/// A model's quantities of one data set and what figures need of it.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Modelled {
+    /// Every quantity.
+    pub quantities: BTreeMap<Quantity, f64>,
+    /// Per-pair rates without a set distance, sorted.
+    pub rates: Vec<f64>,
+    /// Distance estimates without a set distance, sorted.
+    pub distances: Vec<f64>,
+}
+
+impl Modelled {
+    fn measured(obs: &Observed) -> Self {
+        Modelled { quantities: obs.quantities(), rates: obs.sorted_rates(), distances: obs.sorted_distances() }
+    }
+
+    fn simulated(sim: &Simulated, bytes: Option<f64>) -> Self {
+        let obs = &sim.observed;
+        Modelled { quantities: sim.quantities(bytes), rates: obs.sorted_rates(), distances: obs.sorted_distances() }
+    }
+}
+
+/// One data set's result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DataResult {
+    /// The set-up file.
+    pub setup: String,
+    /// The log files.
+    pub logs: Vec<String>,
+    /// The logs' format.
+    pub format: String,
+    /// Swarm time simulated, s.
+    pub seconds: f64,
+    /// What the logs hold.
+    pub measured: Modelled,
+    /// Bootstrap standard errors of the measured quantities.
+    pub se: BTreeMap<Quantity, f64>,
+    /// The set-up under the ideal channel (`ir.model = "ideal"`).
+    pub ideal: Modelled,
+    /// Under the robot model at the starting values. The models' loop
+    /// durations are taken to the logged bytes a loop ([`Simulated::quantities`]).
+    pub start: Modelled,
+    /// Under the robot model with the fitted values.
+    pub fitted: Modelled,
+    /// What was left out of the logs, one line each.
+    pub notes: Vec<String>,
+}
+
+/// A calibration's result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Calibration {
+    /// The fitted parameters, in the order fitted.
+    pub parameters: Vec<Fitted>,
+    /// Every data set.
+    pub data: Vec<DataResult>,
+    /// The loss at the start and fitted.
+    pub loss_start: f64,
+    /// The loss at the fitted values.
+    pub loss: f64,
+    /// Evaluations made by the optimiser.
+    pub evaluations: usize,
+    /// Whether it converged before its evaluation limit.
+    pub converged: bool,
+    /// The seed used.
+    pub seed: u64,
+    /// Wall time, s.
+    pub seconds: f64,
+    /// The first set-up's `[ir]` and `[robot]` tables with the fitted
+    /// values, complete, as TOML (`fitted.toml`).
+    pub tables: String,
+}
+
+/// A data set ready to simulate.
+struct Prepared {
+    setup: Setup,
+    spec_logs: Vec<String>,
+    format: String,
+    measured: Observed,
+    se: BTreeMap<Quantity, f64>,
+    targets: Vec<Target>,
+    /// The logged bytes printed a loop, for the simulated loop durations.
+    bytes: Option<f64>,
+    seconds: f64,
+    notes: Vec<String>,
+}
+
+/// The parameters a data set's quantities identify: `ir.peak`,
+/// `ir.tx_spread`, `ir.rx_spread` from per-pair rates (their level, and
+/// their spread between pairs and between receivers); `ir.reach` and
+/// `ir.softness` from rates at two or more set distances (the fall-off);
+/// `robot.serial_baud` from loop durations (the printing a loop does);
+/// `ir.distance_bias`, `ir.calibration_spread`, `ir.signal_noise` from
+/// distance estimates (their level and spread).
+pub fn identified(measured: &[BTreeMap<Quantity, f64>]) -> Vec<String> {
+    let has = |f: &dyn Fn(&Quantity) -> bool| measured.iter().any(|m| m.keys().any(f));
+    let mut keys: Vec<&str> = Vec::new();
+    if has(&|q| *q == Quantity::RateMean) {
+        keys.extend(["ir.peak", "ir.tx_spread", "ir.rx_spread"]);
+    }
+    if measured.iter().any(|m| m.keys().filter(|q| matches!(q, Quantity::RateAt(_))).count() >= 2) {
+        if !keys.contains(&"ir.peak") {
+            keys.push("ir.peak");
+        }
+        keys.extend(["ir.reach", "ir.softness"]);
+    }
+    if has(&|q| *q == Quantity::LoopMs) {
+        keys.push("robot.serial_baud");
+    }
+    if has(&|q| matches!(q, Quantity::DistanceMedian | Quantity::MedianAt(_))) {
+        keys.extend(["ir.distance_bias", "ir.calibration_spread", "ir.signal_noise"]);
+    }
+    keys.into_iter().map(String::from).collect()
+}
+
+/// The value at a dotted path of a table (`ir.peak`, `group.0.loop_s`).
+fn get_path<'t>(table: &'t toml::Table, path: &str) -> Option<&'t toml::Value> {
+    let mut parts = path.split('.');
+    let mut cur = table.get(parts.next()?)?;
+    for part in parts {
+        cur = match cur {
+            toml::Value::Table(t) => t.get(part)?,
+            toml::Value::Array(a) => a.get(part.parse::<usize>().ok()?)?,
+            _ => return None,
+        };
+    }
+    Some(cur)
+}
+
+/// The edits of `keys` at `values`.
+fn edits(keys: &[String], values: &[f64]) -> Vec<Edit> {
+    keys.iter().zip(values).map(|(k, &v)| (k.clone(), toml::Value::Float(v))).collect()
+}
+
+/// Calibrates: reads every data set's logs, fits the parameters, compares.
+///
+/// # Errors
+///
+/// [`CalibrateError`]: bad formats, logs, set-ups or keys (bad input), a
+/// failed simulation.
+pub fn calibrate(options: &Options, progress: &(dyn Fn(Progress) + Sync)) -> Result<Calibration, CalibrateError> {
+    let clock = Instant::now();
+    if options.data.is_empty() {
+        return Err(CalibrateError::Input("no logs: allowed one or more LOG files with their --setup".into()));
+    }
+    let mut programs = Programs::new();
+    let mut prepared = Vec::new();
+    let mut seed = options.seed;
+    for (d, spec) in options.data.iter().enumerate() {
+        let setup = Setup::load(&spec.setup, &mut programs)?;
+        let seed = *seed.get_or_insert(setup.scenario.seed());
+        let format = spec.format.clone().unwrap_or_else(|| setup.format.clone());
+        let logs = spec.logs.iter().map(|p| read_log(p, &format)).collect::<Result<Vec<_>, _>>()?;
+        let measured = Observed::from_logs(&logs, &format, &spec.leave_out, options.min_seconds);
+        let values = measured.quantities();
+        let names: Vec<String> = spec.logs.iter().map(|p| p.display().to_string()).collect();
+        if values.keys().all(|q| !q.in_loss()) {
+            return Err(CalibrateError::Input(format!(
+                "{}: no rate, loop duration or distance estimate to fit in format \"{}\" (receivers of {} s or more)",
+                names.join(", "),
+                format.name,
+                options.min_seconds
+            )));
+        }
+        let mut rng = stream::rng(seed, d as u64, stream::CALIBRATE);
+        let se = bootstrap::standard_errors(&measured, options.resamples, &mut rng);
+        let targets = loss::targets(&values, &se);
+        let longest = measured.receivers.iter().map(|r| r.seconds).fold(0.0, f64::max);
+        let seconds = if longest > 0.0 { longest } else { SPAN_WITHOUT_CLOCK };
+        let notes = measured.notes.clone();
+        let bytes = values.get(&Quantity::BytesPerLoop).copied();
+        prepared.push(Prepared { setup, spec_logs: names, format: format.name, measured, se, targets, bytes, seconds, notes });
+    }
+    let seed = seed.expect("a data set sets the seed");
+    let keys = match &options.fit {
+        Some(k) => k.clone(),
+        None => identified(&prepared.iter().map(|p| p.measured.quantities()).collect::<Vec<_>>()),
+    };
+    let mut start = Vec::with_capacity(keys.len());
+    for key in &keys {
+        let mut value = None;
+        for p in &prepared {
+            let table = p.setup.scenario.to_table();
+            match get_path(&table, key).and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64))) {
+                Some(v) => {
+                    value.get_or_insert(v);
+                }
+                None => {
+                    return Err(CalibrateError::Input(format!(
+                        "--fit {key}: not a number in set-up {}: allowed numeric scenario keys such as ir.peak, ir.rx_spread, robot.serial_baud",
+                        p.setup.file
+                    )));
+                }
+            }
+        }
+        start.push(value.expect("a data set"));
+    }
+    let transforms: Vec<Transform> = keys.iter().map(|k| Transform::of_key(k)).collect();
+    let to_values = |u: &[f64]| -> Vec<f64> { transforms.iter().zip(u).map(|(t, &x)| t.value(x)).collect() };
+    let min_seconds = options.min_seconds;
+    let simulate_all = |e: &[Edit]| -> Result<Vec<Simulated>, CalibrateError> {
+        prepared.iter().map(|p| p.setup.simulate(e, p.seconds, seed, min_seconds)).collect()
+    };
+    let total_loss = |sims: &[Simulated]| -> f64 {
+        prepared.iter().zip(sims).map(|(p, s)| loss::loss(&p.targets, &s.quantities(p.bytes))).sum()
+    };
+    progress(Progress::Started { evaluations: options.optimiser.max_evaluations + 1 });
+    let mut done = 0;
+    // The first evaluation (the start) and the best so far, with their
+    // simulations: the comparisons reuse them.
+    let mut first: Option<(f64, Vec<Simulated>)> = None;
+    let mut best: Option<(f64, Vec<f64>, Vec<Simulated>)> = None;
+    let mut objective = |u: &[f64]| -> Result<f64, CalibrateError> {
+        let e = edits(&keys, &to_values(u));
+        let (l, sims) = match simulate_all(&e) {
+            Ok(sims) => (total_loss(&sims), Some(sims)),
+            // A value the scenario refuses: a point to avoid.
+            Err(CalibrateError::Scenario(kilobee_run::ScenarioError::Param { .. })) => (f64::INFINITY, None),
+            Err(err) => return Err(err),
+        };
+        done += 1;
+        if let Some(sims) = sims {
+            if first.is_none() {
+                first = Some((l, sims.clone()));
+            }
+            if best.as_ref().is_none_or(|b| l < b.0) {
+                best = Some((l, u.to_vec(), sims));
+            }
+        }
+        let b = best.as_ref().map_or(f64::INFINITY, |b| b.0);
+        progress(Progress::Evaluated { done, loss: l, best: b });
+        Ok(l)
+    };
+    let u0: Vec<f64> = transforms.iter().zip(&start).map(|(t, &x)| t.to_coordinate(x)).collect();
+    let minimum = options.optimiser.minimise(&u0, &mut objective)?;
+    let Some((loss_start_value, at_start)) = first else {
+        return Err(CalibrateError::Input(format!(
+            "the set-ups refuse the starting values of {}: allowed values in their ranges",
+            keys.join(", ")
+        )));
+    };
+    let (loss_fitted, best_u, fitted) = best.expect("the start was evaluated");
+    let fitted_values = to_values(&best_u);
+    let fitted_edits = edits(&keys, &fitted_values);
+    // The ideal channel beside them.
+    let ideal = simulate_all(&[("ir.model".into(), toml::Value::String("ideal".into()))])?;
+    progress(Progress::Evaluated { done: minimum.evaluations + 1, loss: f64::NAN, best: loss_fitted });
+    let tables = fitted_tables(&prepared[0].setup, &fitted_edits, &keys, &fitted_values)?;
+    let data = prepared
+        .into_iter()
+        .zip(ideal.iter().zip(&at_start).zip(&fitted))
+        .map(|(p, ((i, s), f))| DataResult {
+            setup: p.setup.file.clone(),
+            logs: p.spec_logs,
+            format: p.format,
+            seconds: p.seconds,
+            measured: Modelled::measured(&p.measured),
+            se: p.se,
+            ideal: Modelled::simulated(i, p.bytes),
+            start: Modelled::simulated(s, p.bytes),
+            fitted: Modelled::simulated(f, p.bytes),
+            notes: p.notes,
+        })
+        .collect();
+    let parameters = keys
+        .iter()
+        .zip(start.iter().zip(&fitted_values))
+        .map(|(k, (&s, &v))| Fitted { key: k.clone(), start: s, value: v })
+        .collect();
+    Ok(Calibration {
+        parameters,
+        data,
+        loss_start: loss_start_value,
+        loss: loss_fitted,
+        evaluations: minimum.evaluations,
+        converged: minimum.converged,
+        seed,
+        seconds: clock.elapsed().as_secs_f64(),
+        tables,
+    })
+}
+
+/// The `[ir]` and `[robot]` tables of `setup` with `fitted` applied, complete;
+/// fitted keys outside them (a group's) as comments.
+fn fitted_tables(setup: &Setup, fitted: &[Edit], keys: &[String], values: &[f64]) -> Result<String, CalibrateError> {
+    let scenario = setup.scenario.edit(fitted.iter().map(|(k, v)| (k.as_str(), v.clone())))?;
+    let table = scenario.to_table();
+    let mut out = toml::Table::new();
+    for name in ["ir", "robot"] {
+        if let Some(t) = table.get(name) {
+            out.insert(name.into(), t.clone());
+        }
+    }
+    let mut text = String::from("# Fitted by `kilobee calibrate`: the complete [ir] and [robot] tables, ready to paste\n# into a scenario.\n");
+    for (k, v) in keys.iter().zip(values) {
+        if !(k.starts_with("ir.") || k.starts_with("robot.")) {
+            text.push_str(&format!("# also fitted: {k} = {v}\n"));
+        }
+    }
+    text.push('\n');
+    text.push_str(&toml::to_string(&out).map_err(|e| CalibrateError::Io(e.to_string()))?);
+    Ok(text)
+}
