@@ -272,7 +272,17 @@ pub fn calibrate(options: &Options, progress: &(dyn Fn(Progress) + Sync)) -> Res
         let seconds = if longest > 0.0 { longest } else { SPAN_WITHOUT_CLOCK };
         let notes = measured.notes.clone();
         let bytes = values.get(&Quantity::BytesPerLoop).copied();
-        prepared.push(Prepared { setup, spec_logs: names, format: format.name, measured, se, targets, bytes, seconds, notes });
+        prepared.push(Prepared {
+            setup,
+            spec_logs: names,
+            format: format.name,
+            measured,
+            se,
+            targets,
+            bytes,
+            seconds,
+            notes,
+        });
     }
     let seed = seed.expect("a data set sets the seed");
     let keys = match &options.fit {
@@ -299,7 +309,12 @@ pub fn calibrate(options: &Options, progress: &(dyn Fn(Progress) + Sync)) -> Res
         start.push(value.expect("a data set"));
     }
     let transforms: Vec<Transform> = keys.iter().map(|k| Transform::of_key(k)).collect();
-    let to_values = |u: &[f64]| -> Vec<f64> { transforms.iter().zip(u).map(|(t, &x)| t.value(x)).collect() };
+    let u0: Vec<f64> = transforms.iter().zip(&start).map(|(t, &x)| t.to_coordinate(x)).collect();
+    // A coordinate the optimiser left where it started is the start value
+    // itself (not its round trip through the transform).
+    let to_values = |u: &[f64]| -> Vec<f64> {
+        (0..u.len()).map(|k| if u[k] == u0[k] { start[k] } else { transforms[k].value(u[k]) }).collect()
+    };
     let min_seconds = options.min_seconds;
     let simulate_all = |e: &[Edit]| -> Result<Vec<Simulated>, CalibrateError> {
         prepared.iter().map(|p| p.setup.simulate(e, p.seconds, seed, min_seconds)).collect()
@@ -334,7 +349,6 @@ pub fn calibrate(options: &Options, progress: &(dyn Fn(Progress) + Sync)) -> Res
         progress(Progress::Evaluated { done, loss: l, best: b });
         Ok(l)
     };
-    let u0: Vec<f64> = transforms.iter().zip(&start).map(|(t, &x)| t.to_coordinate(x)).collect();
     let minimum = options.optimiser.minimise(&u0, &mut objective)?;
     let Some((loss_start_value, at_start)) = first else {
         return Err(CalibrateError::Input(format!(
@@ -343,12 +357,11 @@ pub fn calibrate(options: &Options, progress: &(dyn Fn(Progress) + Sync)) -> Res
         )));
     };
     let (loss_fitted, best_u, fitted) = best.expect("the start was evaluated");
-    let fitted_values = to_values(&best_u);
-    let fitted_edits = edits(&keys, &fitted_values);
+    let fitted_values: Vec<f64> = to_values(&best_u);
     // The ideal channel beside them.
     let ideal = simulate_all(&[("ir.model".into(), toml::Value::String("ideal".into()))])?;
     progress(Progress::Evaluated { done: minimum.evaluations + 1, loss: f64::NAN, best: loss_fitted });
-    let tables = fitted_tables(&prepared[0].setup, &fitted_edits, &keys, &fitted_values)?;
+    let tables = fitted_tables(&prepared[0].setup, &keys, &fitted_values)?;
     let data = prepared
         .into_iter()
         .zip(ideal.iter().zip(&at_start).zip(&fitted))
@@ -385,7 +398,9 @@ pub fn calibrate(options: &Options, progress: &(dyn Fn(Progress) + Sync)) -> Res
 
 /// The `[ir]` and `[robot]` tables of `setup` with `fitted` applied, complete;
 /// fitted keys outside them (a group's) as comments.
-fn fitted_tables(setup: &Setup, fitted: &[Edit], keys: &[String], values: &[f64]) -> Result<String, CalibrateError> {
+fn fitted_tables(setup: &Setup, keys: &[String], values: &[f64]) -> Result<String, CalibrateError> {
+    let values: Vec<f64> = values.iter().map(|&v| significant(v, 4)).collect();
+    let fitted = edits(keys, &values);
     let scenario = setup.scenario.edit(fitted.iter().map(|(k, v)| (k.as_str(), v.clone())))?;
     let table = scenario.to_table();
     let mut out = toml::Table::new();
@@ -394,8 +409,11 @@ fn fitted_tables(setup: &Setup, fitted: &[Edit], keys: &[String], values: &[f64]
             out.insert(name.into(), t.clone());
         }
     }
-    let mut text = String::from("# Fitted by `kilobee calibrate`: the complete [ir] and [robot] tables, ready to paste\n# into a scenario.\n");
-    for (k, v) in keys.iter().zip(values) {
+    let mut text = String::from(
+        "# Fitted by `kilobee calibrate`: the complete [ir] and [robot] tables, ready to paste\n\
+         # into a scenario (fitted values to 4 significant digits).\n",
+    );
+    for (k, v) in keys.iter().zip(&values) {
         if !(k.starts_with("ir.") || k.starts_with("robot.")) {
             text.push_str(&format!("# also fitted: {k} = {v}\n"));
         }
@@ -403,4 +421,15 @@ fn fitted_tables(setup: &Setup, fitted: &[Edit], keys: &[String], values: &[f64]
     text.push('\n');
     text.push_str(&toml::to_string(&out).map_err(|e| CalibrateError::Io(e.to_string()))?);
     Ok(text)
+}
+
+/// `x` rounded to `digits` significant digits.
+pub fn significant(x: f64, digits: i32) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let scale = 10f64.powi(digits - 1 - x.abs().log10().floor() as i32);
+    let r = (x * scale).round() / scale;
+    // Through text, so that 0.7234 is written 0.7234, not 0.7234000000000001.
+    format!("{r:.12e}").parse().unwrap_or(r)
 }

@@ -53,13 +53,26 @@ pub fn figures(c: &Calibration) -> Vec<(String, Figure)> {
         let (name, col) = (short(d), colour(i));
         if !d.measured.rates.is_empty() {
             rates.push(Series::new(format!("{name}: logs"), col, ranked(&d.measured.rates)).with_style(Style::Points));
-            rates.push(Series::new(format!("{name}: robot model, fitted"), col, ranked(&d.fitted.rates)).with_style(Style::Line));
-            rates.push(Series::new(format!("{name}: ideal"), lighten(col, 0.45), ranked(&d.ideal.rates)).with_style(Style::Dashed));
+            rates.push(
+                Series::new(format!("{name}: robot model, fitted"), col, ranked(&d.fitted.rates))
+                    .with_style(Style::Line),
+            );
+            rates.push(
+                Series::new(format!("{name}: ideal"), lighten(col, 0.45), ranked(&d.ideal.rates))
+                    .with_style(Style::Dashed),
+            );
         }
         if !d.measured.distances.is_empty() {
-            distances.push(Series::new(format!("{name}: logs"), col, cdf(&d.measured.distances)).with_style(Style::Points));
-            distances.push(Series::new(format!("{name}: robot model, fitted"), col, cdf(&d.fitted.distances)).with_style(Style::Line));
-            distances.push(Series::new(format!("{name}: ideal"), lighten(col, 0.45), cdf(&d.ideal.distances)).with_style(Style::Dashed));
+            distances
+                .push(Series::new(format!("{name}: logs"), col, cdf(&d.measured.distances)).with_style(Style::Points));
+            distances.push(
+                Series::new(format!("{name}: robot model, fitted"), col, cdf(&d.fitted.distances))
+                    .with_style(Style::Line),
+            );
+            distances.push(
+                Series::new(format!("{name}: ideal"), lighten(col, 0.45), cdf(&d.ideal.distances))
+                    .with_style(Style::Dashed),
+            );
         }
         let point = |m: &crate::calibration::Modelled, se: f64| {
             let q = &m.quantities;
@@ -72,8 +85,14 @@ pub fn figures(c: &Calibration) -> Vec<(String, Figure)> {
         let logged = point(&d.measured, se);
         if !logged.is_empty() {
             loops.push(Series::new(format!("{name}: logs"), col, logged).with_style(Style::Points));
-            loops.push(Series::new(format!("{name}: robot model, fitted"), lighten(col, 0.2), point(&d.fitted, f64::NAN)).with_style(Style::Points));
-            loops.push(Series::new(format!("{name}: ideal"), lighten(col, 0.55), point(&d.ideal, f64::NAN)).with_style(Style::Points));
+            loops.push(
+                Series::new(format!("{name}: robot model, fitted"), lighten(col, 0.2), point(&d.fitted, f64::NAN))
+                    .with_style(Style::Points),
+            );
+            loops.push(
+                Series::new(format!("{name}: ideal"), lighten(col, 0.55), point(&d.ideal, f64::NAN))
+                    .with_style(Style::Points),
+            );
         }
     }
     if !rates.is_empty() {

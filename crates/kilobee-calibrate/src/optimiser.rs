@@ -100,11 +100,7 @@ impl NelderMead {
     /// # Errors
     ///
     /// The first error `f` returns.
-    pub fn minimise<E>(
-        &self,
-        x0: &[f64],
-        f: &mut dyn FnMut(&[f64]) -> Result<f64, E>,
-    ) -> Result<Minimum, E> {
+    pub fn minimise<E>(&self, x0: &[f64], f: &mut dyn FnMut(&[f64]) -> Result<f64, E>) -> Result<Minimum, E> {
         let n = x0.len();
         let mut evaluations = 0;
         let mut eval = |x: &[f64], evaluations: &mut usize| -> Result<f64, E> {
@@ -139,8 +135,10 @@ impl NelderMead {
                 converged = true;
                 break;
             }
-            let centroid: Vec<f64> = (0..n).map(|k| simplex[..n].iter().map(|s| s.0[k]).sum::<f64>() / n as f64).collect();
-            let along = |t: f64| -> Vec<f64> { (0..n).map(|k| centroid[k] + t * (simplex[n].0[k] - centroid[k])).collect() };
+            let centroid: Vec<f64> =
+                (0..n).map(|k| simplex[..n].iter().map(|s| s.0[k]).sum::<f64>() / n as f64).collect();
+            let along =
+                |t: f64| -> Vec<f64> { (0..n).map(|k| centroid[k] + t * (simplex[n].0[k] - centroid[k])).collect() };
             let xr = along(-1.0);
             let vr = eval(&xr, &mut evaluations)?;
             if vr < simplex[0].1 {
@@ -196,11 +194,14 @@ mod tests {
     #[test]
     fn it_finds_the_minimum_of_rosenbrock_and_of_a_quadratic() {
         let nm = NelderMead { max_evaluations: 2000, step: 0.5, tolerance: 1e-10 };
-        let mut rosen = |x: &[f64]| -> Result<f64, ()> { Ok((1.0 - x[0]).powi(2) + 100.0 * (x[1] - x[0] * x[0]).powi(2)) };
+        let mut rosen =
+            |x: &[f64]| -> Result<f64, ()> { Ok((1.0 - x[0]).powi(2) + 100.0 * (x[1] - x[0] * x[0]).powi(2)) };
         let m = nm.minimise(&[-1.2, 1.0], &mut rosen).unwrap();
         assert!(m.converged);
         assert!((m.x[0] - 1.0).abs() < 1e-4 && (m.x[1] - 1.0).abs() < 1e-4, "{m:?}");
-        let mut quad = |x: &[f64]| -> Result<f64, ()> { Ok((x[0] - 3.0).powi(2) + 2.0 * (x[1] + 1.0).powi(2) + (x[2] - 0.5).powi(2)) };
+        let mut quad = |x: &[f64]| -> Result<f64, ()> {
+            Ok((x[0] - 3.0).powi(2) + 2.0 * (x[1] + 1.0).powi(2) + (x[2] - 0.5).powi(2))
+        };
         let m = nm.minimise(&[0.0, 0.0, 0.0], &mut quad).unwrap();
         assert!(m.value < 1e-12, "{m:?}");
         // The same start gives the same path: deterministic.
@@ -227,7 +228,9 @@ mod tests {
 
     #[test]
     fn transforms_round_trip_and_keep_values_in_range() {
-        for (key, x) in [("ir.peak", 0.8), ("ir.rx_spread", 0.5), ("ir.distance_bias", -0.2), ("robot.serial_baud", 38400.0)] {
+        for (key, x) in
+            [("ir.peak", 0.8), ("ir.rx_spread", 0.5), ("ir.distance_bias", -0.2), ("robot.serial_baud", 38400.0)]
+        {
             let t = Transform::of_key(key);
             assert!((t.value(t.to_coordinate(x)) - x).abs() < 1e-9 * x.abs().max(1.0), "{key}");
         }

@@ -99,8 +99,17 @@ pub fn report_md(c: &Calibration, figures: &[String]) -> String {
     let _ = writeln!(s, "\nThe complete `[ir]` and `[robot]` tables: `fitted.toml`.\n");
     for (i, d) in c.data.iter().enumerate() {
         let _ = writeln!(s, "## Data set {}: `{}`\n", i + 1, d.setup);
-        let _ = writeln!(s, "Logs: {} (format `{}`); {:.0} s simulated.\n", d.logs.iter().map(|l| format!("`{l}`")).collect::<Vec<_>>().join(", "), d.format, d.seconds);
-        let _ = writeln!(s, "| quantity | unit | measured ± SE | ideal | robot, start | robot, fitted | z, fitted |\n|---|---|---|---|---|---|---|");
+        let _ = writeln!(
+            s,
+            "Logs: {} (format `{}`); {:.0} s simulated.\n",
+            d.logs.iter().map(|l| format!("`{l}`")).collect::<Vec<_>>().join(", "),
+            d.format,
+            d.seconds
+        );
+        let _ = writeln!(
+            s,
+            "| quantity | unit | measured ± SE | ideal | robot, start | robot, fitted | z, fitted |\n|---|---|---|---|---|---|---|"
+        );
         for q in listed(d) {
             let g = |m: &std::collections::BTreeMap<Quantity, f64>| m.get(&q).copied();
             let mark = if q.in_loss() { "" } else { " (not fitted)" };

@@ -106,11 +106,8 @@ impl Setup {
         let all: Vec<Edit> = edits.iter().cloned().chain(self.span_edits(seconds)).collect();
         let scenario = self.scenario.edit(all.iter().map(|(k, v)| (k.as_str(), v.clone())))?.with_seed(seed);
         let p = scenario.kilobots();
-        let byte_seconds = if p.ir.model == IrModel::Robot && p.robot.serial_baud > 0.0 {
-            10.0 / p.robot.serial_baud
-        } else {
-            0.0
-        };
+        let byte_seconds =
+            if p.ir.model == IrModel::Robot && p.robot.serial_baud > 0.0 { 10.0 / p.robot.serial_baud } else { 0.0 };
         let wants = Wants { serial: true, ..Wants::default() };
         let mut logs: Vec<Log> = Vec::new();
         run_with(

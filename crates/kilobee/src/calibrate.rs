@@ -83,7 +83,8 @@ fn leave_out(values: &[String], logs: &[PathBuf]) -> Result<Vec<Vec<i64>>> {
             Some((id, log)) => (id, Some(log)),
             None => (v.as_str(), None),
         };
-        let id: i64 = id.trim().parse().map_err(|_| bad(format!("--leave-out {v}: allowed ID or ID@LOG, ID a robot id")))?;
+        let id: i64 =
+            id.trim().parse().map_err(|_| bad(format!("--leave-out {v}: allowed ID or ID@LOG, ID a robot id")))?;
         match log {
             None => out.iter_mut().for_each(|l| l.push(id)),
             Some(log) => {
@@ -117,8 +118,12 @@ fn data_sets(args: &CalibrateArgs) -> Result<Vec<DataSpec>> {
             }
             None => {
                 let format = format_name.as_deref().map(read_format).transpose()?;
-                let spec =
-                    DataSpec { logs: vec![args.logs[i].clone()], setup: setup.clone(), format, leave_out: vec![left[i].clone()] };
+                let spec = DataSpec {
+                    logs: vec![args.logs[i].clone()],
+                    setup: setup.clone(),
+                    format,
+                    leave_out: vec![left[i].clone()],
+                };
                 sets.push((setup, format_name, spec));
             }
         }
@@ -151,7 +156,11 @@ pub fn run(args: CalibrateArgs) -> Result<()> {
     options.seed = args.seed;
     options.optimiser.max_evaluations = args.evaluations;
     crate::set_threads(args.threads)?;
-    let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr()) };
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr())
+    };
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} evaluations, {msg}, {elapsed} elapsed, ETA {eta}")
             .expect("valid template"),
