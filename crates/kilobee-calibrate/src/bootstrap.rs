@@ -1,15 +1,20 @@
-//! Standard errors of a data set's quantities by bootstrap: resamples of its
-//! pairs (receiver and sender) drawn with replacement, and, for the loop
-//! duration and the bytes a loop printed, of its receivers, from the
-//! `CALIBRATE` stream (`kilobee_random::stream`).
+//! Standard errors of a data set's quantities by a two-stage bootstrap
+//! over pairs: each resample draws the receivers with replacement, then,
+//! for each receiver drawn, its pairs (receiver and sender) with
+//! replacement, from the `CALIBRATE` stream (`kilobee_random::stream`).
 //!
-//! A pair is the unit because its messages and estimates share the pair's
-//! gains and the receiver's calibration: resampling messages would treat
-//! thousands of correlated estimates as independent and understate the
-//! error. Each resample draws the pairs first, then the receivers; a
-//! quantity's standard error is the standard deviation (n - 1) of its
-//! values over the resamples in which it exists (the receivers' CV needs two
-//! receivers among the drawn pairs).
+//! A pair is the unit of messages and estimates, because they share the
+//! pair's gains and the receiver's calibration: resampling messages would
+//! treat thousands of correlated estimates as independent and understate
+//! the error. The receivers are drawn first because a receiver's pairs share
+//! its sensitivity and calibration too (in the 5-robot log one receiver
+//! hears everyone twice as often as the others do): a plain resample of
+//! pairs would understate the error of the mean rate and of the estimates'
+//! quantiles. With one receiver it is a plain resample of its pairs. The
+//! loop duration and the bytes a loop printed are the drawn receivers'. A
+//! quantity's standard error is the standard deviation (n - 1) of its values
+//! over the resamples in which it exists (the receivers' CV needs two
+//! receivers drawn).
 
 use std::collections::BTreeMap;
 
@@ -23,13 +28,23 @@ pub const RESAMPLES: usize = 200;
 /// The bootstrap standard error of every quantity of `obs`, from
 /// `resamples` resamples drawn with `rng`.
 pub fn standard_errors<R: Rng + ?Sized>(obs: &Observed, resamples: usize, rng: &mut R) -> BTreeMap<Quantity, f64> {
-    let (np, nr) = (obs.pairs.len(), obs.receivers.len());
+    let nr = obs.receivers.len();
+    let mut of: Vec<Vec<usize>> = vec![Vec::new(); nr];
+    for (p, pair) in obs.pairs.iter().enumerate() {
+        of[pair.receiver].push(p);
+    }
     let mut values: BTreeMap<Quantity, Vec<f64>> = BTreeMap::new();
-    let mut pairs = vec![0; np];
     let mut receivers = vec![0; nr];
+    let mut pairs: Vec<(usize, usize)> = Vec::with_capacity(obs.pairs.len());
     for _ in 0..resamples {
-        pairs.iter_mut().for_each(|p| *p = rng.random_range(0..np));
         receivers.iter_mut().for_each(|r| *r = rng.random_range(0..nr));
+        pairs.clear();
+        for (draw, &r) in receivers.iter().enumerate() {
+            let own = &of[r];
+            for _ in 0..own.len() {
+                pairs.push((own[rng.random_range(0..own.len())], draw));
+            }
+        }
         for (q, v) in obs.measure(&pairs, &receivers) {
             values.entry(q).or_default().push(v);
         }
@@ -79,5 +94,31 @@ mod tests {
         assert!((got / plug_in - 1.0).abs() < 0.05, "bootstrap {got}, plug-in {plug_in}");
         // One receiver: its loop and CV have no spread to resample.
         assert!(!se.contains_key(&Quantity::ReceiverCv));
+    }
+
+    #[test]
+    fn receivers_are_drawn_before_their_pairs() {
+        // Two receivers of 10 pairs each, every pair of the first at rate a,
+        // of the second at 3a: no spread within a receiver. Drawing the two
+        // receivers gives both first (mean a, 1/4), both second (3a, 1/4) or
+        // one of each (2a, 1/2): SE = a / sqrt(2). A plain resample of the 20
+        // pairs would give a / sqrt(20) instead. The SD of 2000 resamples of
+        // this three-point law has a relative error of about
+        // sqrt((kurtosis - 1) / (4 * 2000)) = 1.1% (kurtosis 2): within 5%.
+        let f = LogFormat::built_in("distance").unwrap();
+        let first: String = (0..10).map(|k| format!("0,0,{},{},60,0,0\n", 10 + k, 6 * k)).collect();
+        let second: String = (0..30).map(|i| format!("1,0,{},{},60,0,0\n", 10 + i % 10, (i * 54 + 14) / 29)).collect();
+        let a = parse_text("a.csv", &first, &f, 0).unwrap();
+        let b = parse_text("b.csv", &second, &f, 0).unwrap();
+        let obs = Observed::from_logs(&[a, b], &f, &[vec![], vec![]], 0.0);
+        assert_eq!(obs.pairs.len(), 20);
+        let rate = 30.52 / 54.0;
+        let r: Vec<f64> = (0..20).map(|p| obs.rate(p) / rate).collect();
+        assert!(r[..10].iter().all(|&x| (x - 1.0).abs() < 1e-12), "{r:?}");
+        assert!(r[10..].iter().all(|&x| (x - 3.0).abs() < 1e-12), "{r:?}");
+        let se = standard_errors(&obs, 2000, &mut stream::rng(2, 0, stream::CALIBRATE));
+        let want = rate / 2f64.sqrt();
+        let got = se[&Quantity::RateMean];
+        assert!((got / want - 1.0).abs() < 0.05, "bootstrap {got}, two-stage {want}");
     }
 }

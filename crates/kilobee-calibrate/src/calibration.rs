@@ -359,7 +359,10 @@ pub fn calibrate(options: &Options, progress: &(dyn Fn(Progress) + Sync)) -> Res
     let (loss_fitted, best_u, fitted) = best.expect("the start was evaluated");
     let fitted_values: Vec<f64> = to_values(&best_u);
     // The ideal channel beside them.
-    let ideal = simulate_all(&[("ir.model".into(), toml::Value::String("ideal".into()))])?;
+    let ideal: Vec<Simulated> = prepared
+        .iter()
+        .map(|p| p.setup.simulate(&p.setup.ideal_edits(), p.seconds, seed, min_seconds))
+        .collect::<Result<_, _>>()?;
     progress(Progress::Evaluated { done: minimum.evaluations + 1, loss: f64::NAN, best: loss_fitted });
     let tables = fitted_tables(&prepared[0].setup, &keys, &fitted_values)?;
     let data = prepared

@@ -224,19 +224,21 @@ impl Observed {
 
     /// The quantities of the whole data set.
     pub fn quantities(&self) -> BTreeMap<Quantity, f64> {
-        let pairs: Vec<usize> = (0..self.pairs.len()).collect();
+        let pairs: Vec<(usize, usize)> = self.pairs.iter().enumerate().map(|(i, p)| (i, p.receiver)).collect();
         let receivers: Vec<usize> = (0..self.receivers.len()).collect();
         self.measure(&pairs, &receivers)
     }
 
-    /// The quantities of the pairs `pairs` and the receivers `receivers`
-    /// (indices, repeated as a bootstrap resample draws them).
-    pub fn measure(&self, pairs: &[usize], receivers: &[usize]) -> BTreeMap<Quantity, f64> {
+    /// The quantities of the pairs `pairs`, each `(pair, draw)` with `draw`
+    /// the draw of its receiver (a receiver drawn twice by a bootstrap
+    /// resample counts as two), and of the receivers `receivers` (indices,
+    /// repeated as a resample draws them).
+    pub fn measure(&self, pairs: &[(usize, usize)], receivers: &[usize]) -> BTreeMap<Quantity, f64> {
         let mut q = BTreeMap::new();
         let set = |p: usize| self.receivers[self.pairs[p].receiver].set_mm;
         if self.has_rates {
-            let free: Vec<usize> = pairs.iter().copied().filter(|&p| set(p).is_none()).collect();
-            let rates: Vec<f64> = free.iter().map(|&p| self.rate(p)).collect();
+            let free: Vec<(usize, usize)> = pairs.iter().copied().filter(|&(p, _)| set(p).is_none()).collect();
+            let rates: Vec<f64> = free.iter().map(|&(p, _)| self.rate(p)).collect();
             if !rates.is_empty() {
                 q.insert(Quantity::RateMean, mean(&rates));
                 q.insert(Quantity::RateMin, rates.iter().copied().fold(f64::INFINITY, f64::min));
@@ -246,15 +248,15 @@ impl Observed {
                 q.insert(Quantity::RateSd, sd(&rates));
             }
             let mut by: BTreeMap<usize, Vec<f64>> = BTreeMap::new();
-            for (&p, &r) in free.iter().zip(&rates) {
-                by.entry(self.pairs[p].receiver).or_default().push(r);
+            for (&(_, draw), &r) in free.iter().zip(&rates) {
+                by.entry(draw).or_default().push(r);
             }
             let means: Vec<f64> = by.values().map(|v| mean(v)).collect();
             if means.len() >= 2 && mean(&means) > 0.0 {
                 q.insert(Quantity::ReceiverCv, sd(&means) / mean(&means));
             }
             let mut at: BTreeMap<i64, Vec<f64>> = BTreeMap::new();
-            for &p in pairs {
+            for &(p, _) in pairs {
                 if let Some(s) = set(p) {
                     at.entry(s).or_default().push(self.rate(p));
                 }
@@ -278,7 +280,7 @@ impl Observed {
         }
         let mut free: Vec<f64> = Vec::new();
         let mut at: BTreeMap<i64, Vec<f64>> = BTreeMap::new();
-        for &p in pairs {
+        for &(p, _) in pairs {
             let samples = self.pairs[p].samples.iter().map(|&d| d as f64);
             match set(p) {
                 None => free.extend(samples),

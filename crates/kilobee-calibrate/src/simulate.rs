@@ -78,6 +78,23 @@ impl Setup {
         Ok(Setup { file, scenario, format, left_out })
     }
 
+    /// The edits that make the set-up run under the ideal channel:
+    /// `ir.model = "ideal"`, and every group's `loop_s` at `robot.loop_s`
+    /// (the ideal channel steps every robot together).
+    pub fn ideal_edits(&self) -> Vec<Edit> {
+        let table = self.scenario.to_table();
+        let loop_s = self.scenario.kilobots().robot.loop_s;
+        let mut edits: Vec<Edit> = vec![("ir.model".into(), toml::Value::String("ideal".into()))];
+        if let Some(toml::Value::Array(groups)) = table.get("group") {
+            for (g, group) in groups.iter().enumerate() {
+                if group.get("loop_s").is_some() {
+                    edits.push((format!("group.{g}.loop_s"), toml::Value::Float(loop_s)));
+                }
+            }
+        }
+        edits
+    }
+
     /// The edits that make the scenario run `seconds` of swarm time, from
     /// window 0 without a transient: `time.steps` windows of
     /// `decision.window` loops of `robot.loop_s`.
