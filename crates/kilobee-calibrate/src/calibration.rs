@@ -3,6 +3,7 @@
 //! models compared (the ideal channel, the robot model at its starting
 //! values, and fitted).
 
+use std::cell::{Cell, RefCell};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -15,9 +16,16 @@ use crate::bootstrap::{self, RESAMPLES};
 use crate::format::LogFormat;
 use crate::logs::read_log;
 use crate::loss::{self, Target};
-use crate::optimiser::{NelderMead, Transform};
+use crate::optimiser::{Minimum, NelderMead, Transform};
 use crate::quantities::{Observed, Quantity};
 use crate::simulate::{Edit, Setup, Simulated};
+
+/// The probe step of each coordinate for the residuals' slopes (the warm
+/// start's and the first simplex's).
+pub const PROBE: f64 = 0.05;
+
+/// Levenberg–Marquardt steps of the warm start, at most.
+pub const WARM: usize = 2;
 
 /// How long a set-up is simulated when its logs have no clock (estimates
 /// only): 120 s.
@@ -174,6 +182,9 @@ pub struct Calibration {
     pub tables: String,
 }
 
+/// The best evaluation so far: its loss, coordinates and simulations.
+type Best = (f64, Vec<f64>, Vec<Simulated>);
+
 /// A data set ready to simulate.
 struct Prepared {
     setup: Setup,
@@ -323,33 +334,96 @@ pub fn calibrate(options: &Options, progress: &(dyn Fn(Progress) + Sync)) -> Res
         prepared.iter().zip(sims).map(|(p, s)| loss::loss(&p.targets, &s.quantities(p.bytes))).sum()
     };
     progress(Progress::Started { evaluations: options.optimiser.max_evaluations + 1 });
-    let mut done = 0;
+    let done = Cell::new(0usize);
     // The first evaluation (the start) and the best so far, with their
     // simulations: the comparisons reuse them.
-    let mut first: Option<(f64, Vec<Simulated>)> = None;
-    let mut best: Option<(f64, Vec<f64>, Vec<Simulated>)> = None;
-    let mut objective = |u: &[f64]| -> Result<f64, CalibrateError> {
+    let first: RefCell<Option<(f64, Vec<Simulated>)>> = RefCell::new(None);
+    let best: RefCell<Option<Best>> = RefCell::new(None);
+    // Each target's standardised residual (simulated - measured) / SE at `u`,
+    // and the loss.
+    let evaluate = |u: &[f64]| -> Result<(f64, Vec<f64>), CalibrateError> {
         let e = edits(&keys, &to_values(u));
-        let (l, sims) = match simulate_all(&e) {
-            Ok(sims) => (total_loss(&sims), Some(sims)),
+        let (l, r, sims) = match simulate_all(&e) {
+            Ok(sims) => {
+                let r: Vec<f64> = prepared
+                    .iter()
+                    .zip(&sims)
+                    .flat_map(|(p, s)| loss::residuals(&p.targets, &s.quantities(p.bytes)))
+                    .collect();
+                (total_loss(&sims), r, Some(sims))
+            }
             // A value the scenario refuses: a point to avoid.
-            Err(CalibrateError::Scenario(kilobee_run::ScenarioError::Param { .. })) => (f64::INFINITY, None),
+            Err(CalibrateError::Scenario(kilobee_run::ScenarioError::Param { .. })) => {
+                (f64::INFINITY, Vec::new(), None)
+            }
             Err(err) => return Err(err),
         };
-        done += 1;
+        done.set(done.get() + 1);
         if let Some(sims) = sims {
+            let mut first = first.borrow_mut();
             if first.is_none() {
-                first = Some((l, sims.clone()));
+                *first = Some((l, sims.clone()));
             }
+            let mut best = best.borrow_mut();
             if best.as_ref().is_none_or(|b| l < b.0) {
-                best = Some((l, u.to_vec(), sims));
+                *best = Some((l, u.to_vec(), sims));
             }
         }
-        let b = best.as_ref().map_or(f64::INFINITY, |b| b.0);
-        progress(Progress::Evaluated { done, loss: l, best: b });
-        Ok(l)
+        let b = best.borrow().as_ref().map_or(f64::INFINITY, |b| b.0);
+        progress(Progress::Evaluated { done: done.get(), loss: l, best: b });
+        Ok((l, r))
     };
-    let minimum = options.optimiser.minimise(&u0, &mut objective)?;
+    let optimiser = options.optimiser;
+    let n = u0.len();
+    let (l0, r0) = evaluate(&u0)?;
+    // Warm start: up to WARM Levenberg–Marquardt steps, each from the
+    // residuals' slopes J (forward differences of PROBE in each coordinate),
+    // solving (J^T J + 0.1 diag(J^T J)) d = -J^T r with every |d_k| <= 1,
+    // taken when it lowers the loss. The last slopes size the simplex: the
+    // change of each coordinate that moves the residuals by one standard
+    // error, 1 / |J_k|, times 4, within [0.005, optimiser.step].
+    let mut steps = vec![optimiser.step; n];
+    let (mut u, mut l, mut r) = (u0.clone(), l0, r0);
+    for _ in 0..WARM {
+        if !l.is_finite() || done.get() + n + 1 > optimiser.max_evaluations {
+            break;
+        }
+        let mut jac = vec![vec![0.0; n]; r.len()];
+        for k in 0..n {
+            let mut v = u.clone();
+            v[k] += PROBE;
+            let (lk, rk) = evaluate(&v)?;
+            if lk.is_finite() && rk.len() == r.len() {
+                for (q, row) in jac.iter_mut().enumerate() {
+                    row[k] = (rk[q] - r[q]) / PROBE;
+                }
+            }
+        }
+        for (k, step) in steps.iter_mut().enumerate() {
+            let norm = jac.iter().map(|row| row[k].powi(2)).sum::<f64>().sqrt();
+            *step = if norm > 0.0 { (4.0 / norm).clamp(0.005, optimiser.step) } else { optimiser.step };
+        }
+        let Some(d) = levenberg_marquardt_step(&jac, &r) else { break };
+        let next: Vec<f64> = u.iter().zip(&d).map(|(a, b)| a + b).collect();
+        let (ln, rn) = evaluate(&next)?;
+        if ln < l {
+            (u, l, r) = (next, ln, rn);
+        } else {
+            break;
+        }
+    }
+    let from = best.borrow().as_ref().map_or_else(|| u0.clone(), |b| b.1.clone());
+    let warmed = done.get();
+    let rest = NelderMead { max_evaluations: optimiser.max_evaluations.saturating_sub(warmed), ..optimiser };
+    let mut objective = |u: &[f64]| evaluate(u).map(|(l, _)| l);
+    let minimum = if rest.max_evaluations > 0 {
+        // Its first evaluation repeats the best point's (common random numbers: the same value).
+        let m = rest.minimise_with_steps(&from, &steps, &mut objective)?;
+        Minimum { evaluations: done.get(), ..m }
+    } else {
+        Minimum { x: from, value: l, evaluations: warmed, converged: false }
+    };
+    let (first, best) = (first.into_inner(), best.into_inner());
     let Some((loss_start_value, at_start)) = first else {
         return Err(CalibrateError::Input(format!(
             "the set-ups refuse the starting values of {}: allowed values in their ranges",
@@ -435,4 +509,55 @@ pub fn significant(x: f64, digits: i32) -> f64 {
     let r = (x * scale).round() / scale;
     // Through text, so that 0.7234 is written 0.7234, not 0.7234000000000001.
     format!("{r:.12e}").parse().unwrap_or(r)
+}
+
+/// The damped Gauss–Newton step `d` of residuals `r` with slopes `jac`
+/// (rows: residuals, columns: coordinates): `(J^T J + 0.1 diag(J^T J)) d =
+/// -J^T r`, scaled so that no coordinate moves by more than 1. `None` when
+/// the system is singular.
+fn levenberg_marquardt_step(jac: &[Vec<f64>], r: &[f64]) -> Option<Vec<f64>> {
+    let n = jac.first().map_or(0, Vec::len);
+    let mut a = vec![vec![0.0; n + 1]; n];
+    for (row, &ri) in jac.iter().zip(r) {
+        for i in 0..n {
+            for j in 0..n {
+                a[i][j] += row[i] * row[j];
+            }
+            a[i][n] -= row[i] * ri;
+        }
+    }
+    for (i, row) in a.iter_mut().enumerate() {
+        row[i] *= 1.1;
+        if row[i] <= 0.0 {
+            return None;
+        }
+    }
+    // Gaussian elimination with partial pivoting.
+    for c in 0..n {
+        let p = (c..n).max_by(|&x, &y| a[x][c].abs().total_cmp(&a[y][c].abs()))?;
+        if a[p][c].abs() < 1e-300 {
+            return None;
+        }
+        a.swap(c, p);
+        let pivot = a[c].clone();
+        for row in a.iter_mut().skip(c + 1) {
+            let f = row[c] / pivot[c];
+            for (x, &y) in row.iter_mut().zip(&pivot).skip(c) {
+                *x -= f * y;
+            }
+        }
+    }
+    let mut d = vec![0.0; n];
+    for i in (0..n).rev() {
+        let s: f64 = (i + 1..n).map(|j| a[i][j] * d[j]).sum();
+        d[i] = (a[i][n] - s) / a[i][i];
+    }
+    let largest = d.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    if !largest.is_finite() {
+        return None;
+    }
+    if largest > 1.0 {
+        d.iter_mut().for_each(|x| *x /= largest);
+    }
+    Some(d)
 }

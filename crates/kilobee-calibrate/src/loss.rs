@@ -42,6 +42,19 @@ pub fn targets(measured: &BTreeMap<Quantity, f64>, se: &BTreeMap<Quantity, f64>)
         .collect()
 }
 
+/// The z-score `(simulated - measured) / SE` of each target against
+/// `simulated` (0 for a quantity the simulation does not produce: its
+/// penalty is in [`terms`] only).
+pub fn residuals(targets: &[Target], simulated: &BTreeMap<Quantity, f64>) -> Vec<f64> {
+    targets
+        .iter()
+        .map(|t| match simulated.get(&t.quantity) {
+            Some(s) if s.is_finite() => (s - t.measured) / t.se,
+            _ => 0.0,
+        })
+        .collect()
+}
+
 /// The squared z-score of each target against `simulated`.
 pub fn terms(targets: &[Target], simulated: &BTreeMap<Quantity, f64>) -> Vec<f64> {
     targets

@@ -8,10 +8,12 @@
 //! `ir.distance_bias` (a log already). The first simplex is the start and
 //! one vertex per parameter [`NelderMead::step`] away along its axis (0.25:
 //! about 28% in a log coordinate). Standard coefficients: reflection 1,
-//! expansion 2, contraction 1/2, shrink 1/2. It stops after
-//! [`NelderMead::max_evaluations`] evaluations, or when the simplex's
-//! values lie within [`NelderMead::tolerance`] of each other and its
-//! vertices within `tolerance` in every coordinate.
+//! expansion 2, contraction 1/2, shrink 1/2. A round ends when the
+//! simplex's values lie within [`NelderMead::tolerance`] of each other and
+//! its vertices within `tolerance` in every coordinate; the next round
+//! starts a fresh simplex at the best point, until a round improves on it by
+//! no more than the tolerance or [`NelderMead::max_evaluations`]
+//! evaluations are made.
 //!
 //! A candidate the scenario refuses (a spread above 3) has an infinite
 //! loss, so the simplex turns away from it.
@@ -89,42 +91,93 @@ pub struct Minimum {
     pub value: f64,
     /// Evaluations made.
     pub evaluations: usize,
-    /// Whether it stopped by convergence rather than the evaluation limit.
+    /// Whether it stopped because a round no longer improved (rather than at
+    /// the evaluation limit).
     pub converged: bool,
 }
 
 impl NelderMead {
-    /// Minimises `f` from `x0`. `f` returns `Err` to stop (a failed
-    /// simulation); a non-finite value is a point to avoid.
+    /// Minimises `f` from `x0`, in rounds: a round is a Nelder–Mead run from
+    /// a fresh simplex around the best point so far, until it converges;
+    /// after a round that improved the best value by more than the
+    /// tolerance, another starts (a simplex that has collapsed along a steep
+    /// direction, as the loop duration's is, may stop short of the minimum
+    /// along the others; a fresh one checks). It stops when a round no
+    /// longer improves, or at [`NelderMead::max_evaluations`]. `f` returns
+    /// `Err` to stop (a failed simulation); a non-finite value is a point to
+    /// avoid.
     ///
     /// # Errors
     ///
     /// The first error `f` returns.
     pub fn minimise<E>(&self, x0: &[f64], f: &mut dyn FnMut(&[f64]) -> Result<f64, E>) -> Result<Minimum, E> {
+        self.minimise_with_steps(x0, &vec![self.step; x0.len()], f)
+    }
+
+    /// As [`NelderMead::minimise`], with the first simplex `steps[k]` away
+    /// from `x0` along coordinate `k` (each round's).
+    ///
+    /// # Errors
+    ///
+    /// The first error `f` returns.
+    pub fn minimise_with_steps<E>(
+        &self,
+        x0: &[f64],
+        steps: &[f64],
+        f: &mut dyn FnMut(&[f64]) -> Result<f64, E>,
+    ) -> Result<Minimum, E> {
+        let mut evaluations = 1;
+        let v0 = finite(f(x0)?);
+        let mut best = (x0.to_vec(), v0);
+        if x0.is_empty() {
+            return Ok(Minimum { x: best.0, value: best.1, evaluations, converged: true });
+        }
+        loop {
+            let budget = self.max_evaluations.saturating_sub(evaluations);
+            if budget == 0 {
+                return Ok(Minimum { x: best.0, value: best.1, evaluations, converged: false });
+            }
+            let (x, v, used, converged) = self.run(&best.0, best.1, steps, budget, f)?;
+            evaluations += used;
+            let improved = v < best.1 - self.tolerance;
+            if v < best.1 {
+                best = (x, v);
+            }
+            if !converged || !improved {
+                return Ok(Minimum { x: best.0, value: best.1, evaluations, converged });
+            }
+        }
+    }
+
+    /// One round from `x0` (whose value `v0` is known) with at most
+    /// `budget` evaluations: (best point, its value, evaluations, converged).
+    fn run<E>(
+        &self,
+        x0: &[f64],
+        v0: f64,
+        steps: &[f64],
+        budget: usize,
+        f: &mut dyn FnMut(&[f64]) -> Result<f64, E>,
+    ) -> Result<(Vec<f64>, f64, usize, bool), E> {
         let n = x0.len();
         let mut evaluations = 0;
         let mut eval = |x: &[f64], evaluations: &mut usize| -> Result<f64, E> {
             *evaluations += 1;
-            let v = f(x)?;
-            Ok(if v.is_finite() { v } else { f64::INFINITY })
+            Ok(finite(f(x)?))
         };
         let mut simplex: Vec<(Vec<f64>, f64)> = Vec::with_capacity(n + 1);
-        let v0 = eval(x0, &mut evaluations)?;
         simplex.push((x0.to_vec(), v0));
-        if n == 0 {
-            return Ok(Minimum { x: x0.to_vec(), value: v0, evaluations, converged: true });
-        }
         for i in 0..n {
-            if evaluations >= self.max_evaluations {
+            if evaluations >= budget {
                 break;
             }
             let mut x = x0.to_vec();
-            x[i] += self.step;
+            x[i] += steps[i];
             let v = eval(&x, &mut evaluations)?;
             simplex.push((x, v));
         }
         let mut converged = false;
-        while simplex.len() == n + 1 && evaluations < self.max_evaluations {
+        while simplex.len() == n + 1 && evaluations < budget {
             // Stable sort: ties keep their order, so the run is reproducible.
             simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
             let (best, worst) = (simplex[0].1, simplex[n].1);
@@ -142,7 +195,7 @@ impl NelderMead {
             let xr = along(-1.0);
             let vr = eval(&xr, &mut evaluations)?;
             if vr < simplex[0].1 {
-                if evaluations >= self.max_evaluations {
+                if evaluations >= budget {
                     simplex[n] = (xr, vr);
                     break;
                 }
@@ -155,26 +208,20 @@ impl NelderMead {
                 simplex[n] = (xr, vr);
                 continue;
             }
-            if evaluations >= self.max_evaluations {
+            if evaluations >= budget {
                 break;
             }
             // Contraction: outside when the reflection beats the worst, inside otherwise.
-            let (xc, vc) = if vr < simplex[n].1 {
-                let xc = along(-0.5);
-                let vc = eval(&xc, &mut evaluations)?;
-                (xc, vc)
-            } else {
-                let xc = along(0.5);
-                let vc = eval(&xc, &mut evaluations)?;
-                (xc, vc)
-            };
+            let t = if vr < simplex[n].1 { -0.5 } else { 0.5 };
+            let xc = along(t);
+            let vc = eval(&xc, &mut evaluations)?;
             if vc < simplex[n].1.min(vr) {
                 simplex[n] = (xc, vc);
                 continue;
             }
             // Shrink towards the best.
             for i in 1..=n {
-                if evaluations >= self.max_evaluations {
+                if evaluations >= budget {
                     break;
                 }
                 let x: Vec<f64> = (0..n).map(|k| simplex[0].0[k] + 0.5 * (simplex[i].0[k] - simplex[0].0[k])).collect();
@@ -183,8 +230,13 @@ impl NelderMead {
             }
         }
         let best = simplex.into_iter().min_by(|a, b| a.1.total_cmp(&b.1)).expect("a simplex has a vertex");
-        Ok(Minimum { x: best.0, value: best.1, evaluations, converged })
+        Ok((best.0, best.1, evaluations, converged))
     }
+}
+
+/// A value, or infinity for a point to avoid.
+fn finite(v: f64) -> f64 {
+    if v.is_finite() { v } else { f64::INFINITY }
 }
 
 #[cfg(test)]
@@ -193,11 +245,11 @@ mod tests {
 
     #[test]
     fn it_finds_the_minimum_of_rosenbrock_and_of_a_quadratic() {
-        let nm = NelderMead { max_evaluations: 2000, step: 0.5, tolerance: 1e-10 };
+        let nm = NelderMead { max_evaluations: 5000, step: 0.5, tolerance: 1e-9 };
         let mut rosen =
             |x: &[f64]| -> Result<f64, ()> { Ok((1.0 - x[0]).powi(2) + 100.0 * (x[1] - x[0] * x[0]).powi(2)) };
         let m = nm.minimise(&[-1.2, 1.0], &mut rosen).unwrap();
-        assert!(m.converged);
+        assert!(m.converged, "{m:?}");
         assert!((m.x[0] - 1.0).abs() < 1e-4 && (m.x[1] - 1.0).abs() < 1e-4, "{m:?}");
         let mut quad = |x: &[f64]| -> Result<f64, ()> {
             Ok((x[0] - 3.0).powi(2) + 2.0 * (x[1] + 1.0).powi(2) + (x[2] - 0.5).powi(2))
