@@ -11,7 +11,7 @@
 # Parameters go in DEFINES; CFLAGS adds flags after the robot's own, which
 # stay. A change of DEFINES, CFLAGS or KILOLIB rebuilds everything.
 
-PROGRAMS := beacon bee botsseen counter gradient relay still walk
+PROGRAMS := beacon bee botsseen counter distance gradient messages relay still timing walk
 MCU := atmega328p
 BUILD := build
 KILOBEE_INCLUDE := ../crates/kilobee-kilolib/c/include

@@ -55,7 +55,9 @@ static void loop(void) {
     printf("loop num: %lu\n", (unsigned long)mydata->loops);
     printf("ticks: %lu\n", (unsigned long)kilo_ticks);
     printf("window: %lu\n", (unsigned long)(mydata->loops / WINDOW_LOOPS));
+#if EXTRA_LINES > 0
     for (uint8_t i = 0; i < EXTRA_LINES; i++) printf("pad: 0\n");
+#endif
 }
 
 int main(void) {

@@ -53,6 +53,9 @@ pub struct Options {
     /// Dotted scenario keys to fit; `None`: those the data identify
     /// ([`identified`]).
     pub fit: Option<Vec<String>>,
+    /// Edits of every set-up before the fit (`--set`): parameters held at
+    /// given values, the fit's start.
+    pub edits: Vec<Edit>,
     /// Seed of every simulation (common random numbers: one seed for every
     /// evaluation) and of the bootstrap; `None`: the first set-up's seed.
     pub seed: Option<u64>,
@@ -71,6 +74,7 @@ impl Options {
         Options {
             data,
             fit: None,
+            edits: Vec::new(),
             seed: None,
             optimiser: NelderMead::default(),
             resamples: RESAMPLES,
@@ -261,7 +265,7 @@ pub fn calibrate(options: &Options, progress: &(dyn Fn(Progress) + Sync)) -> Res
     let mut prepared = Vec::new();
     let mut seed = options.seed;
     for (d, spec) in options.data.iter().enumerate() {
-        let setup = Setup::load(&spec.setup, &mut programs)?;
+        let setup = Setup::load(&spec.setup, &mut programs, &options.edits)?;
         let seed = *seed.get_or_insert(setup.scenario.seed());
         let format = spec.format.clone().unwrap_or_else(|| setup.format.clone());
         let logs = spec.logs.iter().map(|p| read_log(p, &format)).collect::<Result<Vec<_>, _>>()?;
@@ -359,6 +363,9 @@ pub fn calibrate(options: &Options, progress: &(dyn Fn(Progress) + Sync)) -> Res
             Err(err) => return Err(err),
         };
         done.set(done.get() + 1);
+        if std::env::var_os("KILOBEE_CALIBRATE_TRACE").is_some() {
+            eprintln!("trace {} {l:.4} {:?}", done.get(), to_values(u));
+        }
         if let Some(sims) = sims {
             let mut first = first.borrow_mut();
             if first.is_none() {

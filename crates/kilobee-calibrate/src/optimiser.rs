@@ -42,13 +42,19 @@ impl Transform {
     }
 
     /// The coordinate of value `x`. A value on the edge of its range (a
-    /// spread of 0, a peak of 1) starts just inside it: 0.01 for a log, 0.01
-    /// or 0.99 for a logit.
+    /// spread of 0, a peak of 0 or 1) starts just inside it: 0.01 for a log,
+    /// 0.01 or 0.99 for a logit.
     pub fn to_coordinate(self, x: f64) -> f64 {
         match self {
-            Transform::Log => x.max(0.01).ln(),
+            Transform::Log => {
+                if x > 0.0 {
+                    x.ln()
+                } else {
+                    0.01f64.ln()
+                }
+            }
             Transform::Logit => {
-                let p = x.clamp(0.01, 0.99);
+                let p = if x > 0.0 && x < 1.0 { x } else { x.clamp(0.01, 0.99) };
                 (p / (1.0 - p)).ln()
             }
             Transform::Identity => x,
@@ -289,5 +295,8 @@ mod tests {
         assert_eq!(Transform::of_key("ir.peak"), Transform::Logit);
         assert!(Transform::Logit.value(40.0) <= 1.0 && Transform::Log.value(-40.0) > 0.0);
         assert_eq!(Transform::Log.to_coordinate(0.0), 0.01f64.ln());
+        // A small positive value is its own: a loop of 0.3 ms.
+        assert_eq!(Transform::Log.to_coordinate(0.0003), 0.0003f64.ln());
+        assert_eq!(Transform::Logit.to_coordinate(1.0), Transform::Logit.to_coordinate(0.99));
     }
 }

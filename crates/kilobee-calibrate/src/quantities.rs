@@ -289,16 +289,16 @@ impl Observed {
         }
         if !free.is_empty() {
             free.sort_by(f64::total_cmp);
-            q.insert(Quantity::DistanceP10, kilobee_analysis::percentile(&free, 0.1));
-            q.insert(Quantity::DistanceMedian, kilobee_analysis::percentile(&free, 0.5));
-            q.insert(Quantity::DistanceP90, kilobee_analysis::percentile(&free, 0.9));
+            q.insert(Quantity::DistanceP10, whole_mm_quantile(&free, 0.1));
+            q.insert(Quantity::DistanceMedian, whole_mm_quantile(&free, 0.5));
+            q.insert(Quantity::DistanceP90, whole_mm_quantile(&free, 0.9));
             q.insert(Quantity::DistanceLe70, free.iter().filter(|&&d| d <= 70.0).count() as f64 / free.len() as f64);
             q.insert(Quantity::DistanceMin, free[0]);
         }
         for (s, mut v) in at {
             if !v.is_empty() {
                 v.sort_by(f64::total_cmp);
-                q.insert(Quantity::MedianAt(s), kilobee_analysis::percentile(&v, 0.5));
+                q.insert(Quantity::MedianAt(s), whole_mm_quantile(&v, 0.5));
             }
         }
         q
@@ -325,6 +325,37 @@ impl Observed {
         v.sort_by(f64::total_cmp);
         v
     }
+}
+
+/// The quantile `p` of sorted whole-mm estimates, each read as spread
+/// evenly over its millimetre (`v - 0.5` to `v + 0.5`): the value where
+/// this grouped distribution function reaches `p`, interpolated within the
+/// millimetre it falls in. For data with many ties (thousands of estimates
+/// over some 60 values) it moves smoothly with the counts, where the nearest
+/// rank would jump from one whole mm to the next (a loss the optimiser could
+/// only see in steps). Within half a millimetre of the nearest-rank value.
+pub fn whole_mm_quantile(sorted: &[f64], p: f64) -> f64 {
+    let n = sorted.len();
+    if n == 0 {
+        return f64::NAN;
+    }
+    let target = p.clamp(0.0, 1.0) * n as f64;
+    let mut below = 0usize;
+    let mut i = 0;
+    while i < n {
+        let v = sorted[i];
+        let mut j = i;
+        while j < n && sorted[j] == v {
+            j += 1;
+        }
+        let here = j - i;
+        if (below + here) as f64 >= target {
+            return v - 0.5 + (target - below as f64) / here as f64;
+        }
+        below += here;
+        i = j;
+    }
+    sorted[n - 1] + 0.5
 }
 
 fn mean(v: &[f64]) -> f64 {
@@ -354,7 +385,7 @@ pub enum Quantity {
     LoopMs,
     /// Bytes printed per counted loop.
     BytesPerLoop,
-    /// 10th percentile of the distance estimates, mm (nearest rank).
+    /// 10th percentile of the distance estimates, mm ([`whole_mm_quantile`]).
     DistanceP10,
     /// Their median.
     DistanceMedian,
@@ -512,6 +543,22 @@ mod tests {
     }
 
     #[test]
+    fn quantiles_of_whole_mm_with_ties() {
+        // 10 estimates: 80 x 4, 81 x 4, 90 x 2. Median: 5 of 10, one of 81's
+        // four into its mm: 80.5 + 1/4. p10: 1 of 80's 4: 79.5 + 1/4.
+        let v: Vec<f64> = [80.0; 4].into_iter().chain([81.0; 4]).chain([90.0; 2]).collect();
+        assert_eq!(whole_mm_quantile(&v, 0.5), 80.75);
+        assert_eq!(whole_mm_quantile(&v, 0.1), 79.75);
+        assert_eq!(whole_mm_quantile(&v, 1.0), 90.5);
+        assert_eq!(whole_mm_quantile(&v, 0.0), 79.5);
+        // Never more than half a mm from the nearest rank.
+        for p in [0.05, 0.3, 0.55, 0.8, 0.95] {
+            assert!((whole_mm_quantile(&v, p) - kilobee_analysis::percentile(&v, p)).abs() <= 0.5, "{p}");
+        }
+        assert!(whole_mm_quantile(&[], 0.5).is_nan());
+    }
+
+    #[test]
     fn a_left_out_sender_and_a_fragment_are_not_pairs() {
         let f = LogFormat::built_in("messages").unwrap();
         let a = lines(1, &[(0, 1, 0, 0), (2, 2, 31, 1), (9, 3, 62, 2)]);
@@ -533,16 +580,18 @@ mod tests {
         let log = parse_text("d.csv", text, &f, 0).unwrap();
         let obs = Observed::from_logs(&[log], &f, &[vec![]], 0.0);
         let q = obs.quantities();
-        // Sorted 60 65 70 80 90 100: nearest rank p10 = 60 (rank 1), median rank 3 = 70, p90 rank 6 = 100.
-        assert_eq!(
-            [
-                q[&Quantity::DistanceP10],
-                q[&Quantity::DistanceMedian],
-                q[&Quantity::DistanceP90],
-                q[&Quantity::DistanceMin]
-            ],
-            [60.0, 70.0, 100.0, 60.0]
-        );
+        // Sorted 60 65 70 80 90 100, each spread over its mm: p10 at 0.6 of
+        // 6 falls in 60's mm at 0.6 of it: 59.5 + 0.6 = 60.1; the median (3
+        // of 6) at the top of 70's: 70.5; p90 (5.4) at 0.4 into 100's: 99.9.
+        let got = [
+            q[&Quantity::DistanceP10],
+            q[&Quantity::DistanceMedian],
+            q[&Quantity::DistanceP90],
+            q[&Quantity::DistanceMin],
+        ];
+        for (g, w) in got.iter().zip([60.1, 70.5, 99.9, 60.0]) {
+            assert!((g - w).abs() < 1e-12, "{got:?}");
+        }
         assert_eq!(q[&Quantity::DistanceLe70], 0.5);
         // Robot 0 heard 4 messages of 1 and 2 of 2 in 61 ticks.
         assert!((q[&Quantity::RateMean] - 3.0 / (61.0 / TICKS_PER_SECOND)).abs() < 1e-12);

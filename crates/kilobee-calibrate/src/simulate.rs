@@ -36,8 +36,9 @@ pub struct Setup {
 pub type Edit = (String, toml::Value);
 
 impl Setup {
-    /// Reads the set-up at `path` and loads its programs (built once in
-    /// `programs` however many set-ups share them).
+    /// Reads the set-up at `path` with `edits` (as `--set` makes them) and
+    /// loads its programs (built once in `programs` however many set-ups
+    /// share them).
     ///
     /// # Errors
     ///
@@ -45,9 +46,11 @@ impl Setup {
     /// program does not build; [`CalibrateError::Input`] when it is not at the
     /// kilobots level or no robot (or more than one kind) runs a calibration
     /// program (`robots/messages.c`, `distance.c`, `timing.c`).
-    pub fn load(path: &Path, programs: &mut Programs) -> Result<Setup, CalibrateError> {
+    pub fn load(path: &Path, programs: &mut Programs, edits: &[Edit]) -> Result<Setup, CalibrateError> {
         let file = path.display().to_string();
-        let scenario = Scenario::from_file(path, &Overrides::default())?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| CalibrateError::Input(format!("cannot read set-up {file}: {e}")))?;
+        let scenario = Scenario::from_toml_edited(&text, &file, &Overrides::default(), edits)?;
         if scenario.level() != kilobee_run::Level::Kilobots {
             return Err(CalibrateError::Input(format!(
                 "{file}: level = \"{}\": allowed \"kilobots\" (a set-up of emulated robots)",

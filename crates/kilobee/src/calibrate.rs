@@ -32,6 +32,8 @@ pub struct CalibrateArgs {
     /// Default: those the logs identify (docs/calibrate.md).
     #[arg(long, value_delimiter = ',', value_name = "KEYS")]
     fit: Option<Vec<String>>,
+    #[command(flatten)]
+    set: crate::set::SetArgs,
     /// Seed of every simulation and of the bootstrap (default: the first set-up's seed).
     #[arg(long)]
     seed: Option<u64>,
@@ -153,6 +155,7 @@ pub fn run(args: CalibrateArgs) -> Result<()> {
     {
         return Err(bad("--fit: an empty key: allowed comma-separated dotted keys (ir.peak,ir.rx_spread)"));
     }
+    options.edits = args.set.edits()?;
     options.seed = args.seed;
     options.optimiser.max_evaluations = args.evaluations;
     crate::set_threads(args.threads)?;

@@ -137,7 +137,7 @@ fn logs_of_known_parameters_are_fitted_back_within_their_standard_errors() {
     let se = standard_errors(&measured, 200, &mut stream::rng(1, 0, stream::CALIBRATE));
     let fitted_q = [Quantity::RateMean, Quantity::RateSd, Quantity::ReceiverCv, Quantity::LoopMs];
     let mut programs = kilobee_run::program::Programs::new();
-    let s_up = Setup::load(&setup, &mut programs).unwrap();
+    let s_up = Setup::load(&setup, &mut programs, &[]).unwrap();
     let seconds = measured.receivers.iter().map(|r| r.seconds).fold(0.0, f64::max);
     let bytes = q.get(&Quantity::BytesPerLoop).copied();
     let transforms: Vec<Transform> = TRUTH.iter().map(|t| Transform::of_key(t.0)).collect();
