@@ -241,6 +241,11 @@ impl<C: Controller> Emulator<C> {
             self.step_robot();
             return;
         }
+        // Printing costs no time under the ideal model: the counts are only
+        // kept from overflowing.
+        if self.ticks & 0xffff == 0 {
+            self.printed.fill((0, 0));
+        }
         // Zipped slices: one Kilo view per robot without bounds checks.
         let ticks = self.ticks;
         let b = self.world.bodies_mut();
@@ -252,7 +257,6 @@ impl<C: Controller> Emulator<C> {
             .zip(self.leds.iter_mut())
             .zip(self.printed.iter_mut());
         for (((((c, rng), motion), led), printed), &uid) in views.zip(b.ids.iter()) {
-            *printed = (0, 0);
             c.tick(&mut Kilo { uid, ticks, rng, motion, led, clock_ticks: None, calibration: None, printed });
         }
         self.world.step();
@@ -278,7 +282,7 @@ impl<C: Controller> Emulator<C> {
     /// One step of the robot model (docs/channel.md).
     fn step_robot(&mut self) {
         let model = self.robot.as_deref_mut().expect("the robot model");
-        let end = (self.ticks + 1) as f64 * model.step_s;
+        let end = model.step_end(self.ticks);
         let byte_s = model.byte_s;
         let b = self.world.bodies_mut();
         let views = self
@@ -288,8 +292,8 @@ impl<C: Controller> Emulator<C> {
             .zip(b.motion.iter_mut())
             .zip(self.leds.iter_mut())
             .zip(self.printed.iter_mut())
-            .zip(model.clocks.iter_mut().zip(model.tables.iter()));
-        for ((((((c, rng), motion), led), printed), (clock, table)), &uid) in views.zip(b.ids.iter()) {
+            .zip(model.clocks.iter_mut().zip(model.tables.iter()).zip(model.rates.iter()));
+        for ((((((c, rng), motion), led), printed), ((clock, table), rates)), &uid) in views.zip(b.ids.iter()) {
             while clock.next_loop < end {
                 let t = clock.next_loop;
                 let clock_ticks = Some(clock.kilo_ticks(t));
@@ -305,7 +309,7 @@ impl<C: Controller> Emulator<C> {
                 });
                 // What it printed since its last loop was timed: this loop's
                 // tick and the message handlers that ran since.
-                clock.end_loop(std::mem::take(printed).1, byte_s);
+                clock.end_loop(std::mem::take(printed).1, byte_s, rates);
             }
         }
         self.world.step();
