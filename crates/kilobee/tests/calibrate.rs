@@ -175,7 +175,8 @@ fn logs_of_known_parameters_are_fitted_back_within_their_standard_errors() {
         let tol = 4.0 * (2.0 * cov[k][k]).sqrt();
         eprintln!("{}: fitted {}, true {}, tolerance {tol} in its coordinate", TRUTH[k].0, got[k], TRUTH[k].1);
         let u_got = transforms[k].to_coordinate(got[k]);
-        let u_start = transforms[k].to_coordinate([0.8, 0.5, 38400.0][k]);
+        // The start: the defaults of ir.peak, ir.rx_spread, robot.serial_baud.
+        let u_start = transforms[k].to_coordinate([0.848, 0.598, 38400.0][k]);
         assert!(
             (u_got - u_true[k]).abs() <= tol,
             "{}: fitted {} against the true {}: {} in its coordinate, allowed {tol}",
@@ -212,7 +213,7 @@ fn logs_of_known_parameters_are_fitted_back_within_their_standard_errors() {
         assert!(out.join(name).is_file(), "{name}");
     }
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
-    assert!(md.contains("| `ir.peak` | 0.8000 |"), "{md}");
+    assert!(md.contains("| `ir.peak` | 0.8480 |"), "{md}");
 }
 
 /// The cells of a CSV row (text cells quoted when they hold a comma).
