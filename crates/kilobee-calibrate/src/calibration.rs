@@ -231,20 +231,6 @@ pub fn identified(measured: &[BTreeMap<Quantity, f64>]) -> Vec<String> {
     keys.into_iter().map(String::from).collect()
 }
 
-/// The value at a dotted path of a table (`ir.peak`, `group.0.loop_s`).
-fn get_path<'t>(table: &'t toml::Table, path: &str) -> Option<&'t toml::Value> {
-    let mut parts = path.split('.');
-    let mut cur = table.get(parts.next()?)?;
-    for part in parts {
-        cur = match cur {
-            toml::Value::Table(t) => t.get(part)?,
-            toml::Value::Array(a) => a.get(part.parse::<usize>().ok()?)?,
-            _ => return None,
-        };
-    }
-    Some(cur)
-}
-
 /// The edits of `keys` at `values`.
 fn edits(keys: &[String], values: &[f64]) -> Vec<Edit> {
     keys.iter().zip(values).map(|(k, &v)| (k.clone(), toml::Value::Float(v))).collect()
@@ -309,7 +295,7 @@ pub fn calibrate(options: &Options, progress: &(dyn Fn(Progress) + Sync)) -> Res
         let mut value = None;
         for p in &prepared {
             let table = p.setup.scenario.to_table();
-            match get_path(&table, key).and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64))) {
+            match kilobee_run::scenario::value_at(&table, key).and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64))) {
                 Some(v) => {
                     value.get_or_insert(v);
                 }

@@ -644,6 +644,13 @@ impl Scenario {
     }
 }
 
+/// The value at a dotted path of a scenario table such as
+/// [`Scenario::to_table`]'s (`ir.peak`, `group.0.loop_s`: list items by
+/// index), as ties and sweep axes read it.
+pub fn value_at<'a>(table: &'a toml::Table, path: &str) -> Option<&'a toml::Value> {
+    tie::lookup(table, path)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
