@@ -2,8 +2,10 @@
 //! tables), `report.csv` (every quantity of every data set: measured with
 //! its standard error, the ideal channel, the robot model at the start and
 //! fitted, the fitted z-score) and `report.md` (the same as tables, with the
-//! fitted parameters, the loss, the time taken and what was left out of
-//! the logs), written with the figures into one output directory.
+//! fitted parameters, the loss and what was left out of the logs), written
+//! with the figures into one output directory. Nothing in them depends on
+//! the run's wall time or thread count: the same logs, set-ups and seed give
+//! the same bytes.
 
 use std::collections::BTreeSet;
 use std::fmt::Write as _;
@@ -80,11 +82,10 @@ pub fn report_md(c: &Calibration, figures: &[String]) -> String {
     let terms: usize = c.data.iter().map(|d| listed(d).iter().filter(|q| q.in_loss()).count()).sum();
     let _ = writeln!(
         s,
-        "Seed {}; {} evaluations of every data set ({}); {:.1} s in all.\n",
+        "Seed {}; {} evaluations of every data set ({}).\n",
         c.seed,
         c.evaluations,
         if c.converged { "converged" } else { "stopped at the evaluation limit" },
-        c.seconds
     );
     let _ = writeln!(
         s,

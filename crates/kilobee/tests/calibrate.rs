@@ -241,6 +241,52 @@ fn inverse3(m: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
     adj.map(|row| row.map(|x| x / det))
 }
 
+#[test]
+fn the_files_are_the_same_bytes_with_one_thread_or_two() {
+    let dir = scratch("threads");
+    let setup = setup(&dir);
+    let text = std::fs::read_to_string(&setup)
+        .unwrap()
+        .replace("replicates = 8", "replicates = 2")
+        .replace("steps = 7", "steps = 2");
+    std::fs::write(&setup, text).unwrap();
+    let log = dir.join("a.log");
+    // One receiver hearing robot 2 every 20th loop, 1999 loops of 0.6 ticks.
+    let rec = |lp: u32| {
+        format!("robot: 1\nlast sender: 2\nloop: {lp}\nkilo_ticks: {}\nloops with rx: {}\n", lp * 3 / 5, lp / 20)
+    };
+    std::fs::write(&log, (1..2000).map(rec).collect::<String>()).unwrap();
+    let files = |threads: &str| {
+        let out = dir.join(format!("out-{threads}"));
+        let o = kilobee(&[
+            "calibrate",
+            s(&log),
+            "--setup",
+            s(&setup),
+            "--out",
+            s(&out),
+            "--fit",
+            "ir.peak,ir.rx_spread",
+            "--evaluations",
+            "6",
+            "--threads",
+            threads,
+            "-q",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let mut names: Vec<String> =
+            std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+        names.sort();
+        names.into_iter().map(|n| (n.clone(), std::fs::read(out.join(&n)).unwrap())).collect::<Vec<_>>()
+    };
+    let (one, two) = (files("1"), files("2"));
+    let names: Vec<&str> = one.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names, ["fitted.toml", "loop.png", "loop.svg", "rates.png", "rates.svg", "report.csv", "report.md"]);
+    for ((n, a), (_, b)) in one.iter().zip(&two) {
+        assert!(a == b, "{n} differs between 1 and 2 threads");
+    }
+}
+
 /// Runs `kilobee calibrate` with `args` into a fresh directory: exit code 2,
 /// one line on stderr containing `want`, and nothing written.
 fn refused(args: &[&str], want: &str) {
