@@ -24,7 +24,10 @@ fn robots() -> PathBuf {
 
 /// Five still robots running robots/messages.c (the 5-robot cluster of
 /// scenarios/calibration-messages-5.toml), 8 replicates of 58 s, at the
-/// robot model's defaults.
+/// robot model's defaults but for `ir.reach` = 8 cm: with the fitted 15.4 cm
+/// every pair of the cluster receives on the plateau, where the receivers'
+/// sensitivities hardly matter, and `ir.rx_spread` could not be told from
+/// its rates.
 fn setup(dir: &Path) -> PathBuf {
     let text = format!(
         r#"level = "kilobots"
@@ -37,6 +40,7 @@ transient = 0
 radius = 20.0
 [ir]
 model = "robot"
+reach = 8.0
 [[group]]
 name = "messages"
 controller = "c"
@@ -51,8 +55,8 @@ positions = [[0.0, 0.0], [-1.7, -2.944], [1.7, -2.944], [1.7, 2.944], [-1.7, 2.9
     path
 }
 
-/// The true parameters of the round trip: none at its default (peak 0.8,
-/// rx_spread 0.5, serial_baud 38400).
+/// The true parameters of the round trip: none at its default (the fit starts
+/// from the defaults).
 const TRUTH: [(&str, f64); 3] = [("ir.peak", 0.6), ("ir.rx_spread", 0.8), ("robot.serial_baud", 28800.0)];
 
 /// One log file per replicate of a run of `setup` with the true parameters
@@ -138,6 +142,12 @@ fn logs_of_known_parameters_are_fitted_back_within_their_standard_errors() {
     let fitted_q = [Quantity::RateMean, Quantity::RateSd, Quantity::ReceiverCv, Quantity::LoopMs];
     let mut programs = kilobee_run::program::Programs::new();
     let s_up = Setup::load(&setup, &mut programs, &[]).unwrap();
+    // The start: the set-up's values, the defaults.
+    let p = s_up.scenario.kilobots();
+    let start = [p.ir.peak, p.ir.rx_spread, p.robot.serial_baud];
+    for (k, (key, truth)) in TRUTH.iter().enumerate() {
+        assert!((start[k] / truth - 1.0).abs() > 0.05, "{key}: the truth {truth} is the default");
+    }
     let seconds = measured.receivers.iter().map(|r| r.seconds).fold(0.0, f64::max);
     let bytes = q.get(&Quantity::BytesPerLoop).copied();
     let transforms: Vec<Transform> = TRUTH.iter().map(|t| Transform::of_key(t.0)).collect();
@@ -175,8 +185,7 @@ fn logs_of_known_parameters_are_fitted_back_within_their_standard_errors() {
         let tol = 4.0 * (2.0 * cov[k][k]).sqrt();
         eprintln!("{}: fitted {}, true {}, tolerance {tol} in its coordinate", TRUTH[k].0, got[k], TRUTH[k].1);
         let u_got = transforms[k].to_coordinate(got[k]);
-        // The start: the defaults of ir.peak, ir.rx_spread, robot.serial_baud.
-        let u_start = transforms[k].to_coordinate([0.848, 0.598, 38400.0][k]);
+        let u_start = transforms[k].to_coordinate(start[k]);
         assert!(
             (u_got - u_true[k]).abs() <= tol,
             "{}: fitted {} against the true {}: {} in its coordinate, allowed {tol}",
@@ -213,7 +222,7 @@ fn logs_of_known_parameters_are_fitted_back_within_their_standard_errors() {
         assert!(out.join(name).is_file(), "{name}");
     }
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
-    assert!(md.contains("| `ir.peak` | 0.8480 |"), "{md}");
+    assert!(md.contains(&format!("| `ir.peak` | {:.4} |", start[0])), "{md}");
 }
 
 /// The cells of a CSV row (text cells quoted when they hold a comma).
