@@ -24,7 +24,10 @@ fn robots() -> PathBuf {
 
 /// Five still robots running robots/messages.c (the 5-robot cluster of
 /// scenarios/calibration-messages-5.toml), 8 replicates of 58 s, at the
-/// robot model's defaults.
+/// robot model's defaults but for `ir.reach` = 8 cm: with the fitted 15.4 cm
+/// every pair of the cluster receives on the plateau, where the receivers'
+/// sensitivities hardly matter, and `ir.rx_spread` could not be told from
+/// its rates.
 fn setup(dir: &Path) -> PathBuf {
     let text = format!(
         r#"level = "kilobots"
@@ -37,6 +40,7 @@ transient = 0
 radius = 20.0
 [ir]
 model = "robot"
+reach = 8.0
 [[group]]
 name = "messages"
 controller = "c"
@@ -51,8 +55,8 @@ positions = [[0.0, 0.0], [-1.7, -2.944], [1.7, -2.944], [1.7, 2.944], [-1.7, 2.9
     path
 }
 
-/// The true parameters of the round trip: none at its default (peak 0.8,
-/// rx_spread 0.5, serial_baud 38400).
+/// The true parameters of the round trip: none at its default (the fit starts
+/// from the defaults).
 const TRUTH: [(&str, f64); 3] = [("ir.peak", 0.6), ("ir.rx_spread", 0.8), ("robot.serial_baud", 28800.0)];
 
 /// One log file per replicate of a run of `setup` with the true parameters
@@ -138,6 +142,12 @@ fn logs_of_known_parameters_are_fitted_back_within_their_standard_errors() {
     let fitted_q = [Quantity::RateMean, Quantity::RateSd, Quantity::ReceiverCv, Quantity::LoopMs];
     let mut programs = kilobee_run::program::Programs::new();
     let s_up = Setup::load(&setup, &mut programs, &[]).unwrap();
+    // The start: the set-up's values, the defaults.
+    let p = s_up.scenario.kilobots();
+    let start = [p.ir.peak, p.ir.rx_spread, p.robot.serial_baud];
+    for (k, (key, truth)) in TRUTH.iter().enumerate() {
+        assert!((start[k] / truth - 1.0).abs() > 0.05, "{key}: the truth {truth} is the default");
+    }
     let seconds = measured.receivers.iter().map(|r| r.seconds).fold(0.0, f64::max);
     let bytes = q.get(&Quantity::BytesPerLoop).copied();
     let transforms: Vec<Transform> = TRUTH.iter().map(|t| Transform::of_key(t.0)).collect();
@@ -175,8 +185,7 @@ fn logs_of_known_parameters_are_fitted_back_within_their_standard_errors() {
         let tol = 4.0 * (2.0 * cov[k][k]).sqrt();
         eprintln!("{}: fitted {}, true {}, tolerance {tol} in its coordinate", TRUTH[k].0, got[k], TRUTH[k].1);
         let u_got = transforms[k].to_coordinate(got[k]);
-        // The start: the defaults of ir.peak, ir.rx_spread, robot.serial_baud.
-        let u_start = transforms[k].to_coordinate([0.848, 0.598, 38400.0][k]);
+        let u_start = transforms[k].to_coordinate(start[k]);
         assert!(
             (u_got - u_true[k]).abs() <= tol,
             "{}: fitted {} against the true {}: {} in its coordinate, allowed {tol}",
@@ -213,7 +222,7 @@ fn logs_of_known_parameters_are_fitted_back_within_their_standard_errors() {
         assert!(out.join(name).is_file(), "{name}");
     }
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
-    assert!(md.contains("| `ir.peak` | 0.8480 |"), "{md}");
+    assert!(md.contains(&format!("| `ir.peak` | {:.4} |", start[0])), "{md}");
 }
 
 /// The cells of a CSV row (text cells quoted when they hold a comma).
@@ -240,6 +249,52 @@ fn inverse3(m: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
         [c(1, 0, 2, 1), -c(0, 0, 2, 1), c(0, 0, 1, 1)],
     ];
     adj.map(|row| row.map(|x| x / det))
+}
+
+#[test]
+fn the_files_are_the_same_bytes_with_one_thread_or_two() {
+    let dir = scratch("threads");
+    let setup = setup(&dir);
+    let text = std::fs::read_to_string(&setup)
+        .unwrap()
+        .replace("replicates = 8", "replicates = 2")
+        .replace("steps = 7", "steps = 2");
+    std::fs::write(&setup, text).unwrap();
+    let log = dir.join("a.log");
+    // One receiver hearing robot 2 every 20th loop, 1999 loops of 0.6 ticks.
+    let rec = |lp: u32| {
+        format!("robot: 1\nlast sender: 2\nloop: {lp}\nkilo_ticks: {}\nloops with rx: {}\n", lp * 3 / 5, lp / 20)
+    };
+    std::fs::write(&log, (1..2000).map(rec).collect::<String>()).unwrap();
+    let files = |threads: &str| {
+        let out = dir.join(format!("out-{threads}"));
+        let o = kilobee(&[
+            "calibrate",
+            s(&log),
+            "--setup",
+            s(&setup),
+            "--out",
+            s(&out),
+            "--fit",
+            "ir.peak,ir.rx_spread",
+            "--evaluations",
+            "6",
+            "--threads",
+            threads,
+            "-q",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let mut names: Vec<String> =
+            std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+        names.sort();
+        names.into_iter().map(|n| (n.clone(), std::fs::read(out.join(&n)).unwrap())).collect::<Vec<_>>()
+    };
+    let (one, two) = (files("1"), files("2"));
+    let names: Vec<&str> = one.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names, ["fitted.toml", "loop.png", "loop.svg", "rates.png", "rates.svg", "report.csv", "report.md"]);
+    for ((n, a), (_, b)) in one.iter().zip(&two) {
+        assert!(a == b, "{n} differs between 1 and 2 threads");
+    }
 }
 
 /// Runs `kilobee calibrate` with `args` into a fresh directory: exit code 2,
