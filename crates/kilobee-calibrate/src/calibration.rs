@@ -295,7 +295,9 @@ pub fn calibrate(options: &Options, progress: &(dyn Fn(Progress) + Sync)) -> Res
         let mut value = None;
         for p in &prepared {
             let table = p.setup.scenario.to_table();
-            match kilobee_run::scenario::value_at(&table, key).and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64))) {
+            match kilobee_run::scenario::value_at(&table, key)
+                .and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
+            {
                 Some(v) => {
                     value.get_or_insert(v);
                 }

@@ -353,7 +353,22 @@ fn every_shipped_program_builds_and_loads_in_the_emulator() {
         }
     }
     names.sort();
-    assert_eq!(names, ["beacon.c", "bee.c", "botsseen.c", "counter.c", "gradient.c", "relay.c", "still.c", "walk.c"]);
+    assert_eq!(
+        names,
+        [
+            "beacon.c",
+            "bee.c",
+            "botsseen.c",
+            "counter.c",
+            "distance.c",
+            "gradient.c",
+            "messages.c",
+            "relay.c",
+            "still.c",
+            "timing.c",
+            "walk.c"
+        ]
+    );
 }
 
 /// Robot `id`'s global `name`.
