@@ -117,14 +117,27 @@ pub struct Kilo<'a> {
     pub(crate) rng: &'a mut StreamRng,
     pub(crate) motion: &'a mut Motion,
     pub(crate) led: &'a mut Led,
-    /// The robot's own 30.5 Hz clock (robot model), `None` under the ideal
-    /// model, whose programs' hosts derive `kilo_ticks` from the loop count.
-    pub(crate) clock_ticks: Option<u32>,
+    /// The robot's own 30.5 Hz clock (robot model); under the ideal model
+    /// hosts derive `kilo_ticks` from the loop count.
+    pub(crate) clock: OwnClock,
     /// The receiver's distance calibration (robot model).
     pub(crate) calibration: Option<&'a IrCalibration>,
     /// Serial output of this loop: (lines, bytes), which lengthen it under
     /// the robot model.
     pub(crate) printed: &'a mut (u32, u32),
+}
+
+/// What `Kilo::clock_ticks` reads. The emulator hands the time and the
+/// clock's rate rather than the ticks: most programs never ask, and the
+/// conversion would cost every loop.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum OwnClock {
+    /// The ideal model: no clock of its own.
+    None,
+    /// Given by a host (`Kilo::with_robot`).
+    Ticks(u32),
+    /// At swarm time `time` of a clock of `ticks_hz` ticks a swarm second.
+    At { time: f64, ticks_hz: f64 },
 }
 
 impl<'a> Kilo<'a> {
@@ -138,12 +151,12 @@ impl<'a> Kilo<'a> {
         led: &'a mut Led,
         printed: &'a mut (u32, u32),
     ) -> Self {
-        Kilo { uid, ticks, rng, motion, led, clock_ticks: None, calibration: None, printed }
+        Kilo { uid, ticks, rng, motion, led, clock: OwnClock::None, calibration: None, printed }
     }
 
     /// This view with the robot model's own clock and calibration.
     pub fn with_robot(mut self, clock_ticks: u32, calibration: &'a IrCalibration) -> Self {
-        self.clock_ticks = Some(clock_ticks);
+        self.clock = OwnClock::Ticks(clock_ticks);
         self.calibration = Some(calibration);
         self
     }
@@ -179,7 +192,11 @@ impl<'a> Kilo<'a> {
     /// `kilo_ticks` on the robot's own clock under the robot model (about
     /// 30.5 a second, 8 MHz / 1024 / 256); `None` under the ideal model.
     pub fn clock_ticks(&self) -> Option<u32> {
-        self.clock_ticks
+        match self.clock {
+            OwnClock::None => None,
+            OwnClock::Ticks(t) => Some(t),
+            OwnClock::At { time, ticks_hz } => Some(crate::robot_model::ticks_at(time, ticks_hz)),
+        }
     }
 
     /// This robot's distance calibration (`kilo_irhigh`, `kilo_irlow`)

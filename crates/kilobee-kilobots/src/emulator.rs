@@ -16,7 +16,7 @@ use kilobee_model::ParamError;
 use kilobee_random::stream::StreamRng;
 
 use crate::bodies::Bodies;
-use crate::controller::{Controller, Kilo, Led};
+use crate::controller::{Controller, Kilo, Led, OwnClock};
 use crate::medium::Medium;
 use crate::robot_model::RobotModel;
 use crate::world::World;
@@ -151,7 +151,7 @@ impl<C: Controller> Emulator<C> {
             rng: &mut self.rngs[i],
             motion: &mut b.motion[i],
             led: &mut self.leds[i],
-            clock_ticks: None,
+            clock: OwnClock::None,
             calibration: None,
             printed: &mut self.printed[i],
         };
@@ -171,7 +171,7 @@ impl<C: Controller> Emulator<C> {
             rng: &mut self.rngs[i],
             motion: &mut b.motion[i],
             led: &mut self.leds[i],
-            clock_ticks: Some(clock.kilo_ticks(t)),
+            clock: OwnClock::At { time: t, ticks_hz: clock.ticks_hz },
             calibration: Some(&model.tables[i]),
             printed: &mut self.printed[i],
         };
@@ -257,7 +257,7 @@ impl<C: Controller> Emulator<C> {
             .zip(self.leds.iter_mut())
             .zip(self.printed.iter_mut());
         for (((((c, rng), motion), led), printed), &uid) in views.zip(b.ids.iter()) {
-            c.tick(&mut Kilo { uid, ticks, rng, motion, led, clock_ticks: None, calibration: None, printed });
+            c.tick(&mut Kilo { uid, ticks, rng, motion, led, clock: OwnClock::None, calibration: None, printed });
         }
         self.world.step();
         let phase = self.medium.phase(self.ticks);
@@ -295,15 +295,14 @@ impl<C: Controller> Emulator<C> {
             .zip(model.clocks.iter_mut().zip(model.tables.iter()).zip(model.rates.iter()));
         for ((((((c, rng), motion), led), printed), ((clock, table), rates)), &uid) in views.zip(b.ids.iter()) {
             while clock.next_loop < end {
-                let t = clock.next_loop;
-                let clock_ticks = Some(clock.kilo_ticks(t));
+                let own = OwnClock::At { time: clock.next_loop, ticks_hz: clock.ticks_hz };
                 c.tick(&mut Kilo {
                     uid,
                     ticks: clock.loops,
                     rng,
                     motion,
                     led,
-                    clock_ticks,
+                    clock: own,
                     calibration: Some(table),
                     printed,
                 });

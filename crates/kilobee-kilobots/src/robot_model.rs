@@ -47,12 +47,11 @@ static CM: [f64; 256] = {
     t
 };
 
-impl Clock {
-    /// `kilo_ticks` at swarm time `t`: `floor(t * c_i * 30.52)`.
-    #[inline]
-    pub(crate) fn kilo_ticks(&self, t: f64) -> u32 {
-        (t * self.ticks_hz) as i64 as u32
-    }
+/// `kilo_ticks` at swarm time `t` of a clock of `ticks_hz` ticks a swarm
+/// second (`c_i * 30.52`): `floor(t * ticks_hz)`, 32 bits.
+#[inline]
+pub(crate) fn ticks_at(t: f64, ticks_hz: f64) -> u32 {
+    (t * ticks_hz) as i64 as u32
 }
 
 /// What one robot drew when the swarm was built.
