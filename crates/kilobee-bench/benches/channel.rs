@@ -20,6 +20,9 @@ fn bees(n: u64, model: IrModel) -> Emulator<kilobee_kilobots::bee::Bee> {
     let arena = Arena::with_density(n, 0.028, 3.3).unwrap();
     let mut params = Params::default();
     params.ir.model = model;
+    if let Ok(p) = std::env::var("PEAK") {
+        params.ir.peak = p.parse().unwrap();
+    }
     swarm::bees(&rule, &s, &arena, None, &params, 1, 0).unwrap()
 }
 

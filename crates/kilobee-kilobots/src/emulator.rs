@@ -312,23 +312,51 @@ impl<C: Controller> Emulator<C> {
             }
         }
         self.world.step();
+        // Field by field from here: the model, the world and the robots'
+        // views are borrowed apart, once for the step.
+        let model = self.robot.as_deref_mut().expect("the robot model");
         model.take_due(self.ticks);
         let mut k = 0;
-        while let Some(&(t, id)) = self.robot.as_deref().and_then(|m| m.due.get(k)) {
+        while k < model.due.len() {
+            let (t, id) = model.due[k];
             let i = self.world.bodies().slot(id);
-            self.robot.as_deref_mut().expect("the robot model").reschedule(k, i, self.ticks);
-            let (c, mut kilo) = self.robot_kilo(i, t);
-            if let Some(m) = c.message_tx(&mut kilo) {
-                self.robot.as_deref_mut().expect("the robot model").broadcast(&self.world, i, m, t);
+            model.reschedule(k, i, self.ticks);
+            let b = self.world.bodies_mut();
+            let message = self.controllers[i].message_tx(&mut Kilo {
+                uid: id,
+                ticks: model.clocks[i].loops.saturating_sub(1),
+                rng: &mut self.rngs[i],
+                motion: &mut b.motion[i],
+                led: &mut self.leds[i],
+                clock: OwnClock::At { time: t, ticks_hz: model.clocks[i].ticks_hz },
+                calibration: Some(&model.tables[i]),
+                printed: &mut self.printed[i],
+            });
+            if let Some(m) = message {
+                model.broadcast(&self.world, i, m, t);
             }
             k += 1;
         }
-        let inbox = std::mem::take(&mut self.robot.as_deref_mut().expect("the robot model").inbox);
+        let inbox = std::mem::take(&mut model.inbox);
+        let b = self.world.bodies_mut();
         for d in &inbox {
-            let (c, mut kilo) = self.robot_kilo(d.to as usize, d.time);
-            c.message_rx(&mut kilo, &d.message, &d.reception);
+            let i = d.to as usize;
+            let clock = &model.clocks[i];
+            self.controllers[i].message_rx(
+                &mut Kilo {
+                    uid: b.ids[i],
+                    ticks: clock.loops.saturating_sub(1),
+                    rng: &mut self.rngs[i],
+                    motion: &mut b.motion[i],
+                    led: &mut self.leds[i],
+                    clock: OwnClock::At { time: d.time, ticks_hz: clock.ticks_hz },
+                    calibration: Some(&model.tables[i]),
+                    printed: &mut self.printed[i],
+                },
+                &d.message,
+                &d.reception,
+            );
         }
-        let model = self.robot.as_deref_mut().expect("the robot model");
         model.inbox = inbox;
         model.inbox.clear();
         self.ticks += 1;
