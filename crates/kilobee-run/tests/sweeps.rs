@@ -90,11 +90,11 @@ fn thread_count_resume_and_shards_do_not_change_results() {
         assert!(!p.complete);
     }
     let merged = scratch(&root, "merged");
-    merge(&s, &merged, &shards).unwrap();
+    merge(&s, &merged, &shards, "").unwrap();
     assert!(tables(&merged) == reference, "merged shards differ from the unsharded sweep");
     // A missing shard is reported, not papered over.
     let partial = scratch(&root, "partial");
-    assert!(merge(&s, &partial, &shards[..2]).unwrap_err().to_string().contains("none of the shard directories"));
+    assert!(merge(&s, &partial, &shards[..2], "").unwrap_err().to_string().contains("none of the shard directories"));
 }
 
 fn all_files(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
@@ -151,7 +151,7 @@ fn a_changed_scenario_never_reuses_old_results() {
     let shard = scratch(&root, "stale-shard");
     run(&changed, &shard, Shard { index: 1, count: 2 }, &|| {}).unwrap();
     let merged = scratch(&root, "stale-merged");
-    let msg = merge(&s, &merged, std::slice::from_ref(&shard)).unwrap_err().to_string();
+    let msg = merge(&s, &merged, std::slice::from_ref(&shard), "").unwrap_err().to_string();
     assert!(msg.contains(&shard.display().to_string()) && msg.contains("model.sites.1.quality"), "{msg}");
     assert!(!merged.exists());
     // A task file of another sweep copied into a directory is found too.

@@ -97,6 +97,13 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
     );
     let p = run(&sweep, &args.out, shard, &|| bar.inc(1)).map_err(input)?;
     bar.finish_and_clear();
+    if let Some(first) = p.damaged.first() {
+        eprintln!(
+            "note: {} damaged task file(s) (unreadable, or failing their checksum) computed again, the first {}",
+            p.damaged.len(),
+            first.display()
+        );
+    }
     println!(
         "{} points x {} replicates: {} tasks of this shard already done, {} run now",
         sweep.points.len(),
@@ -114,9 +121,7 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
 
 pub fn merge_shards(args: MergeArgs) -> Result<()> {
     let (text, sweep) = load(&args.scenario, &args.set)?;
-    merge(&sweep, &args.out, &args.shards).map_err(input)?;
-    save_copy(&args.out, &with_sets(&text, &args.set))
-        .with_context(|| format!("writing {}/sweep.toml", args.out.display()))?;
+    merge(&sweep, &args.out, &args.shards, &with_sets(&text, &args.set)).map_err(input)?;
     println!("wrote {}/results.csv and points.csv", args.out.display());
     Ok(())
 }

@@ -40,7 +40,7 @@ mod axes;
 mod store;
 mod tables;
 
-use store::{Manifest, check_shard, read_task, task_path};
+use store::{Manifest, check_shard, check_target, check_task, has_task, task_path};
 use tables::write_tables;
 
 pub use store::{TaskResult, claim, save_copy};
@@ -81,8 +81,30 @@ pub enum SweepError {
     /// A file of the sweep's directory could not be read or written.
     Io(#[from] io::Error),
     #[error("{0}")]
-    /// Points that cannot be tabulated together, or a task missing from every shard.
+    /// Points that cannot be tabulated together, a task missing from every
+    /// shard or two shards with different results of one task.
     Merge(String),
+    /// A task file that does not parse, names another task or fails its
+    /// checksum (a rerun into its directory computes it again).
+    #[error(
+        "{path}: {reason}; nothing was changed: remove it and rerun the sweep into its directory to compute it again"
+    )]
+    Damaged {
+        /// The task file.
+        path: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A merge's output directory holds files that are not a sweep's.
+    #[error(
+        "{dir}: not a sweep's output directory (it holds {holds}); nothing was changed: use another output directory"
+    )]
+    Occupied {
+        /// The directory.
+        dir: String,
+        /// Some of the names it holds.
+        holds: String,
+    },
     /// A directory holds results of another scenario (or of an unknown one).
     #[error(
         "{dir}: holds results of another scenario ({difference}); nothing was changed: use another output directory or remove this one"
@@ -318,10 +340,13 @@ impl Shard {
 }
 
 /// What a call to [`run`] did.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Progress {
     /// Tasks of the shard already in the directory.
     pub done_before: usize,
+    /// Task files found damaged (unreadable, naming another task, failing
+    /// their checksum) and run again.
+    pub damaged: Vec<PathBuf>,
     /// Tasks run by this call.
     pub ran: usize,
     /// Whether every task of the sweep is now in the directory (then the
@@ -340,13 +365,23 @@ pub struct Progress {
 pub fn run(sweep: &Sweep, dir: &Path, shard: Shard, progress: &(dyn Fn() + Sync)) -> Result<Progress, SweepError> {
     claim(sweep, dir)?;
     let mine = shard.tasks(sweep);
-    let todo: Vec<(usize, u64)> = mine.iter().copied().filter(|&(p, r)| !task_path(dir, p, r).exists()).collect();
+    let mut todo = Vec::new();
+    let mut damaged = Vec::new();
+    for &(p, r) in &mine {
+        if !has_task(sweep, dir, p, r)? {
+            let path = task_path(dir, p, r);
+            if path.exists() {
+                damaged.push(path);
+            }
+            todo.push((p, r));
+        }
+    }
     let done_before = mine.len() - todo.len();
     todo.par_iter().try_for_each(|&(p, r)| -> Result<(), SweepError> {
         let stats = replicate_stats(&sweep.points[p].scenario, r)?;
         let result = TaskResult::new(sweep.fingerprint(), p, r, &stats);
         let mut f = AtomicFile::create(task_path(dir, p, r))?;
-        serde_json::to_writer(f.writer(), &result).map_err(io::Error::other)?;
+        f.writer().write_all(result.encode().as_bytes())?;
         f.commit()?;
         progress();
         Ok(())
@@ -355,38 +390,115 @@ pub fn run(sweep: &Sweep, dir: &Path, shard: Shard, progress: &(dyn Fn() + Sync)
     if complete {
         write_tables(sweep, dir)?;
     }
-    Ok(Progress { done_before, ran: todo.len(), complete })
+    Ok(Progress { done_before, damaged, ran: todo.len(), complete })
 }
 
-/// Copies the task files of shard directories into `dir` and writes the tables.
+/// Merges the task files of shard directories into `dir`, with the tables
+/// and `copy` (the scenario file's text) as `dir/sweep.toml`: all or nothing.
+/// The output is built in `.NAME.merging` beside `dir` and renamed into
+/// place when complete; `dir` may be new, empty, or hold this sweep (a shard
+/// or an earlier merge), whose tasks count as one more shard.
 ///
 /// # Errors
 ///
-/// [`SweepError::Stale`] (before anything is written) when a shard or `dir`
-/// holds another sweep's output; otherwise when a task is missing from every
-/// directory, or files cannot be read or written.
-pub fn merge(sweep: &Sweep, dir: &Path, shards: &[PathBuf]) -> Result<(), SweepError> {
+/// Before anything is written: [`SweepError::Stale`] when a shard or `dir`
+/// holds another sweep's output, [`SweepError::Occupied`] when `dir` holds
+/// other files, [`SweepError::Damaged`] for a task file that fails its
+/// checks, [`SweepError::Merge`] when a task is in no directory or two
+/// directories hold different results of it (both named). After: when files
+/// cannot be written (then `dir` is as it was).
+///
+/// # Complexity
+///
+/// Reads every task file of every directory once, and the ones kept twice.
+pub fn merge(sweep: &Sweep, dir: &Path, shards: &[PathBuf], copy: &str) -> Result<(), SweepError> {
     for s in shards {
         check_shard(sweep, s)?;
     }
-    claim(sweep, dir)?;
+    let mut sources: Vec<&Path> = Vec::new();
+    if check_target(sweep, dir)? {
+        sources.push(dir);
+    }
+    sources.extend(shards.iter().map(PathBuf::as_path));
+    let mut kept: Vec<PathBuf> = Vec::new();
     for (p, r) in sweep.tasks() {
-        let target = task_path(dir, p, r);
-        if target.exists() {
-            continue;
+        let mut first: Option<(PathBuf, String)> = None;
+        for &d in &sources {
+            let path = task_path(d, p, r);
+            let text = match fs::read_to_string(&path) {
+                Ok(t) => t,
+                Err(e) if e.kind() == io::ErrorKind::NotFound => continue,
+                Err(e) => return Err(SweepError::Merge(format!("{}: {e}", path.display()))),
+            };
+            check_task(sweep, d, &path, &text, p, r)?;
+            match &first {
+                None => first = Some((path, text)),
+                Some((earlier, seen)) if *seen != text => {
+                    return Err(SweepError::Merge(format!(
+                        "{} and {} hold different results of point {p} replicate {r}; nothing was changed: remove the wrong one (a rerun into its directory computes it again)",
+                        earlier.display(),
+                        path.display()
+                    )));
+                }
+                Some(_) => {}
+            }
         }
-        let shard = shards.iter().find(|s| task_path(s, p, r).exists()).ok_or_else(|| {
+        let (path, _) = first.ok_or_else(|| {
             SweepError::Merge(format!(
-                "task point {p} replicate {r} is in none of the shard directories: run the missing shard first"
+                "task point {p} replicate {r} is in none of the shard directories; nothing was changed: run the missing shard first"
             ))
         })?;
-        read_task(sweep, shard, p, r)?;
-        let source = task_path(shard, p, r);
-        let mut f = AtomicFile::create(&target)?;
-        f.writer().write_all(&fs::read(&source)?)?;
-        f.commit()?;
+        kept.push(path);
     }
-    write_tables(sweep, dir)
+    let stage = beside(dir, "merging")?;
+    let built = (|| -> Result<(), SweepError> {
+        if stage.exists() {
+            fs::remove_dir_all(&stage)?;
+        }
+        claim(sweep, &stage)?;
+        for ((p, r), source) in sweep.tasks().into_iter().zip(&kept) {
+            fs::copy(source, task_path(&stage, p, r))?;
+        }
+        write_tables(sweep, &stage)?;
+        save_copy(&stage, copy)?;
+        Ok(())
+    })();
+    if let Err(e) = built {
+        let _ = fs::remove_dir_all(&stage);
+        return Err(e);
+    }
+    swap_in(&stage, dir)
+}
+
+/// `.NAME.WHAT` beside `dir` (`NAME` its last component).
+fn beside(dir: &Path, what: &str) -> Result<PathBuf, SweepError> {
+    let full = std::path::absolute(dir)?;
+    let name = full.file_name().ok_or_else(|| SweepError::Merge(format!("{}: not a directory name", dir.display())))?;
+    let parent = full.parent().unwrap_or(Path::new("/"));
+    fs::create_dir_all(parent)?;
+    Ok(parent.join(format!(".{}.{what}", name.to_string_lossy())))
+}
+
+/// Puts the finished directory `stage` where `dir` is (or is to be): `dir`
+/// is moved aside, `stage` renamed, then the old one removed; a failed rename
+/// puts `dir` back.
+fn swap_in(stage: &Path, dir: &Path) -> Result<(), SweepError> {
+    if !dir.exists() {
+        fs::rename(stage, dir)?;
+        return Ok(());
+    }
+    let old = beside(dir, "replaced")?;
+    if old.exists() {
+        fs::remove_dir_all(&old)?;
+    }
+    fs::rename(dir, &old)?;
+    if let Err(e) = fs::rename(stage, dir) {
+        let _ = fs::rename(&old, dir);
+        let _ = fs::remove_dir_all(stage);
+        return Err(e.into());
+    }
+    fs::remove_dir_all(&old)?;
+    Ok(())
 }
 
 #[cfg(test)]
@@ -463,6 +575,91 @@ mod tests {
             [vec![("LAMBDA".to_string(), "0".to_string())], vec![("LAMBDA".to_string(), "90".to_string())]]
         );
         assert!(sweep("\"ir.range\" = [5.0, 8.0]\n\"decision.defines.LAMBDA\" = [0, 90]\n").is_ok());
+    }
+
+    /// A small sweep (2 points x 3 replicates) run whole and as two shards
+    /// under a fresh temporary directory.
+    fn shards() -> (tempfile::TempDir, Sweep, [PathBuf; 3]) {
+        let tmp = tempfile::tempdir().unwrap();
+        let s = sweep("[sweep]\n\"model.lambda\" = [0.0, 0.5]\n").unwrap();
+        let dirs = [tmp.path().join("whole"), tmp.path().join("s1"), tmp.path().join("s2")];
+        for (d, shard) in dirs.iter().zip(["1/1", "1/2", "2/2"]) {
+            run(&s, d, Shard::parse(shard).unwrap(), &|| {}).unwrap();
+        }
+        (tmp, s, dirs)
+    }
+
+    fn listing(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> =
+            fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn a_merge_builds_beside_and_leaves_nothing_when_it_fails() {
+        let (tmp, s, [whole, s1, s2]) = shards();
+        let out = tmp.path().join("out");
+        let e = merge(&s, &out, std::slice::from_ref(&s1), "# copy\n").unwrap_err();
+        assert!(e.to_string().contains("in none of the shard directories; nothing was changed"), "{e}");
+        assert_eq!(listing(tmp.path()), ["s1", "s2", "whole"], "a failed merge left files");
+        merge(&s, &out, &[s1.clone(), s2.clone()], "# copy\n").unwrap();
+        assert_eq!(listing(tmp.path()), ["out", "s1", "s2", "whole"]);
+        for t in ["results.csv", "points.csv"] {
+            assert_eq!(fs::read(whole.join(t)).unwrap(), fs::read(out.join(t)).unwrap(), "{t}");
+        }
+        assert!(fs::read_to_string(out.join("sweep.toml")).unwrap().contains("# copy\n"));
+        // Into a shard's own directory: the same tables.
+        merge(&s, &s1, std::slice::from_ref(&s2), "# copy\n").unwrap();
+        assert_eq!(fs::read(whole.join("points.csv")).unwrap(), fs::read(s1.join("points.csv")).unwrap());
+        assert_eq!(listing(tmp.path()), ["out", "s1", "s2", "whole"]);
+        // A directory of other files is refused and left alone.
+        let other = tmp.path().join("other");
+        fs::create_dir_all(&other).unwrap();
+        fs::write(other.join("notes.txt"), "mine").unwrap();
+        let e = merge(&s, &other, &[s1, s2], "").unwrap_err();
+        assert!(matches!(e, SweepError::Occupied { .. }) && e.to_string().contains("notes.txt"), "{e}");
+        assert_eq!(listing(&other), ["notes.txt"]);
+    }
+
+    #[test]
+    fn different_results_of_one_task_are_refused_naming_both() {
+        let (tmp, s, [whole, s1, s2]) = shards();
+        // A well-formed, sealed task with another value.
+        let path = task_path(&s2, 1, 2);
+        let mut task: TaskResult = serde_json::from_str(&fs::read_to_string(&path).unwrap()).unwrap();
+        task.mean[0] += 0.125;
+        fs::write(&path, task.encode()).unwrap();
+        let out = tmp.path().join("out");
+        let e = merge(&s, &out, &[whole.clone(), s1, s2], "").unwrap_err().to_string();
+        assert!(
+            e.contains(&task_path(&whole, 1, 2).display().to_string()) && e.contains(&path.display().to_string()),
+            "{e}"
+        );
+        assert!(e.contains("different results of point 1 replicate 2"), "{e}");
+        assert!(!out.exists());
+    }
+
+    #[test]
+    fn an_edited_task_fails_its_checksum_and_a_rerun_computes_it_again() {
+        let (tmp, s, [whole, _, _]) = shards();
+        let path = task_path(&whole, 0, 1);
+        let good = fs::read_to_string(&path).unwrap();
+        let task: TaskResult = serde_json::from_str(&good).unwrap();
+        let edited = good.replacen(&format!("{}", task.consensus_mean), "0.999", 1);
+        assert_ne!(edited, good);
+        fs::write(&path, &edited).unwrap();
+        let e = merge(&s, &tmp.path().join("out"), std::slice::from_ref(&whole), "").unwrap_err();
+        assert!(matches!(e, SweepError::Damaged { .. }), "{e}");
+        assert!(e.to_string().contains("checksum does not match") && e.to_string().contains("p0-r1.json"), "{e}");
+        assert!(e.is_input());
+        let p = run(&s, &whole, Shard::parse("1/1").unwrap(), &|| {}).unwrap();
+        assert_eq!((p.damaged, p.ran, p.complete), (vec![path.clone()], 1, true));
+        assert_eq!(fs::read_to_string(&path).unwrap(), good);
+        // A task file of another task is damaged too.
+        fs::copy(task_path(&whole, 0, 0), task_path(&whole, 1, 1)).unwrap();
+        let p = run(&s, &whole, Shard::parse("1/1").unwrap(), &|| {}).unwrap();
+        assert_eq!(p.damaged, vec![task_path(&whole, 1, 1)]);
     }
 
     #[test]

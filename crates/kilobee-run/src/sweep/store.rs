@@ -1,6 +1,7 @@
 //! The sweep's directory: `sweep.json` (what its results were made from,
 //! with a fingerprint), the scenario's copy, and one task file per finished
-//! point x replicate in `tasks/`, each written atomically.
+//! point x replicate in `tasks/`, each written atomically and sealed with a
+//! checksum of its contents, so that an edited or damaged task is found.
 
 use std::fs;
 use std::io::{self, Write};
@@ -14,7 +15,7 @@ use crate::fingerprint::{canonical, first_difference, sha256_hex};
 use crate::output::AtomicFile;
 
 /// Version of the task file and manifest layout; part of the fingerprint.
-const FORMAT: u32 = 1;
+const FORMAT: u32 = 2;
 
 /// `DIR/sweep.json`: what the directory's results were made from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -178,6 +179,8 @@ pub struct TaskResult {
     pub outcomes: Vec<f64>,
     /// Time points from the transient on.
     pub samples: u64,
+    /// SHA-256 of the task's JSON with this field empty ([`TaskResult::sealed`]).
+    pub checksum: String,
 }
 
 impl TaskResult {
@@ -192,8 +195,30 @@ impl TaskResult {
             consensus_std: s.consensus.std(),
             outcomes: s.outcome_frequencies().into_iter().map(|(_, f)| f).collect(),
             samples: s.samples(),
+            checksum: String::new(),
         }
     }
+
+    /// The task file's text: its JSON, with `checksum` the SHA-256 of that
+    /// JSON written with an empty checksum. The text is hashed rather than
+    /// the values, since JSON's decimal floats need not read back to the
+    /// same bits.
+    pub(super) fn encode(&self) -> String {
+        let unsealed =
+            serde_json::to_string(&TaskResult { checksum: String::new(), ..self.clone() }).expect("a task serialises");
+        let sum = sha256_hex(&unsealed);
+        unsealed.replacen(EMPTY_CHECKSUM, &format!("\"checksum\":\"{sum}\""), 1)
+    }
+}
+
+/// How an empty checksum reads in a task file.
+const EMPTY_CHECKSUM: &str = "\"checksum\":\"\"";
+
+/// Whether `text`, a task file read as `task`, is as [`TaskResult::encode`]
+/// wrote it.
+fn sealed(text: &str, task: &TaskResult) -> bool {
+    let unsealed = text.replacen(&format!("\"checksum\":\"{}\"", task.checksum), EMPTY_CHECKSUM, 1);
+    !task.checksum.is_empty() && sha256_hex(&unsealed) == task.checksum
 }
 
 pub(super) fn task_path(dir: &Path, point: usize, replicate: u64) -> PathBuf {
@@ -202,14 +227,78 @@ pub(super) fn task_path(dir: &Path, point: usize, replicate: u64) -> PathBuf {
 
 pub(super) fn read_task(sweep: &Sweep, dir: &Path, p: usize, r: u64) -> Result<TaskResult, SweepError> {
     let path = task_path(dir, p, r);
-    let text = fs::read_to_string(&path)?;
-    let task: TaskResult =
-        serde_json::from_str(&text).map_err(|e| SweepError::Merge(format!("{}: {e}", path.display())))?;
-    if task.fingerprint != sweep.fingerprint() || (task.point, task.replicate) != (p, r) {
+    let text = fs::read_to_string(&path).map_err(|e| SweepError::Merge(format!("{}: {e}", path.display())))?;
+    check_task(sweep, dir, &path, &text, p, r)
+}
+
+/// The task of point `p` replicate `r` in `text` (read from `path` in
+/// `dir`), checked: it parses, it is of this sweep and of that task, and its
+/// checksum matches its contents.
+pub(super) fn check_task(
+    sweep: &Sweep,
+    dir: &Path,
+    path: &Path,
+    text: &str,
+    p: usize,
+    r: u64,
+) -> Result<TaskResult, SweepError> {
+    let task: TaskResult = serde_json::from_str(text)
+        .map_err(|e| SweepError::Damaged { path: path.display().to_string(), reason: format!("unreadable ({e})") })?;
+    if task.fingerprint != sweep.fingerprint() {
         return Err(SweepError::Stale {
             dir: dir.display().to_string(),
             difference: format!("{} is a task of another sweep", path.display()),
         });
     }
+    if (task.point, task.replicate) != (p, r) {
+        return Err(SweepError::Damaged {
+            path: path.display().to_string(),
+            reason: format!("holds point {} replicate {}", task.point, task.replicate),
+        });
+    }
+    if !sealed(text, &task) {
+        return Err(SweepError::Damaged {
+            path: path.display().to_string(),
+            reason: "its checksum does not match its contents (edited or damaged)".into(),
+        });
+    }
     Ok(task)
+}
+
+/// Whether `dir` holds a finished, intact task of point `p` replicate `r`:
+/// `Ok(false)` when it is missing, or damaged (to be run again).
+pub(super) fn has_task(sweep: &Sweep, dir: &Path, p: usize, r: u64) -> Result<bool, SweepError> {
+    let path = task_path(dir, p, r);
+    match fs::read_to_string(&path) {
+        Ok(text) => match check_task(sweep, dir, &path, &text, p, r) {
+            Ok(_) => Ok(true),
+            Err(SweepError::Damaged { .. }) => Ok(false),
+            Err(e) => Err(e),
+        },
+        Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(false),
+        Err(e) => Err(SweepError::Merge(format!("{}: {e}", path.display()))),
+    }
+}
+
+/// Checks, writing nothing, that `dir` is absent or empty (`Ok(false)`) or
+/// holds this sweep (`Ok(true)`).
+pub(super) fn check_target(sweep: &Sweep, dir: &Path) -> Result<bool, SweepError> {
+    let stale = |difference: String| SweepError::Stale { dir: dir.display().to_string(), difference };
+    match read_manifest(dir)? {
+        Some(found) if found.fingerprint == sweep.manifest.fingerprint => Ok(true),
+        Some(found) => Err(stale(found.difference(&sweep.manifest))),
+        None => {
+            let mut names: Vec<String> = match fs::read_dir(dir) {
+                Ok(d) => d.flatten().map(|e| e.file_name().to_string_lossy().into_owned()).collect(),
+                Err(_) => Vec::new(),
+            };
+            if names.is_empty() {
+                return Ok(false);
+            }
+            names.sort();
+            let more = if names.len() > 3 { format!(" and {} more", names.len() - 3) } else { String::new() };
+            names.truncate(3);
+            Err(SweepError::Occupied { dir: dir.display().to_string(), holds: format!("{}{more}", names.join(", ")) })
+        }
+    }
 }
