@@ -15,16 +15,39 @@ pub struct ParamError {
     pub allowed: String,
 }
 
+/// Longest value quoted in a message, characters: a list of a million
+/// entries is shown by its start.
+pub const VALUE_EXCERPT: usize = 60;
+
 impl ParamError {
     /// An error for parameter `field` holding `value`, with the allowed range
-    /// or set in words (`allowed`), as shown to the user.
+    /// or set in words (`allowed`), as shown to the user; a value longer than
+    /// [`VALUE_EXCERPT`] characters is cut, with its length in characters.
     pub fn new(field: impl Into<String>, value: impl ToString, allowed: impl Into<String>) -> Self {
-        ParamError { field: field.into(), value: value.to_string(), allowed: allowed.into() }
+        let mut value = value.to_string();
+        let n = value.chars().count();
+        if n > VALUE_EXCERPT {
+            value = format!("{}... ({n} characters)", value.chars().take(VALUE_EXCERPT).collect::<String>());
+        }
+        ParamError { field: field.into(), value, allowed: allowed.into() }
     }
 
     /// Renames the field, e.g. to the name of a command-line flag.
     pub fn with_field(mut self, field: impl Into<String>) -> Self {
         self.field = field.into();
         self
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn long_values_are_quoted_by_their_start() {
+        let long = format!("[{}]", vec!["1"; 100_000].join(", "));
+        let e = ParamError::new("swarm.initial", &long, "N entries").to_string();
+        assert!(e.len() < 150 && e.starts_with("swarm.initial = [1, 1, 1") && e.contains("(300000 characters)"), "{e}");
+        assert_eq!(ParamError::new("model.lambda", 1.5, "[0, 1]").to_string(), "model.lambda = 1.5: allowed [0, 1]");
     }
 }

@@ -123,6 +123,13 @@ fn bad_input_exits_2_with_one_line_and_no_output() {
         (write("syntax.toml", &good.replace("lambda = 0.6", "lambda = 0.6 0.7")), ":"),
         (write("unknown.toml", &good.replace("[swarm]", "[swarm]\nspeed = 3")), "unknown field `speed`"),
         (write("initial.toml", &good.replace("[5, 15, 15]", "[5, 15]")), "swarm.initial"),
+        // Tables given as arrays were once read by position.
+        (write("robot.toml", &format!("robot = [1, 2]\n{good}")), "robot = [1, 2]: must be a table"),
+        (write("date.toml", &good.replace("seed = ", "seed = 1979-05-27\n# ")), "seed = 1979-05-27: a date-time"),
+        (
+            write("huge.toml", &good.replace("[5, 15, 15]", &format!("[{}]", vec!["1"; 100_000].join(", ")))),
+            "(300000 characters)",
+        ),
     ];
     for (i, (file, expect)) in cases.iter().enumerate() {
         let out = dir.join(format!("out{i}"));

@@ -54,6 +54,7 @@ mod group;
 mod paths;
 mod positions;
 mod reads;
+mod shape;
 pub mod tie;
 mod validate;
 
@@ -283,18 +284,20 @@ pub(crate) fn line_column(text: &str, offset: usize) -> (usize, usize) {
 
 /// `text` as a TOML table, with a syntax error located in `file`.
 pub(crate) fn parse_table(text: &str, file: &str) -> Result<toml::Table, ScenarioError> {
-    toml::from_str(text).map_err(|e| {
-        let (line, column) = e.span().map_or((1, 1), |s| line_column(text, s.start));
-        ScenarioError::Syntax { file: file.to_string(), line, column, message: e.message().trim().to_string() }
-    })
+    toml::from_str(text).map_err(|e| syntax(text, file, &e))
 }
 
-/// `text` in the file's layout, an error located in `file`.
+fn syntax(text: &str, file: &str, e: &toml::de::Error) -> ScenarioError {
+    let (line, column) = e.span().map_or((1, 1), |s| line_column(text, s.start));
+    ScenarioError::Syntax { file: file.to_string(), line, column, message: shape::plain(e.message().trim()) }
+}
+
+/// `text` in the file's layout, an error located in `file`: its tables
+/// checked to be tables first ([`shape`]), then read with serde (again,
+/// for the line and column of what serde refuses).
 fn read_raw(text: &str, file: &str) -> Result<FileScenario, ScenarioError> {
-    toml::from_str(text).map_err(|e| {
-        let (line, column) = e.span().map_or((1, 1), |s| line_column(text, s.start));
-        ScenarioError::Syntax { file: file.to_string(), line, column, message: e.message().trim().to_string() }
-    })
+    shape::check(&parse_table(text, file)?, file)?;
+    toml::from_str(text).map_err(|e| syntax(text, file, &e))
 }
 
 impl Scenario {
@@ -318,8 +321,9 @@ impl Scenario {
     /// [`ScenarioError::Invalid`] for unknown keys and wrong types,
     /// [`ScenarioError::Param`] for values out of range.
     pub fn from_table(table: toml::Table, file: &str, overrides: &Overrides) -> Result<Self, ScenarioError> {
+        shape::check(&table, file)?;
         let raw: FileScenario = toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| {
-            ScenarioError::Invalid { file: file.to_string(), message: e.message().trim().to_string() }
+            ScenarioError::Invalid { file: file.to_string(), message: shape::plain(e.message().trim()) }
         })?;
         Self::from_raw(raw, file, overrides)
     }
