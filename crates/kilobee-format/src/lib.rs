@@ -2,6 +2,7 @@
 #![doc = include_str!("../README.md")]
 
 pub mod columns;
+pub mod input;
 pub mod led;
 pub mod output;
 pub mod row;

@@ -34,7 +34,8 @@ pub struct AnalyseArgs {
 
 pub fn run(args: AnalyseArgs) -> Result<()> {
     let file = args.file.display().to_string();
-    let text = std::fs::read_to_string(&args.file).map_err(|e| bad(format!("cannot read {file}: {e}")))?;
+    let text =
+        kilobee_format::input::read_to_string(&args.file).map_err(|e| bad(format!("cannot read {file}: {e}")))?;
     const FLAGS: [&str; 4] = ["n", "bins", "best", "transient"];
     let n = check_n(args.n).map_err(|e| bad_param(e, &FLAGS))?;
     let options = Options::new(args.transient, args.best, args.bins).map_err(|e| bad_param(e, &FLAGS))?;

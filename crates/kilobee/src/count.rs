@@ -170,8 +170,8 @@ fn write_tables(
 fn config(args: &CountArgs) -> Result<Config> {
     let mut config = match &args.config {
         Some(p) => {
-            let text =
-                std::fs::read_to_string(p).map_err(|e| bad(format!("cannot read config {}: {e}", p.display())))?;
+            let text = kilobee_format::input::read_to_string(p)
+                .map_err(|e| bad(format!("cannot read config {}: {e}", p.display())))?;
             Config::from_toml(&text).map_err(|e| bad(format!("{}: {e}", p.display())))?
         }
         None => Config::default(),

@@ -125,14 +125,27 @@ pub fn set_call_timeout(seconds: Option<&str>) -> anyhow::Result<()> {
 
 /// Applies `--threads` to rayon's global pool (default: all cores).
 pub fn set_threads(threads: Option<usize>) -> anyhow::Result<()> {
+    let limit = thread_limit();
     match threads {
         None => Ok(()),
-        Some(0) => Err(bad("--threads = 0: allowed an integer >= 1")),
+        Some(n) if n == 0 || n > limit => {
+            Err(bad(format!("--threads = {n}: allowed 1 to {limit} (4 x the machine's cores, at most {MAX_THREADS})")))
+        }
         Some(n) => {
             use anyhow::Context;
             rayon::ThreadPoolBuilder::new().num_threads(n).build_global().context("starting worker threads")
         }
     }
+}
+
+/// Most worker threads `--threads` may ask for, whatever the machine.
+const MAX_THREADS: usize = 1024;
+
+/// `--threads` at most 4 x the cores (a thread per core is the most that
+/// helps; more only costs memory and start-up), and [`MAX_THREADS`].
+fn thread_limit() -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    (4 * cores).min(MAX_THREADS)
 }
 
 /// A robot program that crashed, exited or hung: exit code 3.

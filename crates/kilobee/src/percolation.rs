@@ -99,7 +99,8 @@ fn run_kilobots(args: PercolationArgs) -> Result<()> {
     };
     let radii = check_common(&args)?;
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read scenario {file}: {e}")))?;
+    let text =
+        kilobee_format::input::read_to_string(path).map_err(|e| bad(format!("cannot read scenario {file}: {e}")))?;
     let overrides = Overrides { level: Some(Level::Kilobots), seed: None, replicates: args.replicates };
     let edits = args.set.edits()?;
     let scenario = Scenario::from_toml_edited(&text, &file, &overrides, &edits)?;

@@ -39,7 +39,8 @@ pub struct PlotArgs {
 
 pub fn run(args: PlotArgs) -> Result<()> {
     let file = args.table.display().to_string();
-    let text = std::fs::read_to_string(&args.table).map_err(|e| bad(format!("cannot read {file}: {e}")))?;
+    let text =
+        kilobee_format::input::read_to_string(&args.table).map_err(|e| bad(format!("cannot read {file}: {e}")))?;
     let filters = args
         .filters
         .iter()

@@ -81,7 +81,8 @@ pub fn print_program_notes(scenario: &Scenario, notes: &[String]) {
 
 pub fn run(args: RunArgs) -> Result<()> {
     let file = args.scenario.display().to_string();
-    let text = std::fs::read_to_string(&args.scenario).map_err(|e| bad(format!("cannot read scenario {file}: {e}")))?;
+    let text = kilobee_format::input::read_to_string(&args.scenario)
+        .map_err(|e| bad(format!("cannot read scenario {file}: {e}")))?;
     let overrides = Overrides { level: args.level.map(Level::from), seed: args.seed, replicates: args.replicates };
     let edits = args.set.edits()?;
     let scenario = Scenario::from_toml_edited(&text, &file, &overrides, &edits)?;

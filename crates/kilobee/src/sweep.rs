@@ -51,7 +51,8 @@ pub struct MergeArgs {
 
 fn load(path: &PathBuf, set: &crate::set::SetArgs) -> Result<(String, Sweep)> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read scenario {file}: {e}")))?;
+    let text =
+        kilobee_format::input::read_to_string(path).map_err(|e| bad(format!("cannot read scenario {file}: {e}")))?;
     let edits = set.edits()?;
     let sweep = Sweep::from_toml_edited(&text, &file, &Overrides::default(), &edits).map_err(input)?;
     if let Some(point) = sweep.points.first() {

@@ -139,6 +139,17 @@ fn bad_input_exits_2_with_one_line_and_no_output() {
     let out = dir.join("out");
     let out = out.to_str().unwrap();
     assert_bad_input(&["run", &cases[0].0.replace("lambda", "missing"), "--out", out], "cannot read scenario");
+    // Devices are refused, not read until memory runs out.
+    assert_bad_input(&["run", "/dev/zero", "--out", out], "/dev/zero: a device, pipe or socket, not a regular file");
+    assert_bad_input(&["analyse", "/dev/zero", "--n", "35"], "not a regular file");
+    let quenched = std::fs::read_to_string(scenarios().join("quenched.toml")).unwrap();
+    assert!(quenched.contains("[arena]\n"));
+    let zero = write("zero.toml", &quenched.replace("[arena]\n", "[arena]\npositions = \"/dev/zero\"\n"));
+    assert_bad_input(&["run", &zero, "--out", out], "arena.positions = /dev/zero: allowed a regular file");
+    assert_bad_input(
+        &["run", &scenarios().join("symmetric.toml").to_string_lossy(), "--out", out, "--threads", "100000"],
+        "--threads = 100000: allowed 1 to",
+    );
     assert_bad_input(
         &["run", &scenarios().join("symmetric.toml").to_string_lossy(), "--out", out, "--replicates", "0"],
         "replicates = 0",

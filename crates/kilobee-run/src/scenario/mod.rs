@@ -336,7 +336,7 @@ impl Scenario {
     /// [`Scenario::from_toml`].
     pub fn from_file(path: &Path, overrides: &Overrides) -> Result<Self, ScenarioError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path)
+        let text = kilobee_format::input::read_to_string(path)
             .map_err(|e| ScenarioError::Read { file: file.clone(), message: e.to_string() })?;
         Self::from_toml(&text, &file, overrides)
     }
@@ -351,7 +351,7 @@ impl Scenario {
     pub fn from_run_dir(dir: &Path) -> Result<Self, ScenarioError> {
         let path = dir.join("scenario.toml");
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(&path).map_err(|e| ScenarioError::Read {
+        let text = kilobee_format::input::read_to_string(&path).map_err(|e| ScenarioError::Read {
             file: file.clone(),
             message: format!("{e} (an output directory of `kilobee run` has one)"),
         })?;

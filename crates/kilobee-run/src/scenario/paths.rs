@@ -44,6 +44,9 @@ pub(super) fn existing_file(field: &str, given: &str, dir: &Path) -> Result<Path
         return Ok(path);
     }
     let allowed = match Path::new(given).is_absolute() {
+        _ if kilobee_format::input::is_irregular(&path) => {
+            "a regular file (this is a device, pipe or directory)".to_string()
+        }
         true => "an existing file (no such file)".to_string(),
         false => format!(
             "a file relative to the scenario's directory {} (no file {})",

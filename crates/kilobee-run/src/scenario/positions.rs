@@ -38,10 +38,9 @@ pub(super) fn read_field(path: &Path, field: &str) -> Result<Vec<Point>, ParamEr
         y: f64,
     }
     let shown = path.display().to_string();
-    let mut reader = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_path(path)
+    let file = kilobee_format::input::open(path)
         .map_err(|e| ParamError::new(field, &shown, format!("a readable CSV file with columns x,y ({e})")))?;
+    let mut reader = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(file);
     let mut points = Vec::new();
     for (i, row) in reader.deserialize::<Row>().enumerate() {
         let row = row
