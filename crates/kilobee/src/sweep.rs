@@ -49,7 +49,7 @@ pub struct MergeArgs {
     set: crate::set::SetArgs,
 }
 
-fn load(path: &PathBuf, set: &crate::set::SetArgs) -> Result<(String, Sweep)> {
+fn load(path: &std::path::Path, set: &crate::set::SetArgs) -> Result<(String, Sweep)> {
     let file = path.display().to_string();
     let text =
         kilobee_format::input::read_to_string(path).map_err(|e| bad(format!("cannot read scenario {file}: {e}")))?;
