@@ -686,6 +686,20 @@ mod tests {
     }
 
     #[test]
+    fn led_states_beyond_the_sites_are_refused_before_the_run() {
+        let two = "level = \"kilobots\"\n[model]\nlambda = 0.5\nsites = [{ quality = 7, discovery = 0.3 }, { quality = 9, discovery = 0.3 }]\n";
+        let e = parse(&format!("{two}[decision]\nled_states = {{ green = 9 }}\n")).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "s.toml: decision.led_states.green = 9: allowed a state from 0 to 2 (uncommitted, then one per site of [model])"
+        );
+        let e = parse(&format!("{two}[[group]]\ncount = 35\nled_states = {{ white = 3 }}\n")).unwrap_err().to_string();
+        assert!(e.contains("group.0.led_states.white = 3"), "{e}");
+        // One site keeps the default blue = 2 (its robots never show blue).
+        parse("level = \"kilobots\"\n[model]\nlambda = 0.5\nsites = [{ quality = 7, discovery = 0.3 }]\n").unwrap();
+    }
+
+    #[test]
     fn overrides_win() {
         let o = Overrides { level: Some(Level::MeanField), seed: Some(9), replicates: Some(3) };
         let s = Scenario::from_toml(STUDY, "s.toml", &o).unwrap();

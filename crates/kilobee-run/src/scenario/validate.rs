@@ -41,6 +41,7 @@ pub(super) fn resolve(raw: FileScenario, overrides: &Overrides, dir: &Path) -> R
         listed_groups(&raw.group, &raw.swarm, &raw.arena, &kilobots, level, states, dir)?
     };
     check_model(model.as_ref(), level, &groups)?;
+    check_led_states(&groups, &raw.group, states, model.is_some())?;
     let engine = raw.swarm.engine.unwrap_or_default();
     check_engine(engine, n)?;
     let steps = raw.time.steps.unwrap_or(300);
@@ -173,6 +174,30 @@ fn check_model(model: Option<&Model>, level: Level, groups: &[Group]) -> Result<
             "(unset)",
             format!("a [model] table: robots of {} run the bee rule (controller = \"bee\")", g.name),
         ));
+    }
+    Ok(())
+}
+
+/// With a model, the camera counts LED colours as its states: each colour a
+/// counted group maps away from the default must name one of the `states`
+/// (checked here rather than when the first frame is counted; the defaults
+/// stay, so that one site's swarm keeps blue = 2 for robots that never show it).
+fn check_led_states(groups: &[Group], raw: &[FileGroup], states: usize, model: bool) -> Result<(), ParamError> {
+    if !model {
+        return Ok(());
+    }
+    for (i, g) in groups.iter().enumerate().filter(|(_, g)| g.counted) {
+        let colours = g.led_states.to_colours();
+        let defaults = kilobee_kilobots::params::LedStates::default().to_colours();
+        if let Some(c) = (0..colours.len()).find(|&c| colours[c] != defaults[c] && usize::from(colours[c]) >= states) {
+            let own = raw.get(i).is_some_and(|r| r.led_states.is_some());
+            let table = if own { format!("group.{i}.led_states") } else { "decision.led_states".to_string() };
+            return Err(ParamError::new(
+                format!("{table}.{}", kilobee_format::led::COLOURS[c]),
+                colours[c],
+                format!("a state from 0 to {} (uncommitted, then one per site of [model])", states - 1),
+            ));
+        }
     }
     Ok(())
 }
