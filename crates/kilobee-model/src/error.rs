@@ -19,12 +19,25 @@ pub struct ParamError {
 /// entries is shown by its start.
 pub const VALUE_EXCERPT: usize = 60;
 
+/// `x` as a message shows it: as Rust prints it when that is short, in
+/// exponent form (`1e300`) when it would run to many digits.
+pub fn shown(x: f64) -> String {
+    let plain = x.to_string();
+    if plain.len() > 17 { format!("{x:e}") } else { plain }
+}
+
 impl ParamError {
     /// An error for parameter `field` holding `value`, with the allowed range
     /// or set in words (`allowed`), as shown to the user; a value longer than
     /// [`VALUE_EXCERPT`] characters is cut, with its length in characters.
     pub fn new(field: impl Into<String>, value: impl ToString, allowed: impl Into<String>) -> Self {
         let mut value = value.to_string();
+        // 1e300 prints as 301 digits: a number that long is shown as 1e300.
+        if value.len() > 17
+            && let Ok(x) = value.parse::<f64>()
+        {
+            value = shown(x);
+        }
         let n = value.chars().count();
         if n > VALUE_EXCERPT {
             value = format!("{}... ({n} characters)", value.chars().take(VALUE_EXCERPT).collect::<String>());
@@ -49,5 +62,8 @@ mod tests {
         let e = ParamError::new("swarm.initial", &long, "N entries").to_string();
         assert!(e.len() < 150 && e.starts_with("swarm.initial = [1, 1, 1") && e.contains("(300000 characters)"), "{e}");
         assert_eq!(ParamError::new("model.lambda", 1.5, "[0, 1]").to_string(), "model.lambda = 1.5: allowed [0, 1]");
+        assert_eq!(ParamError::new("walk.short_turn", 1e300, "x").value, "1e300");
+        assert_eq!(ParamError::new("ir.range", 1e-300, "x").value, "1e-300");
+        assert_eq!(shown(0.05), "0.05");
     }
 }

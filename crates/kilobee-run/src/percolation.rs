@@ -42,19 +42,34 @@ impl Source for QuenchedSource {
     }
 }
 
+/// Most radii a percolation grid may have.
+const MAX_RADII: f64 = 1e6;
+
 /// The radii of a percolation analysis, `r_min, r_min + r_step, ..` up to
 /// `r_max`, checked: what `kilobee percolation` and the Python package take.
 ///
 /// # Errors
 ///
 /// A [`ParamError`] on `r_min` unless `0 <= r_min < r_max`, both finite,
-/// or on `r_step` unless it is positive and gives at most 10^6 radii.
+/// on `r_step` unless it is finite and positive, on `r_max` when the range
+/// holds more than 10^6 steps.
 pub fn radii(r_min: f64, r_max: f64, r_step: f64) -> Result<Vec<f64>, ParamError> {
     if !(r_min.is_finite() && r_min >= 0.0 && r_max.is_finite() && r_max > r_min) {
         return Err(ParamError::new("r_min", r_min, format!("[0, r_max = {r_max}), both finite")));
     }
-    if !(r_step > 0.0 && (r_max - r_min) / r_step <= 1e6) {
-        return Err(ParamError::new("r_step", r_step, "> 0 with at most 10^6 radii"));
+    if !(r_step.is_finite() && r_step > 0.0) {
+        return Err(ParamError::new("r_step", r_step, "a finite number > 0"));
+    }
+    if (r_max - r_min) / r_step > MAX_RADII {
+        // The range set the count: name its end, with the step it was set against.
+        return Err(ParamError::new(
+            "r_max",
+            r_max,
+            format!(
+                "at most {} (10^6 radii of r_step = {r_step} from r_min = {r_min}), or a larger r_step",
+                r_min + MAX_RADII * r_step
+            ),
+        ));
     }
     Ok(kilobee_network::percolation::radius_grid(r_min, r_max, r_step))
 }

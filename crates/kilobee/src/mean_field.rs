@@ -297,8 +297,15 @@ fn integrate_to(
     if !(t_end.is_finite() && t_end >= 0.0) {
         return Err(bad(format!("--t-end = {t_end}: allowed a finite number >= 0")));
     }
-    if !(dt.is_finite() && dt > 0.0) || t_end / dt > 1e8 {
-        return Err(bad(format!("--dt = {dt}: allowed > 0 with at most 10^8 output times")));
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(bad(format!("--dt = {dt}: allowed a finite number > 0")));
+    }
+    if t_end / dt > 1e8 {
+        return Err(bad(format!(
+            "--t-end = {}: allowed at most {} (10^8 output times of --dt = {dt}), or a larger --dt",
+            kilobee_model::shown(t_end),
+            kilobee_model::shown(1e8 * dt)
+        )));
     }
     if !(rtol > 0.0 && rtol < 1.0) {
         return Err(bad(format!("--rtol = {rtol}: allowed (0, 1)")));
@@ -319,10 +326,17 @@ fn integrate_to(
     Ok(())
 }
 
+/// Most lambda values of a phase diagram (each costs a stationary solve per
+/// discovery vector).
+const MAX_LAMBDA_STEPS: usize = 100_000;
+
 /// `phase`: stationary fractions over a family of discovery vectors and lambda.
 fn phase_to(family: &FamilyArgs, lambdas: LambdaGrid, out: &Option<PathBuf>) -> Result<()> {
     let (base, fam, s) = family.resolve()?;
     let LambdaGrid { lambda_min, lambda_max, lambda_steps } = lambdas;
+    if lambda_steps > MAX_LAMBDA_STEPS {
+        return Err(bad(format!("--lambda-steps = {lambda_steps}: allowed 1 to {MAX_LAMBDA_STEPS}")));
+    }
     if !(0.0 <= lambda_min && lambda_min <= lambda_max && lambda_max <= 1.0) || lambda_steps == 0 {
         return Err(bad(format!(
             "--lambda-min = {lambda_min}, --lambda-max = {lambda_max}, --lambda-steps = {lambda_steps}: allowed 0 <= min <= max <= 1 and steps >= 1"

@@ -82,7 +82,13 @@ pub struct PercolationArgs {
 }
 
 /// The radii, checked, with `--threads` applied.
+/// Most bootstrap resamples (each keeps a threshold per configuration set).
+const MAX_BOOTSTRAP: usize = 1_000_000;
+
 fn check_common(args: &PercolationArgs) -> Result<Vec<f64>> {
+    if args.bootstrap > MAX_BOOTSTRAP {
+        return Err(bad(format!("--bootstrap = {}: allowed 0 to {MAX_BOOTSTRAP}", args.bootstrap)));
+    }
     let radii = kilobee_run::percolation::radii(args.r_min, args.r_max, args.r_step)
         .map_err(|e| bad_param(e, &["r_min", "r_max", "r_step"]))?;
     crate::set_threads(args.threads)?;

@@ -186,6 +186,16 @@ fn bad_input_exits_2_with_one_line_and_no_output() {
         ],
         "--initial",
     );
+    // Limits derived from two flags name the one that set them.
+    let p = dir.join("p");
+    let p = p.to_str().unwrap();
+    assert_bad_input(&["percolation", "--r-max", "1e9", "--out", p], "--r-max = 1000000000: allowed at most 50002");
+    assert_bad_input(&["percolation", "--bootstrap", "1000000000", "--out", p], "--bootstrap = 1000000000: allowed");
+    let model = ["--quality", "7,10", "--discovery", "0.3,0.3", "--lambda", "0.5"];
+    let integrate = [&["mean-field", "integrate"][..], &model[..], &["--t-end", "1e300"]].concat();
+    assert_bad_input(&integrate, "--t-end = 1e300: allowed at most 100000000");
+    assert_bad_input(&["mean-field", "phase", "--quality", "7,10", "--lambda-steps", "1000000000"], "--lambda-steps");
+    assert!(!Path::new(p).exists());
     // clap's own usage errors also exit 2
     let o = kilobee(&["mean-field", "stationary", "--quality", "x"]);
     assert_eq!(o.status.code(), Some(2));
