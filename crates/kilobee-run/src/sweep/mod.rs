@@ -80,6 +80,14 @@ pub enum SweepError {
     #[error("{0}")]
     /// A file of the sweep's directory could not be read or written.
     Io(#[from] io::Error),
+    /// A file or directory that could not be read or written, named.
+    #[error("{path}: {source}")]
+    File {
+        /// The file or directory.
+        path: String,
+        /// What the system said.
+        source: io::Error,
+    },
     #[error("{0}")]
     /// Points that cannot be tabulated together, a task missing from every
     /// shard or two shards with different results of one task.
@@ -125,6 +133,7 @@ impl SweepError {
         !matches!(
             self,
             SweepError::Io(_)
+                | SweepError::File { .. }
                 | SweepError::Run(
                     RunError::Io(_) | RunError::ProgramCrashed { .. } | RunError::Host { .. } | RunError::Interrupted
                 )
@@ -380,9 +389,13 @@ pub fn run(sweep: &Sweep, dir: &Path, shard: Shard, progress: &(dyn Fn() + Sync)
     todo.par_iter().try_for_each(|&(p, r)| -> Result<(), SweepError> {
         let stats = replicate_stats(&sweep.points[p].scenario, r)?;
         let result = TaskResult::new(sweep.fingerprint(), p, r, &stats);
-        let mut f = AtomicFile::create(task_path(dir, p, r))?;
-        f.writer().write_all(result.encode().as_bytes())?;
-        f.commit()?;
+        let path = task_path(dir, p, r);
+        let write = || -> io::Result<()> {
+            let mut f = AtomicFile::create(&path)?;
+            f.writer().write_all(result.encode().as_bytes())?;
+            f.commit()
+        };
+        write().map_err(at(&path))?;
         progress();
         Ok(())
     })?;
@@ -453,14 +466,15 @@ pub fn merge(sweep: &Sweep, dir: &Path, shards: &[PathBuf], copy: &str) -> Resul
     let stage = beside(dir, "merging")?;
     let built = (|| -> Result<(), SweepError> {
         if stage.exists() {
-            fs::remove_dir_all(&stage)?;
+            fs::remove_dir_all(&stage).map_err(at(&stage))?;
         }
         claim(sweep, &stage)?;
         for ((p, r), source) in sweep.tasks().into_iter().zip(&kept) {
-            fs::copy(source, task_path(&stage, p, r))?;
+            let target = task_path(&stage, p, r);
+            fs::copy(source, &target).map_err(at(&target))?;
         }
         write_tables(sweep, &stage)?;
-        save_copy(&stage, copy)?;
+        save_copy(&stage, copy).map_err(at(&stage.join("sweep.toml")))?;
         Ok(())
     })();
     if let Err(e) = built {
@@ -472,10 +486,10 @@ pub fn merge(sweep: &Sweep, dir: &Path, shards: &[PathBuf], copy: &str) -> Resul
 
 /// `.NAME.WHAT` beside `dir` (`NAME` its last component).
 fn beside(dir: &Path, what: &str) -> Result<PathBuf, SweepError> {
-    let full = std::path::absolute(dir)?;
+    let full = std::path::absolute(dir).map_err(at(dir))?;
     let name = full.file_name().ok_or_else(|| SweepError::Merge(format!("{}: not a directory name", dir.display())))?;
     let parent = full.parent().unwrap_or(Path::new("/"));
-    fs::create_dir_all(parent)?;
+    fs::create_dir_all(parent).map_err(at(parent))?;
     Ok(parent.join(format!(".{}.{what}", name.to_string_lossy())))
 }
 
@@ -484,21 +498,24 @@ fn beside(dir: &Path, what: &str) -> Result<PathBuf, SweepError> {
 /// puts `dir` back.
 fn swap_in(stage: &Path, dir: &Path) -> Result<(), SweepError> {
     if !dir.exists() {
-        fs::rename(stage, dir)?;
-        return Ok(());
+        return fs::rename(stage, dir).map_err(at(dir));
     }
     let old = beside(dir, "replaced")?;
     if old.exists() {
-        fs::remove_dir_all(&old)?;
+        fs::remove_dir_all(&old).map_err(at(&old))?;
     }
-    fs::rename(dir, &old)?;
+    fs::rename(dir, &old).map_err(at(dir))?;
     if let Err(e) = fs::rename(stage, dir) {
         let _ = fs::rename(&old, dir);
         let _ = fs::remove_dir_all(stage);
-        return Err(e.into());
+        return Err(at(dir)(e));
     }
-    fs::remove_dir_all(&old)?;
-    Ok(())
+    fs::remove_dir_all(&old).map_err(at(&old))
+}
+
+/// An I/O error at `path`, named.
+pub(crate) fn at(path: &Path) -> impl Fn(io::Error) -> SweepError + '_ {
+    move |source| SweepError::File { path: path.display().to_string(), source }
 }
 
 #[cfg(test)]
@@ -620,6 +637,12 @@ mod tests {
         let e = merge(&s, &other, &[s1, s2], "").unwrap_err();
         assert!(matches!(e, SweepError::Occupied { .. }) && e.to_string().contains("notes.txt"), "{e}");
         assert_eq!(listing(&other), ["notes.txt"]);
+        // A directory that cannot be made is named (a file stands in its way).
+        let under = other.join("notes.txt").join("out");
+        let e = merge(&s, &under, std::slice::from_ref(&whole), "").unwrap_err();
+        assert!(matches!(e, SweepError::File { .. }) && e.to_string().contains("notes.txt"), "{e}");
+        let e = run(&s, &under, Shard::parse("1/1").unwrap(), &|| {}).unwrap_err();
+        assert!(e.to_string().starts_with(&under.join("tasks").display().to_string()), "{e}");
     }
 
     #[test]

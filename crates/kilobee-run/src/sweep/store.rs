@@ -97,7 +97,7 @@ fn read_manifest(dir: &Path) -> Result<Option<Manifest>, SweepError> {
         }
         return Ok(None);
     }
-    let text = fs::read_to_string(&path)?;
+    let text = fs::read_to_string(&path).map_err(super::at(&path))?;
     serde_json::from_str(&text).map(Some).map_err(|e| stale(format!("sweep.json unreadable: {e}")))
 }
 
@@ -126,10 +126,11 @@ pub fn claim(sweep: &Sweep, dir: &Path) -> Result<(), SweepError> {
     match read_manifest(dir)? {
         Some(found) if found.fingerprint == sweep.manifest.fingerprint => {
             // Half-written task files of a killed run.
-            for e in fs::read_dir(dir.join("tasks"))?.flatten() {
+            let tasks = dir.join("tasks");
+            for e in fs::read_dir(&tasks).map_err(super::at(&tasks))?.flatten() {
                 let name = e.file_name().to_string_lossy().into_owned();
                 if name.starts_with('.') && name.ends_with(".tmp") {
-                    fs::remove_file(e.path())?;
+                    fs::remove_file(e.path()).map_err(super::at(&e.path()))?;
                 }
             }
             Ok(())
@@ -138,12 +139,16 @@ pub fn claim(sweep: &Sweep, dir: &Path) -> Result<(), SweepError> {
             Err(SweepError::Stale { dir: dir.display().to_string(), difference: found.difference(&sweep.manifest) })
         }
         None => {
-            fs::create_dir_all(dir.join("tasks"))?;
-            let mut f = AtomicFile::create(dir.join("sweep.json"))?;
-            serde_json::to_writer_pretty(f.writer(), &sweep.manifest).map_err(io::Error::other)?;
-            f.writer().write_all(b"\n")?;
-            f.commit()?;
-            Ok(())
+            let tasks = dir.join("tasks");
+            fs::create_dir_all(&tasks).map_err(super::at(&tasks))?;
+            let path = dir.join("sweep.json");
+            let write = || -> io::Result<()> {
+                let mut f = AtomicFile::create(&path)?;
+                serde_json::to_writer_pretty(f.writer(), &sweep.manifest).map_err(io::Error::other)?;
+                f.writer().write_all(b"\n")?;
+                f.commit()
+            };
+            write().map_err(super::at(&path))
         }
     }
 }

@@ -31,13 +31,13 @@ fn axis_column(sweep: &Sweep, axis: usize, rows: &[usize]) -> Column {
 }
 
 fn write_table(dir: &Path, name: &str, table: &Table) -> Result<(), SweepError> {
-    let mut csv = AtomicFile::create(dir.join(format!("{name}.csv")))?;
-    csv.writer().write_all(table.to_csv().as_bytes())?;
-    let mut pq = AtomicFile::create(dir.join(format!("{name}.parquet")))?;
-    table.write_parquet(pq.writer()).map_err(|e| io::Error::other(e.to_string()))?;
-    csv.commit()?;
-    pq.commit()?;
-    Ok(())
+    let (csv_path, pq_path) = (dir.join(format!("{name}.csv")), dir.join(format!("{name}.parquet")));
+    let mut csv = AtomicFile::create(&csv_path).map_err(super::at(&csv_path))?;
+    csv.writer().write_all(table.to_csv().as_bytes()).map_err(super::at(&csv_path))?;
+    let mut pq = AtomicFile::create(&pq_path).map_err(super::at(&pq_path))?;
+    table.write_parquet(pq.writer()).map_err(|e| super::at(&pq_path)(io::Error::other(e.to_string())))?;
+    csv.commit().map_err(super::at(&csv_path))?;
+    pq.commit().map_err(super::at(&pq_path))
 }
 
 /// Writes `results` (one row per point and replicate) and `points` (one row
