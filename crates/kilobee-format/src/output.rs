@@ -5,10 +5,64 @@
 //! [`AtomicFile`] without committing removes the temporary files (and the
 //! directory, if this run created it and left it empty). A commit that fails
 //! part way puts back what was there before: all the new files or none.
+//!
+//! Every temporary file alive is also listed process-wide ([`track`]), so
+//! that an interrupted program removes them ([`remove_tracked`], called by
+//! the binary's SIGINT/SIGTERM handler), and [`OutputDir::create`] removes
+//! the `.NAME.tmp` and `.NAME.old` files an earlier, killed run left.
 
 use std::fs::{self, File};
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// Temporary files alive in this process, removed on an interrupt.
+static TRACKED: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Output directories this process created, removed on an interrupt when
+/// nothing else is in them.
+static CREATED: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Set by [`remove_tracked`]: the process is ending.
+static ENDING: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Lists `path`, a temporary file just created, for [`remove_tracked`]
+/// (after it, while the process ends, the file is removed at once).
+pub fn track(path: &Path) {
+    let mut t = TRACKED.lock().unwrap_or_else(|e| e.into_inner());
+    if ENDING.load(std::sync::atomic::Ordering::Relaxed) {
+        let _ = fs::remove_file(path);
+        return;
+    }
+    t.push(path.to_path_buf());
+}
+
+/// Takes `path` off the list (renamed or removed).
+pub fn untrack(path: &Path) {
+    let mut t = TRACKED.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(i) = t.iter().rposition(|p| p == path) {
+        t.swap_remove(i);
+    }
+}
+
+/// Removes every temporary file still listed (on an interrupt: nothing
+/// else will), returning how many were there.
+pub fn remove_tracked() -> usize {
+    let mut t = TRACKED.lock().unwrap_or_else(|e| e.into_inner());
+    ENDING.store(true, std::sync::atomic::Ordering::Relaxed);
+    let paths = std::mem::take(&mut *t);
+    drop(t);
+    let removed = paths.iter().filter(|p| fs::remove_file(p).is_ok()).count();
+    for dir in CREATED.lock().unwrap_or_else(|e| e.into_inner()).iter().rev() {
+        let _ = fs::remove_dir(dir);
+    }
+    removed
+}
+
+/// Whether `name` is a temporary or set-aside file of this module's making.
+fn is_leftover(name: &str) -> bool {
+    name.starts_with('.') && (name.ends_with(".tmp") || name.ends_with(".old"))
+}
 
 fn temp_path(path: &Path) -> PathBuf {
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
@@ -34,6 +88,15 @@ impl OutputDir {
         let dir = dir.into();
         let created = !dir.exists();
         fs::create_dir_all(&dir)?;
+        if created {
+            CREATED.lock().unwrap_or_else(|e| e.into_inner()).push(dir.clone());
+        }
+        // What a killed run left (spools, temporary and set-aside files).
+        for e in fs::read_dir(&dir)?.flatten() {
+            if e.file_name().to_str().is_some_and(is_leftover) && e.file_type().is_ok_and(|t| t.is_file()) {
+                fs::remove_file(e.path())?;
+            }
+        }
         Ok(OutputDir { dir, created, pending: Vec::new(), committed: false })
     }
 
@@ -51,6 +114,7 @@ impl OutputDir {
         let target = self.dir.join(name);
         let temp = temp_path(&target);
         let file = File::create(&temp)?;
+        track(&temp);
         self.pending.push((temp, target));
         Ok(BufWriter::new(file))
     }
@@ -101,6 +165,9 @@ impl OutputDir {
         for (_, o) in &aside {
             let _ = fs::remove_file(o);
         }
+        for (temp, _) in &pending {
+            untrack(temp);
+        }
         self.committed = true;
         Ok(())
     }
@@ -110,6 +177,7 @@ impl Drop for OutputDir {
     fn drop(&mut self) {
         for (temp, _) in &self.pending {
             let _ = fs::remove_file(temp);
+            untrack(temp);
         }
         if !self.committed && self.created {
             let _ = fs::remove_dir(&self.dir);
@@ -136,6 +204,7 @@ impl AtomicFile {
         let target = path.into();
         let temp = temp_path(&target);
         let writer = Some(BufWriter::new(File::create(&temp)?));
+        track(&temp);
         Ok(AtomicFile { temp, target, writer })
     }
 
@@ -151,9 +220,15 @@ impl AtomicFile {
     /// When flushing or renaming fails.
     pub fn commit(mut self) -> io::Result<()> {
         let mut w = self.writer.take().expect("not committed");
-        w.flush()?;
-        drop(w);
-        fs::rename(&self.temp, &self.target)
+        let done = w.flush().and_then(|()| {
+            drop(w);
+            fs::rename(&self.temp, &self.target)
+        });
+        if done.is_err() {
+            let _ = fs::remove_file(&self.temp);
+        }
+        untrack(&self.temp);
+        done
     }
 }
 
@@ -161,6 +236,7 @@ impl Drop for AtomicFile {
     fn drop(&mut self) {
         if self.writer.take().is_some() {
             let _ = fs::remove_file(&self.temp);
+            untrack(&self.temp);
         }
     }
 }

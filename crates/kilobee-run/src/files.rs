@@ -79,6 +79,7 @@ impl Write for Spool {
         {
             let path = dir.join(format!(".{}.tmp", self.name));
             let mut w = BufWriter::new(File::create(&path)?);
+            kilobee_format::output::track(&path);
             w.write_all(&self.memory)?;
             self.memory = Vec::new();
             self.file = Some((path, w));
@@ -97,7 +98,8 @@ impl Write for Spool {
 impl Drop for Spool {
     fn drop(&mut self) {
         if let Some((path, _)) = self.file.take() {
-            let _ = fs::remove_file(path);
+            let _ = fs::remove_file(&path);
+            kilobee_format::output::untrack(&path);
         }
     }
 }

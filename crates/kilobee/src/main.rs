@@ -3,6 +3,8 @@
 mod analyse;
 mod calibrate;
 mod count;
+#[cfg(unix)]
+mod interrupt;
 mod mean_field;
 mod percolation;
 mod plot;
@@ -204,6 +206,8 @@ fn main() -> ExitCode {
     }
     register_program_host();
     reset_sigpipe();
+    #[cfg(unix)]
+    interrupt::install();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(args) => run::run(args),

@@ -671,3 +671,55 @@ fn a_closed_pipe_ends_the_output_quietly() {
     assert!(out.join("summary.json").exists());
     let _ = std::fs::remove_dir_all(&out);
 }
+
+#[test]
+fn an_interrupted_run_removes_its_spools_and_a_later_run_what_a_killed_one_left() {
+    let dir = scratch("interrupt");
+    std::fs::create_dir_all(&dir).unwrap();
+    // A long trajectory spills to `.trajectory.R.tmp` spools in --out.
+    let text = std::fs::read_to_string(scenarios().join("kilobots.toml"))
+        .unwrap()
+        .replace("trajectory_every = 0", "trajectory_every = 1")
+        .replace("replicates = 50", "replicates = 2");
+    let file = dir.join("long.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.join("out");
+    let child = Command::new(env!("CARGO_BIN_EXE_kilobee"))
+        .args(["run", file.to_str().unwrap(), "-q", "--out", out.to_str().unwrap()])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let spooling = || {
+        std::fs::read_dir(&out).is_ok_and(|d| {
+            d.flatten()
+                .any(|e| e.file_name().to_string_lossy().starts_with(".trajectory.") && e.metadata().unwrap().len() > 0)
+        })
+    };
+    let start = std::time::Instant::now();
+    while !spooling() {
+        assert!(start.elapsed().as_secs() < 120, "no spool appeared");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let kill = Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
+    assert!(kill.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(143), "{}", stderr(&o));
+    assert!(stderr(&o).contains("interrupted (SIGTERM): removed"), "{}", stderr(&o));
+    assert!(!out.exists(), "left behind: {:?}", std::fs::read_dir(&out).map(|d| d.count()));
+
+    // What a SIGKILLed run leaves (it cannot clean up) goes with the next run.
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join(".trajectory.0.tmp"), "x,y\n").unwrap();
+    std::fs::write(out.join(".timeseries.csv.tmp"), "").unwrap();
+    let o =
+        kilobee(&["run", scenarios().join("symmetric.toml").to_str().unwrap(), "-q", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let hidden: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(hidden.is_empty(), "{hidden:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
