@@ -76,6 +76,8 @@ pub struct OutputDir {
     created: bool,
     pending: Vec<(PathBuf, PathBuf)>,
     committed: bool,
+    /// Names of files of this kind of output ([`OutputDir::owns`]).
+    owned: Vec<String>,
 }
 
 impl OutputDir {
@@ -97,7 +99,14 @@ impl OutputDir {
                 fs::remove_file(e.path())?;
             }
         }
-        Ok(OutputDir { dir, created, pending: Vec::new(), committed: false })
+        Ok(OutputDir { dir, created, pending: Vec::new(), committed: false, owned: Vec::new() })
+    }
+
+    /// Declares the files an output of this kind may hold: on commit, those
+    /// of them this output did not write (an earlier output's) are removed,
+    /// so that the directory holds one output.
+    pub fn owns(&mut self, names: &[&str]) {
+        self.owned.extend(names.iter().map(|n| n.to_string()));
     }
 
     /// The directory, as given to [`OutputDir::create`].
@@ -167,6 +176,12 @@ impl OutputDir {
         }
         for (temp, _) in &pending {
             untrack(temp);
+        }
+        for name in &self.owned {
+            let path = self.dir.join(name);
+            if !pending.iter().any(|(_, target)| *target == path) && path.is_file() {
+                fs::remove_file(&path)?;
+            }
         }
         self.committed = true;
         Ok(())

@@ -303,6 +303,19 @@ fn optional<'s, 'a>(sinks: &'s mut Sinks<'a>) -> [&'s mut Option<&'a mut dyn Wri
 /// The files besides `timeseries.csv`, in the order of the [`Sinks`] fields.
 const OPTIONAL: [&str; 5] = ["detections.csv", "trajectory.csv", "contacts.csv", "serial.csv", "botinfo.csv"];
 
+/// Every file a run may write: a new run into a directory removes those of
+/// an earlier run it does not write itself.
+pub const RUN_FILES: [&str; 8] = [
+    "timeseries.csv",
+    "detections.csv",
+    "trajectory.csv",
+    "contacts.csv",
+    "serial.csv",
+    "botinfo.csv",
+    "summary.json",
+    "scenario.toml",
+];
+
 /// The files a scenario's run writes, by name.
 pub fn file_names(scenario: &Scenario) -> Vec<&'static str> {
     let m = scenario.recordings();
@@ -318,6 +331,7 @@ pub fn file_names(scenario: &Scenario) -> Vec<&'static str> {
 ///
 /// As [`run_with`], and when a file cannot be written.
 pub fn write_run(scenario: &Scenario, out: &mut OutputDir, progress: &(dyn Fn() + Sync)) -> Result<Summary, RunError> {
+    out.owns(&RUN_FILES);
     let names = file_names(scenario);
     let mut files: Vec<BufWriter<File>> = names.iter().map(|n| out.file(n)).collect::<io::Result<_>>()?;
     let spool = out.path().to_path_buf();

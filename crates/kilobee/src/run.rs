@@ -103,6 +103,12 @@ pub fn run(args: RunArgs) -> Result<()> {
     );
 
     print_program_notes(&scenario, &notes);
+    if args.out.join("sweep.json").exists() {
+        return Err(bad(format!(
+            "{}: holds a sweep (sweep.json); a directory holds one run or one sweep: use another --out",
+            args.out.display()
+        )));
+    }
     let mut out = OutputDir::create(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let summary = kilobee_run::files::write_run(&scenario, &mut out, &|| bar.inc(1))?;
     bar.finish_and_clear();

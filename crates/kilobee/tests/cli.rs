@@ -723,3 +723,37 @@ fn an_interrupted_run_removes_its_spools_and_a_later_run_what_a_killed_one_left(
     assert!(hidden.is_empty(), "{hidden:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_directory_holds_one_run_or_one_sweep() {
+    let dir = scratch("one-run");
+    let run_dir = dir.join("run");
+    std::fs::create_dir_all(&run_dir).unwrap();
+    // An earlier run's recordings, and a file of the user's.
+    for name in ["contacts.csv", "trajectory.csv", "notes.txt"] {
+        std::fs::write(run_dir.join(name), "old\n").unwrap();
+    }
+    let symmetric = scenarios().join("symmetric.toml");
+    let o = kilobee(&["run", symmetric.to_str().unwrap(), "-q", "--out", run_dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut names: Vec<String> =
+        std::fs::read_dir(&run_dir).unwrap().flatten().map(|e| e.file_name().to_string_lossy().into_owned()).collect();
+    names.sort();
+    assert_eq!(names, ["notes.txt", "scenario.toml", "summary.json", "timeseries.csv"]);
+
+    let text = std::fs::read_to_string(&symmetric).unwrap().replace("replicates = 100", "replicates = 2")
+        + "\n[sweep]\n\"model.lambda\" = [0.0, 0.6]\n";
+    let file = dir.join("sweep.toml");
+    std::fs::write(&file, text).unwrap();
+    let f = file.to_str().unwrap();
+    let o = kilobee(&["sweep", f, "-q", "--out", run_dir.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("it holds a run"), "{}", stderr(&o));
+    let sweep_dir = dir.join("sweep");
+    let o = kilobee(&["sweep", f, "-q", "--out", sweep_dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = kilobee(&["run", symmetric.to_str().unwrap(), "-q", "--out", sweep_dir.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("holds a sweep (sweep.json)"), "{}", stderr(&o));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

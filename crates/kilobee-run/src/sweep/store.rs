@@ -138,6 +138,12 @@ pub fn claim(sweep: &Sweep, dir: &Path) -> Result<(), SweepError> {
         Some(found) => {
             Err(SweepError::Stale { dir: dir.display().to_string(), difference: found.difference(&sweep.manifest) })
         }
+        None if dir.join("scenario.toml").is_file() && dir.join("timeseries.csv").is_file() => {
+            Err(SweepError::Occupied {
+                dir: dir.display().to_string(),
+                holds: "a run: scenario.toml, timeseries.csv".into(),
+            })
+        }
         None => {
             let tasks = dir.join("tasks");
             fs::create_dir_all(&tasks).map_err(super::at(&tasks))?;
