@@ -4,6 +4,7 @@
 pub mod columns;
 pub mod input;
 pub mod led;
+pub mod limits;
 pub mod output;
 pub mod row;
 pub mod trajectory;

@@ -155,7 +155,7 @@ impl Arena {
             return Err(PlacementError::TooDense { n, radius: self.radius, d, fraction });
         }
         let rc = self.centre_radius();
-        let mut grid = PlacementGrid::new(rc, d);
+        let mut grid = PlacementGrid::new(rc, d, n);
         // The fixed discs first, then the new ones: the grid indexes both.
         let mut points: Vec<Point> = Vec::with_capacity(n as usize);
         for &p in fixed {

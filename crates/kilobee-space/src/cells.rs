@@ -199,22 +199,47 @@ pub(crate) struct PlacementGrid {
     side: f64,
     per_row: usize,
     extent: f64,
-    cells: Vec<u32>,
+    cells: Cells,
+}
+
+/// The grid's cells: a flat array while it is small against the discs it
+/// will hold, otherwise only the occupied cells, by index (an arena far
+/// larger than its swarm would need memory for its whole area).
+#[derive(Debug, Clone)]
+enum Cells {
+    Dense(Vec<u32>),
+    Sparse(std::collections::HashMap<usize, u32>),
 }
 
 impl PlacementGrid {
     const EMPTY: u32 = u32::MAX;
 
-    /// A grid over `[-extent, extent]^2`.
-    pub(crate) fn new(extent: f64, d: f64) -> Self {
+    /// A grid over `[-extent, extent]^2` for up to `n` discs of diameter `d`.
+    ///
+    /// # Complexity
+    ///
+    /// O(min(cells, 16 n + 65 536)) memory.
+    pub(crate) fn new(extent: f64, d: f64, n: u64) -> Self {
         let side = d / std::f64::consts::SQRT_2;
-        let per_row = ((2.0 * extent / side).ceil() as usize).max(1);
-        PlacementGrid { side, per_row, extent, cells: vec![Self::EMPTY; per_row * per_row] }
+        let per_row = ((2.0 * extent / side).ceil().min(1e12) as usize).max(1);
+        let dense_limit = 16 * n.min(1 << 40) as usize + (1 << 16);
+        let cells = match per_row.checked_mul(per_row) {
+            Some(c) if c <= dense_limit => Cells::Dense(vec![Self::EMPTY; c]),
+            _ => Cells::Sparse(std::collections::HashMap::new()),
+        };
+        PlacementGrid { side, per_row, extent, cells }
     }
 
     fn cell_xy(&self, p: Point) -> (usize, usize) {
         let at = |x: f64| (((x + self.extent) / self.side).floor().max(0.0) as usize).min(self.per_row - 1);
         (at(p[0]), at(p[1]))
+    }
+
+    fn get(&self, c: usize) -> u32 {
+        match &self.cells {
+            Cells::Dense(v) => v[c],
+            Cells::Sparse(m) => m.get(&c).copied().unwrap_or(Self::EMPTY),
+        }
     }
 
     /// Whether a placed centre lies closer than `sqrt(d2)` to `p`.
@@ -223,7 +248,7 @@ impl PlacementGrid {
         let n = self.per_row;
         for y in cy.saturating_sub(2)..=(cy + 2).min(n - 1) {
             for x in cx.saturating_sub(2)..=(cx + 2).min(n - 1) {
-                let j = self.cells[y * n + x];
+                let j = self.get(y * n + x);
                 if j != Self::EMPTY && dist2(points[j as usize], p) < d2 {
                     return true;
                 }
@@ -234,8 +259,14 @@ impl PlacementGrid {
 
     pub(crate) fn insert(&mut self, index: usize, p: Point) {
         let (x, y) = self.cell_xy(p);
-        debug_assert_eq!(self.cells[y * self.per_row + x], Self::EMPTY, "two centres closer than d");
-        self.cells[y * self.per_row + x] = index as u32;
+        let c = y * self.per_row + x;
+        debug_assert_eq!(self.get(c), Self::EMPTY, "two centres closer than d");
+        match &mut self.cells {
+            Cells::Dense(v) => v[c] = index as u32,
+            Cells::Sparse(m) => {
+                m.insert(c, index as u32);
+            }
+        }
     }
 }
 
@@ -247,6 +278,30 @@ fn dist2(a: Point, b: Point) -> f64 {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn sparse_and_dense_placement_grids_agree_and_huge_arenas_stay_small() {
+        let dense = PlacementGrid::new(20.0, 3.3, 35);
+        assert!(matches!(dense.cells, Cells::Dense(_)));
+        assert!(matches!(PlacementGrid::new(1e5, 3.3, 35).cells, Cells::Sparse(_)));
+        assert!(matches!(PlacementGrid::new(1e300, 3.3, 35).cells, Cells::Sparse(_)));
+        let mut grids = [dense.clone(), PlacementGrid { cells: Cells::Sparse(Default::default()), ..dense }];
+        let (mut points, mut state) = (Vec::new(), 12345u64);
+        for _ in 0..2000 {
+            let mut u = || {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                (state >> 11) as f64 / (1u64 << 53) as f64 * 40.0 - 20.0
+            };
+            let p = [u(), u()];
+            let [a, b] = grids.each_ref().map(|g| g.overlaps(&points, p, 3.3 * 3.3));
+            assert_eq!(a, b);
+            if !a {
+                grids.iter_mut().for_each(|g| g.insert(points.len(), p));
+                points.push(p);
+            }
+        }
+        assert!(points.len() > 30, "{}", points.len());
+    }
     use super::*;
     use proptest::prelude::*;
 

@@ -700,6 +700,26 @@ mod tests {
     }
 
     #[test]
+    fn a_swarm_beyond_the_memory_limit_is_refused_with_its_estimate() {
+        let text = |level: &str, n: u64| {
+            format!(
+                "level = \"{level}\"\n[model]\nlambda = 0.5\nsites = [{{ quality = 7, discovery = 0.3 }}]\n[swarm]\nn = {n}\n[arena]\ndensity = 0.028\n"
+            )
+        };
+        let e = parse(&text("quenched", 1_000_000_000)).unwrap_err().to_string();
+        assert!(
+            e.contains(
+                "swarm.n = 1000000000: allowed at most 134217728 at level = \"quenched\": about 119.2 GiB needed"
+            ),
+            "{e}"
+        );
+        let e = parse(&text("kilobots", 100_000_000)).unwrap_err().to_string();
+        assert!(e.contains("allowed at most 16777216 at level = \"kilobots\""), "{e}");
+        parse(&text("quenched", 1_000_000)).unwrap();
+        parse(&text("well-mixed", 1_000_000_000)).unwrap();
+    }
+
+    #[test]
     fn overrides_win() {
         let o = Overrides { level: Some(Level::MeanField), seed: Some(9), replicates: Some(3) };
         let s = Scenario::from_toml(STUDY, "s.toml", &o).unwrap();

@@ -41,6 +41,7 @@ pub(super) fn resolve(raw: FileScenario, overrides: &Overrides, dir: &Path) -> R
         listed_groups(&raw.group, &raw.swarm, &raw.arena, &kilobots, level, states, dir)?
     };
     check_model(model.as_ref(), level, &groups)?;
+    check_memory(level, n)?;
     check_led_states(&groups, &raw.group, states, model.is_some())?;
     let engine = raw.swarm.engine.unwrap_or_default();
     check_engine(engine, n)?;
@@ -173,6 +174,38 @@ fn check_model(model: Option<&Model>, level: Level, groups: &[Group]) -> Result<
             "model",
             "(unset)",
             format!("a [model] table: robots of {} run the bee rule (controller = \"bee\")", g.name),
+        ));
+    }
+    Ok(())
+}
+
+/// Memory a run plans per emulated robot and per quenched agent, bytes:
+/// about twice what was measured (0.5 KiB and 64 B a robot or agent, at
+/// N = 50 000 and 10^6).
+const BYTES_PER_ROBOT: u64 = 1024;
+const BYTES_PER_AGENT: u64 = 128;
+
+/// Refuses a spatial swarm whose memory estimate exceeds the limit
+/// (`kilobee_format::limits`), before anything is allocated.
+fn check_memory(level: Level, n: u64) -> Result<(), ParamError> {
+    let per = match level {
+        Level::Kilobots => BYTES_PER_ROBOT,
+        Level::Quenched => BYTES_PER_AGENT,
+        _ => return Ok(()),
+    };
+    let (need, limit) = (n.saturating_mul(per), kilobee_format::limits::max_memory_bytes());
+    if need > limit {
+        use kilobee_format::limits::{MAX_MEMORY_VAR, bytes_in_words};
+        return Err(ParamError::new(
+            "swarm.n",
+            n,
+            format!(
+                "at most {} at level = \"{}\": about {} needed against the limit of {} ({MAX_MEMORY_VAR} raises it)",
+                limit / per,
+                level.name(),
+                bytes_in_words(need),
+                bytes_in_words(limit)
+            ),
         ));
     }
     Ok(())
