@@ -13,27 +13,22 @@ use super::{Columns, Out, ReproduceError, Sim, f, figure, simulate_all, stationa
 const SWARM: &str = include_str!("../../../scenarios/kilobots.toml");
 
 /// The lambdas of the comparison.
-const LAMBDAS: [f64; 4] = [0.0, 0.3, 0.6, 0.9];
+pub(crate) const LAMBDAS: [f64; 4] = [0.0, 0.3, 0.6, 0.9];
+
+/// Replicates per model and lambda: 30 keeps `kilobee reproduce` within its
+/// time (40 gave standard errors 1.15 times smaller).
+const REPLICATES: u64 = 30;
 
 /// The models, as `ir.model` names them.
-const MODELS: [&str; 2] = ["robot", "ideal"];
+pub(crate) const MODELS: [&str; 2] = ["robot", "ideal"];
 
 /// Section 11: stationary fractions, Q and detections per window against
 /// lambda under both models.
 pub(crate) fn models(out: &mut Out, study: super::Study) -> Result<(), ReproduceError> {
-    let base = Scenario::from_toml(SWARM, "scenarios/kilobots.toml", &Overrides::default())?;
     let mut scenarios = Vec::new();
-    for (l, &lambda) in LAMBDAS.iter().enumerate() {
-        // One seed per lambda, the same for both models (common random numbers).
-        let seed = kilobee_random::stream::point_seed(base.seed(), 11_000 + l as u64);
+    for l in 0..LAMBDAS.len() {
         for model in MODELS {
-            let mut edits = vec![("ir.model", toml::Value::String(model.into())), ("model.lambda", f(lambda))];
-            edits.push(("replicates", super::int(study.pick(40, 2))));
-            let mut s = base.edit(edits)?.with_seed(seed);
-            if study.quick {
-                s = s.edit(super::quick_edits(&s))?;
-            }
-            scenarios.push(s);
+            scenarios.push(swarm(study, l, model, study.pick(REPLICATES, 2))?);
         }
     }
     let sims = simulate_all(&scenarios, true)?;
@@ -70,14 +65,32 @@ pub(crate) fn models(out: &mut Out, study: super::Study) -> Result<(), Reproduce
     )
 }
 
+/// The study's swarm at `LAMBDAS[l]` under `model` with `replicates`
+/// replicates (cut in quick mode).
+pub(crate) fn swarm(study: super::Study, l: usize, model: &str, replicates: u64) -> Result<Scenario, ReproduceError> {
+    let base = Scenario::from_toml(SWARM, "scenarios/kilobots.toml", &Overrides::default())?;
+    // One seed per lambda, the same for both models (common random numbers).
+    let seed = kilobee_random::stream::point_seed(base.seed(), 11_000 + l as u64);
+    let edits = vec![
+        ("ir.model", toml::Value::String(model.into())),
+        ("model.lambda", f(LAMBDAS[l])),
+        ("replicates", super::int(replicates)),
+    ];
+    let mut s = base.edit(edits)?.with_seed(seed);
+    if study.quick {
+        s = s.edit(super::quick_edits(&s))?;
+    }
+    Ok(s)
+}
+
 /// `ir.model` of a scenario of this section, as written in its table.
-fn model_of(s: &Scenario) -> String {
+pub(crate) fn model_of(s: &Scenario) -> String {
     let table = s.to_table();
     let ir = table.get("ir").and_then(|t| t.get("model")).and_then(|m| m.as_str());
     ir.unwrap_or("ideal").to_string()
 }
 
-fn style_of(model: &str) -> Style {
+pub(crate) fn style_of(model: &str) -> Style {
     if model == "robot" { Style::Line } else { Style::Dashed }
 }
 

@@ -5,6 +5,7 @@ mod channel;
 mod columns;
 mod detected;
 mod dynamics;
+mod heard;
 mod initial;
 mod levels;
 mod look;
@@ -286,8 +287,11 @@ pub fn reproduce(dir: &Path, study: Study, progress: &dyn Fn(&str)) -> Result<Re
     step(
         &mut out,
         11,
-        "The robot channel model against the ideal one: fractions and detections against lambda",
-        &mut |out| channel::models(out, study),
+        "The robot channel model against the ideal one: fractions and detections against lambda, heard networks",
+        &mut |out| {
+            channel::models(out, study)?;
+            heard::percolation(out, study)
+        },
     )?;
     let total = start.elapsed().as_secs_f64();
     out.sections.sort_by_key(|s| s.number);

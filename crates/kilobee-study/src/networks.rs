@@ -40,7 +40,7 @@ impl Thresholds {
     }
 }
 
-fn radii(study: Study) -> Vec<f64> {
+pub(crate) fn radii(study: Study) -> Vec<f64> {
     radius_grid(2.0, 12.0, study.pick(0.05, 0.2))
 }
 

@@ -68,8 +68,8 @@ fn quick_reproduction_writes_every_listed_file_for_every_section() {
             assert!(files.contains(&name), "{name} is written but not in the index");
         }
     }
-    // Each of the eight analyses has at least one figure (SVG + PNG) and one CSV.
-    for section in 1..=10 {
+    // Each analysis has at least one figure (SVG + PNG) and one CSV.
+    for section in 1..=11 {
         let prefix = format!("{section}_");
         let of = |ext: &str| files.iter().filter(|f| f.starts_with(&prefix) && f.ends_with(ext)).count();
         assert!(of(".csv") >= 1 && of(".png") >= 1 && of(".svg") == of(".png"), "section {section}: {files:?}");
@@ -93,6 +93,9 @@ fn quick_reproduction_writes_every_listed_file_for_every_section() {
         "8_jsd_vs_lambda_symmetric.png",
         "8_outcomes_vs_lambda_symmetric.png",
         "8_initial_conditions.png",
+        "11_channel.png",
+        "11_heard_mean_size.png",
+        "11_heard_largest.png",
     ] {
         assert!(files.iter().any(|f| f == name), "{name} missing from the index");
     }
