@@ -15,8 +15,8 @@ const SWARM: &str = include_str!("../../../scenarios/kilobots.toml");
 /// The lambdas of the comparison.
 pub(crate) const LAMBDAS: [f64; 4] = [0.0, 0.3, 0.6, 0.9];
 
-/// Replicates per model and lambda: 30 keeps `kilobee reproduce` within its
-/// time (40 gave standard errors 1.15 times smaller).
+/// Replicates per model and lambda: 30 for the time of `kilobee reproduce`
+/// (40 gave standard errors about 1.15 times smaller).
 const REPLICATES: u64 = 30;
 
 /// The models, as `ir.model` names them.

@@ -35,6 +35,10 @@ const CONTACT_DT: [u64; 3] = [0, 400, 800];
 /// The lambda of the heard networks.
 const LAMBDA: f64 = 0.6;
 
+/// Replicates per model: the first of the section's runs at [`LAMBDA`],
+/// 1500 configurations each.
+const REPLICATES: u64 = 10;
+
 /// A bee that notes every message it receives closer than `r_max` by its
 /// estimate: the sender, the estimate and the swarm step (the robot model's
 /// robots count their own loops, so the step comes from the stepping loop).
@@ -207,8 +211,10 @@ type Analysed = (&'static str, &'static str, u64, Percolation);
 /// `11_heard_thresholds.csv` and their figures.
 pub(crate) fn percolation(out: &mut Out, study: Study) -> Result<(), ReproduceError> {
     let l = LAMBDAS.iter().position(|&x| x == LAMBDA).expect("a lambda of the section");
-    let scenarios: Vec<Scenario> =
-        MODELS.iter().map(|m| super::channel::swarm(study, l, m, study.pick(10, 2))).collect::<Result<_, _>>()?;
+    let scenarios: Vec<Scenario> = MODELS
+        .iter()
+        .map(|m| super::channel::swarm(study, l, m, study.pick(REPLICATES, 2)))
+        .collect::<Result<_, _>>()?;
     let radii = super::networks::radii(study);
     let r_max = *radii.last().expect("radii");
     let tasks: Vec<(usize, u64)> =
