@@ -110,19 +110,42 @@ pub fn read_series(text: &str, file: &str, n: Option<u64>) -> Result<Series, Ana
         if fields.len() != cols.len() {
             return Err(row(format!("{} fields: allowed {} as in the header", fields.len(), cols.len())));
         }
+        let whole = |x: f64, what: &str| {
+            if x >= 0.0 && x.fract() == 0.0 && x < 2f64.powi(53) {
+                Ok(x)
+            } else {
+                Err(row(format!("{what} {x}: allowed a whole number >= 0")))
+            }
+        };
         let (rep, f) = match kind {
-            Kind::Kilobee | Kind::Counts => (fields[0] as u64, fields[2..].to_vec()),
+            Kind::Kilobee | Kind::Counts => {
+                whole(fields[1], "step")?;
+                (whole(fields[0], "replicate")? as u64, fields[2..].to_vec())
+            }
             Kind::Fractions => (0, fields[1..].to_vec()),
             Kind::Leds => {
-                let total = n.map_or(fields[1] + fields[2] + fields[3], |n| n as f64);
+                let counts = [whole(fields[1], "red")?, whole(fields[2], "green")?, whole(fields[3], "blue")?];
+                let sum: f64 = counts.iter().sum();
+                if let Some(n) = n
+                    && sum > n as f64
+                {
+                    return Err(row(format!("counts {counts:?} sum to {sum}: allowed at most N = {n} robots")));
+                }
+                let total = n.map_or(sum, |n| n as f64);
                 if total <= 0.0 {
                     return Err(row("no robots counted and no N given".into()));
                 }
-                (0, fields[1..].iter().map(|c| c / total).collect())
+                (0, counts.iter().map(|c| c / total).collect())
             }
         };
         if f.iter().any(|x| !(0.0..=1.0 + 1e-9).contains(x)) {
             return Err(row(format!("fractions {f:?}: allowed values in [0, 1]")));
+        }
+        let sum: f64 = f.iter().sum();
+        if !matches!(kind, Kind::Leds) && (sum - 1.0).abs() > FRACTION_SUM_TOLERANCE {
+            return Err(row(format!(
+                "fractions sum to {sum}: allowed 1 (within {FRACTION_SUM_TOLERANCE}, for rounding)"
+            )));
         }
         by_rep.entry(rep).or_default().push(f);
     }
@@ -131,6 +154,10 @@ pub fn read_series(text: &str, file: &str, n: Option<u64>) -> Result<Series, Ana
     }
     Ok(Series { replicates: by_rep.into_values().collect(), n, left_out: 0 })
 }
+
+/// How far a row's fractions may sum from 1: files written with three
+/// decimals round each of a few fractions by up to 0.0005.
+const FRACTION_SUM_TOLERANCE: f64 = 0.01;
 
 /// The columns of `kilobee count`'s counts.csv.
 pub use kilobee_format::columns::COUNTS_COLUMNS;
@@ -161,6 +188,16 @@ fn read_counts(text: &str, file: &str, n: Option<u64>) -> Result<Series, Analyse
             other => return Err(row(format!("accepted `{other}`: allowed true or false"))),
         }
         let c = [count(2)?, count(3)?, count(4)?];
+        let (white, listed) = (count(5)?, count(6)?);
+        let counted = c.iter().sum::<u64>() + white;
+        if listed != counted {
+            return Err(row(format!("total {listed}: allowed {counted}, the sum of red, green, blue and white")));
+        }
+        if let Some(n) = n
+            && counted > n
+        {
+            return Err(row(format!("{counted} robots counted: allowed at most N = {n}")));
+        }
         let total = n.unwrap_or(c.iter().sum());
         if total == 0 {
             return Err(row("no robots counted and no N given".into()));
@@ -329,6 +366,23 @@ mod tests {
         // Without N the row total is used.
         let s = read_series("window,red,green,blue\n0,5,15,10\n", "r.csv", None).unwrap();
         assert_eq!(s.replicates[0][0][0], 5.0 / 30.0);
+    }
+
+    #[test]
+    fn rows_that_cannot_be_a_swarm_are_refused_naming_the_line_and_the_rule() {
+        let err = |text: &str, n: Option<u64>| read_series(text, "s.csv", n).unwrap_err().to_string();
+        let e = err("window,f_0,f_1,f_2\n0,0.2,0.4,0.4\n1,0.9,0.9,0.9\n", None);
+        assert_eq!(e, "s.csv:3: fractions sum to 2.7: allowed 1 (within 0.01, for rounding)");
+        // Three decimals' rounding passes.
+        read_series("window,f_0,f_1,f_2\n0,0.333,0.333,0.333\n", "s.csv", None).unwrap();
+        let e = err("window,red,green,blue\n0,10,15,15\n", Some(35));
+        assert_eq!(e, "s.csv:2: counts [10.0, 15.0, 15.0] sum to 40: allowed at most N = 35 robots");
+        assert!(err("window,red,green,blue\n0,5.5,15,14\n", Some(35)).contains("red 5.5: allowed a whole number"));
+        assert!(err("replicate,step,f_0,f_1\n0.5,0,0.5,0.5\n", None).contains("replicate 0.5: allowed a whole"));
+        let counts = "window,frame,red,green,blue,white,total,accepted\n0,a.jpg,5,15,15,0,36,true\n";
+        assert_eq!(err(counts, Some(35)), "s.csv:2: total 36: allowed 35, the sum of red, green, blue and white");
+        let counts = "window,frame,red,green,blue,white,total,accepted\n0,a.jpg,5,15,15,5,40,true\n";
+        assert_eq!(err(counts, Some(35)), "s.csv:2: 40 robots counted: allowed at most N = 35");
     }
 
     #[test]
