@@ -204,17 +204,18 @@ struct Prepared {
 }
 
 /// The parameters a data set's quantities identify: `ir.peak`,
-/// `ir.tx_spread`, `ir.rx_spread` from per-pair rates (their level, and
-/// their spread between pairs and between receivers); `ir.reach` and
-/// `ir.softness` from rates at two or more set distances (the fall-off);
-/// `robot.serial_baud` from loop durations (the printing a loop does);
-/// `ir.distance_bias`, `ir.calibration_spread`, `ir.signal_noise` from
-/// distance estimates (their level and spread).
+/// `ir.tx_spread`, `ir.rx_spread`, `ir.peak_spread` from per-pair rates
+/// (their level, and their spread between pairs and between receivers, far
+/// and close by); `ir.reach` and `ir.softness` from rates at two or more set
+/// distances (the fall-off); `robot.serial_baud` from loop durations (the
+/// printing a loop does); `ir.distance_bias`, `ir.calibration_spread`,
+/// `ir.signal_noise`, `ir.falloff` from distance estimates (their level,
+/// spread and compression).
 pub fn identified(measured: &[BTreeMap<Quantity, f64>]) -> Vec<String> {
     let has = |f: &dyn Fn(&Quantity) -> bool| measured.iter().any(|m| m.keys().any(f));
     let mut keys: Vec<&str> = Vec::new();
     if has(&|q| *q == Quantity::RateMean) {
-        keys.extend(["ir.peak", "ir.tx_spread", "ir.rx_spread"]);
+        keys.extend(["ir.peak", "ir.tx_spread", "ir.rx_spread", "ir.peak_spread"]);
     }
     if measured.iter().any(|m| m.keys().filter(|q| matches!(q, Quantity::RateAt(_))).count() >= 2) {
         if !keys.contains(&"ir.peak") {
@@ -226,7 +227,7 @@ pub fn identified(measured: &[BTreeMap<Quantity, f64>]) -> Vec<String> {
         keys.push("robot.serial_baud");
     }
     if has(&|q| matches!(q, Quantity::DistanceMedian | Quantity::MedianAt(_))) {
-        keys.extend(["ir.distance_bias", "ir.calibration_spread", "ir.signal_noise"]);
+        keys.extend(["ir.distance_bias", "ir.calibration_spread", "ir.signal_noise", "ir.falloff"]);
     }
     keys.into_iter().map(String::from).collect()
 }

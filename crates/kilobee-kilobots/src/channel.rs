@@ -9,19 +9,26 @@ use crate::controller::{DistanceMeasurement, IrCalibration};
 use crate::params::IrParams;
 
 /// The probability that a message from a sender of transmitter power `a`
-/// reaches a receiver of sensitivity `b` at `d` cm (docs/channel.md):
+/// reaches a receiver of sensitivity `b` and plateau `peak` (its drawn
+/// `peak_j`; `ir.peak` for a nominal receiver) at `d` cm (docs/channel.md):
 /// `peak / (1 + (d / (reach sqrt(a b)))^(2 / softness))` with the `[ir]`
-/// table's `peak`, `reach` (cm) and `softness`; the emulator cuts it at
-/// `ir.range`.
-pub fn reception_probability(ir: &IrParams, d: f64, a: f64, b: f64) -> f64 {
-    ir.peak / (1.0 + (d / (ir.reach * (a * b).sqrt())).powf(2.0 / ir.softness))
+/// table's `reach` (cm) and `softness`; the emulator cuts it at `ir.range`.
+pub fn reception_probability(ir: &IrParams, d: f64, a: f64, b: f64, peak: f64) -> f64 {
+    peak / (1.0 + (d / (ir.reach * (a * b).sqrt())).powf(2.0 / ir.softness))
 }
 
+/// Distance at which the received signal is the inverse-square law's
+/// whatever `ir.falloff`, cm: the study's 7 cm filter, so that
+/// `ir.distance_bias` keeps its meaning where estimates matter most.
+pub const FALLOFF_AT: f64 = 7.0;
+
 /// The received signal of a message sent `d` cm by a pair of gains `a`, `b`,
-/// in mm of a nominal pair: `10 d / sqrt(a b) * exp(signal_noise * z)`, with
-/// `z` the message's standard normal draw.
+/// in mm of a nominal pair under the nominal inverse-square curve: `10 d
+/// (d / d0)^(falloff / 2 - 1) / sqrt(a b) * exp(signal_noise * z)`, with
+/// `d0` [`FALLOFF_AT`] and `z` the message's standard normal draw (a
+/// brightness falling as `d^-falloff` seen through tables of `s^-2`).
 pub fn signal(ir: &IrParams, d: f64, a: f64, b: f64, z: f64) -> f64 {
-    10.0 * d / (a * b).sqrt() * (ir.signal_noise * z).exp()
+    10.0 * d * (d / FALLOFF_AT).powf(0.5 * ir.falloff - 1.0) / (a * b).sqrt() * (ir.signal_noise * z).exp()
 }
 
 /// Distance (mm) at which the nominal high-gain reading is 1020 counts.

@@ -93,28 +93,42 @@ pub struct IrParams {
     /// Default 0.0328.
     pub jitter: f64,
     /// Robot model: probability of receiving a message from a sender close by, for a
-    /// pair of nominal gains (the plateau of the fall-off). Default 0.848 (fitted, docs/calibrate.md).
+    /// nominal receiver (the plateau of the fall-off). Default 0.8815 (fitted, docs/calibrate.md).
     pub peak: f64,
+    /// Robot model: standard deviation, in logit, of each receiver's plateau
+    /// (drawn once per robot): `logit(peak_j) = logit(peak) + peak_spread Z`.
+    /// Receivers that differ close by, where the fall-off's gains cannot
+    /// show. Default 0.808 (fitted: the receivers' spread of rates, most of
+    /// it the 5-robot log's); 0 gives every receiver `peak`.
+    pub peak_spread: f64,
     /// Robot model: distance at which a pair of nominal gains receives half as often as
-    /// close by, cm. Default 15.4 (fitted).
+    /// close by, cm. Default 24.25 (fitted: beyond the 10 cm range, so that
+    /// the gains show only in the weakest pairs).
     pub reach: f64,
     /// Robot model: width of the fall-off in the log of the received signal: small is a
     /// sharp edge at `reach`, large a gradual one. Default 0.3.
     pub softness: f64,
     /// Robot model: standard deviation of the log of each robot's transmitter power
-    /// (drawn once per robot). Default 0.261 (fitted, weakly identified).
+    /// (drawn once per robot). Default 0.2407 (fitted, with the distance estimates).
     pub tx_spread: f64,
     /// Robot model: standard deviation of the log of each robot's receiver sensitivity
-    /// (drawn once per robot). Default 0.598 (fitted, weakly identified).
+    /// (drawn once per robot). Default 0.2792 (fitted, with the distance estimates).
     pub rx_spread: f64,
     /// Robot model: mean log error of the receivers' distance calibration: estimates are
-    /// `exp(distance_bias)` times too long on average. Default 0.314 (fitted).
+    /// `exp(distance_bias)` times too long on average at 7 cm. Default 0.1419 (fitted).
     pub distance_bias: f64,
     /// Robot model: standard deviation of each receiver's log calibration error (drawn
-    /// once per robot). Default 0.189 (fitted).
+    /// once per robot). Default 0.0654 (fitted).
     pub calibration_spread: f64,
-    /// Robot model: standard deviation of the log signal strength of each message. Default 0.062 (fitted).
+    /// Robot model: standard deviation of the log signal strength of each message. Default 0.07323 (fitted).
     pub signal_noise: f64,
+    /// Robot model: exponent of the received brightness's fall-off with
+    /// distance, `d^-falloff`, against the calibration tables' nominal
+    /// inverse square (equal at 7 cm): below 2 the estimates are compressed,
+    /// long close by and short far off. Default 0.251 (fitted: an effective
+    /// exponent, the logged estimates barely grow with distance); 2 is the
+    /// inverse-square law of the first robot model, exactly.
+    pub falloff: f64,
 }
 
 impl Default for IrParams {
@@ -126,14 +140,16 @@ impl Default for IrParams {
             success: 0.5,
             distance_noise: 0.5,
             jitter: 0.0328,
-            peak: 0.848,
-            reach: 15.4,
+            peak: 0.8815,
+            reach: 24.25,
             softness: 0.3,
-            tx_spread: 0.261,
-            rx_spread: 0.598,
-            distance_bias: 0.314,
-            calibration_spread: 0.189,
-            signal_noise: 0.062,
+            tx_spread: 0.2407,
+            rx_spread: 0.2792,
+            distance_bias: 0.1419,
+            calibration_spread: 0.0654,
+            signal_noise: 0.07323,
+            peak_spread: 0.808,
+            falloff: 0.251,
         }
     }
 }
@@ -437,6 +453,12 @@ impl Params {
             if !(x.is_finite() && (0.0..=3.0).contains(&x)) {
                 return Err(ParamError::new(field, x, "[0, 3] (a standard deviation of a log)"));
             }
+        }
+        if !(rb.peak_spread.is_finite() && (0.0..=5.0).contains(&rb.peak_spread)) {
+            return Err(ParamError::new("ir.peak_spread", rb.peak_spread, "[0, 5] (a standard deviation of a logit)"));
+        }
+        if !(rb.falloff.is_finite() && rb.falloff > 0.0 && rb.falloff <= 4.0) {
+            return Err(ParamError::new("ir.falloff", rb.falloff, "(0, 4] (an exponent; 2 is the inverse square)"));
         }
         if !(rb.distance_bias.is_finite() && (-3.0..=3.0).contains(&rb.distance_bias)) {
             return Err(ParamError::new("ir.distance_bias", rb.distance_bias, "[-3, 3] (a log)"));

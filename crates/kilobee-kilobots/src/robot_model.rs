@@ -65,6 +65,10 @@ pub struct RobotDraw {
     pub tx_power: f64,
     /// `b_i`: its receiver sensitivity (`exp(ir.rx_spread * Z)`).
     pub rx_sensitivity: f64,
+    /// `peak_i`: the fraction of messages it receives from a sender close by
+    /// (`logistic(logit(ir.peak) + ir.peak_spread * Z)`; `ir.peak` itself
+    /// when the spread is 0).
+    pub peak: f64,
     /// `k_i`: how many times too long its distance estimates are
     /// (`exp(ir.distance_bias + ir.calibration_spread * Z)`); its
     /// calibration table is [`channel::calibration`]`(k_i)`.
@@ -74,8 +78,8 @@ pub struct RobotDraw {
 }
 
 impl RobotDraw {
-    /// The draws of robots `0..n`, in id order, each `Z, Z, Z, Z, U` in the
-    /// order of the fields (drawn whatever the spreads, so that changing one
+    /// The draws of robots `0..n`, in id order, each `Z, Z, Z, Z, Z, U` in
+    /// the order of the fields (drawn whatever the spreads, so that changing one
     /// parameter leaves the others' draws alone).
     pub fn all(params: &Params, n: usize, seed: u64, replicate: u64) -> Vec<RobotDraw> {
         let mut rng = stream::rng(seed, replicate, stream::CHANNEL);
@@ -86,12 +90,32 @@ impl RobotDraw {
                 let clock_rate = (1.0 + params.robot.clock_spread * z()).clamp(RATE_CLAMP.0, RATE_CLAMP.1);
                 let tx_power = (ir.tx_spread * z()).exp();
                 let rx_sensitivity = (ir.rx_spread * z()).exp();
+                let peak = plateau(ir.peak, ir.peak_spread * z());
                 let calibration_error = (ir.distance_bias + ir.calibration_spread * z()).exp();
                 let first_broadcast = ir.period * uniform(&mut rng);
-                RobotDraw { clock_rate, tx_power, rx_sensitivity, calibration_error, first_broadcast }
+                RobotDraw { clock_rate, tx_power, rx_sensitivity, peak, calibration_error, first_broadcast }
             })
             .collect()
     }
+}
+
+/// `peak` moved by `shift` in logit: stays in [0, 1] (0 and 1 stay put), and
+/// is `peak` exactly when `shift` is 0.
+fn plateau(peak: f64, shift: f64) -> f64 {
+    if shift == 0.0 {
+        return peak;
+    }
+    let logit = (peak / (1.0 - peak)).ln() + shift;
+    1.0 / (1.0 + (-logit).exp())
+}
+
+/// What a receiver's every message reads (by slot).
+#[derive(Debug, Clone, Copy)]
+struct Rx {
+    /// `1 / sqrt(b_j)`.
+    inv_sqrt: f64,
+    /// `peak_j`.
+    peak: f64,
 }
 
 /// One robot's running state (kept by storage slot): what every loop and
@@ -141,10 +165,9 @@ pub(crate) struct Delivery {
     pub(crate) time: f64,
 }
 
-/// The reception probability's constants.
+/// The reception probability's constants (the plateau is the receiver's).
 #[derive(Debug, Clone, Copy)]
 struct Falloff {
-    peak: f64,
     inv_reach2: f64,
     /// `1 / ir.softness`.
     exponent: f64,
@@ -170,21 +193,23 @@ fn powi(mut x: f64, mut n: u32) -> f64 {
 }
 
 impl Falloff {
-    /// Whether a message of uniform draw `u < peak` is received at `x =
-    /// (d / (reach sqrt(a b)))^2`: `u < peak / (1 + x^(1 / softness))`.
-    /// Bounds of `x^(1 / softness)` by whole powers decide most draws
-    /// without `powf`; the margins keep every decision the one `powf` gives.
+    /// Whether a message of uniform draw `u < peak` (the receiver's
+    /// plateau) is received at `x = (d / (reach sqrt(a b)))^2`: `u < peak /
+    /// (1 + x^(1 / softness))`. Bounds of `x^(1 / softness)` by whole powers
+    /// decide most draws without `powf`; the margins keep every decision the
+    /// one `powf` gives, for any `peak` (the comparisons are of `u (1 +
+    /// ...)` with `peak` itself).
     #[inline]
-    fn received(&self, u: f64, x: f64) -> bool {
+    fn received(&self, u: f64, x: f64, peak: f64) -> bool {
         let lo = powi(x, self.lo_exponent);
         let hi = lo * x;
         let (below, above) = if x <= 1.0 { (hi, lo) } else { (lo, hi) };
-        if u * (1.0 + above * (1.0 + 1e-9)) < self.peak {
+        if u * (1.0 + above * (1.0 + 1e-9)) < peak {
             true
-        } else if u * (1.0 + below * (1.0 - 1e-9)) >= self.peak {
+        } else if u * (1.0 + below * (1.0 - 1e-9)) >= peak {
             false
         } else {
-            u * (1.0 + x.powf(self.exponent)) < self.peak
+            u * (1.0 + x.powf(self.exponent)) < peak
         }
     }
 }
@@ -199,8 +224,8 @@ pub struct RobotModel {
     pub(crate) clocks: Vec<Clock>,
     /// By slot.
     pub(crate) rates: Vec<Rates>,
-    /// `1 / sqrt(b_j)`, by slot.
-    inv_rx: Vec<f64>,
+    /// By slot.
+    rx: Vec<Rx>,
     /// By slot.
     pub(crate) tables: Vec<IrCalibration>,
     /// The swarm's step, `robot.loop_s`, s.
@@ -212,6 +237,11 @@ pub struct RobotModel {
     falloff: Falloff,
     range2: f64,
     signal_noise: f64,
+    /// `(ir.falloff - 2) / 4`: the signal's `(d / d0)^(falloff / 2 - 1)` is
+    /// `exp(bend ln(d^2 / d0^2))`; 0 is the inverse-square law.
+    bend: f64,
+    /// `1 / d0^2`, cm^-2 ([`channel::FALLOFF_AT`]).
+    inv_d0_2: f64,
     rng: StreamRng,
     /// Broadcasts by the step they fall in (`floor(time / step_s)`), step
     /// `s` in `wheel[s % wheel.len()]`: (time, id), in no order.
@@ -248,14 +278,14 @@ impl RobotModel {
         let blank = Clock { next_loop: 0.0, base: robot.loop_s, loops: 0, ticks_hz: CLOCK_HZ };
         let mut clocks = vec![blank; n];
         let mut rates = vec![Rates { loop_s: robot.loop_s, inv_rate: 1.0, inv_tx: 1.0 }; n];
-        let mut inv_rx = vec![1.0; n];
+        let mut rx = vec![Rx { inv_sqrt: 1.0, peak: ir.peak }; n];
         let mut tables = vec![IrCalibration::default(); n];
         for (id, d) in draws.iter().enumerate() {
             let k = slots[id] as usize;
             let inv_rate = d.clock_rate.recip();
             clocks[k] = Clock { base: robot.loop_s * inv_rate, ticks_hz: d.clock_rate * CLOCK_HZ, ..blank };
             rates[k] = Rates { loop_s: robot.loop_s, inv_rate, inv_tx: d.tx_power.sqrt().recip() };
-            inv_rx[k] = d.rx_sensitivity.sqrt().recip();
+            rx[k] = Rx { inv_sqrt: d.rx_sensitivity.sqrt().recip(), peak: d.peak };
             tables[k] = channel::calibration(d.calibration_error);
         }
         // A broadcast is at most period / 0.9 + jitter ahead.
@@ -264,20 +294,21 @@ impl RobotModel {
             draws,
             clocks,
             rates,
-            inv_rx,
+            rx,
             tables,
             step_s: robot.loop_s,
             byte_s: if robot.serial_baud > 0.0 { 10.0 / robot.serial_baud } else { 0.0 },
             period: ir.period,
             jitter: ir.jitter,
             falloff: Falloff {
-                peak: ir.peak,
                 inv_reach2: (ir.reach * ir.reach).recip(),
                 exponent: ir.softness.recip(),
                 lo_exponent: ir.softness.recip().floor().min(1e3) as u32,
             },
             range2: ir.range * ir.range,
             signal_noise: ir.signal_noise,
+            bend: (ir.falloff - 2.0) / 4.0,
+            inv_d0_2: (channel::FALLOFF_AT * channel::FALLOFF_AT).recip(),
             rng: stream::rng(seed, replicate, stream::MEDIUM),
             wheel: vec![Vec::new(); horizon],
             due: Vec::new(),
@@ -344,7 +375,7 @@ impl RobotModel {
     pub(crate) fn permute(&mut self, order: &[u32]) {
         self.clocks = crate::bodies::permuted(&self.clocks, order);
         self.rates = crate::bodies::permuted(&self.rates, order);
-        self.inv_rx = crate::bodies::permuted(&self.inv_rx, order);
+        self.rx = crate::bodies::permuted(&self.rx, order);
         self.tables = crate::bodies::permuted(&self.tables, order);
     }
 
@@ -402,14 +433,20 @@ impl RobotModel {
         near.sort_unstable_by_key(|c| c.0);
         let tx = self.rates[sender].inv_tx;
         for &(_, j, d2) in near.iter() {
-            let g = tx * self.inv_rx[j as usize];
+            let rx = self.rx[j as usize];
+            let g = tx * rx.inv_sqrt;
             let u = uniform(&mut self.rng);
             let f = &self.falloff;
-            if !(u < f.peak && f.received(u, d2 * f.inv_reach2 * g * g)) {
+            if !(u < rx.peak && f.received(u, d2 * f.inv_reach2 * g * g, rx.peak)) {
                 continue;
             }
             let z: f64 = StandardNormal.sample(&mut self.rng);
-            let s = 10.0 * d2.sqrt() * g * (self.signal_noise * z).exp();
+            let mut log_gain = self.signal_noise * z;
+            // Skipped at the inverse-square law: the old arithmetic, exactly.
+            if self.bend != 0.0 {
+                log_gain += self.bend * (d2 * self.inv_d0_2).ln();
+            }
+            let s = 10.0 * d2.sqrt() * g * log_gain.exp();
             let raw = channel::measurement(s);
             let mm = channel::estimate_distance(&self.tables[j as usize], &raw);
             let reception = Reception { distance: CM[usize::from(mm)], measurement: Some(raw) };

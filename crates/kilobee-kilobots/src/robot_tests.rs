@@ -186,7 +186,7 @@ fn with_the_default_channel_a_still_robot_hears_all_29_given_time() {
     let p_min = (1..30)
         .map(|i| {
             let d = pts[i][0].hypot(pts[i][1]);
-            crate::channel::reception_probability(&p.ir, d, draws[i].tx_power, draws[0].rx_sensitivity)
+            crate::channel::reception_probability(&p.ir, d, draws[i].tx_power, draws[0].rx_sensitivity, draws[0].peak)
         })
         .fold(1.0, f64::min);
     let periods = 20.0 / (0.5 * p_min);
@@ -271,9 +271,10 @@ fn pair_successes(p: &Params, distance: f64, n_pairs: usize, steps: u64) -> Vec<
         .map(|j| {
             let i = j ^ 1;
             let got = by_id(j).got.iter().filter(|g| g.0 == i).count() as u64;
-            let (a, b) = (draws[i as usize].tx_power, draws[j as usize].rx_sensitivity);
-            // docs/channel.md, written out here rather than called.
-            let p_ij = p.ir.peak / (1.0 + (distance / (p.ir.reach * (a * b).sqrt())).powf(2.0 / p.ir.softness));
+            let (a, b, peak) = (draws[i as usize].tx_power, draws[j as usize].rx_sensitivity, draws[j as usize].peak);
+            // docs/channel.md, written out here rather than called; the
+            // plateau is the receiver's.
+            let p_ij = peak / (1.0 + (distance / (p.ir.reach * (a * b).sqrt())).powf(2.0 / p.ir.softness));
             (got, by_id(i).sent, p_ij)
         })
         .collect()
@@ -299,25 +300,33 @@ fn per_robot_gains_give_each_receiver_the_rate_its_pair_implies() {
     assert!((chi2 - dof).abs() < 5.0 * (2.0 * dof).sqrt(), "chi^2 {chi2} over {dof}");
 }
 
-/// The coefficient of variation across receivers of the fraction received
-/// that `tx_spread` and `rx_spread` imply at `d` cm, with binomial noise of
-/// `sent` messages: log(a b) is normal with variance tx^2 + rx^2
-/// (quadrature over 4001 points within 8 standard deviations).
-fn implied_cv(p: &Params, d: f64, sent: f64) -> f64 {
-    let sigma = (p.ir.tx_spread.powi(2) + p.ir.rx_spread.powi(2)).sqrt();
-    let (mut w, mut m1, mut m2, mut binomial) = (0.0, 0.0, 0.0, 0.0);
+/// The first two moments of `f(Z)`, `Z` standard normal (quadrature over
+/// 4001 points within 8 standard deviations).
+fn normal_moments(f: impl Fn(f64) -> f64) -> (f64, f64) {
+    let (mut w, mut m1, mut m2) = (0.0, 0.0, 0.0);
     for k in -2000..=2000 {
         let z = f64::from(k) * 8.0 / 2000.0;
         let weight = (-0.5 * z * z).exp();
-        let ab = (sigma * z).exp();
-        let q = p.ir.peak / (1.0 + (d / (p.ir.reach * ab.sqrt())).powf(2.0 / p.ir.softness));
+        let q = f(z);
         w += weight;
         m1 += weight * q;
         m2 += weight * q * q;
-        binomial += weight * q * (1.0 - q) / sent;
     }
-    let (m1, m2, binomial) = (m1 / w, m2 / w, binomial / w);
-    (m2 - m1 * m1 + binomial).sqrt() / m1
+    (m1 / w, m2 / w)
+}
+
+/// The coefficient of variation across receivers of the fraction received
+/// that `tx_spread`, `rx_spread` and `peak_spread` imply at `d` cm, with
+/// binomial noise of `sent` messages: log(a b) is normal with variance
+/// tx^2 + rx^2, the receiver's plateau independent of it.
+fn implied_cv(p: &Params, d: f64, sent: f64) -> f64 {
+    let sigma = (p.ir.tx_spread.powi(2) + p.ir.rx_spread.powi(2)).sqrt();
+    let (f1, f2) =
+        normal_moments(|z| 1.0 / (1.0 + (d / (p.ir.reach * (sigma * z).exp().sqrt())).powf(2.0 / p.ir.softness)));
+    let logit = (p.ir.peak / (1.0 - p.ir.peak)).ln();
+    let (p1, p2) = normal_moments(|z| 1.0 / (1.0 + (-(logit + p.ir.peak_spread * z)).exp()));
+    let (m1, m2) = (f1 * p1, f2 * p2);
+    (m2 - m1 * m1 + (m1 - m2) / sent).sqrt() / m1
 }
 
 #[test]
@@ -342,8 +351,63 @@ fn the_spread_of_rates_across_receivers_is_the_one_the_gain_spreads_imply() {
     let mut equal = p;
     equal.ir.tx_spread = 0.0;
     equal.ir.rx_spread = 0.0;
+    equal.ir.peak_spread = 0.0;
     let flat = implied_cv(&equal, 7.0, sent);
-    assert!((measured - flat).abs() > 4.0 * se, "CV {measured}, equal gains {flat} (se {se})");
+    assert!((measured - flat).abs() > 4.0 * se, "CV {measured}, equal robots {flat} (se {se})");
+}
+
+#[test]
+fn receivers_plateaus_spread_their_rates_close_by() {
+    // 150 isolated pairs 3.4 cm apart (the nearest touching), 120 s, with
+    // ir.peak_spread 0.8: at that distance p_ij is near the receiver's
+    // plateau for every pair, so the gains alone spread the receivers'
+    // fractions received little. The measured CV across the 300 receivers
+    // against the CV their drawn p_ij imply (their sample spread plus the
+    // binomial noise of the messages sent), within 4 standard errors of the
+    // difference (2000 bootstrap resamples of receivers, both CVs over the
+    // same resample: the run's own binomial noise); the same receivers with
+    // every plateau at ir.peak are told apart by as many of their standard
+    // errors.
+    let mut p = robot_params();
+    p.ir.peak_spread = 0.8;
+    let steps = (120.0 / p.robot.loop_s) as u64;
+    let rows = pair_successes(&p, 3.4, 150, steps);
+    let (arena, pts) = pairs(&[3.4; 150]);
+    let e = swarm::programs(pts.len() as u64, &arena, Some(&pts), &p, 21, 0, |_| Tally::default()).unwrap();
+    let draws = e.robot_model().unwrap().draws().to_vec();
+    let flat: Vec<f64> = rows.iter().enumerate().map(|(j, r)| r.2 * p.ir.peak / draws[j].peak).collect();
+    let cv_implied = |idx: &[usize], q: &[f64]| {
+        let (m1, m2, binomial) = idx.iter().fold((0.0, 0.0, 0.0), |acc, &i| {
+            (acc.0 + q[i], acc.1 + q[i] * q[i], acc.2 + q[i] * (1.0 - q[i]) / rows[i].1 as f64)
+        });
+        let n = idx.len() as f64;
+        let (m1, m2, binomial) = (m1 / n, m2 / n, binomial / n);
+        // The sample variance's n - 1, as `cv`'s.
+        ((m2 - m1 * m1) * n / (n - 1.0) + binomial).sqrt() / m1
+    };
+    let fractions: Vec<f64> = rows.iter().map(|r| r.0 as f64 / r.1 as f64).collect();
+    let drawn: Vec<f64> = rows.iter().map(|r| r.2).collect();
+    let all: Vec<usize> = (0..rows.len()).collect();
+    let measured = cv(&fractions);
+    let (implied, equal) = (cv_implied(&all, &drawn), cv_implied(&all, &flat));
+    let boot_se = |q: &[f64]| {
+        let mut rng = stream::rng(21, 1, stream::BOOTSTRAP);
+        let diffs = kilobee_analysis::bootstrap(rows.len(), 2000, &mut rng, |idx| {
+            cv(&idx.iter().map(|&i| fractions[i]).collect::<Vec<f64>>()) - cv_implied(idx, q)
+        });
+        std(&diffs)
+    };
+    let se = boot_se(&drawn);
+    assert!((measured - implied).abs() < 4.0 * se, "CV {measured} against {implied} (se {se})");
+    let se_equal = boot_se(&flat);
+    assert!((measured - equal).abs() > 4.0 * se_equal, "CV {measured}, plateaus at ir.peak {equal} (se {se_equal})");
+    // And the drawn plateaus spread as ir.peak_spread says, within 4 of
+    // their standard errors.
+    let logits: Vec<f64> = draws.iter().map(|d| (d.peak / (1.0 - d.peak)).ln()).collect();
+    let m = kilobee_model::stats::Moments::of(logits.iter().copied());
+    let n = logits.len() as f64;
+    assert!((m.mean - (p.ir.peak / (1.0 - p.ir.peak)).ln()).abs() < 4.0 * 0.8 / n.sqrt(), "mean logit {}", m.mean);
+    assert!((m.std() / 0.8 - 1.0).abs() < 4.0 / (2.0 * (n - 1.0)).sqrt(), "sd of logits {}", m.std());
 }
 
 /// The fraction of `sorted` at or below `x`.
@@ -370,11 +434,14 @@ fn same_quantiles(a: &[f64], b: &[f64]) -> Result<(), String> {
 fn distance_estimates_follow_the_documented_signal_and_calibration() {
     // 30 pairs at each of 4, 6 and 8 cm, 120 s. For every message received,
     // an independent draw of the documented model for the same pair:
-    // s = 10 d / sqrt(a_i b_j) exp(signal_noise Z) mm, the readings of s, the
-    // receiver's table for k_j and kilolib's estimate. The samples agree at
-    // their 10th, 50th and 90th percentiles per distance; a model without
-    // the calibration bias (k_j / exp(distance_bias)) is told apart.
+    // s = 10 d (d / 7)^(falloff / 2 - 1) / sqrt(a_i b_j) exp(signal_noise Z)
+    // mm, the readings of s, the receiver's table for k_j and kilolib's
+    // estimate. The samples agree at their 10th, 50th and 90th percentiles
+    // per distance; a model without the calibration bias (k_j /
+    // exp(distance_bias)) and one with the inverse-square law (falloff 2)
+    // are told apart.
     let p = robot_params();
+    assert!((p.ir.falloff - 2.0).abs() > 0.5, "the default fall-off {} is near the inverse square", p.ir.falloff);
     let set = [4.0, 6.0, 8.0];
     let distances: Vec<f64> = set.iter().flat_map(|&d| std::iter::repeat_n(d, 30)).collect();
     let (arena, pts) = pairs(&distances);
@@ -386,7 +453,7 @@ fn distance_estimates_follow_the_documented_signal_and_calibration() {
     let draws = e.robot_model().unwrap().draws().to_vec();
     let mut rng = stream::rng(8, 0, stream::BOOTSTRAP);
     for (g, &d) in set.iter().enumerate() {
-        let (mut emulated, mut model, mut unbiased) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut emulated, mut model, mut unbiased, mut square) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for j in (60 * g as u32)..(60 * (g as u32 + 1)) {
             let c = &e.controllers()[e.bodies().slot(j)];
             let i = j ^ 1;
@@ -400,24 +467,87 @@ fn distance_estimates_follow_the_documented_signal_and_calibration() {
                 assert_eq!(crate::channel::estimate_distance(&table, &raw), mm);
                 emulated.push(f64::from(mm));
                 let z: f64 = StandardNormal.sample(&mut rng);
-                let s = 10.0 * d / (a * b).sqrt() * (p.ir.signal_noise * z).exp();
+                let noise = (p.ir.signal_noise * z).exp();
+                let s = 10.0 * d * (d / 7.0).powf(p.ir.falloff / 2.0 - 1.0) / (a * b).sqrt() * noise;
                 assert!((crate::channel::signal(&p.ir, d, a, b, z) / s - 1.0).abs() < 1e-12);
                 let raw = crate::channel::measurement(s);
                 model.push(f64::from(crate::channel::estimate_distance(&table, &raw)));
                 unbiased.push(f64::from(crate::channel::estimate_distance(&flat, &raw)));
+                let raw = crate::channel::measurement(10.0 * d / (a * b).sqrt() * noise);
+                square.push(f64::from(crate::channel::estimate_distance(&table, &raw)));
             }
         }
-        for v in [&mut emulated, &mut model, &mut unbiased] {
+        for v in [&mut emulated, &mut model, &mut unbiased, &mut square] {
             v.sort_by(f64::total_cmp);
         }
         assert!(emulated.len() > 3000, "{d} cm: {} messages", emulated.len());
         same_quantiles(&emulated, &model).unwrap_or_else(|m| panic!("{d} cm: {m}"));
         assert!(same_quantiles(&emulated, &unbiased).is_err(), "{d} cm: the bias is not seen");
-        // Estimates are about exp(distance_bias) too long: the median within
-        // the spread of the receivers' tables and gains.
+        // At 6 cm the two laws are 8% apart (at 4 and 8 cm, more than 20%).
+        if d != 6.0 {
+            assert!(same_quantiles(&emulated, &square).is_err(), "{d} cm: the fall-off is not seen");
+        }
+        // Estimates are about exp(distance_bias) too long at 7 cm: the median
+        // within the spread of the receivers' tables and gains.
         let median = kilobee_analysis::percentile(&emulated, 0.5);
-        assert!((median / (10.0 * d * p.ir.distance_bias.exp()) - 1.0).abs() < 0.25, "{d} cm: median {median}");
+        let nominal = 10.0 * d * (d / 7.0).powf(p.ir.falloff / 2.0 - 1.0) * p.ir.distance_bias.exp();
+        assert!((median / nominal - 1.0).abs() < 0.25, "{d} cm: median {median} against {nominal}");
     }
+}
+
+#[test]
+fn the_inverse_square_fall_off_gives_the_first_models_readings_exactly() {
+    // Without signal noise every message of a pair has one signal. At
+    // falloff 2 its readings are those of the first robot model's
+    // arithmetic, `10 sqrt(d^2) g` with `g = a^-1/2 b^-1/2` bit for bit
+    // (exp(0) = 1); at falloff 1.2 the same messages arrive (the fall-off
+    // changes readings, not receptions) with the readings of
+    // channel::signal. 10 pairs at each of 3.4, 5, 7 and 9 cm, 20 s.
+    let mut p = robot_params();
+    p.ir.signal_noise = 0.0;
+    let set = [3.4, 5.0, 7.0, 9.0];
+    let distances: Vec<f64> = set.iter().flat_map(|&d| std::iter::repeat_n(d, 10)).collect();
+    let (arena, pts) = pairs(&distances);
+    let n = pts.len() as u64;
+    let run = |falloff: f64| {
+        let mut q = p.clone();
+        q.ir.falloff = falloff;
+        let mut e = swarm::programs(n, &arena, Some(&pts), &q, 9, 0, |_| Tally::default()).unwrap();
+        for _ in 0..(20.0 / q.robot.loop_s) as u64 {
+            e.step();
+        }
+        let draws = e.robot_model().unwrap().draws().to_vec();
+        let pos = e.bodies().positions().to_vec();
+        let slots: Vec<usize> = (0..n as u32).map(|id| e.bodies().slot(id)).collect();
+        (tallies(&e), draws, pos, slots)
+    };
+    let (legacy, draws, pos, slots) = run(2.0);
+    let (bent, ..) = run(1.2);
+    let mut bent_ir = p.ir;
+    bent_ir.falloff = 1.2;
+    let mut messages = 0;
+    for j in 0..n as usize {
+        let i = j ^ 1;
+        let (pi, pj) = (pos[slots[i]], pos[slots[j]]);
+        let (dx, dy) = (pj[0] - pi[0], pj[1] - pi[1]);
+        let d2 = dx * dx + dy * dy;
+        let (a, b) = (draws[i].tx_power, draws[j].rx_sensitivity);
+        let g = a.sqrt().recip() * b.sqrt().recip();
+        let old = crate::channel::measurement(10.0 * d2.sqrt() * g);
+        let new = crate::channel::measurement(crate::channel::signal(&bent_ir, d2.sqrt(), a, b, 0.0));
+        assert_eq!(legacy[j].1.len(), bent[j].1.len(), "robot {j}: the fall-off changed receptions");
+        for (l, m) in legacy[j].1.iter().zip(&bent[j].1) {
+            assert_eq!(l.2, old, "robot {j}");
+            assert_eq!(m.2, new, "robot {j}");
+            assert_eq!(l.0, m.0);
+        }
+        messages += legacy[j].1.len();
+        if d2 < 16.0 {
+            // Close by, the slower fall-off reads dimmer: a longer estimate.
+            assert!(new.high_gain < old.high_gain || new.high_gain == 1023, "robot {j}: {new:?} against {old:?}");
+        }
+    }
+    assert!(messages > 2000, "{messages} messages");
 }
 
 /// A still robot that prints `bytes` a loop and notes its clock.
@@ -683,9 +813,11 @@ fn fingerprint<C: Controller>(e: &Emulator<Pinned<C>>) -> (u64, u64) {
 
 #[test]
 fn robot_model_runs_are_pinned_exactly() {
-    // Fingerprints of the code the robot model first shipped with
-    // (commit 6f948cb): optimisations must leave every call, estimate,
-    // reading and final position as they were.
+    // Fingerprints of the per-receiver plateau and fall-off exponent
+    // (issue 22) at their fitted defaults; the first robot model's (commit
+    // 6f948cb) held until then, and held with the plateau's draw skipped,
+    // peak_spread 0 and falloff 2. Optimisations must leave every call,
+    // estimate, reading and final position as they are.
     let rule = Model::new(vec![Site::new(7.0, 0.3), Site::new(10.0, 0.3)], 0.6, Dance::Fixed).unwrap();
     let p = robot_params();
     let bee_run = |n: u64, steps: u64, loops: Option<fn(u32) -> f64>| {
@@ -722,8 +854,8 @@ fn robot_model_runs_are_pinned_exactly() {
         e.step();
     }
     let still = fingerprint(&e);
-    assert_eq!(bees, (14582083415127670510, 159512));
-    assert_eq!(mixed, (7091918717758875842, 135133));
-    assert_eq!(big, (6712289036347928788, 460433));
-    assert_eq!(still, (7289630133678016846, 101431));
+    assert_eq!(bees, (10757592993513388288, 160021));
+    assert_eq!(mixed, (5493310534538511900, 135652));
+    assert_eq!(big, (5859170895745747544, 463839));
+    assert_eq!(still, (8352462876643358611, 103144));
 }

@@ -453,7 +453,7 @@ fn still_pairs_of_c_robots_under_the_robot_model_estimate_as_the_channel_does() 
         // within 4 standard errors.
         let sent = e.controllers()[e.slots()[i] as usize].global("sent").unwrap();
         let sent = f64::from(u32::from_le_bytes(sent.try_into().unwrap()));
-        let p = channel::reception_probability(&ir, d, a, b);
+        let p = channel::reception_probability(&ir, d, a, b, draws[j].peak);
         let n = estimates.len() as f64;
         let se = (sent * p * (1.0 - p)).sqrt();
         assert!((n - sent * p).abs() <= 4.0 * se, "robot {j}: heard {n} of {sent}, p {p:.3}, se {se:.1}");
@@ -463,7 +463,7 @@ fn still_pairs_of_c_robots_under_the_robot_model_estimate_as_the_channel_does() 
         // largest gap between the empirical and model distribution functions
         // within 1.95 / sqrt(n) (Kolmogorov's 0.1% level, conservative for a
         // discrete distribution).
-        let pmf = estimate_pmf(&cal, 10.0 * d / (a * b).sqrt(), ir.signal_noise);
+        let pmf = estimate_pmf(&cal, channel::signal(&ir, d, a, b, 0.0), ir.signal_noise);
         let mean: f64 = pmf.iter().enumerate().map(|(v, q)| v as f64 * q).sum();
         let var: f64 = pmf.iter().enumerate().map(|(v, q)| (v as f64 - mean).powi(2) * q).sum();
         let sample = estimates.iter().sum::<usize>() as f64 / n;

@@ -24,7 +24,7 @@ fn robots() -> PathBuf {
 
 /// Five still robots running robots/messages.c (the 5-robot cluster of
 /// scenarios/calibration-messages-5.toml), 8 replicates of 58 s, at the
-/// robot model's defaults but for `ir.reach` = 8 cm: with the fitted 15.4 cm
+/// robot model's defaults but for `ir.reach` = 8 cm: with the fitted 24.25 cm
 /// every pair of the cluster receives on the plateau, where the receivers'
 /// sensitivities hardly matter, and `ir.rx_spread` could not be told from
 /// its rates.

@@ -16,9 +16,10 @@ use super::{Level, Scenario, tie};
 
 /// The channel model a key belongs to, for keys one model alone reads.
 fn channel_of(path: &str) -> Option<IrModel> {
-    const ROBOT: [&str; 11] = [
+    const ROBOT: [&str; 13] = [
         "ir.jitter",
         "ir.peak",
+        "ir.peak_spread",
         "ir.reach",
         "ir.softness",
         "ir.tx_spread",
@@ -26,6 +27,7 @@ fn channel_of(path: &str) -> Option<IrModel> {
         "ir.distance_bias",
         "ir.calibration_spread",
         "ir.signal_noise",
+        "ir.falloff",
         "robot.clock_spread",
         "robot.serial_baud",
     ];
