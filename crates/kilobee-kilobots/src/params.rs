@@ -532,4 +532,24 @@ mod tests {
         bad.ir.success = 1.5;
         assert_eq!(bad.validate().unwrap_err().field, "ir.success");
     }
+
+    #[test]
+    fn the_plateau_spread_and_the_fall_off_are_checked_by_name() {
+        for (spread, falloff, field) in [
+            (-0.1, 2.0, "ir.peak_spread"),
+            (f64::NAN, 2.0, "ir.peak_spread"),
+            (5.5, 2.0, "ir.peak_spread"),
+            (0.0, 0.0, "ir.falloff"),
+            (0.0, 4.5, "ir.falloff"),
+            (0.0, f64::INFINITY, "ir.falloff"),
+        ] {
+            let mut p = Params::default();
+            (p.ir.peak_spread, p.ir.falloff) = (spread, falloff);
+            let e = p.validate().unwrap_err();
+            assert_eq!(e.field, field, "{spread} {falloff}");
+        }
+        let mut p = Params::default();
+        (p.ir.peak_spread, p.ir.falloff) = (0.0, 2.0);
+        assert!(p.validate().is_ok(), "the first robot model's values");
+    }
 }
