@@ -119,6 +119,20 @@ const LAMBDAS6: [f64; 3] = [0.3, 0.6, 0.9];
 /// the channel never cuts one off.
 const IR_RANGE6: f64 = 13.0;
 
+/// Replicates of section 6's emulated runs (the scenario files' 50 would
+/// make the section half of the reproduction's time; standard errors grow
+/// by sqrt(50 / 30) = 1.29).
+const KILOBOTS_REPLICATES6: u64 = 30;
+
+/// The edits of a section-6 point at `level`: the point's own, and the
+/// emulated runs' replicates.
+fn edits6(level: &str, mut edits: Vec<(&'static str, toml::Value)>) -> Vec<(&'static str, toml::Value)> {
+    if level == "kilobots" {
+        edits.push(("replicates", int(KILOBOTS_REPLICATES6)));
+    }
+    edits
+}
+
 fn sizes(study: Study) -> Vec<u64> {
     (5..=35).step_by(study.pick(5, 15)).collect()
 }
@@ -182,7 +196,10 @@ fn runs_over_n(study: Study, fixed_r: &[(u64, f64)]) -> Result<Vec<Point6>, Repr
     for (l, &level) in LEVELS6.iter().enumerate() {
         for &lambda in &LAMBDAS6 {
             for &(n, r_star) in fixed_r {
-                let edits = [("model.lambda", f(lambda)), ("swarm.n", int(n)), ("swarm.initial", study_initial(n))];
+                let edits = edits6(
+                    level,
+                    vec![("model.lambda", f(lambda)), ("swarm.n", int(n)), ("swarm.initial", study_initial(n))],
+                );
                 let tag = 6000 + 1000 * l as u64 + 100 * (lambda * 10.0).round() as u64 + n;
                 let s = study.scenario(&format!("scenarios/{level}-symmetric.toml"), &edits, tag)?;
                 keys.push((level, lambda, n as f64, (interaction_radius(&s) / r_star).powi(2)));
@@ -216,6 +233,7 @@ fn runs_over_r_int(study: Study, r_star_35: f64) -> Result<Vec<Point6>, Reproduc
                     edits.push(("network.r_int", f(r)));
                 }
                 let tag = 6500 + 1000 * l as u64 + 100 * (lambda * 10.0).round() as u64 + r as u64;
+                let edits = edits6(level, edits);
                 scenarios.push(study.scenario(&format!("scenarios/{level}-symmetric.toml"), &edits, tag)?);
                 keys.push((level, lambda, r, (r / r_star_35).powi(2)));
             }
