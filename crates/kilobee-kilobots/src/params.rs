@@ -392,6 +392,20 @@ fn non_negative(field: &str, x: f64) -> Result<(), ParamError> {
     if x.is_finite() && x >= 0.0 { Ok(()) } else { Err(ParamError::new(field, x, "a finite number >= 0")) }
 }
 
+fn at_most(field: &str, x: f64, max: f64, unit: &str) -> Result<(), ParamError> {
+    if x <= max { Ok(()) } else { Err(ParamError::new(field, x, format!("at most {max} {unit}"))) }
+}
+
+/// Shortest and longest loop a robot may run, s: a Kilobot's is 10 ms.
+pub const LOOP_S_RANGE: (f64, f64) = (1e-4, 10.0);
+
+/// Longest walk duration (a straight run's mean, a turn), s: a day.
+pub const MAX_WALK_S: f64 = 86_400.0;
+
+/// Largest `ir.distance_noise` and `ir.range`, cm: 10 m, a hundred times a
+/// Kilobot's reach.
+pub const MAX_IR_CM: f64 = 1000.0;
+
 impl Params {
     /// Checks every field against its allowed range (docs/parameters.md):
     /// durations, speeds, turning rates, `collision.tolerance` and
@@ -408,6 +422,13 @@ impl Params {
     pub fn validate(&self) -> Result<(), ParamError> {
         let r = &self.robot;
         positive("robot.loop_s", r.loop_s)?;
+        if !(LOOP_S_RANGE.0..=LOOP_S_RANGE.1).contains(&r.loop_s) {
+            return Err(ParamError::new(
+                "robot.loop_s",
+                r.loop_s,
+                format!("[{}, {}] s (a Kilobot's loop is about 0.01 s)", LOOP_S_RANGE.0, LOOP_S_RANGE.1),
+            ));
+        }
         positive("robot.speed", r.speed)?;
         non_negative("robot.speed_spread", r.speed_spread)?;
         positive("robot.turn_rate", r.turn_rate)?;
@@ -418,13 +439,19 @@ impl Params {
         let ir = &self.ir;
         positive("ir.period", ir.period)?;
         if ir.period / r.loop_s > 1e6 {
-            return Err(ParamError::new("ir.period", ir.period, "at most 10^6 loops"));
+            return Err(ParamError::new(
+                "ir.period",
+                ir.period,
+                format!("at most 10^6 loops of robot.loop_s = {} s: {} s", r.loop_s, 1e6 * r.loop_s),
+            ));
         }
         non_negative("ir.range", ir.range)?;
+        at_most("ir.range", ir.range, MAX_IR_CM, "cm")?;
         if !(0.0..=1.0).contains(&ir.success) {
             return Err(ParamError::new("ir.success", ir.success, "[0, 1]"));
         }
         non_negative("ir.distance_noise", ir.distance_noise)?;
+        at_most("ir.distance_noise", ir.distance_noise, MAX_IR_CM, "cm")?;
         let rb = ir;
         if ir.model == IrModel::Robot && ir.period < r.loop_s {
             return Err(ParamError::new(
@@ -468,9 +495,14 @@ impl Params {
         }
         non_negative("robot.serial_baud", r.serial_baud)?;
         let w = &self.walk;
-        positive("walk.straight_mean", w.straight_mean)?;
-        positive("walk.short_turn", w.short_turn)?;
-        positive("walk.long_turn", w.long_turn)?;
+        for (field, x) in [
+            ("walk.straight_mean", w.straight_mean),
+            ("walk.short_turn", w.short_turn),
+            ("walk.long_turn", w.long_turn),
+        ] {
+            positive(field, x)?;
+            at_most(field, x, MAX_WALK_S, "s (a day)")?;
+        }
         let d = &self.decision;
         if !(1..=100_000_000).contains(&d.window) {
             return Err(ParamError::new("decision.window", d.window, "[1, 10^8] loops"));
@@ -531,6 +563,23 @@ mod tests {
         let mut bad = p;
         bad.ir.success = 1.5;
         assert_eq!(bad.validate().unwrap_err().field, "ir.success");
+    }
+
+    #[test]
+    fn extreme_values_are_refused_naming_the_field_that_is_out_of_range() {
+        let refused = |edit: &dyn Fn(&mut Params)| {
+            let mut p = Params::default();
+            edit(&mut p);
+            p.validate().unwrap_err().to_string()
+        };
+        // Once reported as ir.period being too many loops.
+        let e = refused(&|p| p.robot.loop_s = 1e-300);
+        assert!(e.starts_with("robot.loop_s = 1e-300: allowed [0.0001, 10] s"), "{e}");
+        let e = refused(&|p| p.ir.period = 1e6);
+        assert!(e.starts_with("ir.period = 1000000: allowed at most 10^6 loops of robot.loop_s = 0.0103 s"), "{e}");
+        assert!(refused(&|p| p.walk.short_turn = 1e308).starts_with("walk.short_turn = 1e308: allowed at most 86400"));
+        assert!(refused(&|p| p.ir.distance_noise = 1e9).starts_with("ir.distance_noise = 1000000000: allowed at most"));
+        assert!(refused(&|p| p.ir.range = 1e5).starts_with("ir.range = 100000: allowed at most 1000 cm"));
     }
 
     #[test]

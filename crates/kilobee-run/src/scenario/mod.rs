@@ -720,6 +720,18 @@ mod tests {
     }
 
     #[test]
+    fn r_int_beyond_the_arena_is_refused() {
+        let text = |r: f64| {
+            format!(
+                "level = \"quenched\"\n[model]\nlambda = 0.5\nsites = [{{ quality = 7, discovery = 0.3 }}]\n[network]\nr_int = {r}\n"
+            )
+        };
+        let e = parse(&text(1e12)).unwrap_err().to_string();
+        assert!(e.contains("network.r_int = 1000000000000: allowed at most the arena's diameter, 2 R = 40 cm"), "{e}");
+        parse(&text(40.0)).unwrap();
+    }
+
+    #[test]
     fn overrides_win() {
         let o = Overrides { level: Some(Level::MeanField), seed: Some(9), replicates: Some(3) };
         let s = Scenario::from_toml(STUDY, "s.toml", &o).unwrap();

@@ -61,6 +61,15 @@ pub(super) fn resolve(raw: FileScenario, overrides: &Overrides, dir: &Path) -> R
     if !(r_int.is_finite() && r_int >= 0.0) {
         return Err(ParamError::new("network.r_int", r_int, "a finite number >= 0 (cm)"));
     }
+    // Beyond the arena's diameter every pair is linked: larger values change
+    // nothing but the work of finding the pairs.
+    if r_int > 2.0 * arena.radius() {
+        return Err(ParamError::new(
+            "network.r_int",
+            r_int,
+            format!("at most the arena's diameter, 2 R = {} cm (every pair is linked there)", 2.0 * arena.radius()),
+        ));
+    }
     check_record(&raw.record, &kilobots)?;
     if level == Level::Kilobots {
         check_emulated(n, steps, &kilobots)?;
