@@ -214,6 +214,10 @@ fn source(args: &CountArgs) -> Result<Box<dyn FrameSource>> {
                 Err(VideoError::NoFrames { .. }) => {
                     Err(bad(format!("--video {}: no frames after --start = {} s", video.display(), args.start)))
                 }
+                // ffmpeg could not decode it: a corrupt or unsupported file is the user's to fix.
+                Err(VideoError::Extract(kilobee_video::frames::FrameError::Ffmpeg { message, .. })) => {
+                    Err(bad(format!("--video {}: not a video ffmpeg can read ({message})", video.display())))
+                }
                 Err(e) => Err(e.into()),
             }
         }

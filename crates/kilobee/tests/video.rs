@@ -164,7 +164,12 @@ fn count_errors_are_one_line_and_exit_2() {
     std::fs::write(&bad_config, "[colour]\nred_green = 400.0\n").unwrap();
     let out = dir.join("out");
     let missing = dir.join("missing.png");
+    // Not a video: ffmpeg cannot read it (or, without ffmpeg, the package is named).
+    let corrupt = dir.join("corrupt.mp4");
+    std::fs::write(&corrupt, (0..100_000u32).map(|i| (i.wrapping_mul(2_654_435_761) >> 24) as u8).collect::<Vec<_>>())
+        .unwrap();
     let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["count", "--video", s(&corrupt), "--every", "10", "--n", "35", "--out", s(&out)], "corrupt.mp4"),
         (
             vec!["count", s(&frame), "--n", "35", "--out", s(&out), "--roi", "1,2"],
             "--roi `1,2`: allowed auto, full or CX,CY,R",
