@@ -18,6 +18,13 @@ pub enum FrameError {
         /// The decoder's error.
         source: image::ImageError,
     },
+    /// A JPEG frame whose end is missing (no end-of-image marker near its
+    /// end): its decoder would fill the missing part with grey.
+    #[error("{path}: a truncated JPEG (no end-of-image marker): the file is cut short")]
+    Truncated {
+        /// The frame file.
+        path: String,
+    },
     /// `ffmpeg` is not on the PATH (needed for video only).
     #[error(
         "ffmpeg not found: install it (Debian: apt-get install ffmpeg), or extract the frames yourself and pass them as FRAME..."
@@ -47,14 +54,24 @@ pub enum FrameError {
 ///
 /// When the file cannot be read or decoded.
 pub fn read(path: &Path) -> Result<RgbImage, FrameError> {
-    let err = |source| FrameError::Image { path: path.display().to_string(), source };
-    Ok(image::ImageReader::open(path)
-        .map_err(|e| FrameError::Io { path: path.display().to_string(), source: e })?
-        .with_guessed_format()
-        .map_err(|e| FrameError::Io { path: path.display().to_string(), source: e })?
-        .decode()
-        .map_err(err)?
-        .into_rgb8())
+    let shown = || path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|e| FrameError::Io { path: shown(), source: e })?;
+    if is_truncated_jpeg(&bytes) {
+        return Err(FrameError::Truncated { path: shown() });
+    }
+    decode(&bytes).map_err(|source| FrameError::Image { path: shown(), source })
+}
+
+/// Whether `bytes` start as a JPEG and lack its end-of-image marker
+/// (`FF D9`) in their last KiB. The marker cannot occur in the compressed
+/// data (a data byte `FF` is followed by `00`), so a file cut short ends
+/// without it; an embedded thumbnail's marker lies near the start.
+fn is_truncated_jpeg(bytes: &[u8]) -> bool {
+    if !bytes.starts_with(&[0xFF, 0xD8]) {
+        return false;
+    }
+    let tail = &bytes[bytes.len().saturating_sub(1024)..];
+    !tail.windows(2).any(|w| w == [0xFF, 0xD9])
 }
 
 /// Decodes a PNG or JPEG frame held in memory.
@@ -164,6 +181,10 @@ mod tests {
             *p = image::Rgb([(x * 4) as u8, (y * 5) as u8, 128]);
         }
         assert_eq!(decode(&png(&img).unwrap()).unwrap(), img);
+        let whole = jpeg(&img, 90).unwrap();
+        assert!(!is_truncated_jpeg(&whole));
+        assert!(is_truncated_jpeg(&whole[..whole.len() * 6 / 10]));
+        assert!(!is_truncated_jpeg(&png(&img).unwrap()));
         let j = decode(&jpeg(&img, 90).unwrap()).unwrap();
         let worst = img.as_raw().iter().zip(j.as_raw()).map(|(a, b)| a.abs_diff(*b)).max().unwrap();
         assert!(worst < 16, "{worst}");

@@ -168,7 +168,12 @@ fn count_errors_are_one_line_and_exit_2() {
     let corrupt = dir.join("corrupt.mp4");
     std::fs::write(&corrupt, (0..100_000u32).map(|i| (i.wrapping_mul(2_654_435_761) >> 24) as u8).collect::<Vec<_>>())
         .unwrap();
+    // A JPEG cut at 60%: once decoded without a word (the rest grey).
+    let cut = dir.join("cut.jpg");
+    let whole = kilobee_video::frames::jpeg(&img, 90).unwrap();
+    std::fs::write(&cut, &whole[..whole.len() * 6 / 10]).unwrap();
     let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["count", s(&cut), "--n", "35", "--out", s(&out)], "cut.jpg: a truncated JPEG"),
         (vec!["count", "--video", s(&corrupt), "--every", "10", "--n", "35", "--out", s(&out)], "corrupt.mp4"),
         (
             vec!["count", s(&frame), "--n", "35", "--out", s(&out), "--roi", "1,2"],
