@@ -103,6 +103,9 @@ pub fn for_each_frame<R: BufRead, E: From<TrajectoryError>>(
         .into());
     }
     let mut current: Option<Frame> = None;
+    // Replicates finished, and the line each frame began on (for messages).
+    let (mut done_reps, mut first_line) = (Vec::<u64>::new(), 0usize);
+    let mut rows = 0usize;
     for (i, line) in lines.enumerate() {
         let line = line.map_err(io)?;
         if line.trim().is_empty() {
@@ -116,33 +119,84 @@ pub fn for_each_frame<R: BufRead, E: From<TrajectoryError>>(
             );
         }
         let int = |s: &str| s.trim().parse::<u64>().map_err(|_| row(format!("`{s}` is not a whole number")));
-        let num = |s: &str| s.trim().parse::<f64>().map_err(|_| row(format!("`{s}` is not a number")));
+        let num = |s: &str, what: &str| match s.trim().parse::<f64>() {
+            Ok(x) if x.is_finite() => Ok(x),
+            Ok(x) => Err(row(format!("{what} {x}: allowed a finite number"))),
+            Err(_) => Err(row(format!("`{s}` is not a number"))),
+        };
         let rep = int(f[0])?;
         if replicate.is_some_and(|r| r != rep) {
             continue;
         }
+        rows += 1;
         let loop_index = int(f[1])?;
+        let id = int(f[2])?;
         let robot = Robot {
-            id: int(f[2])? as u32,
-            x: num(f[3])?,
-            y: num(f[4])?,
-            heading: num(f[5])?,
+            id: u32::try_from(id).map_err(|_| row(format!("robot {id}: allowed at most {}", u32::MAX)))?,
+            x: num(f[3], "x")?,
+            y: num(f[4], "y")?,
+            heading: num(f[5], "heading")?,
             led: f[6].trim().parse::<Led>().map_err(|e| row(e.to_string()))?,
         };
         match current.as_mut() {
             Some(fr) if fr.loop_index == loop_index && fr.replicate == rep => fr.robots.push(robot),
             _ => {
                 if let Some(done) = current.take() {
-                    each(done)?;
+                    let (last_rep, last_loop) = (done.replicate, done.loop_index);
+                    emit(done, file, first_line, &mut each)?;
+                    if rep == last_rep && loop_index <= last_loop {
+                        return Err(row(format!(
+                            "loop {loop_index} after loop {last_loop} of replicate {rep}: rows go by replicate, then by loop, each frame once"
+                        ))
+                        .into());
+                    }
+                    // One replicate read from an interleaved file is fine; all of them go in order.
+                    if rep != last_rep && replicate.is_none() {
+                        done_reps.push(last_rep);
+                        if done_reps.contains(&rep) {
+                            return Err(row(format!(
+                                "replicate {rep} again after replicate {last_rep}: rows go by replicate, then by loop"
+                            ))
+                            .into());
+                        }
+                    }
                 }
+                first_line = i + 2;
                 current = Some(Frame { replicate: rep, loop_index, robots: vec![robot] });
             }
         }
     }
     if let Some(done) = current {
-        each(done)?;
+        emit(done, file, first_line, &mut each)?;
+    }
+    if rows == 0 {
+        let what = replicate.map_or("no rows".to_string(), |r| format!("no rows of replicate {r}"));
+        return Err(TrajectoryError::Format { file: file.into(), message: format!("{what} after the header") }.into());
     }
     Ok(())
+}
+
+/// Hands on a finished frame, after checking that no robot is in it twice.
+fn emit<E: From<TrajectoryError>>(
+    frame: Frame,
+    file: &str,
+    line: usize,
+    each: &mut impl FnMut(Frame) -> Result<(), E>,
+) -> Result<(), E> {
+    let mut ids: Vec<u32> = frame.robots.iter().map(|r| r.id).collect();
+    ids.sort_unstable();
+    if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {
+        return Err(TrajectoryError::Row {
+            file: file.into(),
+            line,
+            message: format!(
+                "robot {} twice in loop {} of replicate {}: one row per robot and frame",
+                w[0], frame.loop_index, frame.replicate
+            ),
+        }
+        .into());
+    }
+    each(frame)
 }
 
 #[cfg(test)]
@@ -166,9 +220,34 @@ mod tests {
         assert_eq!(one[1].loop_index, 800);
         assert_eq!(one[0].robots[1].led, Led::Off);
         assert_eq!(one[1].robots[1].led, Led::White);
+        // Every replicate at once: the rows must go replicate by replicate.
+        let e = frames(text, None).unwrap_err().to_string();
+        assert_eq!(e, "t.csv:5: replicate 0 again after replicate 1: rows go by replicate, then by loop");
+        let grouped = "replicate,loop,robot,x,y,heading,led\n0,0,0,1.0,2.0,0.5,red\n0,800,0,1.5,2.5,0.6,green\n1,0,0,9.0,9.0,0.0,blue\n";
         let all: Vec<_> =
-            frames(text, None).unwrap().iter().map(|f| (f.replicate, f.loop_index, f.robots.len())).collect();
-        assert_eq!(all, vec![(0, 0, 2), (1, 0, 1), (0, 800, 2)]);
+            frames(grouped, None).unwrap().iter().map(|f| (f.replicate, f.loop_index, f.robots.len())).collect();
+        assert_eq!(all, vec![(0, 0, 1), (0, 800, 1), (1, 0, 1)]);
+    }
+
+    #[test]
+    fn rows_that_cannot_be_a_trajectory_are_refused() {
+        let head = "replicate,loop,robot,x,y,heading,led\n";
+        let err = |rows: &str| frames(&format!("{head}{rows}"), None).unwrap_err().to_string();
+        assert_eq!(err("0,0,0,NaN,2.0,0.5,red\n"), "t.csv:2: x NaN: allowed a finite number");
+        assert_eq!(err("0,0,0,1e400,2.0,0.5,red\n"), "t.csv:2: x inf: allowed a finite number");
+        assert_eq!(
+            err("0,0,3,1,2,0,red\n0,0,3,1,2,0,red\n"),
+            "t.csv:2: robot 3 twice in loop 0 of replicate 0: one row per robot and frame"
+        );
+        assert!(err("0,800,0,1,2,0,red\n0,400,0,1,2,0,red\n").starts_with("t.csv:3: loop 400 after loop 800"));
+        assert!(err("0,0,99999999999,1,2,0,red\n").contains("robot 99999999999: allowed at most"));
+        assert_eq!(frames(head, None).unwrap_err().to_string(), "t.csv: no rows after the header");
+        assert!(
+            frames(&format!("{head}0,0,0,1,2,0,red\n"), Some(1))
+                .unwrap_err()
+                .to_string()
+                .contains("no rows of replicate 1")
+        );
     }
 
     #[test]

@@ -255,6 +255,26 @@ pub fn read(dir: &Path) -> Result<Replay, ViewError> {
                 f.robots.len()
             )));
         }
+        // Robots of this run, inside its arena (a little slack for the
+        // contact solver's overlap tolerance).
+        let reach = facts.arena_radius + facts.bot_diameter;
+        if let Some(b) = f.robots.iter().find(|b| b.id as usize >= n || b.x.hypot(b.y) > reach) {
+            let what = if b.id as usize >= n {
+                format!("robot {}: allowed ids 0 to {} (the scenario's {n} robots)", b.id, n - 1)
+            } else {
+                format!("robot {} at ({}, {}): outside the arena of radius {} cm", b.id, b.x, b.y, facts.arena_radius)
+            };
+            return Err(ViewError::Input(format!(
+                "{file}: loop {} of replicate {}: {what}",
+                f.loop_index, f.replicate
+            )));
+        }
+        if facts.every > 0 && f.loop_index % facts.every != 0 {
+            return Err(ViewError::Input(format!(
+                "{file}: loop {} of replicate {}: not on the recorded grid (every {} loops)",
+                f.loop_index, f.replicate, facts.every
+            )));
+        }
         r.loops.push(f.loop_index.min(u32::MAX as u64) as u32);
         let mut sorted = f.robots;
         sorted.sort_by_key(|b| b.id);
@@ -430,6 +450,46 @@ initial = [2, 4, 4]
         let example = Scenario::example().edit([("level", "kilobots".into())]).unwrap();
         let plain = Facts::of(&example, "example.toml").unwrap();
         assert!(plain.groups.is_empty() && plain.counted == plain.n);
+    }
+
+    /// A trajectory edited or damaged by hand is refused naming the file,
+    /// the loop and the rule, not drawn.
+    #[test]
+    fn trajectories_that_cannot_be_the_run_are_refused() {
+        let scenario = Scenario::example()
+            .edit([
+                ("level", "kilobots".into()),
+                ("time.steps", 2.into()),
+                ("time.transient", 1.into()),
+                ("replicates", 1.into()),
+                ("record.trajectory_every", 400.into()),
+            ])
+            .unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let mut out = kilobee_run::output::OutputDir::create(dir.path()).unwrap();
+        kilobee_run::files::write_run(&scenario, &mut out, &|| {}).unwrap();
+        out.commit().unwrap();
+        let path = dir.path().join("trajectory.csv");
+        let good = std::fs::read_to_string(&path).unwrap();
+        read(dir.path()).unwrap();
+        let second = good.lines().nth(2).unwrap().to_string();
+        let fields: Vec<&str> = second.split(',').collect();
+        for (edit, want) in [
+            (format!("{},{},999,{}", fields[0], fields[1], fields[3..].join(",")), "robot 999: allowed ids 0 to 34"),
+            (format!("{},{},{},1e6,0,0,red", fields[0], fields[1], fields[2]), "outside the arena of radius 20 cm"),
+            (format!("{},{},{},NaN,0,0,red", fields[0], fields[1], fields[2]), "x NaN: allowed a finite number"),
+        ] {
+            std::fs::write(&path, good.replacen(&second, &edit, 1)).unwrap();
+            let e = read(dir.path()).unwrap_err().to_string();
+            assert!(e.contains("trajectory.csv") && e.contains(want), "{e}");
+        }
+        let off_grid = good.replace(",400,", ",401,");
+        std::fs::write(&path, off_grid).unwrap();
+        assert!(
+            read(dir.path()).unwrap_err().to_string().contains("loop 401 of replicate 0: not on the recorded grid")
+        );
+        std::fs::write(&path, good.lines().next().unwrap()).unwrap();
+        assert!(read(dir.path()).unwrap_err().to_string().contains("no rows after the header"));
     }
 
     /// Groups with `counted = false` reach the page by name and ids; a run
