@@ -169,9 +169,9 @@ pub fn for_each_frame<R: BufRead, E: From<TrajectoryError>>(
     if let Some(done) = current {
         emit(done, file, first_line, &mut each)?;
     }
-    if rows == 0 {
-        let what = replicate.map_or("no rows".to_string(), |r| format!("no rows of replicate {r}"));
-        return Err(TrajectoryError::Format { file: file.into(), message: format!("{what} after the header") }.into());
+    // A replicate asked for and absent is the caller's to name (it knows why it asked).
+    if rows == 0 && replicate.is_none() {
+        return Err(TrajectoryError::Format { file: file.into(), message: "no rows after the header".into() }.into());
     }
     Ok(())
 }
@@ -242,12 +242,7 @@ mod tests {
         assert!(err("0,800,0,1,2,0,red\n0,400,0,1,2,0,red\n").starts_with("t.csv:3: loop 400 after loop 800"));
         assert!(err("0,0,99999999999,1,2,0,red\n").contains("robot 99999999999: allowed at most"));
         assert_eq!(frames(head, None).unwrap_err().to_string(), "t.csv: no rows after the header");
-        assert!(
-            frames(&format!("{head}0,0,0,1,2,0,red\n"), Some(1))
-                .unwrap_err()
-                .to_string()
-                .contains("no rows of replicate 1")
-        );
+        assert!(frames(&format!("{head}0,0,0,1,2,0,red\n"), Some(1)).unwrap().is_empty());
     }
 
     #[test]
