@@ -26,6 +26,30 @@ pub fn shown(x: f64) -> String {
     if plain.len() > 17 { format!("{x:e}") } else { plain }
 }
 
+/// `text` with every number of more than 17 characters (1e308 written out)
+/// shown as [`shown`] gives it.
+fn short_numbers(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut word = String::new();
+    let flush = |word: &mut String, out: &mut String| {
+        match word.parse::<f64>() {
+            Ok(x) if word.len() > 17 => out.push_str(&shown(x)),
+            _ => out.push_str(word),
+        }
+        word.clear();
+    };
+    for c in text.chars() {
+        if c.is_ascii_digit() || (c == '.' || c == '-') {
+            word.push(c);
+        } else {
+            flush(&mut word, &mut out);
+            out.push(c);
+        }
+    }
+    flush(&mut word, &mut out);
+    out
+}
+
 impl ParamError {
     /// An error for parameter `field` holding `value`, with the allowed range
     /// or set in words (`allowed`), as shown to the user; a value longer than
@@ -42,7 +66,7 @@ impl ParamError {
         if n > VALUE_EXCERPT {
             value = format!("{}... ({n} characters)", value.chars().take(VALUE_EXCERPT).collect::<String>());
         }
-        ParamError { field: field.into(), value, allowed: allowed.into() }
+        ParamError { field: field.into(), value, allowed: short_numbers(&allowed.into()) }
     }
 
     /// Renames the field, e.g. to the name of a command-line flag.
@@ -65,5 +89,7 @@ mod tests {
         assert_eq!(ParamError::new("walk.short_turn", 1e300, "x").value, "1e300");
         assert_eq!(ParamError::new("ir.range", 1e-300, "x").value, "1e-300");
         assert_eq!(shown(0.05), "0.05");
+        let allowed = format!("a number >= arena.bot_diameter = {} (cm)", 1e308);
+        assert_eq!(ParamError::new("arena.radius", 60, allowed).allowed, "a number >= arena.bot_diameter = 1e308 (cm)");
     }
 }

@@ -68,8 +68,13 @@ impl Arena {
     /// When `radius` or `bot_diameter` is not a finite positive number, or the
     /// disc does not fit (`bot_diameter > radius`).
     pub fn new(radius: f64, bot_diameter: f64) -> Result<Self, ParamError> {
-        if !(bot_diameter.is_finite() && bot_diameter > 0.0) {
-            return Err(ParamError::new("arena.bot_diameter", bot_diameter, "a finite number > 0 (cm)"));
+        const MAX_BOT_DIAMETER: f64 = 100.0;
+        if !(bot_diameter.is_finite() && bot_diameter > 0.0 && bot_diameter <= MAX_BOT_DIAMETER) {
+            return Err(ParamError::new(
+                "arena.bot_diameter",
+                bot_diameter,
+                format!("a number > 0 and at most {MAX_BOT_DIAMETER} (cm; a Kilobot's is 3.3)"),
+            ));
         }
         if !(radius.is_finite() && radius >= bot_diameter) {
             return Err(ParamError::new(

@@ -95,7 +95,7 @@ pub(crate) fn excerpt(value: &Value) -> String {
 /// `untagged enum ProgramFiles` "any of the forms the key takes",
 /// `$__toml_private_datetime` "a date-time".
 pub(crate) fn plain(message: &str) -> String {
-    let mut out = message.replace("$__toml_private_datetime", "a date-time");
+    let mut out = short_quotes(&message.replace("$__toml_private_datetime", "a date-time"));
     for (kind, words) in [
         ("data did not match any variant of untagged enum ", "a value of none of the forms the key takes"),
         ("expected struct ", "expected a table"),
@@ -107,6 +107,31 @@ pub(crate) fn plain(message: &str) -> String {
             let rest = &out[at + kind.len()..];
             let name = rest.find(|c: char| !(c.is_alphanumeric() || c == '_')).unwrap_or(rest.len());
             out = format!("{}{words}{}", &out[..at], &rest[name..]);
+        }
+    }
+    out
+}
+
+/// serde quotes the value it refused in backticks, 1e308 as 309 digits: a
+/// long number is shown as `1e308`, other long quotes by their start.
+fn short_quotes(message: &str) -> String {
+    let parts: Vec<&str> = message.split('`').collect();
+    let mut out = String::with_capacity(message.len().min(400));
+    for (i, part) in parts.iter().enumerate() {
+        if i > 0 {
+            out.push('`');
+        }
+        // Odd parts lie between backticks.
+        if i % 2 == 1 && i + 1 < parts.len() && part.chars().count() > EXCERPT {
+            match part.parse::<f64>() {
+                Ok(x) => out.push_str(&kilobee_model::shown(x)),
+                Err(_) => {
+                    out.extend(part.chars().take(EXCERPT));
+                    out.push_str("...");
+                }
+            }
+        } else {
+            out.push_str(part);
         }
     }
     out
@@ -150,6 +175,14 @@ mod tests {
             }
         }
         assert!(n > 10, "{n} scenarios");
+    }
+
+    #[test]
+    fn long_quoted_values_are_cut() {
+        let huge = format!("invalid type: floating point `-1{}.0`, expected a sequence", "0".repeat(308));
+        assert_eq!(plain(&huge), "invalid type: floating point `-1e308`, expected a sequence");
+        let long = format!("invalid type: string `{}`, expected a number", "a".repeat(100));
+        assert_eq!(plain(&long), format!("invalid type: string `{}...`, expected a number", "a".repeat(40)));
     }
 
     #[test]
