@@ -131,10 +131,10 @@ fn mutants_of_every_shipped_scenario_are_run_or_refused_in_one_short_line() {
                 // One short replicate of what was accepted.
                 let short = s.edit([("replicates", 1.into()), ("time.steps", 2.into()), ("time.transient", 1.into())]);
                 let Ok(short) = short else { return Ok(false) };
-                if short.model().is_some() {
-                    if let Err(e) = kilobee_run::run::replicate_stats(&short, 0) {
-                        check(&e.to_string(), &file, &what);
-                    }
+                if short.model().is_some()
+                    && let Err(e) = kilobee_run::run::replicate_stats(&short, 0)
+                {
+                    check(&e.to_string(), &file, &what);
                 }
                 Ok::<bool, kilobee_run::ScenarioError>(true)
             }));
