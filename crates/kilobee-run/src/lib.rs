@@ -8,6 +8,7 @@ pub mod fingerprint;
 pub mod host;
 pub mod kilobots;
 mod mixed;
+pub mod mutants;
 pub mod output;
 pub mod percolation;
 pub mod program;
