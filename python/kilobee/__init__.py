@@ -100,18 +100,38 @@ class Scenario:
         return f"Scenario({self.file!r})"
 
 
+_FRAMES = ("pandas", "polars", "numpy")
+
+# The LED colours in kilobee's order (kilobee-format): the categories of ``led``.
+_LEDS = ["off", "red", "green", "blue", "white", "yellow", "magenta", "cyan"]
+
+
+def _check_frame(kind):
+    if kind not in _FRAMES:
+        raise ValueError(f"frame = {kind!r}: allowed 'pandas', 'polars' or 'numpy'")
+
+
 def _frame(columns, kind):
+    _check_frame(kind)
+    import numpy as np
+
+    # Signed 64-bit integers in every frame: ``ts.step - 100`` stays a
+    # number, and a column has one dtype whichever frame holds it.
+    columns = {
+        name: col.astype(np.int64) if isinstance(col, np.ndarray) and col.dtype.kind == "u" else col
+        for name, col in columns.items()
+    }
     if kind == "numpy":
         return columns
     if kind == "polars":
         import polars as pl
 
         return pl.DataFrame(columns)
-    if kind == "pandas":
-        import pandas as pd
+    import pandas as pd
 
-        return pd.DataFrame(columns, copy=False)
-    raise ValueError(f"frame = {kind!r}: allowed 'pandas', 'polars' or 'numpy'")
+    if "led" in columns:
+        columns["led"] = pd.Categorical(columns["led"], categories=_LEDS)
+    return pd.DataFrame(columns, copy=False)
 
 
 class Result:
@@ -223,11 +243,15 @@ def run(scenario, replicates=None, seed=None, threads=None, frame="pandas"):
     """Runs a scenario at its level, as ``kilobee run`` does, and returns a :class:`Result`.
 
     ``replicates`` and ``seed`` override the file's; ``threads`` defaults to
-    every core (results do not depend on it). The same scenario and seed give
+    every core (results do not depend on it); ``frame`` is the kind of table
+    the Result hands out: ``"pandas"`` (default), ``"polars"`` or ``"numpy"``
+    (a dict of arrays), checked before anything runs. Integer columns are
+    signed 64-bit, ``led`` a pandas categorical of the LED colours. The same scenario and seed give
     the same numbers as the command line. The GIL is released while it runs;
     Ctrl-C stops it after the replicates in flight. A C program that
     crashes, exits or hangs raises :class:`ProgramError`.
     """
+    _check_frame(frame)
     s = _scenario(scenario)
     raw = _kilobee.run(s.text, s.file, replicates, seed, threads)
     return Result(raw, frame)

@@ -129,6 +129,8 @@ def test_kilobots_detections_and_trajectory_equal_the_command_line(tmp_path):
     assert len(t) == len(traj) == 2 * 35 * 13
     assert np.array_equal(t["x"].to_numpy(), np.array([float(x["x"]) for x in traj]))
     assert t["led"].tolist() == [x["led"] for x in traj]
+    assert t["led"].dtype == "category" and list(t["led"].cat.categories)[:3] == ["off", "red", "green"]
+    assert t["robot"].dtype == d["robot"].dtype == np.int64, "one dtype for robot in every frame"
     assert r.summary == json.loads((tmp_path / "out" / "summary.json").read_text())
 
 
@@ -156,8 +158,19 @@ def test_frames_numpy_and_polars():
         kilobee.run(s, frame="excel").timeseries
 
 
+def test_frames_have_signed_integers_one_dtype_and_categorical_leds():
+    s = kilobee.Scenario.from_toml(SMALL)
+    r = kilobee.run(s, replicates=1)
+    ts = r.timeseries
+    assert ts["step"].dtype == np.int64 and (ts["step"] - 100).min() < 0
+    raw = kilobee.run(s, replicates=1, frame="numpy").timeseries
+    assert all(v.dtype.kind != "u" for v in raw.values())
+
+
 def test_run_errors():
     s = kilobee.Scenario.from_toml(SMALL)
+    with pytest.raises(ValueError, match="frame = 'xlsx'"):
+        kilobee.run(s, frame="xlsx")
     with pytest.raises(ValueError, match="threads = 0"):
         kilobee.run(s, threads=0)
     with pytest.raises(TypeError):
@@ -281,7 +294,7 @@ defines = {{ WINDOW = "decision.window" }}
     assert list(ts.columns) == ["replicate", "window", *names]
     assert ts[ts.replicate == 0][["off", "red", "green", "yellow"]].values.tolist() == [
         [0, 3, 2, 2], [2, 0, 3, 2], [2, 2, 0, 3], [3, 2, 2, 0], [0, 3, 2, 2]]
-    assert ts["red"].dtype.kind == "u", "whole counts"
+    assert ts["red"].dtype == np.int64, "whole counts, signed"
     rows = read_csv(tmp_path / "out" / "timeseries.csv")
     assert ts["yellow"].tolist() == [int(x["yellow"]) for x in rows]
     assert r.summary == json.loads((tmp_path / "out" / "summary.json").read_text())
