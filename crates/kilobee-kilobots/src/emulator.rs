@@ -163,18 +163,7 @@ impl<C: Controller> Emulator<C> {
     #[inline]
     fn robot_kilo(&mut self, i: usize, t: f64) -> (&mut C, Kilo<'_>) {
         let model = self.robot.as_deref().expect("the robot model");
-        let clock = &model.clocks[i];
-        let b = self.world.bodies_mut();
-        let kilo = Kilo {
-            uid: b.ids[i],
-            ticks: clock.loops.saturating_sub(1),
-            rng: &mut self.rngs[i],
-            motion: &mut b.motion[i],
-            led: &mut self.leds[i],
-            clock: OwnClock::At { time: t, ticks_hz: clock.ticks_hz },
-            calibration: Some(&model.tables[i]),
-            printed: &mut self.printed[i],
-        };
+        let kilo = robot_view(model, self.world.bodies_mut(), &mut self.rngs, &mut self.leds, &mut self.printed, i, t);
         (&mut self.controllers[i], kilo)
     }
 
@@ -322,16 +311,15 @@ impl<C: Controller> Emulator<C> {
             let i = self.world.bodies().slot(id);
             model.reschedule(k, i, self.ticks);
             let b = self.world.bodies_mut();
-            let message = self.controllers[i].message_tx(&mut Kilo {
-                uid: id,
-                ticks: model.clocks[i].loops.saturating_sub(1),
-                rng: &mut self.rngs[i],
-                motion: &mut b.motion[i],
-                led: &mut self.leds[i],
-                clock: OwnClock::At { time: t, ticks_hz: model.clocks[i].ticks_hz },
-                calibration: Some(&model.tables[i]),
-                printed: &mut self.printed[i],
-            });
+            let message = self.controllers[i].message_tx(&mut robot_view(
+                model,
+                b,
+                &mut self.rngs,
+                &mut self.leds,
+                &mut self.printed,
+                i,
+                t,
+            ));
             if let Some(m) = message {
                 model.broadcast(&self.world, i, m, t);
             }
@@ -341,25 +329,38 @@ impl<C: Controller> Emulator<C> {
         let b = self.world.bodies_mut();
         for d in &inbox {
             let i = d.to as usize;
-            let clock = &model.clocks[i];
-            self.controllers[i].message_rx(
-                &mut Kilo {
-                    uid: b.ids[i],
-                    ticks: clock.loops.saturating_sub(1),
-                    rng: &mut self.rngs[i],
-                    motion: &mut b.motion[i],
-                    led: &mut self.leds[i],
-                    clock: OwnClock::At { time: d.time, ticks_hz: clock.ticks_hz },
-                    calibration: Some(&model.tables[i]),
-                    printed: &mut self.printed[i],
-                },
-                &d.message,
-                &d.reception,
-            );
+            let mut kilo = robot_view(model, b, &mut self.rngs, &mut self.leds, &mut self.printed, i, d.time);
+            self.controllers[i].message_rx(&mut kilo, &d.message, &d.reception);
         }
         model.inbox = inbox;
         model.inbox.clear();
         self.ticks += 1;
+    }
+}
+
+/// Robot `i`'s view under the robot model at swarm time `t`, in its current
+/// loop, from the emulator's fields borrowed one by one (so that the model
+/// and the world stay usable beside it).
+#[inline]
+fn robot_view<'a>(
+    model: &'a RobotModel,
+    b: &'a mut Bodies,
+    rngs: &'a mut [StreamRng],
+    leds: &'a mut [Led],
+    printed: &'a mut [(u32, u32)],
+    i: usize,
+    t: f64,
+) -> Kilo<'a> {
+    let clock = &model.clocks[i];
+    Kilo {
+        uid: b.ids[i],
+        ticks: clock.loops.saturating_sub(1),
+        rng: &mut rngs[i],
+        motion: &mut b.motion[i],
+        led: &mut leds[i],
+        clock: OwnClock::At { time: t, ticks_hz: clock.ticks_hz },
+        calibration: Some(&model.tables[i]),
+        printed: &mut printed[i],
     }
 }
 

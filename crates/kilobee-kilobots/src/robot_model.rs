@@ -33,7 +33,7 @@ const RATE_CLAMP: (f64, f64) = (0.9, 1.1);
 /// wrapping at 2^32 as the robots' 32-bit counter does (after 4.5 years).
 #[inline]
 pub fn clock_ticks(own: f64) -> u32 {
-    (own * CLOCK_HZ) as i64 as u32
+    ticks_at(own, CLOCK_HZ)
 }
 
 /// `mm / 10` for every byte: a reception's distance in cm, without a division.

@@ -23,17 +23,21 @@ pub const VALUE_EXCERPT: usize = 60;
 /// exponent form (`1e300`) when it would run to many digits.
 pub fn shown(x: f64) -> String {
     let plain = x.to_string();
-    if plain.len() > 17 { format!("{x:e}") } else { plain }
+    if plain.len() > LONG_NUMBER { format!("{x:e}") } else { plain }
 }
 
-/// `text` with every number of more than 17 characters (1e308 written out)
+/// Numbers longer than this are shown in exponent form: beyond every whole
+/// number of 64 bits (20 digits), so that those stay exact.
+const LONG_NUMBER: usize = 24;
+
+/// `text` with every number of more than 24 characters (1e308 written out)
 /// shown as [`shown`] gives it.
-fn short_numbers(text: &str) -> String {
+pub fn short_numbers(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
     let mut word = String::new();
     let flush = |word: &mut String, out: &mut String| {
         match word.parse::<f64>() {
-            Ok(x) if word.len() > 17 => out.push_str(&shown(x)),
+            Ok(x) if word.len() > LONG_NUMBER => out.push_str(&shown(x)),
             _ => out.push_str(word),
         }
         word.clear();
@@ -55,13 +59,8 @@ impl ParamError {
     /// or set in words (`allowed`), as shown to the user; a value longer than
     /// [`VALUE_EXCERPT`] characters is cut, with its length in characters.
     pub fn new(field: impl Into<String>, value: impl ToString, allowed: impl Into<String>) -> Self {
-        let mut value = value.to_string();
         // 1e300 prints as 301 digits: a number that long is shown as 1e300.
-        if value.len() > 17
-            && let Ok(x) = value.parse::<f64>()
-        {
-            value = shown(x);
-        }
+        let mut value = short_numbers(&value.to_string());
         let n = value.chars().count();
         if n > VALUE_EXCERPT {
             value = format!("{}... ({n} characters)", value.chars().take(VALUE_EXCERPT).collect::<String>());
@@ -89,6 +88,7 @@ mod tests {
         assert_eq!(ParamError::new("walk.short_turn", 1e300, "x").value, "1e300");
         assert_eq!(ParamError::new("ir.range", 1e-300, "x").value, "1e-300");
         assert_eq!(shown(0.05), "0.05");
+        assert_eq!(short_numbers("[0, 18446744073709551615]"), "[0, 18446744073709551615]");
         let allowed = format!("a number >= arena.bot_diameter = {} (cm)", 1e308);
         assert_eq!(ParamError::new("arena.radius", 60, allowed).allowed, "a number >= arena.bot_diameter = 1e308 (cm)");
     }

@@ -259,18 +259,7 @@ fn write(out: &mut Out, s: &Scenario, analysed: &[Analysed]) -> Result<(), Repro
     let mut curves = curves.rows();
     let mut thresholds = Columns::new(&NETWORK).then(&["configs", "r_star", "r_star_err", "eta_star"]).rows();
     for a in analysed {
-        let p = &a.3;
-        for q in &p.points {
-            let mut row = network_cells(a);
-            row.extend([q.r_int.into(), q.eta.into(), q.mean_size.mean.into(), q.mean_size.se.into()]);
-            row.extend([q.largest_fraction.mean.into(), q.largest_fraction.se.into()]);
-            row.extend([q.mean_degree.mean.into(), q.mean_degree.se.into()]);
-            curves.push(row);
-        }
-        let t = &p.threshold;
-        let mut row = network_cells(a);
-        row.extend([p.configs.into(), t.r_star.into(), t.r_star_err.into(), t.eta_star.into()]);
-        thresholds.push(row);
+        super::networks::push_percolation(&mut curves, &mut thresholds, &network_cells(a), &a.3);
     }
     let n = s.swarm().n();
     let what = format!(

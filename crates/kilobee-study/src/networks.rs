@@ -162,6 +162,24 @@ fn network_cells((dt, p): Network) -> Vec<Cell> {
     vec![network_kind(dt).into(), p.n.into(), dt.map_or(f64::NAN, |d| d as f64).into()]
 }
 
+/// Appends `p`'s rows after the cells `key` naming its network: one to
+/// `curves` per radius (`r, eta`, then `<S>`, `S_max / N` and `<k>` with
+/// their standard errors), one to `thresholds` (`configs, r*, its error,
+/// eta*`).
+pub(crate) fn push_percolation(curves: &mut Rows, thresholds: &mut Rows, key: &[Cell], p: &Percolation) {
+    for q in &p.points {
+        let mut row = key.to_vec();
+        row.extend([q.r_int.into(), q.eta.into(), q.mean_size.mean.into(), q.mean_size.se.into()]);
+        row.extend([q.largest_fraction.mean.into(), q.largest_fraction.se.into()]);
+        row.extend([q.mean_degree.mean.into(), q.mean_degree.se.into()]);
+        curves.push(row);
+    }
+    let t = &p.threshold;
+    let mut row = key.to_vec();
+    row.extend([p.configs.into(), t.r_star.into(), t.r_star_err.into(), t.eta_star.into()]);
+    thresholds.push(row);
+}
+
 /// The curves against r_int, the thresholds and the cluster sizes of every network.
 fn percolation_rows(all: &[Network]) -> (Rows, Rows, Rows) {
     let curves = Columns::new(&NETWORK).then(&["r_int", "eta", "mean_size", "mean_size_se"]);
@@ -171,17 +189,7 @@ fn percolation_rows(all: &[Network]) -> (Rows, Rows, Rows) {
     let mut sizes = Columns::new(&NETWORK).then(&["s", "count", "p"]).rows();
     for &network in all {
         let p = network.1;
-        for q in &p.points {
-            let mut row = network_cells(network);
-            row.extend([q.r_int.into(), q.eta.into(), q.mean_size.mean.into(), q.mean_size.se.into()]);
-            row.extend([q.largest_fraction.mean.into(), q.largest_fraction.se.into()]);
-            row.extend([q.mean_degree.mean.into(), q.mean_degree.se.into()]);
-            curves.push(row);
-        }
-        let t = &p.threshold;
-        let mut row = network_cells(network);
-        row.extend([p.configs.into(), t.r_star.into(), t.r_star_err.into(), t.eta_star.into()]);
-        thresholds.push(row);
+        push_percolation(&mut curves, &mut thresholds, &network_cells(network), p);
         for &(s, c, prob) in &p.cluster_sizes {
             let mut row = network_cells(network);
             row.extend([s.into(), c.into(), prob.into()]);

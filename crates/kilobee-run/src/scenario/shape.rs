@@ -95,7 +95,8 @@ pub(crate) fn excerpt(value: &Value) -> String {
 /// `untagged enum ProgramFiles` "any of the forms the key takes",
 /// `$__toml_private_datetime` "a date-time".
 pub(crate) fn plain(message: &str) -> String {
-    let mut out = short_quotes(&message.replace("$__toml_private_datetime", "a date-time"));
+    let mut out =
+        short_quotes(&kilobee_model::short_numbers(&message.replace("$__toml_private_datetime", "a date-time")));
     for (kind, words) in [
         ("data did not match any variant of untagged enum ", "a value of none of the forms the key takes"),
         ("expected struct ", "expected a table"),
@@ -112,8 +113,9 @@ pub(crate) fn plain(message: &str) -> String {
     out
 }
 
-/// serde quotes the value it refused in backticks, 1e308 as 309 digits: a
-/// long number is shown as `1e308`, other long quotes by their start.
+/// serde quotes the value it refused in backticks: a long quote is shown by
+/// its start (long numbers are shortened before, by
+/// [`kilobee_model::short_numbers`]).
 fn short_quotes(message: &str) -> String {
     let parts: Vec<&str> = message.split('`').collect();
     let mut out = String::with_capacity(message.len().min(400));
@@ -123,13 +125,8 @@ fn short_quotes(message: &str) -> String {
         }
         // Odd parts lie between backticks.
         if i % 2 == 1 && i + 1 < parts.len() && part.chars().count() > EXCERPT {
-            match part.parse::<f64>() {
-                Ok(x) => out.push_str(&kilobee_model::shown(x)),
-                Err(_) => {
-                    out.extend(part.chars().take(EXCERPT));
-                    out.push_str("...");
-                }
-            }
+            out.extend(part.chars().take(EXCERPT));
+            out.push_str("...");
         } else {
             out.push_str(part);
         }
