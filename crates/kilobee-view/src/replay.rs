@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use kilobee_format::Led;
 use kilobee_format::trajectory::{TrajectoryError, for_each_frame};
+use kilobee_model::shown;
 use kilobee_run::{Level, Scenario};
 use serde::Serialize;
 use thiserror::Error;
@@ -112,6 +113,9 @@ pub struct Facts {
     pub every: u64,
     /// Seconds per loop (kilobots), 0 otherwise.
     pub loop_s: f64,
+    /// Windows (kilobots) or steps (quenched) after the initial state:
+    /// timeseries.csv holds time points 0..=steps of each replicate.
+    pub steps: u64,
     /// Interaction radius the network starts at, cm: the quenched r_int, or
     /// the kilobots acceptance distance.
     pub r_int: f64,
@@ -192,6 +196,7 @@ impl Facts {
             window: if kilobots { p.decision.window } else { 1 },
             every: record.trajectory_every,
             loop_s: if kilobots { p.robot.loop_s } else { 0.0 },
+            steps: scenario.steps(),
             r_int: if kilobots { p.decision.max_distance } else { scenario.r_int() },
             delta_t: record.contacts_delta_t.clone(),
             contacts_r_max: record.contacts_r_max,
@@ -287,14 +292,14 @@ pub fn read(dir: &Path) -> Result<Replay, ViewError> {
         }
         Ok(())
     })?;
-    read_timeseries(&dir.join("timeseries.csv"), &mut reps)?;
+    read_timeseries(&dir.join("timeseries.csv"), &facts, &mut reps)?;
     let contacts = dir.join("contacts.csv");
     if contacts.exists() {
         read_contacts(&contacts, &facts, &mut reps)?;
     }
     let detections = dir.join("detections.csv");
     if detections.exists() {
-        read_detections(&detections, &mut reps)?;
+        read_detections(&detections, &facts, &mut reps)?;
     }
     let edges = if facts.level == "quenched" {
         reps.iter()
@@ -316,7 +321,18 @@ pub fn read(dir: &Path) -> Result<Replay, ViewError> {
 }
 
 fn csv_rows(path: &Path) -> Result<(csv::StringRecord, Vec<csv::StringRecord>), ViewError> {
-    let mut r = csv::Reader::from_path(path).map_err(|e| ViewError::Input(format!("{}: {e}", path.display())))?;
+    let text = std::fs::read(path).map_err(io_err(path))?;
+    // Every writer ends its last row with a newline: without one the file
+    // was cut while written or copied, and its last row may be cut too.
+    if text.last().is_some_and(|&b| b != b'\n') {
+        let line = text.iter().filter(|&&b| b == b'\n').count() + 1;
+        return Err(ViewError::Row {
+            path: path.into(),
+            line,
+            message: "the file ends in the middle of a row: truncated?".into(),
+        });
+    }
+    let mut r = csv::Reader::from_reader(text.as_slice());
     let header = r.headers().map_err(|e| ViewError::Input(format!("{}: {e}", path.display())))?.clone();
     let rows =
         r.records().collect::<Result<Vec<_>, _>>().map_err(|e| ViewError::Input(format!("{}: {e}", path.display())))?;
@@ -324,26 +340,99 @@ fn csv_rows(path: &Path) -> Result<(csv::StringRecord, Vec<csv::StringRecord>), 
 }
 
 fn field<T: std::str::FromStr>(path: &Path, line: usize, s: &str) -> Result<T, ViewError> {
-    s.trim().parse().map_err(|_| ViewError::Row { path: path.into(), line, message: format!("`{s}` is not a number") })
+    s.trim().parse().map_err(|_| {
+        let excerpt: String = s.chars().take(kilobee_model::VALUE_EXCERPT).collect();
+        let cut =
+            if excerpt.len() < s.len() { format!("... ({} characters)", s.chars().count()) } else { String::new() };
+        ViewError::Row { path: path.into(), line, message: format!("`{excerpt}{cut}` is not a number") }
+    })
+}
+
+fn row_error(path: &Path, line: usize, message: String) -> ViewError {
+    ViewError::Row { path: path.into(), line, message }
 }
 
 fn rep_index(reps: &[ReplicateData], replicate: u64) -> Option<usize> {
     reps.iter().position(|r| r.replicate == replicate)
 }
 
-fn read_timeseries(path: &Path, reps: &mut [ReplicateData]) -> Result<(), ViewError> {
-    let (_, rows) = csv_rows(path)?;
+/// Fractions (or a camera run's counts) per time point: each replicate of
+/// the trajectory has time points 0..=steps in order, fractions in [0, 1]
+/// summing to 1 within 0.01, counts whole and summing to the counted robots.
+fn read_timeseries(path: &Path, facts: &Facts, reps: &mut [ReplicateData]) -> Result<(), ViewError> {
+    let (header, rows) = csv_rows(path)?;
+    let columns = 2 + facts.states.len();
+    if header.len() != columns {
+        return Err(row_error(
+            path,
+            1,
+            format!("{} columns: allowed replicate, step and {} states", header.len(), facts.states.len()),
+        ));
+    }
+    let mut next = vec![0u64; reps.len()];
     for (i, row) in rows.iter().enumerate() {
-        let rep: u64 = field(path, i + 2, &row[0])?;
-        if let Some(r) = rep_index(reps, rep) {
-            for x in row.iter().skip(2) {
-                reps[r].fractions.push(field::<f64>(path, i + 2, x)? as f32);
+        let line = i + 2;
+        let rep: u64 = field(path, line, &row[0])?;
+        let Some(r) = rep_index(reps, rep) else { continue };
+        let step: u64 = field(path, line, &row[1])?;
+        if step != next[r] {
+            let want =
+                if next[r] > facts.steps { "none (the run has no more)".to_string() } else { next[r].to_string() };
+            return Err(row_error(path, line, format!("replicate {rep} step {step}: allowed the next step, {want}")));
+        }
+        next[r] += 1;
+        let mut sum = 0.0;
+        for x in row.iter().skip(2) {
+            let v: f64 = field(path, line, x)?;
+            let ok = if facts.camera {
+                v >= 0.0 && v.fract() == 0.0 && v <= facts.counted as f64
+            } else {
+                (0.0..=1.0).contains(&v)
+            };
+            if !ok {
+                let allowed = if facts.camera {
+                    format!("a whole count from 0 to the {} counted robots", facts.counted)
+                } else {
+                    "a fraction in [0, 1]".to_string()
+                };
+                return Err(row_error(
+                    path,
+                    line,
+                    format!("replicate {rep} step {step}: {}: allowed {allowed}", shown(v)),
+                ));
             }
+            sum += v;
+            reps[r].fractions.push(v as f32);
+        }
+        let (total, tolerance) = if facts.camera { (facts.counted as f64, 0.0) } else { (1.0, 0.01) };
+        if (sum - total).abs() > tolerance {
+            let what = if facts.camera { "counts" } else { "fractions" };
+            return Err(row_error(
+                path,
+                line,
+                format!("replicate {rep} step {step}: {what} sum to {}: allowed {total}", shown(sum)),
+            ));
+        }
+    }
+    for (r, rep) in reps.iter().enumerate() {
+        if next[r] != facts.steps + 1 {
+            return Err(row_error(
+                path,
+                rows.len() + 1,
+                format!(
+                    "replicate {} has steps 0 to {}: the run has 0 to {}",
+                    rep.replicate,
+                    next[r] as i64 - 1,
+                    facts.steps
+                ),
+            ));
         }
     }
     Ok(())
 }
 
+/// Contact links: ids of the run's robots, two different ones, a recorded
+/// Delta_t, a window of the run, a distance within the recorded range.
 fn read_contacts(path: &Path, facts: &Facts, reps: &mut [ReplicateData]) -> Result<(), ViewError> {
     let (_, rows) = csv_rows(path)?;
     for (i, row) in rows.iter().enumerate() {
@@ -351,9 +440,29 @@ fn read_contacts(path: &Path, facts: &Facts, reps: &mut [ReplicateData]) -> Resu
         let rep: u64 = field(path, line, &row[0])?;
         let Some(r) = rep_index(reps, rep) else { continue };
         let (window, dt): (u32, u64) = (field(path, line, &row[1])?, field(path, line, &row[2])?);
-        let dti = facts.delta_t.iter().position(|&d| d == dt).unwrap_or(0) as u32;
+        let Some(dti) = facts.delta_t.iter().position(|&d| d == dt) else {
+            return Err(row_error(path, line, format!("delta_t {dt}: allowed the recorded {:?}", facts.delta_t)));
+        };
         let (a, b, d): (u32, u32, f64) =
             (field(path, line, &row[3])?, field(path, line, &row[4])?, field(path, line, &row[5])?);
+        if u64::from(window) > facts.steps {
+            return Err(row_error(path, line, format!("window {window}: allowed 0 to {}", facts.steps)));
+        }
+        if u64::from(a.max(b)) >= facts.n || a == b {
+            return Err(row_error(
+                path,
+                line,
+                format!("link {a}-{b}: allowed two different robots of 0 to {}", facts.n.saturating_sub(1)),
+            ));
+        }
+        if !(0.0..=facts.contacts_r_max + 1e-9).contains(&d) {
+            return Err(row_error(
+                path,
+                line,
+                format!("distance {}: allowed 0 to the recorded {} cm", shown(d), facts.contacts_r_max),
+            ));
+        }
+        let dti = dti as u32;
         let groups = &mut reps[r].contacts;
         if groups.last().is_none_or(|g| g.window != window || g.delta_t != dti) {
             groups.push(ContactGroup { window, delta_t: dti, links: Vec::new() });
@@ -364,13 +473,27 @@ fn read_contacts(path: &Path, facts: &Facts, reps: &mut [ReplicateData]) -> Resu
     Ok(())
 }
 
-fn read_detections(path: &Path, reps: &mut [ReplicateData]) -> Result<(), ViewError> {
+/// Detections: a window of the run and one of its robots.
+fn read_detections(path: &Path, facts: &Facts, reps: &mut [ReplicateData]) -> Result<(), ViewError> {
     let (_, rows) = csv_rows(path)?;
     for (i, row) in rows.iter().enumerate() {
-        let rep: u64 = field(path, i + 2, &row[0])?;
+        let line = i + 2;
+        let rep: u64 = field(path, line, &row[0])?;
         let Some(r) = rep_index(reps, rep) else { continue };
+        let (window, robot): (u64, u64) = (field(path, line, &row[1])?, field(path, line, &row[2])?);
+        if window > facts.steps || robot >= facts.n {
+            return Err(row_error(
+                path,
+                line,
+                format!(
+                    "window {window}, robot {robot}: allowed windows 0 to {} and robots 0 to {}",
+                    facts.steps,
+                    facts.n.saturating_sub(1)
+                ),
+            ));
+        }
         for x in row.iter().skip(1) {
-            reps[r].detections.push(field::<u64>(path, i + 2, x)?.min(65535) as u16);
+            reps[r].detections.push(field::<u64>(path, line, x)?.min(65535) as u16);
         }
     }
     Ok(())
@@ -490,6 +613,89 @@ initial = [2, 4, 4]
         );
         std::fs::write(&path, good.lines().next().unwrap()).unwrap();
         assert!(read(dir.path()).unwrap_err().to_string().contains("no rows after the header"));
+    }
+
+    /// The time series, contacts and detections beside a trajectory are
+    /// checked row by row: a file cut while written, a missing or repeated
+    /// step, fractions that do not sum to 1, links or detections of robots
+    /// the run does not have are refused naming the file, the line and the rule.
+    #[test]
+    fn series_contacts_and_detections_that_cannot_be_the_run_are_refused() {
+        let scenario = Scenario::example()
+            .edit([
+                ("level", "kilobots".into()),
+                ("time.steps", 3.into()),
+                ("time.transient", 1.into()),
+                ("replicates", 1.into()),
+                ("record.trajectory_every", 400.into()),
+                ("record.contacts_delta_t", vec![400i64].into()),
+            ])
+            .unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let mut out = kilobee_run::output::OutputDir::create(dir.path()).unwrap();
+        kilobee_run::files::write_run(&scenario, &mut out, &|| {}).unwrap();
+        out.commit().unwrap();
+        read(dir.path()).unwrap();
+        let damage = |file: &str, edit: &dyn Fn(&str) -> String, want: &str| {
+            let path = dir.path().join(file);
+            let good = std::fs::read_to_string(&path).unwrap();
+            std::fs::write(&path, edit(&good)).unwrap();
+            let e = read(dir.path()).unwrap_err().to_string();
+            std::fs::write(&path, &good).unwrap();
+            assert!(e.contains(file) && e.contains(want), "{file}: {e}");
+        };
+        let ts = "timeseries.csv";
+        // Cut in the middle of the last row, as a killed copy leaves it.
+        damage(ts, &|t| t[..t.len() - 5].to_string(), ":5: the file ends in the middle of a row: truncated?");
+        // Cut after a whole row: a step is missing.
+        damage(ts, &|t| t.lines().take(4).map(|l| format!("{l}\n")).collect(), "has steps 0 to 2: the run has 0 to 3");
+        damage(ts, &|t| t.replacen("0,1,", "0,2,", 1), ":3: replicate 0 step 2: allowed the next step, 1");
+        damage(
+            ts,
+            &|t| {
+                let mut lines: Vec<String> = t.lines().map(String::from).collect();
+                lines[2] = "0,1,0.9,0.9,0.9".into();
+                lines.join("\n") + "\n"
+            },
+            ":3: replicate 0 step 1: fractions sum to 2.7",
+        );
+        damage(ts, &|t| t.replacen("0,1,", "0,1,-", 1), "allowed a fraction in [0, 1]");
+        let contacts = "contacts.csv";
+        let swap_first = |t: &str, f: &dyn Fn(&[&str]) -> String| {
+            let second = t.lines().nth(1).unwrap().to_string();
+            let fields: Vec<&str> = second.split(',').collect();
+            t.replacen(&second, &f(&fields), 1)
+        };
+        damage(
+            contacts,
+            &|t| swap_first(t, &|f| format!("{},{},{},999,{},{}", f[0], f[1], f[2], f[4], f[5])),
+            ":2: link 999-",
+        );
+        damage(
+            contacts,
+            &|t| swap_first(t, &|f| format!("{},{},{},{},{},{}", f[0], f[1], f[2], f[3], f[3], f[5])),
+            "two different robots",
+        );
+        damage(
+            contacts,
+            &|t| swap_first(t, &|f| format!("{},{},800,{}", f[0], f[1], f[3..].join(","))),
+            "delta_t 800: allowed the recorded [400]",
+        );
+        damage(
+            contacts,
+            &|t| swap_first(t, &|f| format!("{},{},{},1e300", f[0], f[1], f[2..5].join(","))),
+            "distance 1e300",
+        );
+        damage(
+            contacts,
+            &|t| swap_first(t, &|f| format!("{},9,{}", f[0], f[2..].join(","))),
+            "window 9: allowed 0 to 3",
+        );
+        damage(
+            "detections.csv",
+            &|t| swap_first(t, &|f| format!("{},{},999,{}", f[0], f[1], f[3..].join(","))),
+            ":2: window 0, robot 999: allowed windows 0 to 3 and robots 0 to 34",
+        );
     }
 
     /// Groups with `counted = false` reach the page by name and ids; a run
