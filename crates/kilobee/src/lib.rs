@@ -254,3 +254,4 @@ where
         }
     }
 }
+pub use run::write_run_dir;

@@ -103,20 +103,41 @@ pub fn run(args: RunArgs) -> Result<()> {
     );
 
     print_program_notes(&scenario, &notes);
-    if args.out.join("sweep.json").exists() {
-        return Err(bad(format!(
-            "{}: holds a sweep (sweep.json); a directory holds one run or one sweep: use another --out",
-            args.out.display()
-        )));
-    }
-    let mut out = OutputDir::create(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
-    let summary = kilobee_run::files::write_run(&scenario, &mut out, &|| bar.inc(1))?;
+    let summary = write_run_dir(&scenario, &args.out, &|| bar.inc(1))?;
     bar.finish_and_clear();
-    out.commit().with_context(|| format!("writing {}", args.out.display()))?;
 
     print_summary(&summary);
     println!("wrote {}", args.out.display());
     Ok(())
+}
+
+/// Runs a loaded `scenario` into the run directory `dir`, committed
+/// atomically: what `kilobee run SCENARIO --out DIR` writes (the Python
+/// package's `run(..., out=DIR)` calls this too, so both write the same bytes).
+///
+/// # Errors
+///
+/// [`crate::BadInput`] when `dir` holds a sweep; the run's
+/// [`kilobee_run::RunError`]; an I/O error creating or committing `dir`.
+///
+/// # Complexity
+///
+/// As [`kilobee_run::files::write_run`].
+pub fn write_run_dir(
+    scenario: &Scenario,
+    dir: &std::path::Path,
+    progress: &(dyn Fn() + Sync),
+) -> Result<kilobee_run::Summary> {
+    if dir.join("sweep.json").exists() {
+        return Err(bad(format!(
+            "{}: holds a sweep (sweep.json); a directory holds one run or one sweep: use another --out",
+            dir.display()
+        )));
+    }
+    let mut out = OutputDir::create(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let summary = kilobee_run::files::write_run(scenario, &mut out, progress)?;
+    out.commit().with_context(|| format!("writing {}", dir.display()))?;
+    Ok(summary)
 }
 
 /// The summary's lines on stdout: the model's fractions and `Q`, or a camera
