@@ -6,12 +6,21 @@ results as pandas (or polars) frames::
     import kilobee
     s = kilobee.Scenario.from_file("scenarios/symmetric.toml")
     r = kilobee.run(s.with_(**{"model.lambda": 0.3}), replicates=20, seed=1)
-    r.timeseries          # DataFrame: replicate, step, f_0, f_1, f_2
+    r.timeseries          # DataFrame: replicate, window, f_0, f_1, f_2
     r.summary["stationary"]["mean"]
+    kilobee.run(s, out="out/symmetric")   # also the run directory of `kilobee run`
 
 Functions: :func:`run`, :func:`sweep`, :func:`percolation`, :func:`analyse`,
 and :mod:`kilobee.mean_field` (``stationary``, ``crossover``, ``integrate``).
-Long calls release the GIL and stop at the next replicate on Ctrl-C.
+Long calls release the GIL and stop at the next replicate on Ctrl-C. The
+wheel also installs the ``kilobee`` command (the Rust command line itself).
+
+Time in the frames has one name per unit: ``window`` counts decision windows
+(a time-series row at every level, a detection, a contact network), ``loop``
+counts the emulated robots' loops (trajectory, serial lines, botinfo texts),
+and every row with a ``loop`` also has its ``window``,
+``loop // decision.window``. The CSV files keep their own columns
+(timeseries.csv says ``step``), since other tools read them.
 
 Robots running a C program (``decision.controller = "c"``) run in child
 processes of this interpreter (program hosts): a program that crashes,
@@ -21,6 +30,7 @@ and the interpreter carries on.
 """
 
 import json
+import math
 import os
 import sys
 
@@ -29,8 +39,8 @@ from . import mean_field
 from ._kilobee import ProgramError, ScenarioError
 
 __all__ = [
-    "Scenario", "ScenarioError", "ProgramError", "Result", "run", "sweep", "percolation", "analyse", "mean_field",
-    "__version__",
+    "Scenario", "ScenarioError", "ProgramError", "Result", "Analysis", "run", "sweep", "percolation", "analyse",
+    "mean_field", "__version__",
 ]
 __version__ = _kilobee.VERSION
 
@@ -56,8 +66,30 @@ class Scenario:
 
     Build one with :meth:`from_file`, :meth:`from_toml` or :meth:`from_dict`;
     :meth:`with_` returns a copy with keys changed by dotted paths, as sweep
-    axes name them. A refused scenario raises :class:`ScenarioError` (a
-    ``ValueError``) with the command line's one-line message.
+    axes name them.
+
+    Parameters
+    ----------
+    text : str
+        The scenario as TOML text.
+    file : str or path, default "<scenario>"
+        The name messages give it; relative paths in the scenario (positions,
+        programs) are relative to its directory.
+
+    Attributes
+    ----------
+    text : str
+        The TOML text as given.
+    file : str
+        The file name.
+    resolved : str
+        The resolved scenario (every default filled in) as TOML.
+
+    Raises
+    ------
+    ScenarioError
+        A refused scenario (a ``ValueError``), with the command line's
+        one-line message naming the field, the value and the allowed range.
     """
 
     def __init__(self, text, file="<scenario>"):
@@ -68,7 +100,23 @@ class Scenario:
 
     @classmethod
     def from_file(cls, path):
-        """Reads a scenario file; relative paths in it (positions, programs) are relative to it."""
+        """Reads a scenario file.
+
+        Parameters
+        ----------
+        path : str or path
+            The TOML file; relative paths in it (positions, programs) are
+            relative to its directory.
+
+        Returns
+        -------
+        Scenario
+
+        Raises
+        ------
+        ScenarioError
+            The file cannot be read, or kilobee refuses it.
+        """
         path = os.fspath(path)
         try:
             with open(path, encoding="utf-8") as f:
@@ -79,21 +127,80 @@ class Scenario:
 
     @classmethod
     def from_toml(cls, text, file="<string>"):
-        """A scenario from TOML text."""
+        """A scenario from TOML text.
+
+        Parameters
+        ----------
+        text : str
+            The scenario as TOML.
+        file : str, default "<string>"
+            The name messages give it (and the directory relative paths start from).
+
+        Returns
+        -------
+        Scenario
+
+        Raises
+        ------
+        ScenarioError
+            kilobee refuses the scenario.
+        """
         return cls(text, file)
 
     @classmethod
     def from_dict(cls, d, file="<dict>"):
-        """A scenario from a dict of sections, e.g. ``{"model": {"lambda": 0.6, "sites": [...]}, ...}``."""
+        """A scenario from a dict of sections.
+
+        Parameters
+        ----------
+        d : dict
+            The sections and keys of a scenario file, e.g.
+            ``{"model": {"lambda": 0.6, "sites": [...]}, ...}``.
+        file : str, default "<dict>"
+            The name messages give it.
+
+        Returns
+        -------
+        Scenario
+
+        Raises
+        ------
+        ScenarioError
+            A value has no TOML form (None), or kilobee refuses the scenario.
+        """
         return cls(_kilobee.dict_to_toml(json.dumps(d)), file)
 
     def with_(self, **edits):
-        """A copy with each ``"dotted.path": value`` set, e.g. ``s.with_(**{"model.lambda": 0.3})``."""
+        """A copy with keys set by dotted paths, as sweep axes name them.
+
+        Parameters
+        ----------
+        **edits
+            ``"dotted.path": value`` pairs, e.g. ``s.with_(**{"model.lambda": 0.3,
+            "model.sites.1.quality": 12})`` (list items by index).
+
+        Returns
+        -------
+        Scenario
+            A new scenario; this one is unchanged.
+
+        Raises
+        ------
+        ScenarioError
+            A path that names no key, or a value kilobee refuses.
+        """
         pairs = [(path, json.dumps(value)) for path, value in edits.items()]
         return Scenario(_kilobee.edit(self.text, self.file, pairs), self.file)
 
     def to_toml(self):
-        """The scenario with every default filled in (what ``kilobee run`` writes as scenario.toml)."""
+        """The scenario with every default filled in.
+
+        Returns
+        -------
+        str
+            TOML: what ``kilobee run`` writes as scenario.toml (without the
+            ``kilobee_version`` and program digests a run adds).
+        """
         return self.resolved
 
     def __repr__(self):
@@ -115,7 +222,7 @@ def _frame(columns, kind):
     _check_frame(kind)
     import numpy as np
 
-    # Signed 64-bit integers in every frame: ``ts.step - 100`` stays a
+    # Signed 64-bit integers in every frame: ``ts.window - 100`` stays a
     # number, and a column has one dtype whichever frame holds it.
     columns = {
         name: col.astype(np.int64) if isinstance(col, np.ndarray) and col.dtype.kind == "u" else col
@@ -135,22 +242,65 @@ def _frame(columns, kind):
 
 
 class Result:
-    """The result of :func:`run`.
+    """The result of :func:`run`: the summary and the recorded tables as frames.
 
-    ``summary`` is a dict with the keys of summary.json. ``timeseries``,
-    ``detections``, ``trajectory``, ``serial`` and ``botinfo`` are frames
-    (pandas by default; polars with ``frame="polars"``; a dict of NumPy
-    arrays with ``frame="numpy"``) with the columns of timeseries.csv,
-    detections.csv, trajectory.csv, serial.csv and botinfo.csv.
+    Frames are pandas by default, polars with ``frame="polars"``, a dict of
+    NumPy arrays with ``frame="numpy"``; integer columns are signed 64-bit,
+    ``led`` a pandas categorical of the LED colours. Tables a run does not
+    record are None. Time has one name per unit (see the package's doc):
+
+    ==============  ======================================================  =================
+    frame           columns                                                 CSV file
+    ==============  ======================================================  =================
+    ``timeseries``  ``replicate, window, f_0..f_k`` (without a model:       timeseries.csv
+                    ``replicate, window, off, red, .., cyan``)              (``step``)
+    ``detections``  ``replicate, window, robot, detected, site_1..site_k``  detections.csv
+    ``trajectory``  ``replicate, loop, window, robot, x, y, heading, led``  trajectory.csv
+                    (quenched: ``replicate, window, robot, ..``)
+    ``contacts``    ``replicate, window, delta_t, i, j, distance``          contacts.csv
+    ``serial``      ``replicate, loop, window, robot, line``                serial.csv
+    ``botinfo``     ``replicate, loop, window, robot, text``                botinfo.csv
+    ==============  ======================================================  =================
+
+    ``window`` is a time-series row's index at every level: a decision
+    window of the emulated robots, one synchronous update at the well-mixed
+    and quenched levels (which stands for a window), and the whole times
+    ``t = 0, 1, ..`` of the mean-field equations (in the unit of the dance
+    durations ``q_j``). Row ``window = w`` is the state at loop
+    ``w * decision.window``; a row with a ``loop`` has
+    ``window = loop // decision.window``, so it lies between the time-series
+    rows ``w`` and ``w + 1``.
 
     A run without a ``[model]`` (kilobots level) counts what a camera sees:
-    ``k`` is None, ``colours`` names the LED colours, ``timeseries`` has the
-    columns ``replicate, window, off, red, ...`` (robots per colour) and
-    ``summary["colours"]`` the mean, std and sem of each colour's count
+    ``k`` is None, ``colours`` names the LED colours and ``summary["colours"]``
+    holds the mean, std and sem of each colour's count
     (``pandas.DataFrame(r.summary["colours"])``).
+
+    Results come from :func:`run`, not from building one by hand.
+
+    Parameters
+    ----------
+    raw : dict
+        The extension module's columns of the run.
+    frame : {"pandas", "polars", "numpy"}
+        The kind of table the properties hand out.
+
+    Attributes
+    ----------
+    summary : dict
+        The keys of summary.json.
+    level : str
+        The level that ran.
+    k : int or None
+        The number of sites (None without a model).
+    colours : list of str or None
+        The LED colours counted, without a model.
+    frame : str
+        The kind of table handed out.
     """
 
     def __init__(self, raw, frame):
+        _check_frame(frame)
         self._raw = raw
         self.frame = frame
         self.summary = json.loads(raw["summary"])
@@ -158,22 +308,46 @@ class Result:
         self.k = raw["k"]
         self.colours = raw.get("colours")
 
+    def _with_window(self, cols):
+        # Each loop's decision window: rows with a loop join the time series on it.
+        r = self._raw
+        out = {}
+        for name, col in cols.items():
+            out[name] = col
+            if name == "loop":
+                out["window"] = col // r["window_loops"]
+        return out
+
     @property
     def timeseries(self):
+        """The fractions (or camera counts) per replicate and window: timeseries.csv's rows.
+
+        Returns
+        -------
+        frame
+            ``replicate, window, f_0..f_k``; without a model
+            ``replicate, window, off, red, .., cyan`` (robots per colour).
+        """
         r = self._raw
+        cols = {"replicate": r["ts_replicate"], "window": r["ts_step"]}
         if self.colours is not None:
-            cols = {"replicate": r["ts_replicate"], "window": r["ts_step"]}
             for j, name in enumerate(self.colours):
                 cols[name] = r["ts_counts"][:, j]
-            return _frame(cols, self.frame)
-        cols = {"replicate": r["ts_replicate"], "step": r["ts_step"]}
-        for j in range(self.k + 1):
-            cols[f"f_{j}"] = r["ts_f"][:, j]
+        else:
+            for j in range(self.k + 1):
+                cols[f"f_{j}"] = r["ts_f"][:, j]
         return _frame(cols, self.frame)
 
     @property
     def detections(self):
-        """Kilobots level: distinct robots each uncommitted robot heard per window (None at other levels)."""
+        """Distinct robots each uncommitted robot heard per window: detections.csv's rows.
+
+        Returns
+        -------
+        frame or None
+            ``replicate, window, robot, detected, site_1..site_k`` (no site
+            columns without a model); None below the kilobots level.
+        """
         r = self._raw
         if "det_window" not in r:
             return None
@@ -184,19 +358,48 @@ class Result:
 
     @property
     def trajectory(self):
-        """Positions, headings and LEDs every ``record.trajectory_every`` loops (None when not recorded)."""
+        """Positions, headings and LEDs every ``record.trajectory_every`` loops: trajectory.csv's rows.
+
+        Returns
+        -------
+        frame or None
+            ``replicate, loop, window, robot, x, y, heading, led`` (x, y in
+            cm from the arena centre, heading in radians, ``led`` a
+            categorical); at the quenched level, where there are no loops,
+            ``replicate, window, robot, ..`` (the step, heading 0, the LED
+            of the state's colour). None when not recorded.
+        """
         r = self._raw
         if "tr_loop" not in r:
             return None
+        time = {"loop": r["tr_loop"]} if "window_loops" in r else {"window": r["tr_loop"]}
         cols = {
             "replicate": r["tr_replicate"],
-            "loop": r["tr_loop"],
+            **time,
             "robot": r["tr_robot"],
             "x": r["tr_x"],
             "y": r["tr_y"],
             "heading": r["tr_heading"],
             "led": r["tr_led"],
         }
+        return _frame(self._with_window(cols), self.frame)
+
+    @property
+    def contacts(self):
+        """The time-integrated contact networks (``record.contacts_delta_t``): contacts.csv's rows.
+
+        Returns
+        -------
+        frame or None
+            ``replicate, window, delta_t, i, j, distance``: one row per link
+            ``i < j`` of the network over the last ``delta_t`` loops of
+            ``window`` (0: the snapshot at its end), with the smallest
+            centre distance reached in cm. None when not recorded.
+        """
+        r = self._raw
+        if "ct_window" not in r:
+            return None
+        cols = {name: r["ct_" + name] for name in ("replicate", "window", "delta_t", "i", "j", "distance")}
         return _frame(cols, self.frame)
 
     def _text(self, prefix, name):
@@ -209,16 +412,28 @@ class Result:
             "robot": r[prefix + "_robot"],
             name: r[prefix + "_text"],
         }
-        return _frame(cols, self.frame)
+        return _frame(self._with_window(cols), self.frame)
 
     @property
     def serial(self):
-        """C programs: every line a robot printed (kilolib's debug.h), by replicate, loop and robot (None otherwise)."""
+        """C programs: every line a robot printed (kilolib's debug.h): serial.csv's rows.
+
+        Returns
+        -------
+        frame or None
+            ``replicate, loop, window, robot, line``; None when no robot runs a C program.
+        """
         return self._text("serial", "line")
 
     @property
     def botinfo(self):
-        """C programs with a trajectory: each robot's botinfo text at each frame (None otherwise)."""
+        """C programs with a trajectory: each robot's botinfo text at each frame: botinfo.csv's rows.
+
+        Returns
+        -------
+        frame or None
+            ``replicate, loop, window, robot, text``; None otherwise.
+        """
         return self._text("botinfo", "text")
 
     def __repr__(self):
@@ -239,30 +454,95 @@ def _scenario(s):
     raise TypeError("scenario: allowed a kilobee.Scenario, a dict or a path to a scenario file")
 
 
-def run(scenario, replicates=None, seed=None, threads=None, frame="pandas"):
-    """Runs a scenario at its level, as ``kilobee run`` does, and returns a :class:`Result`.
+def run(scenario, replicates=None, seed=None, threads=None, frame="pandas", out=None):
+    """Runs a scenario at its level, as ``kilobee run`` does.
 
-    ``replicates`` and ``seed`` override the file's; ``threads`` defaults to
-    every core (results do not depend on it); ``frame`` is the kind of table
-    the Result hands out: ``"pandas"`` (default), ``"polars"`` or ``"numpy"``
-    (a dict of arrays), checked before anything runs. Integer columns are
-    signed 64-bit, ``led`` a pandas categorical of the LED colours. The same scenario and seed give
-    the same numbers as the command line. The GIL is released while it runs;
-    Ctrl-C stops it after the replicates in flight. A C program that
-    crashes, exits or hangs raises :class:`ProgramError`.
+    The same scenario and seed give the same numbers as the command line.
+    The GIL is released while it runs; Ctrl-C stops it after the replicates
+    in flight.
+
+    Parameters
+    ----------
+    scenario : Scenario, dict or path
+        What to run: a :class:`Scenario`, a dict of sections or a scenario file.
+    replicates : int, optional
+        Overrides the scenario's ``replicates``.
+    seed : int, optional
+        Overrides the scenario's ``seed``.
+    threads : int, optional
+        Worker threads (default: every core); results do not depend on it.
+    frame : {"pandas", "polars", "numpy"}, default "pandas"
+        The kind of table the Result hands out (``"numpy"``: a dict of
+        arrays); checked before anything runs.
+    out : str or path, optional
+        Also write the run directory of ``kilobee run SCENARIO --out DIR``
+        here, with the command's own code: the same files, byte for byte
+        (scenario.toml the resolved scenario that ran, edits included), for
+        ``kilobee view`` and other tools. The directory is written by a second
+        pass of the same replicates after the frames' pass (the run takes
+        twice as long), and committed atomically; Ctrl-C in that pass stops
+        robots' C programs at once and Rust controllers after the pass.
+
+    Returns
+    -------
+    Result
+        The summary and the frames (:class:`Result` lists their columns).
+
+    Raises
+    ------
+    ValueError
+        ``frame`` or ``threads`` out of range.
+    TypeError
+        ``scenario`` is none of the kinds above.
+    ScenarioError
+        A refused scenario, a program that does not build, a configuration
+        that cannot be placed, ``out`` holding a sweep.
+    ProgramError
+        A robot's C program crashed, called ``exit()`` or hung.
+    KeyboardInterrupt
+        Ctrl-C.
+    RuntimeError
+        ``out`` cannot be written.
     """
     _check_frame(frame)
     s = _scenario(scenario)
     raw = _kilobee.run(s.text, s.file, replicates, seed, threads)
+    if out is not None:
+        _kilobee.run_dir(s.text, s.file, os.fspath(out), replicates, seed, threads)
     return Result(raw, frame)
 
 
 def sweep(scenario, out, shard=None, threads=None):
-    """Runs (or resumes) a scenario's ``[sweep]`` into directory ``out``, as ``kilobee sweep``.
+    """Runs (or resumes) a scenario's ``[sweep]`` into a directory, as ``kilobee sweep``.
 
-    ``shard="K/M"`` runs every M-th task from the K-th. Returns a dict with
-    ``points``, ``replicates``, ``done_before``, ``ran`` and ``complete``;
-    when complete, ``out/results.csv`` and ``out/points.csv`` are written.
+    Parameters
+    ----------
+    scenario : Scenario, dict or path
+        A scenario with a ``[sweep]`` table.
+    out : str or path
+        The sweep's directory; tasks already there are not run again.
+    shard : str, optional
+        ``"K/M"``: run every M-th task from the K-th (default: all).
+    threads : int, optional
+        Worker threads (default: every core).
+
+    Returns
+    -------
+    dict
+        ``points``, ``replicates``, ``done_before``, ``ran`` and
+        ``complete``; when complete, ``out/results.csv`` and
+        ``out/points.csv`` are written.
+
+    Raises
+    ------
+    ScenarioError
+        A refused scenario or axis, or ``out`` holding another scenario's sweep.
+    ValueError
+        ``shard`` or ``threads`` out of range.
+    ProgramError
+        A robot's C program crashed, called ``exit()`` or hung.
+    RuntimeError
+        ``out`` cannot be written.
     """
     s = _scenario(scenario)
     points, replicates, done_before, ran, complete = _kilobee.sweep(s.text, s.file, os.fspath(out), shard, threads)
@@ -273,12 +553,44 @@ def percolation(n=35, radius=None, density=0.028, bot_diameter=3.3, configs=1000
                 bootstrap=200, seed=1, threads=None, frame="pandas"):
     """Clusters of random proximity networks against r_int, as ``kilobee percolation``.
 
-    Returns ``(threshold, table)``: a dict (``r_star``, ``r_star_err``,
-    ``eta_star``, ...) and a frame of ``r_int, eta, mean_size, ...`` with
-    standard errors. ``radius`` defaults to the one that gives ``density``.
+    Parameters
+    ----------
+    n : int, default 35
+        Robots per configuration.
+    radius : float, optional
+        Arena radius, cm; defaults to the one that gives ``density``.
+    density : float, default 0.028
+        Robots per cm^2, when ``radius`` is not given.
+    bot_diameter : float, default 3.3
+        Robot diameter, cm.
+    configs : int, default 1000
+        Random configurations averaged over.
+    r_min, r_max, r_step : float
+        The interaction radii r_int, cm: ``r_min, r_min + r_step, .., r_max``.
+    bootstrap : int, default 200
+        Bootstrap resamples for the threshold's error.
+    seed : int, default 1
+        The placements' seed.
+    threads : int, optional
+        Worker threads (default: every core).
+    frame : {"pandas", "polars", "numpy"}, default "pandas"
+        The kind of table returned.
+
+    Returns
+    -------
+    (dict, frame)
+        The threshold (``r_star``, ``r_star_err``, ``eta_star``, ...) and a
+        frame of percolation.csv's columns ``r_int, eta, mean_size, ...``
+        with standard errors.
+
+    Raises
+    ------
+    ValueError
+        A value out of range (named with its allowed range).
     """
     import math
 
+    _check_frame(frame)
     if radius is None:
         if not density or density <= 0:
             raise ValueError(f"density = {density}: allowed > 0 (robots per cm^2)")
@@ -291,21 +603,131 @@ def percolation(n=35, radius=None, density=0.028, bot_diameter=3.3, configs=1000
     return out["threshold"], _frame(cols, frame)
 
 
-def analyse(counts, n=None, transient=50, best=2, bins=36):
+class Analysis:
+    """The result of :func:`analyse`: what ``kilobee analyse`` prints, with its tables as frames.
+
+    Analyses come from :func:`analyse`, not from building one by hand.
+
+    Parameters
+    ----------
+    raw : dict
+        The analysis as the extension module returns it.
+    frame : {"pandas", "polars", "numpy"}
+        The kind of table the attributes hold.
+
+    Attributes
+    ----------
+    summary : dict
+        The JSON of ``kilobee analyse`` (and of ``--out``'s analysis.json).
+    stationary : frame
+        One row per state: ``state`` (0 uncommitted, j site j), ``mean``,
+        ``std`` and ``sem`` of the stationary fraction f_j (``sem`` NaN with
+        one replicate).
+    histograms : frame
+        histograms.csv's columns: ``f`` (bin centres) and ``p_0..p_k``
+        (P(f_j) per bin).
+    outcomes : frame
+        ``outcome`` (strong_j, simple_j, draw) and ``frequency``.
+    consensus : dict
+        ``mean``, ``std`` and ``sem`` of the consensus Q.
+    jsd_f1_f2 : float or None
+        Jensen–Shannon divergence between P(f_1) and P(f_2) (two sites), nats.
+    replicates, samples, transient, left_out : int
+        Replicates, time points analysed, time points left out at the start
+        of each replicate, frames left out because ``kilobee count`` rejected them.
+    """
+
+    def __init__(self, raw, frame):
+        import numpy as np
+
+        _check_frame(frame)
+        hist = raw.pop("histograms")
+        self.summary = raw
+        self.frame = frame
+        self.consensus = raw["consensus"]
+        self.jsd_f1_f2 = raw.get("jsd_f1_f2")
+        for key in ("replicates", "samples", "transient", "left_out"):
+            setattr(self, key, raw[key])
+        st = raw["stationary"]
+        k1 = len(st["mean"])
+        sem = st["sem"] if st["sem"] is not None else [math.nan] * k1
+        self.stationary = _frame(
+            {
+                "state": np.arange(k1, dtype=np.int64),
+                "mean": np.asarray(st["mean"], dtype=float),
+                "std": np.asarray(st["std"], dtype=float),
+                "sem": np.asarray(sem, dtype=float),
+            },
+            frame,
+        )
+        cols = {"f": np.asarray(hist["f"], dtype=float)}
+        for j, p in enumerate(hist["p"]):
+            cols[f"p_{j}"] = np.asarray(p, dtype=float)
+        self.histograms = _frame(cols, frame)
+        names = list(raw["outcomes"])
+        self.outcomes = _frame(
+            {"outcome": np.asarray(names, dtype=object), "frequency": np.asarray([raw["outcomes"][o] for o in names], dtype=float)},
+            frame,
+        )
+
+    def __repr__(self):
+        return f"<kilobee.Analysis: {self.replicates} replicate(s), {self.samples} samples, Q = {self.consensus['mean']}>"
+
+
+def _csv_for_analyse(counts):
+    # kilobee's own time series reads back as timeseries.csv (whose time column is `step`).
+    if hasattr(counts, "to_csv"):
+        if list(counts.columns[:3]) == ["replicate", "window", "f_0"]:
+            counts = counts.rename(columns={"window": "step"})
+        return counts.to_csv(index=False)
+    if hasattr(counts, "write_csv"):
+        if list(counts.columns[:3]) == ["replicate", "window", "f_0"]:
+            counts = counts.rename({"window": "step"})
+        return counts.write_csv()
+    return None
+
+
+def analyse(counts, n=None, transient=50, best=2, bins=36, frame="pandas"):
     """The analysis of ``kilobee analyse`` for a time series or real robots' LED counts.
 
-    ``counts`` is a path to a CSV file, CSV text, or a DataFrame with the
-    columns of ``kilobee count``'s counts.csv (``window, frame, red, green,
-    blue, white, total, accepted``; rejected frames are left out),
-    ``window, red, green, blue``, ``window, f_0, ..`` or kilobee's
-    timeseries. Returns a dict (stationary means, consensus, outcomes,
-    JSD, ``left_out``, and ``histograms`` as CSV text).
+    Parameters
+    ----------
+    counts : str, path or frame
+        A path to a CSV file, CSV text, or a pandas or polars frame: the
+        columns of ``kilobee count``'s counts.csv (``window, frame, red,
+        green, blue, white, total, accepted``; rejected frames are left
+        out), ``window, red, green, blue``, ``window, f_0, ..``, or kilobee's
+        time series (timeseries.csv, or :attr:`Result.timeseries`).
+    n : int, optional
+        Robots per experiment: divides LED counts and gives exact histogram
+        bins k/N.
+    transient : int, default 50
+        Time points (windows) left out at the start of each replicate.
+    best : int, default 2
+        The best site (1-based) for the consensus Q.
+    bins : int, default 36
+        Equal histogram bins on [0, 1] when ``n`` is not given.
+    frame : {"pandas", "polars", "numpy"}, default "pandas"
+        The kind of table the Analysis holds.
+
+    Returns
+    -------
+    Analysis
+        ``summary`` (the command's JSON), the frames ``stationary``,
+        ``histograms`` and ``outcomes``, and the consensus.
+
+    Raises
+    ------
+    TypeError
+        ``counts`` is none of the kinds above.
+    ValueError
+        An unreadable series, or a value out of range (named with its allowed range).
     """
+    _check_frame(frame)
     file = "<counts>"
-    if hasattr(counts, "to_csv"):
-        text = counts.to_csv(index=False)
-    elif hasattr(counts, "write_csv"):
-        text = counts.write_csv()
+    text = _csv_for_analyse(counts)
+    if text is not None:
+        pass
     elif isinstance(counts, os.PathLike) or (isinstance(counts, str) and "\n" not in counts and os.path.exists(counts)):
         file = os.fspath(counts)
         with open(file, encoding="utf-8") as f:
@@ -317,4 +739,4 @@ def analyse(counts, n=None, transient=50, best=2, bins=36):
     if isinstance(text, str):
         # pandas writes booleans as True/False; kilobee's files use true/false.
         text = text.replace(",True\n", ",true\n").replace(",False\n", ",false\n")
-    return json.loads(_kilobee.analyse(text, file, n, transient, best, bins))
+    return Analysis(json.loads(_kilobee.analyse(text, file, n, transient, best, bins)), frame)

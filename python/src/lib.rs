@@ -54,9 +54,20 @@ fn run_error(e: RunError) -> PyErr {
 /// Registers how this interpreter starts a program host (`python -c ...`
 /// calling `_serve_program_host`): C programs then run in child processes,
 /// so that their crashes raise ProgramError instead of ending the interpreter.
+/// As the binary registers itself (`KILOBEE_PROGRAM_HOST=off` runs them
+/// in-process, to debug a program).
 #[pyfunction]
 fn _set_program_host(executable: &str, args: Vec<String>) {
-    kilobee_run::host::set_command(executable, args);
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    kilobee::register_program_host(executable.into(), &args);
+}
+
+/// The `kilobee` command (`kilobee::cli_main`) with these arguments, the
+/// program name first; returns its exit status. Messages go to the
+/// process's stderr, as the binary's.
+#[pyfunction]
+fn _cli_main(py: Python<'_>, args: Vec<String>) -> u8 {
+    py.detach(|| kilobee::cli_main(args))
 }
 
 /// The body of a program host (a child process the runs start): serves jobs
@@ -226,6 +237,9 @@ struct Columns {
     tr_robot: Vec<u32>,
     tr_xyh: [Vec<f64>; 3],
     tr_led: Vec<&'static str>,
+    /// Contact links: replicate, window, delta_t, i, j; then the distances.
+    ct: [Vec<u64>; 5],
+    ct_distance: Vec<f64>,
     /// Serial lines, then botinfo texts: replicate, loop, robot, text.
     text: [TextColumns; 2],
 }
@@ -279,6 +293,12 @@ fn columns(reps: Vec<Replicate>, per_site: bool) -> Columns {
             c.tr_xyh[2].push(p.heading);
             c.tr_led.push(p.led.name());
         }
+        for l in &rep.contacts {
+            for (v, x) in c.ct.iter_mut().zip([rep.replicate, l.window, l.delta_t, l.i as u64, l.j as u64]) {
+                v.push(x);
+            }
+            c.ct_distance.push(l.distance);
+        }
         for l in rep.serial {
             c.text[0].push(rep.replicate, l.loop_index, l.robot, l.line);
         }
@@ -315,7 +335,7 @@ fn run<'py>(
     let wants = Wants {
         detections: made.detections,
         trajectory: trajectory && made.trajectory,
-        contacts: false,
+        contacts: made.contacts,
         serial: made.serial,
         botinfo: trajectory && made.botinfo,
     };
@@ -346,6 +366,10 @@ fn run<'py>(
     d.set_item("summary", summary)?;
     d.set_item("k", sites)?;
     d.set_item("level", scenario.level().name())?;
+    // Loops per decision window: the Python side gives every loop its window.
+    if scenario.level() == Level::Kilobots {
+        d.set_item("window_loops", scenario.kilobots().decision.window)?;
+    }
     let rows = c.ts_step.len();
     d.set_item("ts_replicate", PyArray1::from_vec(py, c.ts_replicate))?;
     d.set_item("ts_step", PyArray1::from_vec(py, c.ts_step))?;
@@ -377,6 +401,15 @@ fn run<'py>(
         d.set_item("tr_heading", PyArray1::from_vec(py, h))?;
         d.set_item("tr_led", c.tr_led)?;
     }
+    if wants.contacts {
+        let [rep, window, delta_t, i, j] = c.ct;
+        for (name, col) in
+            [("ct_replicate", rep), ("ct_window", window), ("ct_delta_t", delta_t), ("ct_i", i), ("ct_j", j)]
+        {
+            d.set_item(name, PyArray1::from_vec(py, col))?;
+        }
+        d.set_item("ct_distance", PyArray1::from_vec(py, c.ct_distance))?;
+    }
     let [serial, botinfo] = c.text;
     for (prefix, made, columns) in [("serial", wants.serial, serial), ("botinfo", wants.botinfo, botinfo)] {
         if made {
@@ -387,6 +420,58 @@ fn run<'py>(
         }
     }
     Ok(d)
+}
+
+/// The command line's one line for an error of the command's code (the
+/// chain joined), raised as the exception the run functions raise.
+fn command_error<'a>(chain: impl Iterator<Item = &'a (dyn std::error::Error + 'static)>) -> PyErr {
+    let chain: Vec<_> = chain.collect();
+    let mut msg: Vec<String> = Vec::new();
+    for c in chain.iter().map(|c| c.to_string()) {
+        if !msg.last().is_some_and(|m| m.ends_with(&c)) {
+            msg.push(c);
+        }
+    }
+    let msg = msg.join(": ");
+    for e in &chain {
+        if let Some(e) = e.downcast_ref::<RunError>() {
+            return match e {
+                RunError::Interrupted => PyKeyboardInterrupt::new_err("interrupted"),
+                RunError::Placement(_) | RunError::Param(_) => ScenarioError::new_err(msg),
+                RunError::ProgramCrashed { .. } => ProgramError::new_err(msg),
+                _ => PyRuntimeError::new_err(msg),
+            };
+        }
+        if e.is::<kilobee::BadInput>() || e.is::<kilobee_run::ScenarioError>() {
+            return ScenarioError::new_err(msg);
+        }
+    }
+    PyRuntimeError::new_err(msg)
+}
+
+/// Runs a scenario into the run directory `out` with the command's own code
+/// (`kilobee run SCENARIO --out DIR`: the same files, the same bytes).
+#[pyfunction]
+#[pyo3(signature = (text, file, out, replicates=None, seed=None, threads=None))]
+fn run_dir(
+    py: Python<'_>,
+    text: &str,
+    file: &str,
+    out: &str,
+    replicates: Option<u64>,
+    seed: Option<u64>,
+    threads: Option<usize>,
+) -> PyResult<()> {
+    if has_sweep(text) {
+        return Err(ScenarioError::new_err(format!(
+            "{file} has a [sweep] table: run it with kilobee.sweep(scenario, out=DIR)"
+        )));
+    }
+    let scenario = kilobee_run::program::load(parse(text, file, None, seed, replicates)?).map_err(scenario_error)?;
+    let pool = pool(threads)?;
+    let dir = std::path::PathBuf::from(out);
+    let written = interruptible(py, move |_| pool.install(|| kilobee::write_run_dir(&scenario, &dir, &|| {})))?;
+    written.map(drop).map_err(|e| command_error(e.chain()))
 }
 
 fn model(quality: Vec<f64>, discovery: Vec<f64>, lambda: f64) -> PyResult<Model> {
@@ -523,17 +608,20 @@ fn sweep(
 }
 
 /// The analysis of a time series or LED counts (CSV text): JSON of
-/// `kilobee analyse`, plus `histograms` (CSV text).
+/// `kilobee analyse`, plus `histograms` (`f`, the bin centres, and `p`,
+/// P(f_j) per state: the columns of histograms.csv).
 #[pyfunction]
 fn analyse(text: &str, file: &str, n: Option<u64>, transient: usize, best: usize, bins: usize) -> PyResult<String> {
-    use kilobee_run::analyse::{Options, analyse_checked, check_n, histograms_csv, read_series};
+    use kilobee_run::analyse::{Options, analyse_checked, check_n, read_series};
     let value_error = |e: kilobee_model::ParamError| PyValueError::new_err(e.to_string());
     let n = check_n(n).map_err(value_error)?;
     let options = Options::new(transient, best, bins).map_err(value_error)?;
     let series = read_series(text, file, n).map_err(|e| PyValueError::new_err(e.to_string()))?;
     let a = analyse_checked(&series, &options).map_err(value_error)?;
     let mut v = serde_json::to_value(&a).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-    v["histograms"] = histograms_csv(&a).into();
+    // The bin centres and P(f_j) of histograms.csv, as numbers.
+    let (centres, p) = &a.histograms;
+    v["histograms"] = serde_json::json!({"f": centres, "p": p});
     Ok(v.to_string())
 }
 
@@ -543,6 +631,8 @@ fn _kilobee(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ProgramError", m.py().get_type::<ProgramError>())?;
     m.add_function(wrap_pyfunction!(_set_program_host, m)?)?;
     m.add_function(wrap_pyfunction!(_serve_program_host, m)?)?;
+    m.add_function(wrap_pyfunction!(_cli_main, m)?)?;
+    m.add_function(wrap_pyfunction!(run_dir, m)?)?;
     m.add("VERSION", kilobee_run::VERSION)?;
     m.add_function(wrap_pyfunction!(resolve, m)?)?;
     m.add_function(wrap_pyfunction!(dict_to_toml, m)?)?;

@@ -105,7 +105,9 @@ def test_run_equals_the_command_line(tmp_path, level):
     for j in range(3):
         # The CSV holds the shortest round-trip decimal of each float: parsing it back is exact.
         assert np.array_equal(ts[f"f_{j}"].to_numpy(), np.array([float(x[f"f_{j}"]) for x in rows]))
-    assert ts["step"].tolist() == [int(x["step"]) for x in rows]
+    # One name per unit: the CSV's `step` is the frame's `window`.
+    assert "step" not in ts.columns
+    assert ts["window"].tolist() == [int(x["step"]) for x in rows]
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert r.summary == summary
 
@@ -162,7 +164,7 @@ def test_frames_have_signed_integers_one_dtype_and_categorical_leds():
     s = kilobee.Scenario.from_toml(SMALL)
     r = kilobee.run(s, replicates=1)
     ts = r.timeseries
-    assert ts["step"].dtype == np.int64 and (ts["step"] - 100).min() < 0
+    assert ts["window"].dtype == np.int64 and (ts["window"] - 100).min() < 0
     raw = kilobee.run(s, replicates=1, frame="numpy").timeseries
     assert all(v.dtype.kind != "u" for v in raw.values())
 
@@ -256,9 +258,9 @@ def test_a_c_program_from_python_equals_the_command_line(tmp_path):
     assert np.array_equal(r.trajectory["x"].to_numpy(), np.array([float(x["x"]) for x in traj]))
     assert r.summary == json.loads((tmp_path / "out" / "summary.json").read_text())
     serial = read_csv(tmp_path / "out" / "serial.csv")
-    assert list(r.serial.columns) == ["replicate", "loop", "robot", "line"]
+    assert list(r.serial.columns) == ["replicate", "loop", "window", "robot", "line"]
     assert r.serial["line"].tolist() == [x["line"] for x in serial]
-    assert list(r.botinfo.columns) == ["replicate", "loop", "robot", "text"]
+    assert list(r.botinfo.columns) == ["replicate", "loop", "window", "robot", "text"]
     # Rust controllers print nothing: no serial table.
     assert kilobee.run(kilobee.Scenario.from_toml(SMALL)).serial is None
 
@@ -419,9 +421,9 @@ def test_analyse_counts_equals_the_command_line(tmp_path):
     want = json.loads(p.stdout)
     for counts in (path, str(path), text, pd.read_csv(path)):
         got = kilobee.analyse(counts, n=35, transient=10)
-        assert got["left_out"] == 1
-        assert got["stationary"] == want["stationary"]
-        assert got["consensus"] == want["consensus"]
+        assert got.left_out == 1
+        assert got.summary == want
+        assert got.consensus == want["consensus"]
     with pytest.raises(ValueError, match="transient"):
         kilobee.analyse(path, n=35, transient=1000)
 
@@ -471,3 +473,323 @@ def test_readme_example_runs(tmp_path):
     assert p.returncode == 0, p.stderr
     # Five lambdas; with matplotlib a figure, without it the rows.
     assert (tmp_path / "lambda.png").exists() or p.stdout.count("(") == 5
+
+
+# ---- time columns: one name per unit ----
+
+def small_kilobots(tmp_path, contacts="[]", every=400):
+    """kilobots.toml cut to 2 replicates of 6 windows of 800 loops, poses every `every` loops."""
+    text = (SCENARIOS / "kilobots.toml").read_text()
+    text = text.replace("replicates = 50", "replicates = 2").replace("steps = 200", "steps = 6")
+    text = text.replace("transient = 50", "transient = 1").replace("trajectory_every = 0", f"trajectory_every = {every}")
+    text = text.replace("contacts_delta_t = []", f"contacts_delta_t = {contacts}")
+    path = tmp_path / "k.toml"
+    path.write_text(text)
+    return path
+
+
+def test_time_is_window_in_every_time_series_and_loop_with_its_window_elsewhere(tmp_path):
+    for level in ["mean-field", "well-mixed", "quenched"]:
+        ts = kilobee.run(kilobee.Scenario.from_toml(SMALL.replace('"well-mixed"', f'"{level}"')), replicates=2).timeseries
+        assert list(ts.columns[:2]) == ["replicate", "window"], level
+        # The mean field is one trajectory, whatever replicates says.
+        assert ts["window"].tolist() == list(range(61)) * (1 if level == "mean-field" else 2), level
+    # Kilobots: each pose's loop and its window, loop // decision.window (800 loops).
+    path = small_kilobots(tmp_path)
+    assert cli("run", path, "--out", tmp_path / "out", "-q").returncode == 0
+    t = kilobee.run(kilobee.Scenario.from_file(path)).trajectory
+    assert list(t.columns) == ["replicate", "loop", "window", "robot", "x", "y", "heading", "led"]
+    rows = read_csv(tmp_path / "out" / "trajectory.csv")
+    assert t["loop"].tolist() == [int(x["loop"]) for x in rows]
+    assert t["window"].tolist() == [int(x["loop"]) // 800 for x in rows]
+    assert sorted(set(t["window"])) == list(range(7)) and t["window"].dtype == np.int64
+    # Loops 0 and 400 lie in window 0, 800 in window 1.
+    assert t[t.loop == 400]["window"].unique().tolist() == [0] and t[t.loop == 800]["window"].unique().tolist() == [1]
+    # Quenched: no loops, the trajectory's time is the step, that is the window.
+    text = SMALL.replace('"well-mixed"', '"quenched"') + "[record]\ntrajectory_every = 10\n"
+    qpath = tmp_path / "q.toml"
+    qpath.write_text(text)
+    assert cli("run", qpath, "--out", tmp_path / "q", "-q").returncode == 0
+    q = kilobee.run(kilobee.Scenario.from_file(qpath)).trajectory
+    assert list(q.columns) == ["replicate", "window", "robot", "x", "y", "heading", "led"]
+    assert q["window"].tolist() == [int(x["loop"]) for x in read_csv(tmp_path / "q" / "trajectory.csv")]
+
+
+def test_serial_lines_and_botinfo_texts_have_their_window(tmp_path):
+    # messages.c prints every loop; gradient.c has a botinfo text. 20 loops per window.
+    for program, table in (("messages.c", "serial"), ("gradient.c", "botinfo")):
+        path = tmp_path / f"{table}.toml"
+        path.write_text(f"""
+level = "kilobots"
+seed = 3
+replicates = 2
+[swarm]
+n = 6
+[time]
+steps = 3
+transient = 0
+[decision]
+window = 20
+controller = "c"
+program = "{ROOT / 'robots' / program}"
+[record]
+trajectory_every = 10
+""")
+        assert cli("run", path, "--out", tmp_path / table, "-q").returncode == 0
+        got = getattr(kilobee.run(kilobee.Scenario.from_file(path)), table)
+        rows = read_csv(tmp_path / table / f"{table}.csv")
+        assert list(got.columns[:4]) == ["replicate", "loop", "window", "robot"]
+        assert got["loop"].tolist() == [int(x["loop"]) for x in rows]
+        assert got["window"].tolist() == [int(x["loop"]) // 20 for x in rows]
+        assert set(got["window"]) == {0, 1, 2, 3}, table
+
+
+def test_contacts_equal_the_command_line(tmp_path):
+    path = small_kilobots(tmp_path, contacts="[0, 400]", every=0)
+    assert cli("run", path, "--out", tmp_path / "out", "-q").returncode == 0
+    r = kilobee.run(kilobee.Scenario.from_file(path))
+    c = r.contacts
+    rows = read_csv(tmp_path / "out" / "contacts.csv")
+    assert list(c.columns) == ["replicate", "window", "delta_t", "i", "j", "distance"] == list(rows[0])
+    assert len(c) == len(rows) > 0
+    for name in ["replicate", "window", "delta_t", "i", "j"]:
+        assert c[name].tolist() == [int(x[name]) for x in rows], name
+        assert c[name].dtype == np.int64
+    assert np.array_equal(c["distance"].to_numpy(), np.array([float(x["distance"]) for x in rows]))
+    assert set(c["delta_t"]) == {0, 400} and (c["i"] < c["j"]).all()
+    assert r.trajectory is None
+    assert kilobee.run(kilobee.Scenario.from_toml(SMALL)).contacts is None
+    assert isinstance(kilobee.run(kilobee.Scenario.from_file(path), frame="numpy").contacts["i"], np.ndarray)
+
+
+# ---- analyse returns frames ----
+
+def test_analyse_returns_the_command_lines_tables_as_frames(tmp_path):
+    p = cli("run", SCENARIOS / "symmetric.toml", "--out", tmp_path / "run", "--replicates", 5, "-q")
+    assert p.returncode == 0, p.stderr
+    p = cli("analyse", tmp_path / "run" / "timeseries.csv", "--n", 35, "--out", tmp_path / "a")
+    assert p.returncode == 0, p.stderr
+    want = json.loads((tmp_path / "a" / "analysis.json").read_text())
+    hist = read_csv(tmp_path / "a" / "histograms.csv")
+    r = kilobee.run(SCENARIOS / "symmetric.toml", replicates=5)
+    # A Result's own time series (its `window` column) analyses as timeseries.csv.
+    for source in (tmp_path / "run" / "timeseries.csv", r.timeseries):
+        a = kilobee.analyse(source, n=35)
+        assert a.summary == want
+        assert list(a.histograms.columns) == ["f", "p_0", "p_1", "p_2"] == list(hist[0])
+        for name in a.histograms.columns:
+            assert np.array_equal(a.histograms[name].to_numpy(), np.array([float(x[name]) for x in hist])), name
+        assert len(a.histograms) == 36, "N + 1 exact bins"
+        assert a.stationary["state"].tolist() == [0, 1, 2]
+        assert a.stationary["mean"].tolist() == want["stationary"]["mean"]
+        assert a.stationary["sem"].tolist() == want["stationary"]["sem"]
+        assert dict(zip(a.outcomes["outcome"], a.outcomes["frequency"])) == want["outcomes"]
+        assert a.consensus == want["consensus"] and a.jsd_f1_f2 == want["jsd_f1_f2"]
+        assert (a.replicates, a.samples, a.transient, a.left_out) == (5, want["samples"], 50, 0)
+    # P(f_j) sums to one per state.
+    assert np.allclose(a.histograms[["p_0", "p_1", "p_2"]].sum().to_numpy(), 1.0, atol=1e-12)
+    with pytest.raises(ValueError, match="frame = 'xml'"):
+        kilobee.analyse(tmp_path / "run" / "timeseries.csv", frame="xml")
+    raw = kilobee.analyse(tmp_path / "run" / "timeseries.csv", n=35, frame="numpy")
+    assert raw.stationary["state"].dtype == np.int64 and isinstance(raw.histograms["f"], np.ndarray)
+
+
+# ---- run(..., out=DIR): the command's run directory ----
+
+def assert_same_dirs(a, b):
+    names = sorted(p.name for p in Path(a).iterdir())
+    assert names == sorted(p.name for p in Path(b).iterdir())
+    assert "scenario.toml" in names and "summary.json" in names
+    for name in names:
+        assert (Path(a) / name).read_bytes() == (Path(b) / name).read_bytes(), name
+    return names
+
+
+def test_run_out_writes_the_same_run_directory_as_the_command_line(tmp_path):
+    # A file, edits and a dict; well mixed, kilobots with every table, a C program.
+    path = tmp_path / "s.toml"
+    path.write_text(SMALL)
+    assert cli("run", path, "--out", tmp_path / "cli", "--seed", 11, "--set", "model.lambda=0.3", "-q").returncode == 0
+    r = kilobee.run(kilobee.Scenario.from_file(path).with_(**{"model.lambda": 0.3}), seed=11, out=tmp_path / "py")
+    assert assert_same_dirs(tmp_path / "cli", tmp_path / "py") == ["scenario.toml", "summary.json", "timeseries.csv"]
+    assert "lambda = 0.3" in (tmp_path / "py" / "scenario.toml").read_text(), "the scenario that ran"
+    assert r.summary == json.loads((tmp_path / "py" / "summary.json").read_text())
+    d = {"level": "well-mixed", "seed": 4, "model": {"lambda": 0.5, "sites": [{"quality": 7, "discovery": 0.3}] * 2},
+         "swarm": {"initial": [35, 0, 0]}, "time": {"steps": 40, "transient": 5}}
+    dpath = tmp_path / "d.toml"
+    dpath.write_text(kilobee.Scenario.from_dict(d).text)
+    assert cli("run", dpath, "--out", tmp_path / "dcli", "-q").returncode == 0
+    kilobee.run(d, out=tmp_path / "dpy")
+    assert_same_dirs(tmp_path / "dcli", tmp_path / "dpy")
+    kpath = small_kilobots(tmp_path, contacts="[0, 400]")
+    assert cli("run", kpath, "--out", tmp_path / "kcli", "-q").returncode == 0
+    kilobee.run(kpath, out=tmp_path / "kpy", threads=1)
+    assert assert_same_dirs(tmp_path / "kcli", tmp_path / "kpy") == [
+        "contacts.csv", "detections.csv", "scenario.toml", "summary.json", "timeseries.csv", "trajectory.csv"]
+    cpath = tmp_path / "c.toml"
+    cpath.write_text(c_scenario("healthy.c", replicates=2, steps=4).text)
+    assert cli("run", cpath, "--out", tmp_path / "ccli", "-q").returncode == 0
+    kilobee.run(cpath, out=tmp_path / "cpy")
+    assert "serial.csv" in assert_same_dirs(tmp_path / "ccli", tmp_path / "cpy")
+
+
+def test_run_out_refuses_as_the_command_line_and_leaves_nothing(tmp_path):
+    (tmp_path / "sw").mkdir()
+    (tmp_path / "sw" / "sweep.json").write_text("{}")
+    path = tmp_path / "s.toml"
+    path.write_text(SMALL)
+    p = cli("run", path, "--out", tmp_path / "sw", "-q")
+    assert p.returncode == 2
+    with pytest.raises(kilobee.ScenarioError) as e:
+        kilobee.run(kilobee.Scenario.from_file(path), out=tmp_path / "sw")
+    assert str(e.value) == p.stderr.strip().removeprefix("error: ")
+    assert sorted(x.name for x in (tmp_path / "sw").iterdir()) == ["sweep.json"]
+    with pytest.raises(kilobee.ProgramError):
+        kilobee.run(c_scenario("null_write.c"), out=tmp_path / "crash")
+    assert not (tmp_path / "crash").exists()
+    with pytest.raises(ValueError, match="frame"):
+        kilobee.run(kilobee.Scenario.from_file(path), out=tmp_path / "f", frame="csv")
+    assert not (tmp_path / "f").exists()
+
+
+# ---- the wheel's `kilobee` command ----
+
+def console(*args, cwd=ROOT):
+    import sys
+
+    exe = Path(sys.executable).parent / "kilobee"
+    return subprocess.run([str(exe), *map(str, args)], capture_output=True, text=True, cwd=cwd)
+
+
+def test_the_console_command_is_the_command_line(tmp_path):
+    import sys
+
+    assert (Path(sys.executable).parent / "kilobee").exists(), "the wheel installs a kilobee command"
+    want = subprocess.run([BIN, "--version"], capture_output=True, text=True)
+    got = console("--version")
+    assert (got.returncode, got.stdout) == (0, want.stdout) and want.stdout.startswith("kilobee ")
+    for exe, out in ((BIN, "bin"), (None, "py")):
+        args = ["run", "scenarios/symmetric.toml", "--out", tmp_path / out, "--replicates", 3, "-q"]
+        p = console(*args) if exe is None else subprocess.run([exe, *map(str, args)], capture_output=True, text=True, cwd=ROOT)
+        assert p.returncode == 0, p.stderr
+    assert_same_dirs(tmp_path / "bin", tmp_path / "py")
+    # Bad input: exit 2 and the same one line.
+    bad = ["run", "scenarios/symmetric.toml", "--out", tmp_path / "bad", "--set", "model.lambda=1.5"]
+    want = subprocess.run([BIN, *map(str, bad)], capture_output=True, text=True, cwd=ROOT)
+    got = console(*bad)
+    assert want.returncode == got.returncode == 2
+    assert got.stderr == want.stderr and got.stderr.count("\n") == 1 and "model.lambda" in got.stderr
+    assert not (tmp_path / "bad").exists()
+    p = console("no-such-command")
+    assert p.returncode == 2 and "no-such-command" in p.stderr
+
+
+def test_the_console_command_runs_c_programs_in_its_program_hosts(tmp_path):
+    # The study's bee.c on every robot, through the Python interpreter as program host.
+    args = ["run", "scenarios/kilobots-c.toml", "--replicates", 2, "--set", "time.steps=3", "--set", "time.transient=0",
+            "--set", "record.trajectory_every=400"]
+    want = subprocess.run([BIN, *map(str, args), "--out", tmp_path / "bin", "-q"], capture_output=True, text=True, cwd=ROOT)
+    assert want.returncode == 0, want.stderr
+    got = console(*args, "--out", tmp_path / "py", "-q")
+    assert got.returncode == 0, got.stderr
+    assert "trajectory.csv" in assert_same_dirs(tmp_path / "bin", tmp_path / "py")
+    # A crash is reported with exit 3, as by the binary.
+    crash = tmp_path / "crash.toml"
+    crash.write_text(c_scenario("null_write.c").text)
+    want = subprocess.run([BIN, "run", crash, "--out", tmp_path / "c1", "-q"], capture_output=True, text=True)
+    got = console("run", crash, "--out", tmp_path / "c2", "-q")
+    assert want.returncode == got.returncode == 3
+    assert got.stderr == want.stderr
+
+
+# ---- docstrings: every public function and class documents its arguments ----
+
+def public_api():
+    import inspect
+
+    items = []
+    for name in kilobee.__all__:
+        obj = getattr(kilobee, name)
+        if inspect.isclass(obj) and not issubclass(obj, Exception):
+            items.append((name, obj))
+            for member, value in vars(obj).items():
+                if not member.startswith("_"):
+                    items.append((f"{name}.{member}", getattr(obj, member) if not isinstance(value, property) else value))
+        elif inspect.isfunction(obj):
+            items.append((name, obj))
+    items += [(f"mean_field.{n}", getattr(mean_field, n)) for n in ("stationary", "crossover", "integrate")]
+    from kilobee import _cli
+
+    items.append(("console main", _cli.main))
+    return items
+
+
+def section(doc, title):
+    """The lines of a numpy-style section (dedented), None when the docstring has none."""
+    import textwrap
+
+    lines = textwrap.dedent("\n".join(doc.splitlines()[1:])).splitlines()
+    ruled = lambda j: j + 1 < len(lines) and lines[j] and lines[j + 1] and set(lines[j + 1]) == {"-"}  # noqa: E731
+    for i in range(len(lines)):
+        if lines[i] == title and ruled(i):
+            body = []
+            for j in range(i + 2, len(lines)):
+                if ruled(j):
+                    break
+                body.append(lines[j])
+            return [line for line in body if line.strip()]
+    return None
+
+
+NO_RAISES = {"Scenario.to_toml", "Result", "Analysis"}
+
+
+def test_every_public_function_and_class_documents_its_arguments_returns_and_raises():
+    import inspect
+    import pydoc
+
+    checked = 0
+    for name, obj in public_api():
+        doc = obj.__doc__ or ""
+        assert doc.strip(), f"{name}: no docstring"
+        if isinstance(obj, property):
+            assert section(doc, "Returns"), f"{name}: no Returns section"
+            checked += 1
+            continue
+        target = obj.__init__ if inspect.isclass(obj) else obj
+        params = [p for p in inspect.signature(target).parameters.values() if p.name not in ("self", "cls")]
+        if params:
+            entries = section(doc, "Parameters")
+            assert entries is not None, f"{name}: no Parameters section"
+            named = set()
+            for line in entries:
+                if line and not line.startswith(" "):
+                    named.update(x.strip() for x in line.split(":")[0].split(","))
+            for p in params:
+                want = "**" + p.name if p.kind is p.VAR_KEYWORD else p.name
+                assert want in named, f"{name}: parameter {want} not documented"
+        if not inspect.isclass(obj):
+            assert section(doc, "Returns"), f"{name}: no Returns section"
+        if name not in NO_RAISES:
+            assert section(doc, "Raises"), f"{name}: no Raises section"
+        # help() shows it.
+        assert doc.strip().splitlines()[0].strip() in pydoc.render_doc(obj), name
+        checked += 1
+    assert checked >= 20
+    assert kilobee.ScenarioError.__doc__ and kilobee.ProgramError.__doc__
+    # The checker can fail: a docstring without one of its parameters is caught.
+    def f(a, b):
+        """One line.
+
+        Parameters
+        ----------
+        a : int
+            A.
+
+        Returns
+        -------
+        None
+        """
+    entries = section(f.__doc__, "Parameters")
+    named = {line.split(":")[0].strip() for line in entries if line and not line.startswith(" ")}
+    assert "a" in named and "b" not in named
