@@ -50,9 +50,10 @@ fixed! {
 }
 
 fixed! {
-    /// `counts.csv`: the LEDs counted in one frame per window, and whether the
-    /// frame's total was accepted.
-    COUNTS_COLUMNS, COUNTS_HEADER: 8 = ["window", "frame", "red", "green", "blue", "white", "total", "accepted"]
+    /// `counts.csv`: the LEDs counted in one frame per window, whether the
+    /// frame's total was accepted and, when not, why (`too_few`, `too_many`,
+    /// `blobs_too_large`, `unreadable: ...`; empty when accepted).
+    COUNTS_COLUMNS, COUNTS_HEADER: 9 = ["window", "frame", "red", "green", "blue", "white", "total", "accepted", "reason"]
 }
 
 fixed! {
@@ -122,7 +123,7 @@ mod tests {
         assert_eq!(CONTACTS_HEADER, "replicate,window,delta_t,i,j,distance");
         assert_eq!(SERIAL_HEADER, "replicate,loop,robot,line");
         assert_eq!(BOTINFO_HEADER, "replicate,loop,robot,text");
-        assert_eq!(COUNTS_HEADER, "window,frame,red,green,blue,white,total,accepted");
+        assert_eq!(COUNTS_HEADER, "window,frame,red,green,blue,white,total,accepted,reason");
         assert_eq!(TRUTH_HEADER, "window,frame,loop,red,green,blue,white,total");
         assert_eq!(
             PERCOLATION_HEADER,

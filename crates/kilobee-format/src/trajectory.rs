@@ -67,6 +67,8 @@ pub struct Frame {
     pub loop_index: u64,
     /// Every robot of the loop, in file order (by id as `kilobee run` writes).
     pub robots: Vec<Robot>,
+    /// The line of the frame's first row, 1-based (for a caller's messages).
+    pub line: usize,
 }
 
 /// Puts one row of `trajectory.csv` into `row`, for the caller to write.
@@ -162,7 +164,7 @@ pub fn for_each_frame<R: BufRead, E: From<TrajectoryError>>(
                     }
                 }
                 first_line = i + 2;
-                current = Some(Frame { replicate: rep, loop_index, robots: vec![robot] });
+                current = Some(Frame { replicate: rep, loop_index, robots: vec![robot], line: i + 2 });
             }
         }
     }
@@ -248,6 +250,7 @@ mod tests {
     #[test]
     fn written_rows_read_back() {
         let mut text = format!("{TRAJECTORY_HEADER}\n");
+        let mut line = 2;
         let mut row = Row::new();
         let mut written = Vec::new();
         for (rep, l) in [(0u64, 0u64), (0, 400), (1, 0)] {
@@ -263,7 +266,8 @@ mod tests {
             for r in &robots {
                 push_row(&mut row, rep, l, r).append_to(&mut text);
             }
-            written.push(Frame { replicate: rep, loop_index: l, robots });
+            written.push(Frame { replicate: rep, loop_index: l, robots, line });
+            line += 3;
         }
         assert_eq!(text.lines().nth(1), Some("0,0,0,-0.3333333333333333,-0.0,6.283185307179586,off"));
         // Floats come back bit for bit.

@@ -75,7 +75,7 @@ pub fn read_series(text: &str, file: &str, n: Option<u64>) -> Result<Series, Ana
         Kind::Fractions
     } else if cols == ["window", "red", "green", "blue"] {
         Kind::Leds
-    } else if cols == COUNTS_COLUMNS {
+    } else if cols == COUNTS_COLUMNS || cols == COUNTS_COLUMNS[..8] {
         Kind::Counts
     } else {
         return Err(AnalyseError::Format {
@@ -167,12 +167,14 @@ pub use kilobee_format::columns::COUNTS_COLUMNS;
 fn read_counts(text: &str, file: &str, n: Option<u64>) -> Result<Series, AnalyseError> {
     let mut reader = csv::ReaderBuilder::new().has_headers(true).from_reader(text.as_bytes());
     let (mut rows, mut left_out) = (Vec::new(), 0usize);
+    // Files written before the reason column have 8 fields.
+    let want = reader.headers().map_or(COUNTS_COLUMNS.len(), |h| h.len());
     for (i, record) in reader.records().enumerate() {
         let line = i + 2;
         let row = |message: String| AnalyseError::Row { file: file.into(), line, message };
         let r = record.map_err(|e| row(e.to_string()))?;
-        if r.len() != COUNTS_COLUMNS.len() {
-            return Err(row(format!("{} fields: allowed {} as in the header", r.len(), COUNTS_COLUMNS.len())));
+        if r.len() != want {
+            return Err(row(format!("{} fields: allowed {want} as in the header", r.len())));
         }
         let count = |k: usize| {
             r[k].trim()
@@ -395,6 +397,9 @@ mod tests {
         );
         assert_eq!(s.left_out, 1);
         assert_eq!(analyse(&s, 0, 2, 10).left_out, 1);
+        // counts.csv with its reason column reads the same.
+        let with_reason = "window,frame,red,green,blue,white,total,accepted,reason\n0,a.jpg,5,15,15,0,35,true,\n1,\"b,1.jpg\",5,15,14,0,34,false,too_few\n2,c.jpg,7,10,18,0,35,true,\n";
+        assert_eq!(read_series(with_reason, "counts.csv", Some(35)).unwrap(), s);
         let none = "window,frame,red,green,blue,white,total,accepted\n0,a.jpg,5,15,14,0,34,false\n";
         assert_eq!(
             read_series(none, "c.csv", Some(35)).unwrap_err().to_string(),

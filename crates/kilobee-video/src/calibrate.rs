@@ -10,6 +10,7 @@ use std::fmt;
 
 use crate::colour::{Class, Thresholds};
 use crate::count::Led;
+use crate::scale::{LedScale, ScaleSource};
 
 /// One colour's blobs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -38,6 +39,17 @@ pub struct Calibration {
     pub proposed: Thresholds,
     /// Why a default was kept, if one was.
     pub notes: Vec<String>,
+    /// The LED scale proposed from the blobs' sizes
+    /// ([`crate::scale::estimate`]), when the caller estimated one; set it
+    /// with [`Calibration::with_led_size`].
+    pub led_size: Option<LedScale>,
+}
+
+impl Calibration {
+    /// The calibration with `scale` proposed as `[detect] led_size`.
+    pub fn with_led_size(self, scale: LedScale) -> Self {
+        Calibration { led_size: Some(scale), ..self }
+    }
 }
 
 fn circ_dist(a: f64, b: f64) -> f64 {
@@ -133,7 +145,7 @@ pub fn calibrate(leds: &[Led], current: &Thresholds) -> Calibration {
             notes.push(format!("no {name} blobs: the boundaries next to {name} kept"));
         }
     }
-    Calibration { clusters, proposed, notes }
+    Calibration { clusters, proposed, notes, led_size: None }
 }
 
 fn summarise(class: Class, members: &[&Led]) -> Cluster {
@@ -165,11 +177,30 @@ impl fmt::Display for Calibration {
                 c.value
             )?;
         }
-        for n in &self.notes {
+        if let Some(s) = &self.led_size {
+            match &s.diameters {
+                Some(d) => writeln!(
+                    f,
+                    "blob diameters: median {:.1} px, p10-p90 {:.1}-{:.1} px over {} isolated blobs in {} frame(s)",
+                    d.median, d.p10, d.p90, s.blobs, s.frames
+                )?,
+                None => writeln!(f, "blob diameters: no isolated blobs in {} frame(s)", s.frames)?,
+            }
+        }
+        for n in self.notes.iter().chain(self.led_size.iter().filter_map(|s| s.note.as_ref())) {
             writeln!(f, "note: {n}")?;
         }
         let p = &self.proposed;
         writeln!(f, "\n# proposed thresholds (put in a file and pass --config FILE)")?;
+        if let Some(s) = &self.led_size {
+            let from = match s.source {
+                ScaleSource::Estimated => "estimated from the blobs",
+                ScaleSource::Default => "the default: too few blobs",
+                ScaleSource::Given => "as given by --led-size",
+                ScaleSource::Config => "as given by the config",
+            };
+            writeln!(f, "[detect]\nled_size = {:.1}  # {from}", s.led_size)?;
+        }
         writeln!(f, "[colour]")?;
         writeln!(f, "red_green = {:.1}", p.red_green)?;
         writeln!(f, "green_blue = {:.1}", p.green_blue)?;
@@ -212,7 +243,21 @@ mod tests {
             let want = if i >= 30 { Class::White } else { [Class::Red, Class::Green, Class::Blue][i % 3] };
             assert_eq!(c.proposed.class_of(&l.blob.colour), want, "{i}");
         }
-        assert!(c.to_string().contains("[colour]"));
+        assert!(c.to_string().contains("[colour]") && !c.to_string().contains("[detect]"));
+        // With a scale, the proposal holds it and reads back as a config.
+        let scale = LedScale {
+            led_size: 21.5,
+            source: ScaleSource::Estimated,
+            frames: 4,
+            blobs: 120,
+            diameters: Some(crate::scale::Diameters { p10: 20.0, median: 25.3, p90: 27.0 }),
+            note: None,
+        };
+        let text = c.with_led_size(scale).to_string();
+        assert!(text.contains("median 25.3 px, p10-p90 20.0-27.0 px over 120 isolated blobs in 4 frame(s)"), "{text}");
+        let toml = &text[text.find("[detect]").unwrap()..];
+        let read = crate::count::Config::from_toml(toml).unwrap();
+        assert_eq!(read.detect.led_size, 21.5);
     }
 
     #[test]

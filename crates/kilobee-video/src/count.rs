@@ -49,6 +49,13 @@ impl Config {
         self.colour.validate()
     }
 
+    /// Whether a config file's text sets `[detect] led_size` itself (rather
+    /// than leaving it to the default or to an estimate from the frames).
+    /// Text that is not TOML sets nothing.
+    pub fn sets_led_size(text: &str) -> bool {
+        text.parse::<toml::Table>().ok().and_then(|t| t.get("detect")?.get("led_size").cloned()).is_some()
+    }
+
     /// The config as TOML, every key written out.
     pub fn to_toml(&self) -> String {
         toml::to_string(self).unwrap_or_default()
@@ -73,17 +80,33 @@ pub struct FrameCount {
     pub counts: [u32; 4],
     /// Dark room or lights on, as the detector judged the frame.
     pub lighting: Lighting,
+    /// Bright blobs left out as larger than `max_area` ([`crate::detect::Found::too_large`]).
+    pub too_large: u32,
+    /// Why the frame could not be read (a truncated or corrupt image), if it
+    /// could not: it then holds no LEDs and is never accepted.
+    pub unreadable: Option<String>,
 }
 
 impl FrameCount {
+    /// A frame that could not be read, with the reason: no LEDs.
+    pub fn unreadable(reason: String) -> Self {
+        FrameCount {
+            leds: Vec::new(),
+            counts: [0; 4],
+            lighting: Lighting::Dark,
+            too_large: 0,
+            unreadable: Some(reason),
+        }
+    }
+
     /// LEDs of every class.
     pub fn total(&self) -> u32 {
         self.counts.iter().sum()
     }
 
-    /// Whether the total is `n` within `tolerance`.
+    /// Whether the frame was read and its total is `n` within `tolerance`.
     pub fn accepted(&self, n: u32, tolerance: u32) -> bool {
-        self.total().abs_diff(n) <= tolerance
+        self.unreadable.is_none() && self.total().abs_diff(n) <= tolerance
     }
 }
 
@@ -118,7 +141,7 @@ impl Counter {
                 Led { blob, class }
             })
             .collect();
-        FrameCount { leds, counts, lighting: found.lighting }
+        FrameCount { leds, counts, lighting: found.lighting, too_large: found.too_large, unreadable: None }
     }
 }
 
@@ -137,6 +160,9 @@ mod tests {
             Config::from_toml("[colour]\nred_green = 400.0\n").unwrap_err(),
             "colour.red_green = 400: allowed [0, 360)"
         );
+        assert!(Config::sets_led_size("[detect]\nled_size = 14.0\n"));
+        assert!(!Config::sets_led_size("[detect]\ncontrast = 20.0\n[colour]\nled_size = 3\n"));
+        assert!(!Config::sets_led_size("not toml ["));
         // What to_toml writes reads back the same.
         assert_eq!(Config::from_toml(&c.to_toml()).unwrap(), c);
     }

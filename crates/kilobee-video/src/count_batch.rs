@@ -35,10 +35,12 @@ use rayon::prelude::*;
 use thiserror::Error;
 
 use crate::count::{Config, Counter, FrameCount};
+use crate::detect::DetectParams;
 use crate::frames::{self, FrameError};
 use crate::options::{OptionsError, check};
 use crate::overlay::overlay;
 use crate::roi::{Roi, RoiChoice};
+use crate::scale::{self, ESTIMATE_FRAMES, LedScale};
 use crate::source::FrameSource;
 
 /// How frames are counted.
@@ -82,7 +84,7 @@ impl CountOptions {
 /// Why frames could not be counted.
 #[derive(Debug, Error)]
 pub enum CountError {
-    /// A frame that cannot be read or decoded.
+    /// A frame that cannot be read or decoded (the first, for the region).
     #[error(transparent)]
     Read(FrameError),
     /// An overlay that could not be encoded as PNG.
@@ -111,15 +113,28 @@ pub fn find_region<S: FrameSource + ?Sized>(source: &S, choice: RoiChoice) -> Re
     })
 }
 
-/// Counts every frame of `source` in `roi`, results in frame order. The
+/// The LED scale of `source`, estimated from its first
+/// [`ESTIMATE_FRAMES`] readable frames with the other settings of `params`
+/// ([`scale::estimate`]); unreadable frames are passed over.
+///
+/// # Complexity
+///
+/// Reading and detecting twice in at most [`ESTIMATE_FRAMES`] frames.
+pub fn estimate_scale<S: FrameSource + ?Sized>(source: &S, roi: &Roi, params: &DetectParams) -> LedScale {
+    let frames: Vec<_> = (0..source.len().min(ESTIMATE_FRAMES)).filter_map(|i| source.read(i).ok()).collect();
+    scale::estimate(&frames, roi, params)
+}
+
+/// Counts every frame of `source` in `roi`, results in frame order. A frame
+/// that cannot be read (a truncated or corrupt file) is counted as
+/// [`FrameCount::unreadable`] with the reason, and counting goes on. The
 /// PNG overlay of every `overlay_every`-th frame goes to `on_overlay` (frame
 /// number, bytes) as its chunk is done; `progress` hears (frames done, of
 /// all) after each frame, from the worker threads.
 ///
 /// # Errors
 ///
-/// A [`CountError`] (a frame unreadable, an overlay not encoded), or what
-/// `on_overlay` returns.
+/// An overlay not encoded, or what `on_overlay` returns.
 ///
 /// # Complexity
 ///
@@ -145,7 +160,14 @@ where
             .map_init(
                 || Counter::new(config),
                 |counter, i| {
-                    let img = source.read(i).map_err(CountError::Read)?;
+                    // A damaged frame is that frame's rejection, not the run's end.
+                    let img = match source.read(i) {
+                        Ok(img) => img,
+                        Err(e) => {
+                            progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+                            return Ok((FrameCount::unreadable(e.to_string()), None));
+                        }
+                    };
                     let count = counter.count(&img, roi);
                     let o = if options.overlays(i) {
                         let drawn = overlay(&img, &count, roi, config.detect.led_size, &format!("window {i}"));

@@ -170,6 +170,9 @@ pub struct Found {
     pub lighting: Lighting,
     /// Median block background inside the region.
     pub background: f64,
+    /// Bright blobs left out for being larger than `max_area` LED discs:
+    /// many of them mean `led_size` is too small for the footage.
+    pub too_large: u32,
 }
 
 const BLOCK: u32 = 32;
@@ -222,6 +225,7 @@ impl Detector {
         // Components, split at their peaks.
         let (min_area, max_area) = (p.min_area * p.disc(), p.max_area * p.disc());
         let mut blobs = Vec::new();
+        let mut too_large = 0u32;
         let mut comp = Vec::new();
         for &start in &candidates {
             if self.mask[start as usize] == 0 {
@@ -245,11 +249,13 @@ impl Detector {
                 let area = blob.area as f64;
                 if bright && area >= min_area && area <= max_area {
                     blobs.push(blob);
+                } else if bright && area > max_area {
+                    too_large += 1;
                 }
             }
         }
         self.comp = candidates;
-        Found { blobs, lighting, background }
+        Found { blobs, lighting, background, too_large }
     }
 
     /// Marks the pixels that may belong to an LED in the mask and lists

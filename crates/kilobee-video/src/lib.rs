@@ -13,6 +13,7 @@ pub mod overlay;
 pub mod render;
 pub mod render_batch;
 pub mod roi;
+pub mod scale;
 pub mod source;
 pub mod tally;
 /// `trajectory.csv` read frame by frame (the file and its reader live in kilobee-format).

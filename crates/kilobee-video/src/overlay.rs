@@ -101,6 +101,8 @@ mod tests {
             leds: vec![Led { blob, class: Class::Green }],
             counts: [0, 1, 0, 0],
             lighting: Lighting::Dark,
+            too_large: 0,
+            unreadable: None,
         };
         let out = overlay(&img, &count, &Roi::Full, 10.0, "frame 0");
         let r = (50.0f64 / std::f64::consts::PI).sqrt() + 4.0;

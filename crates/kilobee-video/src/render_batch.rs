@@ -26,7 +26,9 @@ const BATCH: usize = 64;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct RenderOptions {
     every: u64,
+    recorded_every: u64,
     replicate: u64,
+    replicates: Option<u64>,
 }
 
 impl RenderOptions {
@@ -43,7 +45,54 @@ impl RenderOptions {
             every != 0 && every.is_multiple_of(recorded_every),
             format!("a multiple of the run's record.trajectory_every = {recorded_every}"),
         )?;
-        Ok(RenderOptions { every, replicate })
+        Ok(RenderOptions { every, recorded_every, replicate, replicates: None })
+    }
+
+    /// The same, for a run of `replicates` replicates: the one drawn must be
+    /// one of them, and a trajectory row of any other is refused as stray.
+    ///
+    /// # Errors
+    ///
+    /// The replicate drawn not below `replicates`.
+    pub fn with_replicates(self, replicates: u64) -> Result<Self, OptionsError> {
+        let allowed = format!("[0, {}] (the run's replicates = {replicates})", replicates.saturating_sub(1));
+        check("replicate", self.replicate, self.replicate < replicates, allowed)?;
+        Ok(RenderOptions { replicates: Some(replicates), ..self })
+    }
+
+    /// Refuses frame `f` when it cannot belong to the run: a replicate the
+    /// run does not have, or a loop of the drawn replicate off the recorded
+    /// grid (`recorded_every` apart, following `last`).
+    fn check(&self, f: &Frame, last: Option<u64>, file: &str) -> Result<(), TrajectoryError> {
+        let row = |message: String| TrajectoryError::Row { file: file.into(), line: f.line, message };
+        if let Some(n) = self.replicates
+            && f.replicate >= n
+        {
+            return Err(row(format!(
+                "replicate {}: allowed [0, {}], the run's replicates = {n}",
+                f.replicate,
+                n.saturating_sub(1)
+            )));
+        }
+        if f.replicate != self.replicate {
+            return Ok(());
+        }
+        let grid = self.recorded_every;
+        if !f.loop_index.is_multiple_of(grid) {
+            return Err(row(format!(
+                "loop {} of replicate {}: allowed a multiple of record.trajectory_every = {grid}",
+                f.loop_index, f.replicate
+            )));
+        }
+        match last {
+            Some(l) if f.loop_index != l + grid => Err(row(format!(
+                "loop {} after loop {l} of replicate {}: allowed {}, one frame every record.trajectory_every = {grid} loops",
+                f.loop_index,
+                f.replicate,
+                l + grid
+            ))),
+            _ => Ok(()),
+        }
     }
 }
 
@@ -100,7 +149,11 @@ pub fn frame_name(index: u64, ext: &str) -> String {
 /// # Errors
 ///
 /// A [`RenderError`] (a bad trajectory, an encoder failure, the replicate
-/// absent), or what `on_frame` returns.
+/// absent), or what `on_frame` returns. Besides what the trajectory reader
+/// checks (rows grouped by replicate, loops in order, one row per robot and
+/// frame), a row of a replicate the run does not have
+/// ([`RenderOptions::with_replicates`]) and a loop of the drawn replicate
+/// off the recorded grid are refused with their line.
 ///
 /// # Complexity
 ///
@@ -114,9 +167,14 @@ pub fn render_trajectory<R: BufRead, E: From<RenderError>>(
     on_frame: impl FnMut(RenderedFrame) -> Result<(), E>,
 ) -> Result<u64, E> {
     let mut batch = Batch { camera, frames: Vec::new(), written: 0, progress, on_frame };
-    let mut seen = false;
-    let read = for_each_frame::<_, Failure<E>>(reader, file, Some(options.replicate), |f| {
-        seen = true;
+    let mut last = None;
+    // Every replicate is read, so that rows out of place anywhere are refused.
+    let read = for_each_frame::<_, Failure<E>>(reader, file, None, |f| {
+        options.check(&f, last, file)?;
+        if f.replicate != options.replicate {
+            return Ok(());
+        }
+        last = Some(f.loop_index);
         if f.loop_index.is_multiple_of(options.every) {
             batch.frames.push(f);
             if batch.frames.len() == BATCH {
@@ -127,7 +185,9 @@ pub fn render_trajectory<R: BufRead, E: From<RenderError>>(
     })
     .and_then(|()| batch.flush());
     match read {
-        Ok(()) if !seen => Err(RenderError::NoReplicate { replicate: options.replicate, file: file.into() }.into()),
+        Ok(()) if last.is_none() => {
+            Err(RenderError::NoReplicate { replicate: options.replicate, file: file.into() }.into())
+        }
         Ok(()) => Ok(batch.written),
         Err(Failure::Render(e)) => Err(e.into()),
         Err(Failure::Sink(e)) => Err(e),
@@ -237,6 +297,32 @@ mod tests {
                 (0, "frame_000000.png".into(), 0, [1, 0, 0, 0], 1),
                 (1, "frame_000001.png".into(), 800, [0, 1, 1, 0], 2)
             ]
+        );
+    }
+
+    #[test]
+    fn stray_replicates_and_loops_off_the_grid_are_refused() {
+        let cam = camera();
+        let opts = RenderOptions::new(400, 400, 0).unwrap().with_replicates(1).unwrap();
+        let draw = |text: String| {
+            render_trajectory::<_, RenderError>(text.as_bytes(), "t.csv", &opts, &cam, &|_| {}, |_| Ok(()))
+                .map_err(|e| e.to_string())
+        };
+        assert_eq!(draw(TRAJECTORY.to_string()), Ok(3));
+        let stray = format!("{TRAJECTORY}1,0,0,0.0,0.0,0.0,red\n");
+        assert_eq!(draw(stray), Err("t.csv:8: replicate 1: allowed [0, 0], the run's replicates = 1".into()));
+        let inside = TRAJECTORY.replace("0,400,1,", "1,400,1,");
+        assert!(draw(inside).unwrap_err().starts_with("t.csv:5: replicate 1: allowed [0, 0]"));
+        let odd = format!("{TRAJECTORY}0,1000,0,0.0,2.0,0.0,blue\n");
+        assert_eq!(
+            draw(odd),
+            Err("t.csv:8: loop 1000 of replicate 0: allowed a multiple of record.trajectory_every = 400".into())
+        );
+        let gap = format!("{TRAJECTORY}0,2000,0,0.0,2.0,0.0,blue\n");
+        assert!(draw(gap).unwrap_err().starts_with("t.csv:8: loop 2000 after loop 800 of replicate 0: allowed 1200"));
+        assert_eq!(
+            RenderOptions::new(400, 400, 2).unwrap().with_replicates(2).unwrap_err().as_flag(),
+            "--replicate = 2: allowed [0, 1] (the run's replicates = 2)"
         );
     }
 

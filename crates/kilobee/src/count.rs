@@ -9,9 +9,10 @@ use clap::Args;
 use kilobee_run::output::{OutputDir, Row};
 use kilobee_video::calibrate::calibrate;
 use kilobee_video::count::{Config, FrameCount};
-use kilobee_video::count_batch::{CountError, CountOptions, count_frames, find_region};
+use kilobee_video::count_batch::{CountError, CountOptions, count_frames, estimate_scale, find_region};
 use kilobee_video::detect::Lighting;
 use kilobee_video::roi::{Roi, RoiChoice};
+use kilobee_video::scale::{LedScale, ScaleSource};
 use kilobee_video::source::{FrameFiles, FrameSource, VideoError, VideoFrames, VideoOptions};
 use kilobee_video::tally::{Acceptance, COUNTS_HEADER, Summary, count_rows};
 
@@ -44,7 +45,7 @@ pub struct CountArgs {
     #[allow(rustdoc::broken_intra_doc_links)]
     #[arg(long)]
     config: Option<PathBuf>,
-    /// One LED's blob, pixels across (overrides the config's detect.led_size; default 10).
+    /// One LED's blob, pixels across (overrides the config's detect.led_size; default: estimated from the first 8 frames).
     #[arg(long)]
     led_size: Option<f64>,
     /// dark, lit or auto (overrides the config's detect.lighting).
@@ -71,7 +72,7 @@ pub struct CountArgs {
 }
 
 pub fn run(args: CountArgs) -> Result<()> {
-    let config = config(&args)?;
+    let (mut config, scale_source) = config(&args)?;
     if args.print_config {
         print!("{}", config.to_toml());
         return Ok(());
@@ -82,12 +83,13 @@ pub fn run(args: CountArgs) -> Result<()> {
     let roi = find_region(&*source, roi_choice).map_err(counting_error)?;
 
     if args.calibrate {
-        return print_calibration(&*source, &config, &roi);
+        return print_calibration(&*source, &mut config, scale_source, &roi);
     }
 
     let Some(n) = args.n else { return Err(bad("--n: the number of robots is needed to accept or reject frames")) };
     let acceptance = Acceptance::new(n, args.tolerance).map_err(|e| bad(e.as_flag()))?;
     let Some(out_path) = &args.out else { return Err(bad("--out DIR: where counts.csv and summary.json go")) };
+    let scale = led_scale(&*source, &mut config, scale_source, &roi);
     let mut out = OutputDir::create(out_path).with_context(|| format!("creating {}", out_path.display()))?;
     let started = Instant::now();
     if args.overlay_every > 0 {
@@ -111,31 +113,78 @@ pub fn run(args: CountArgs) -> Result<()> {
         eprint!("\r\x1b[K");
     }
     let seconds = started.elapsed().as_secs_f64();
+    if let Some(first) =
+        counted.iter().find_map(|c| c.unreadable.as_ref()).filter(|_| counted.iter().all(|c| c.unreadable.is_some()))
+    {
+        return Err(bad(format!("every frame unreadable, the first: {first}")));
+    }
 
-    let summary = Summary::new(&counted, acceptance, roi, &config, seconds);
+    let summary = Summary::new(&counted, acceptance, roi, &config, &scale, seconds);
     write_tables(&mut out, &*source, &counted, &summary, acceptance)?;
     out.commit().with_context(|| format!("writing {}", out_path.display()))?;
     drop(source);
+    for line in summary.explain() {
+        eprintln!("{line}");
+    }
     println!(
-        "{} frames, {} accepted ({} rejected: total != {n}{}), {:.1} frames/s; region {roi}",
+        "{} frames, {} accepted ({} rejected: total != {n}{}{}), {:.1} frames/s; region {roi}",
         summary.frames,
         summary.accepted,
         summary.rejected,
         if args.tolerance > 0 { format!(" +- {}", args.tolerance) } else { String::new() },
+        if summary.damaged > 0 { format!(", {} unreadable", summary.damaged) } else { String::new() },
         summary.frames_per_second
     );
     println!("wrote {}", out_path.display());
     Ok(())
 }
 
-/// --calibrate: the clusters of every blob of the frames, and thresholds proposed from them.
-fn print_calibration(source: &dyn FrameSource, config: &Config, roi: &Roi) -> Result<()> {
+/// The LED scale to count with: the one given, or (with neither --led-size
+/// nor the config's detect.led_size) estimated from the first frames and
+/// put into `config`, said in one line on stderr.
+fn led_scale(source: &dyn FrameSource, config: &mut Config, given: Option<ScaleSource>, roi: &Roi) -> LedScale {
+    if let Some(from) = given {
+        return LedScale::given(config.detect.led_size, from);
+    }
+    let scale = estimate_scale(source, roi, &config.detect);
+    config.detect.led_size = scale.led_size;
+    match (&scale.note, &scale.diameters) {
+        (Some(note), _) => eprintln!("note: {note} (give --led-size)"),
+        (None, Some(d)) => eprintln!(
+            "led_size {} px, estimated from {} isolated blobs in {} frame(s) (median diameter {:.1} px); --led-size overrides",
+            scale.led_size, scale.blobs, scale.frames, d.median
+        ),
+        (None, None) => {}
+    }
+    scale
+}
+
+/// --calibrate: the clusters of every blob of the frames, and thresholds
+/// and an LED size proposed from them.
+fn print_calibration(
+    source: &dyn FrameSource,
+    config: &mut Config,
+    given: Option<ScaleSource>,
+    roi: &Roi,
+) -> Result<()> {
+    // The blobs' sizes propose a scale even when one is given: that is what calibrating checks.
+    let proposed = estimate_scale(source, roi, &config.detect);
+    if given.is_none() {
+        config.detect.led_size = proposed.led_size;
+    }
     let no_overlay = |_, _| Ok::<(), CountError>(());
     let counted =
         count_frames(source, config, roi, &CountOptions::default(), &|_, _| {}, no_overlay).map_err(counting_error)?;
+    let unreadable = counted.iter().filter(|c| c.unreadable.is_some()).count();
     let leds: Vec<_> = counted.into_iter().flat_map(|c| c.leds).collect();
-    println!("{} blobs in {} frame(s), region {roi}", leds.len(), source.len());
-    println!("{}", calibrate(&leds, &config.colour));
+    let skipped = if unreadable > 0 { format!(" ({unreadable} unreadable, left out)") } else { String::new() };
+    println!(
+        "{} blobs in {} frame(s){skipped}, region {roi}, led_size {}",
+        leds.len(),
+        source.len(),
+        config.detect.led_size
+    );
+    println!("{}", calibrate(&leds, &config.colour).with_led_size(proposed));
     Ok(())
 }
 
@@ -156,6 +205,7 @@ fn write_tables(
             row.int(k);
         });
         row.int(r.total).text(if r.accepted { "true" } else { "false" });
+        row.text(&r.reason.map(|x| x.to_string()).unwrap_or_default());
         row.write_to(&mut csv)?;
     }
     csv.flush()?;
@@ -166,18 +216,25 @@ fn write_tables(
     Ok(())
 }
 
-/// The config file's thresholds (or the defaults), with --led-size and --lighting over them.
-fn config(args: &CountArgs) -> Result<Config> {
+/// The config file's thresholds (or the defaults), with --led-size and
+/// --lighting over them, and where the LED size came from (`None`: to be
+/// estimated from the frames).
+fn config(args: &CountArgs) -> Result<(Config, Option<ScaleSource>)> {
+    let mut source = None;
     let mut config = match &args.config {
         Some(p) => {
             let text = kilobee_format::input::read_to_string(p)
                 .map_err(|e| bad(format!("cannot read config {}: {e}", p.display())))?;
+            if Config::sets_led_size(&text) {
+                source = Some(ScaleSource::Config);
+            }
             Config::from_toml(&text).map_err(|e| bad(format!("{}: {e}", p.display())))?
         }
         None => Config::default(),
     };
     if let Some(size) = args.led_size {
         config.detect.led_size = size;
+        source = Some(ScaleSource::Given);
     }
     if let Some(l) = &args.lighting {
         config.detect.lighting = match l.as_str() {
@@ -188,7 +245,7 @@ fn config(args: &CountArgs) -> Result<Config> {
         };
     }
     config.validate().map_err(|e| bad(e.replace("detect.led_size", "--led-size")))?;
-    Ok(config)
+    Ok((config, source))
 }
 
 const NO_FRAMES: &str = "no frames: give FRAME... (PNG or JPEG) or --video FILE --every K";
@@ -198,7 +255,13 @@ fn source(args: &CountArgs) -> Result<Box<dyn FrameSource>> {
     match (&args.video, args.frames.is_empty()) {
         (Some(_), false) => Err(bad("give frames or --video, not both")),
         (None, true) => Err(bad(NO_FRAMES)),
-        (None, false) => Ok(Box::new(FrameFiles::new(args.frames.clone()))),
+        (None, false) => {
+            // A file that is not there is a typo: said before anything is counted.
+            if let Some(p) = args.frames.iter().find(|p| !p.exists()) {
+                return Err(bad(format!("{}: no such file", p.display())));
+            }
+            Ok(Box::new(FrameFiles::new(args.frames.clone())))
+        }
         (Some(video), true) => {
             let Some(every) = args.every else {
                 return Err(bad(

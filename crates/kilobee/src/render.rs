@@ -93,7 +93,11 @@ pub fn run(args: RenderArgs) -> Result<()> {
         )));
     }
     let every = args.every.unwrap_or(run.window);
-    let options = RenderOptions::new(every, run.every, args.replicate).map_err(|e| bad(e.as_flag()))?;
+    let replicates =
+        kilobee_run::scenario::Scenario::from_run_dir(&args.dir).map_err(|e| bad(e.to_string()))?.replicates();
+    let options = RenderOptions::new(every, run.every, args.replicate)
+        .and_then(|o| o.with_replicates(replicates))
+        .map_err(|e| bad(e.as_flag()))?;
     let params = RenderParams {
         width: args.width,
         height: args.height,
