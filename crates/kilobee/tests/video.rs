@@ -60,7 +60,7 @@ fn round_trip_gives_the_runs_own_fractions() {
     let counts = std::fs::read_to_string(counted.join("counts.csv")).unwrap();
     let ts = std::fs::read_to_string(run.join("timeseries.csv")).unwrap();
     let mut lines = counts.lines();
-    assert_eq!(lines.next(), Some("window,frame,red,green,blue,white,total,accepted"));
+    assert_eq!(lines.next(), Some("window,frame,red,green,blue,white,total,accepted,reason"));
     let mut rejected = 0;
     for (c, t) in lines.zip(ts.lines().skip(1)) {
         let c: Vec<&str> = c.split(',').collect();
@@ -68,8 +68,10 @@ fn round_trip_gives_the_runs_own_fractions() {
         if c[7] == "false" {
             rejected += 1;
             assert_eq!(c[0], "7", "only the blank frame is rejected");
+            assert_eq!(c[8], "too_few");
             continue;
         }
+        assert_eq!(c[8], "", "no reason for an accepted frame");
         // Exactly the emulator's fractions: counts / N as it computes them.
         let f: Vec<f64> = c[2..5].iter().map(|x| x.parse::<u64>().unwrap() as f64 / 35.0).collect();
         assert_eq!(f, t, "window {}", c[0]);
@@ -80,6 +82,12 @@ fn round_trip_gives_the_runs_own_fractions() {
         serde_json::from_str(&std::fs::read_to_string(counted.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["accepted"], 30);
     assert_eq!(summary["rejected_windows"], serde_json::json!([7]));
+    assert_eq!(summary["reasons"], serde_json::json!({"too_few": 1}));
+    // The default footage's scale is estimated at about its 10 px, and said.
+    assert_eq!(summary["led_size"]["source"], "estimated");
+    let size = summary["led_size"]["led_size"].as_f64().unwrap();
+    assert!((8.5..=11.5).contains(&size), "{size}");
+    assert_eq!(summary["config"]["detect"]["led_size"].as_f64(), Some(size));
 
     // analyse leaves the rejected frame out and says so.
     let o = kilobee(&["analyse", s(&counted.join("counts.csv")), "--n", "35", "--transient", "5"]);
@@ -235,4 +243,184 @@ fn calibrate_proposes_thresholds() {
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("140 blobs in 4 frame(s)"), "{text}");
     assert!(text.contains("[colour]") && text.contains("red_green = "), "{text}");
+    // The LED size too, from the blobs' diameters, as a key of the proposed file.
+    assert!(text.contains("blob diameters: median ") && text.contains("p10-p90"), "{text}");
+    let proposed = text.split("[detect]\nled_size = ").nth(1).expect("a [detect] led_size");
+    let size: f64 = proposed.split_whitespace().next().unwrap().parse().unwrap();
+    assert!((8.5..=11.5).contains(&size), "{size}: the frames' LEDs are 10 px");
+}
+
+/// `kilobee count` of `files` into `out` with `extra` flags.
+fn count(files: &[String], out: &Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec!["count", "--n", "35", "--out", s(out), "-q"];
+    args.extend(extra);
+    args.extend(files.iter().map(String::as_str));
+    kilobee(&args)
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+#[test]
+fn large_leds_are_counted_at_the_estimated_scale() {
+    // LEDs of 40 px at 1920x1080: every blob over max_area at the default
+    // 10 px, so counting at it rejects every frame (what `count` did before
+    // it estimated the scale).
+    let dir = scratch("large-leds");
+    let run = recorded_run(&dir);
+    let frames = dir.join("frames");
+    let o = kilobee(&["render", s(&run), "--out", s(&frames), "--led-size", "40", "--every", "2400"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let files = frames_in(&frames);
+    assert_eq!(files.len(), 11);
+    let truth = std::fs::read_to_string(frames.join("truth.csv")).unwrap();
+
+    let o = count(&files, &dir.join("estimated"), &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).starts_with("led_size ") && stderr(&o).contains("estimated from"), "{}", stderr(&o));
+    let counts = std::fs::read_to_string(dir.join("estimated/counts.csv")).unwrap();
+    for (c, t) in counts.lines().skip(1).zip(truth.lines().skip(1)) {
+        let (c, t): (Vec<&str>, Vec<&str>) = (c.split(',').collect(), t.split(',').collect());
+        assert_eq!(&c[2..7], &t[3..8], "every frame exact: {c:?}");
+        assert_eq!(c[7], "true");
+    }
+    let summary = json(&dir.join("estimated/summary.json"));
+    assert_eq!(summary["accepted"], 11);
+    let scale = &summary["led_size"];
+    assert_eq!(scale["source"], "estimated");
+    assert!((34.0..=46.0).contains(&scale["led_size"].as_f64().unwrap()), "{scale}");
+    assert!(scale["blobs"].as_u64().unwrap() >= 8 && scale["frames"] == 8, "{scale}");
+
+    // Told 10 px, every frame is rejected, and the command says why and what to try.
+    let o = count(&files, &dir.join("given"), &["--led-size", "10"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary = json(&dir.join("given/summary.json"));
+    assert_eq!((summary["accepted"].as_u64(), summary["led_size"]["source"].as_str()), (Some(0), Some("given")));
+    assert_eq!(summary["reasons"], serde_json::json!({"blobs_too_large": 11}));
+    assert_eq!(
+        stderr(&o).trim(),
+        "11 of 11 frames rejected as blobs_too_large: LEDs larger than detect.max_area allows: try a larger --led-size (--calibrate proposes one)"
+    );
+    let counts = std::fs::read_to_string(dir.join("given/counts.csv")).unwrap();
+    assert!(counts.lines().skip(1).all(|l| l.ends_with(",false,blobs_too_large")), "{counts}");
+
+    // A config's led_size is as authoritative as the flag.
+    let config = dir.join("c.toml");
+    std::fs::write(&config, "[detect]\nled_size = 10.0\n").unwrap();
+    let o = count(&files, &dir.join("config"), &["--config", s(&config)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary = json(&dir.join("config/summary.json"));
+    assert_eq!((summary["accepted"].as_u64(), summary["led_size"]["source"].as_str()), (Some(0), Some("config")));
+}
+
+#[test]
+fn a_damaged_frame_is_rejected_with_its_reason_and_counting_goes_on() {
+    let dir = scratch("damaged");
+    let run = recorded_run(&dir);
+    let frames = dir.join("frames");
+    let o = kilobee(&["render", s(&run), "--out", s(&frames), "--width", "960", "--height", "540", "--every", "4000"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut files = frames_in(&frames);
+    assert_eq!(files.len(), 7);
+    // Frame 2 cut at 60%, frame 4 not an image at all.
+    let whole = std::fs::read(&files[2]).unwrap();
+    let cut = dir.join("cut.jpg");
+    std::fs::write(&cut, &whole[..whole.len() * 6 / 10]).unwrap();
+    let junk = dir.join("junk.jpg");
+    std::fs::write(&junk, b"not an image").unwrap();
+    files[2] = s(&cut).to_string();
+    files[4] = s(&junk).to_string();
+    let out = dir.join("counted");
+    let o = count(&files, &out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("2 unreadable"), "{}", String::from_utf8_lossy(&o.stdout));
+    let counts = std::fs::read_to_string(out.join("counts.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = counts.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 7);
+    assert_eq!(&rows[2][2..8], &["0", "0", "0", "0", "0", "false"]);
+    assert!(rows[2][8].starts_with("unreadable: ") && rows[2][8].contains("cut.jpg: a truncated JPEG"), "{counts}");
+    assert!(rows[4][8].starts_with("unreadable: ") && rows[4][8].contains("junk.jpg"), "{counts}");
+    for i in [0, 1, 3, 5, 6] {
+        assert_eq!((rows[i][7], rows[i][8]), ("true", ""), "frame {i}: {counts}");
+    }
+    let summary = json(&out.join("summary.json"));
+    assert_eq!((summary["damaged"].as_u64(), summary["accepted"].as_u64()), (Some(2), Some(5)));
+    assert_eq!(summary["rejected_windows"], serde_json::json!([2, 4]));
+    // 2 of 7 rejected: not more than a few, so no advice; only the scale's line.
+    assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));
+    // analyse reads counts.csv with its reason column, leaving the damaged frames out.
+    let o = kilobee(&["analyse", s(&out.join("counts.csv")), "--n", "35", "--transient", "1"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("left out 2 rejected frames"), "{}", stderr(&o));
+
+    // A file not there is a typo, wherever it is: exit 2 before counting, nothing written.
+    let mut typo = files.clone();
+    typo[5] = s(&dir.join("frame_00005.jpg")).to_string();
+    let o = count(&typo, &dir.join("typo"), &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).trim().ends_with("frame_00005.jpg: no such file"), "{}", stderr(&o));
+    assert!(!dir.join("typo").exists());
+    // The first frame is needed for the region: damaged, it stops the count.
+    files.swap(0, 2);
+    let o = count(&files, &dir.join("first"), &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("cut.jpg: a truncated JPEG"), "{}", stderr(&o));
+    assert!(!dir.join("first").exists());
+}
+
+#[test]
+fn render_refuses_rows_that_cannot_be_the_run() {
+    let dir = scratch("render-refuses");
+    let run = recorded_run(&dir);
+    let text = std::fs::read_to_string(run.join("trajectory.csv")).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 1 + 31 * 35);
+    let last: Vec<String> = lines[lines.len() - 35..].iter().map(|l| l.to_string()).collect();
+    let at = |l: &str, from: &str, to: &str| l.replacen(from, to, 1);
+    let cases: Vec<(&str, Vec<String>, String)> = vec![
+        (
+            "stray replicate",
+            vec![at(lines[100], "0,", "1,")],
+            format!("trajectory.csv:{}: replicate 1: allowed [0, 0], the run's replicates = 1", lines.len() + 1),
+        ),
+        (
+            "loop off the grid",
+            last.iter().map(|l| at(l, "0,24000,", "0,24400,")).collect(),
+            format!(
+                "trajectory.csv:{}: loop 24400 of replicate 0: allowed a multiple of record.trajectory_every = 800",
+                lines.len() + 1
+            ),
+        ),
+        (
+            "a frame after a gap",
+            last.iter().map(|l| at(l, "0,24000,", "0,26400,")).collect(),
+            format!("trajectory.csv:{}: loop 26400 after loop 24000 of replicate 0: allowed 24800", lines.len() + 1),
+        ),
+        (
+            "duplicated rows",
+            last.clone(),
+            // Caught by the trajectory reader, at the frame's first row.
+            format!("trajectory.csv:{}: robot 0 twice in loop 24000 of replicate 0", lines.len() - 34),
+        ),
+    ];
+    for (what, extra, want) in cases {
+        let bad = dir.join(what.replace(' ', "-"));
+        std::fs::create_dir_all(&bad).unwrap();
+        for f in ["scenario.toml", "summary.json", "timeseries.csv", "detections.csv"] {
+            if run.join(f).exists() {
+                std::fs::copy(run.join(f), bad.join(f)).unwrap();
+            }
+        }
+        std::fs::write(bad.join("trajectory.csv"), format!("{text}{}\n", extra.join("\n"))).unwrap();
+        let frames = bad.join("frames");
+        let o = kilobee(&["render", s(&bad), "--out", s(&frames), "--width", "320", "--height", "240"]);
+        assert_eq!(o.status.code(), Some(2), "{what}: {}", stderr(&o));
+        assert_eq!(stderr(&o).lines().count(), 1, "{what}: {}", stderr(&o));
+        assert!(stderr(&o).contains(&want), "{what}: {} (want {want})", stderr(&o));
+        assert!(!frames.exists(), "{what}: nothing written");
+    }
+    let o = kilobee(&["render", s(&run), "--out", s(&dir.join("r1")), "--replicate", "1"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--replicate = 1: allowed [0, 0] (the run's replicates = 1)"), "{}", stderr(&o));
 }
