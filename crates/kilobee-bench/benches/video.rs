@@ -1,6 +1,8 @@
 //! Frames counted per second at 1920x1080 on one core: the study's 35-robot
 //! swarm rendered in the dark, compressed as JPEG at quality 75 (about the
-//! study's footage), then decoded and counted; and counting alone.
+//! study's footage), then decoded and counted; counting alone; and the LED
+//! scale estimated from 8 such frames (what `kilobee count` does first when
+//! no `--led-size` is given), at the default LED size and at 4 times it.
 
 use divan::{Bencher, black_box};
 use kilobee_kilobots::params::Params;
@@ -12,6 +14,7 @@ use kilobee_video::count::{Config, Counter};
 use kilobee_video::frames;
 use kilobee_video::render::{RenderParams, Robot, Scene, render};
 use kilobee_video::roi::Roi;
+use kilobee_video::scale::{ESTIMATE_FRAMES, estimate};
 
 fn main() {
     divan::main();
@@ -71,4 +74,18 @@ fn render_frame(bencher: Bencher) {
     bencher
         .counter(divan::counter::ItemsCount::new(1usize))
         .bench_local(|| frames::jpeg(&render(black_box(&scene), &p, 3, 0), 75).unwrap().len());
+}
+
+/// The LED scale estimated from the first 8 frames of a run, LEDs of
+/// `led_size` px (10: the default; 40: four times it).
+#[divan::bench(args = [10.0, 40.0])]
+fn estimate_scale(bencher: Bencher, led_size: f64) {
+    let robots = study_robots();
+    let scene = Scene { arena_radius: 20.0, bot_diameter: 3.3, robots: &robots };
+    let p = RenderParams { led_size, ..Default::default() };
+    let frames: Vec<_> = (0..ESTIMATE_FRAMES as u64)
+        .map(|k| frames::decode(&frames::jpeg(&render(&scene, &p, 3, k), 75).unwrap()).unwrap())
+        .collect();
+    let params = Config::default().detect;
+    bencher.bench_local(|| black_box(estimate(black_box(&frames), &Roi::Full, &params).led_size));
 }

@@ -27,9 +27,12 @@
 //! use kilobee_video::roi::Roi;
 //! use kilobee_video::scale::{ScaleSource, estimate};
 //!
-//! // Twelve robots filmed with LEDs of 30 px.
+//! // Twelve robots 10 cm apart, filmed with LEDs of 30 px.
 //! let robots: Vec<Robot> = (0..12)
-//!     .map(|i| Robot { id: i, x: -16.5 + 3.0 * i as f64, y: 4.0 * (i % 3) as f64 - 4.0, heading: 0.0, led: Class::Green.led() })
+//!     .map(|i| {
+//!         let (x, y) = (-15.0 + 10.0 * (i % 4) as f64, -10.0 + 10.0 * (i / 4) as f64);
+//!         Robot { id: i, x, y, heading: 0.0, led: Class::Green.led() }
+//!     })
 //!     .collect();
 //! let scene = Scene { arena_radius: 20.0, bot_diameter: 3.3, robots: &robots };
 //! let frame = render(&scene, &RenderParams { width: 960, height: 540, led_size: 30.0, ..Default::default() }, 7, 0);

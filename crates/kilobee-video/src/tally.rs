@@ -341,7 +341,7 @@ mod tests {
     #[test]
     fn rejections_have_their_reason_and_many_are_explained() {
         let acc = Acceptance::new(10, 1).unwrap();
-        let big = FrameCount { too_large: 3, ..frame([2, 2, 2, 0], Lighting::Dark) };
+        let big = FrameCount { too_large: 3, ..frame([2, 2, 2, 0], Lighting::Lit) };
         let cut = FrameCount::unreadable("f.jpg: a truncated JPEG".into());
         assert_eq!(acc.reason(&frame([3, 3, 3, 0], Lighting::Dark)), None, "9 is 10 within 1");
         assert_eq!(acc.reason(&frame([3, 3, 2, 0], Lighting::Dark)), Some(Reason::TooFew));

@@ -10,6 +10,7 @@ use kilobee_video::count_batch::{CountError, CountOptions, count_frames, find_re
 use kilobee_video::render::{RenderParams, Robot};
 use kilobee_video::render_batch::{RenderError, RenderOptions, RenderedFrame, render_trajectory};
 use kilobee_video::roi::{Roi, RoiChoice};
+use kilobee_video::scale::{LedScale, ScaleSource};
 use kilobee_video::source::{FrameFiles, FrameSource, RenderedFrames};
 use kilobee_video::tally::{Acceptance, LightingClass, Summary, count_rows};
 
@@ -89,7 +90,8 @@ fn a_rendered_run_counts_back_to_its_truth() {
     let want: Vec<bool> = drawn.iter().map(|f| f.total() == 7).collect();
     assert_eq!(accepted, want);
     let config = Config::default();
-    let summary = Summary::new(&counted, acceptance, Roi::Full, &config, 1.0);
+    let scale = LedScale::given(config.detect.led_size, ScaleSource::Given);
+    let summary = Summary::new(&counted, acceptance, Roi::Full, &config, &scale, 1.0);
     assert_eq!(summary.accepted, want.iter().filter(|&&a| a).count());
     assert_eq!(summary.lighting, LightingClass::Dark);
     let _ = std::fs::remove_dir_all(&dir);
@@ -163,15 +165,27 @@ fn progress_hears_every_frame_and_errors_name_the_frame() {
     heard.sort();
     assert_eq!(heard, (1..=6).map(|k| (k, 6)).collect::<Vec<_>>());
 
+    // A frame that cannot be read is rejected with the reason, the others counted as before.
+    let whole =
+        count_frames(&files, &Config::default(), &roi, &options, &|_, _| {}, |_, _| Ok::<(), CountError>(())).unwrap();
     paths[4] = dir.join("missing.png");
     let broken = FrameFiles::new(paths);
-    let e = count_frames(&broken, &Config::default(), &roi, &options, &|_, _| {}, |_, _| Ok::<(), CountError>(()))
-        .unwrap_err();
-    assert!(matches!(&e, CountError::Read(_)), "{e:?}");
-    assert!(e.to_string().contains("missing.png"), "{e}");
+    let counted =
+        count_frames(&broken, &Config::default(), &roi, &options, &|_, _| {}, |_, _| Ok::<(), CountError>(())).unwrap();
+    let why = counted[4].unreadable.as_deref().unwrap_or_default();
+    assert!(why.contains("missing.png"), "{why}");
+    assert_eq!((counted[4].counts, counted[4].accepted(0, 0)), ([0; 4], false));
+    assert_eq!([&counted[..4], &counted[5..]].concat(), [&whole[..4], &whole[5..]].concat());
+    // The first frame gives the region: unreadable, it is the error it was.
+    let e = find_region(&broken_first(&dir), RoiChoice::Auto).unwrap_err();
+    assert!(matches!(&e, CountError::Read(_)) && e.to_string().contains("missing.png"), "{e:?}");
     let none = FrameFiles::new(Vec::new());
     assert!(matches!(find_region(&none, RoiChoice::Auto), Err(CountError::NoFrames)));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn broken_first(dir: &Path) -> FrameFiles {
+    FrameFiles::new(vec![dir.join("missing.png")])
 }
 
 #[test]
