@@ -695,7 +695,8 @@ def analyse(counts, n=None, transient=50, best=2, bins=36, frame="pandas"):
     counts : str, path or frame
         A path to a CSV file, CSV text, or a pandas or polars frame: the
         columns of ``kilobee count``'s counts.csv (``window, frame, red,
-        green, blue, white, total, accepted``; rejected frames are left
+        green, blue, white, total, accepted, reason``, or without
+        ``reason`` as earlier versions wrote it; rejected frames are left
         out), ``window, red, green, blue``, ``window, f_0, ..``, or kilobee's
         time series (timeseries.csv, or :attr:`Result.timeseries`).
     n : int, optional
