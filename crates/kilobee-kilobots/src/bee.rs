@@ -9,6 +9,7 @@
 //! or ends at each window end with probability `1/q_j` (geometric); then the
 //! robot stops, forgets what it heard, and listens for a full window.
 
+use std::mem::size_of;
 use std::sync::Arc;
 
 use kilobee_model::{Dance, Model};
@@ -93,6 +94,33 @@ impl Bee {
     /// 0 = uncommitted, j = dancing for site j.
     pub fn site(&self) -> u8 {
         self.site
+    }
+
+    /// Windows left in a fixed dance (0 when uncommitted; unused by a
+    /// geometric dance).
+    pub fn windows_left(&self) -> u32 {
+        self.windows_left
+    }
+
+    /// Loops until the next window boundary.
+    pub fn loops_to_boundary(&self) -> u64 {
+        self.to_boundary
+    }
+
+    /// The distinct robots heard this window, with the state each
+    /// advertised first (an uncommitted robot's tally).
+    pub fn heard(&self) -> &[(u32, u8)] {
+        &self.heard
+    }
+
+    /// The dancer's random walk: its current leg and loops left in it.
+    pub fn walk(&self) -> &Walk {
+        &self.walk
+    }
+
+    /// Bytes the robot holds on the heap (its tally and last detection).
+    pub(crate) fn heap_bytes(&self) -> usize {
+        8 * self.heard.capacity() + self.last.as_ref().map_or(0, |d| size_of::<Detection>() + 4 * d.per_site.capacity())
     }
 
     /// The detection of the window that ended at the last boundary, if this

@@ -189,6 +189,15 @@ impl Collisions {
         &self.anchors
     }
 
+    /// Bytes its lists hold on the heap (a checkpoint's share of it); the
+    /// cell list, whose lengths are private to it, counted as its three
+    /// per-robot arrays and one start per robot.
+    pub(crate) fn heap_bytes(&self) -> usize {
+        let n = self.anchors.pos.len();
+        let u32s = self.first.len() + self.partners.len() + self.scratch.stamp.len() + 2 * n + 4 * n;
+        8 * self.pairs.len() + 4 * u32s + 16 * n
+    }
+
     /// The lists must be rebuilt before the next relaxation (a robot went
     /// far from its anchor, or the slots were renumbered).
     pub(crate) fn invalidate(&mut self) {

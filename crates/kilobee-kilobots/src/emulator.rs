@@ -16,7 +16,7 @@ use kilobee_model::ParamError;
 use kilobee_random::stream::StreamRng;
 
 use crate::bodies::Bodies;
-use crate::controller::{Controller, Kilo, Led, OwnClock};
+use crate::controller::{Controller, Kilo, Led, Message, OwnClock, Reception};
 use crate::medium::Medium;
 use crate::robot_model::RobotModel;
 use crate::world::World;
@@ -28,17 +28,67 @@ pub struct Emulator<C: Controller> {
     /// The ideal model's infrared channel: broadcast schedule, range, success
     /// and noise (it schedules nobody under the robot model).
     pub medium: Medium,
-    controllers: Vec<C>,
-    rngs: Vec<StreamRng>,
-    leds: Vec<Led>,
+    pub(crate) controllers: Vec<C>,
+    pub(crate) rngs: Vec<StreamRng>,
+    pub(crate) leds: Vec<Led>,
     /// Serial output of each robot's current loop: (lines, bytes).
-    printed: Vec<(u32, u32)>,
-    ticks: u64,
-    reorder_every: u64,
+    pub(crate) printed: Vec<(u32, u32)>,
+    pub(crate) ticks: u64,
+    pub(crate) reorder_every: u64,
     /// `robot.loop_s`, when the swarm was built from its parameters.
     pub(crate) loop_s: Option<f64>,
     /// The robot model's clocks and channel; `None` under the ideal model.
-    robot: Option<Box<RobotModel>>,
+    pub(crate) robot: Option<Box<RobotModel>>,
+    /// The last step's deliveries with their senders, when asked for
+    /// ([`Emulator::log_deliveries`]): the debugger's who-heard-whom.
+    pub(crate) log: Option<Log>,
+}
+
+/// The delivery log: the last step's deliveries, and while a step runs,
+/// how many deliveries were queued after each sender's broadcast.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Log {
+    pub(crate) heard: Vec<Heard>,
+    marks: Vec<(u32, usize)>,
+}
+
+/// One message delivered in the last step: sender and receiver by robot id,
+/// the message and what the receiver measured.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Heard {
+    /// The sender's id.
+    pub from: u32,
+    /// The receiver's id.
+    pub to: u32,
+    /// The message as sent.
+    pub message: Message,
+    /// The receiver's distance estimate (and raw readings under the robot
+    /// model).
+    pub reception: Reception,
+}
+
+impl Log {
+    /// Notes that the sender in slot `slot` queued its deliveries up to
+    /// `queued`.
+    #[inline]
+    fn mark(&mut self, slot: usize, queued: usize) {
+        self.marks.push((slot as u32, queued));
+    }
+
+    /// The step's deliveries, `(receiver slot, message, reception)` in the
+    /// order queued, with their senders from the marks.
+    fn fill(&mut self, ids: &[u32], deliveries: impl Iterator<Item = (u32, Message, Reception)>) {
+        self.heard.clear();
+        let mut marks = self.marks.iter().peekable();
+        for (k, (to, message, reception)) in deliveries.enumerate() {
+            while marks.peek().is_some_and(|&&(_, end)| end <= k) {
+                marks.next();
+            }
+            let from = marks.peek().map_or(u32::MAX, |&&(slot, _)| ids[slot as usize]);
+            self.heard.push(Heard { from, to: ids[to as usize], message, reception });
+        }
+        self.marks.clear();
+    }
 }
 
 impl<C: Controller> Emulator<C> {
@@ -61,6 +111,7 @@ impl<C: Controller> Emulator<C> {
             reorder_every,
             loop_s: None,
             robot: None,
+            log: None,
         };
         for i in 0..n {
             let (c, mut kilo) = e.kilo(i);
@@ -98,6 +149,7 @@ impl<C: Controller> Emulator<C> {
             reorder_every,
             loop_s: Some(step),
             robot: Some(Box::new(model)),
+            log: None,
         };
         for i in 0..n {
             let (c, mut kilo) = e.robot_kilo(i, 0.0);
@@ -172,6 +224,18 @@ impl<C: Controller> Emulator<C> {
     /// own loops are its `Kilo::ticks`).
     pub fn ticks(&self) -> u64 {
         self.ticks
+    }
+
+    /// Keeps (or stops keeping) each step's deliveries with their senders
+    /// ([`Emulator::deliveries`]). Off by default: a run pays nothing for it.
+    pub fn log_deliveries(&mut self, on: bool) {
+        self.log = on.then(Log::default);
+    }
+
+    /// The messages delivered in the last step, in delivery order (empty
+    /// unless [`Emulator::log_deliveries`] is on).
+    pub fn deliveries(&self) -> &[Heard] {
+        self.log.as_ref().map_or(&[], |l| &l.heard)
     }
 
     /// The robot bodies, by slot.
@@ -256,8 +320,14 @@ impl<C: Controller> Emulator<C> {
             if let Some(m) = c.message_tx(&mut kilo) {
                 self.medium.broadcast(&self.world, i, m);
             }
+            if let Some(log) = self.log.as_mut() {
+                log.mark(i, self.medium.queued());
+            }
         }
         let inbox = self.medium.take_inbox();
+        if let Some(log) = self.log.as_mut() {
+            log.fill(&self.world.bodies().ids, inbox.iter().copied());
+        }
         for (j, m, r) in &inbox {
             let (c, mut kilo) = self.kilo(*j as usize);
             c.message_rx(&mut kilo, m, r);
@@ -323,9 +393,15 @@ impl<C: Controller> Emulator<C> {
             if let Some(m) = message {
                 model.broadcast(&self.world, i, m, t);
             }
+            if let Some(log) = self.log.as_mut() {
+                log.mark(i, model.inbox.len());
+            }
             k += 1;
         }
         let inbox = std::mem::take(&mut model.inbox);
+        if let Some(log) = self.log.as_mut() {
+            log.fill(&self.world.bodies().ids, inbox.iter().map(|d| (d.to, d.message, d.reception)));
+        }
         let b = self.world.bodies_mut();
         for d in &inbox {
             let i = d.to as usize;
@@ -365,7 +441,7 @@ fn robot_view<'a>(
 }
 
 /// `v` reordered so that element `k` is the old `v[order[k]]`, without cloning.
-fn reorder_vec<T>(v: Vec<T>, order: &[u32]) -> Vec<T> {
+pub(crate) fn reorder_vec<T>(v: Vec<T>, order: &[u32]) -> Vec<T> {
     let mut slots: Vec<Option<T>> = v.into_iter().map(Some).collect();
     order.iter().map(|&k| slots[k as usize].take().expect("a permutation")).collect()
 }

@@ -4,6 +4,7 @@
 pub mod bee;
 pub mod bodies;
 pub mod channel;
+pub mod checkpoint;
 pub mod collision;
 pub mod contacts;
 pub mod controller;

@@ -111,6 +111,21 @@ impl Medium {
         }
     }
 
+    /// Deliveries queued so far this loop (the emulator's delivery log
+    /// tells senders apart by it).
+    pub(crate) fn queued(&self) -> usize {
+        self.inbox.len()
+    }
+
+    /// Bytes the medium holds on the heap (what a checkpoint copies): the
+    /// schedule and the scratch lists' room.
+    pub(crate) fn heap_bytes(&self) -> usize {
+        let schedule: usize = self.by_phase.iter().map(|l| 24 + 4 * l.capacity()).sum();
+        schedule
+            + self.inbox.capacity() * std::mem::size_of::<(u32, Message, Reception)>()
+            + self.scratch.capacity() * 16
+    }
+
     /// Takes this loop's deliveries: `(receiver, message, distance estimate)`.
     pub fn take_inbox(&mut self) -> Vec<(u32, Message, Reception)> {
         std::mem::take(&mut self.inbox)

@@ -323,6 +323,20 @@ impl RobotModel {
         Ok(model)
     }
 
+    /// Bytes the model holds on the heap (what a checkpoint copies): the
+    /// per-robot arrays, the broadcast wheel and the scratch lists' room.
+    pub(crate) fn heap_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let n = self.clocks.len();
+        let per_robot = size_of::<RobotDraw>() + size_of::<Clock>() + size_of::<Rates>() + size_of::<Rx>();
+        let wheel: usize = self.wheel.iter().map(|w| 24 + 16 * w.capacity()).sum();
+        n * (per_robot + size_of::<IrCalibration>())
+            + wheel
+            + 16 * self.due.capacity()
+            + 24 * self.scratch.capacity()
+            + size_of::<Delivery>() * self.inbox.capacity()
+    }
+
     /// What each robot drew, by id.
     pub fn draws(&self) -> &[RobotDraw] {
         &self.draws

@@ -40,6 +40,17 @@ pub struct Walk {
 }
 
 impl Walk {
+    /// The current leg's motion (straight or a turn; stopped before the
+    /// first).
+    pub fn leg(&self) -> Motion {
+        self.motion
+    }
+
+    /// Loops left in the current leg.
+    pub fn loops_left(&self) -> u32 {
+        self.left
+    }
+
     /// Starts a new straight run at the next tick.
     pub fn restart(&mut self) {
         self.left = 0;
@@ -80,6 +91,11 @@ pub struct WalkController {
 }
 
 impl WalkController {
+    /// The walk: its current leg and loops left in it.
+    pub fn walk(&self) -> &Walk {
+        &self.walk
+    }
+
     /// A walker with the walk of `params`, starting a straight run at its
     /// first loop (LED white, set in `setup`).
     pub fn new(params: &Params) -> Self {

@@ -9,6 +9,7 @@ use kilobee_space::{CellList, Point};
 
 use crate::bodies::Bodies;
 use crate::collision::Collisions;
+use crate::controller::Motion;
 use crate::kinematics::{Kinematics, Move};
 use crate::params::Params;
 
@@ -102,6 +103,15 @@ impl World {
         if self.collisions.refresh(&self.bodies) {
             self.bodies.renormalise_headings();
         }
+    }
+
+    /// Bytes the world holds on the heap: bodies, the kinematics' cache and
+    /// the contact solver's lists (what a checkpoint copies).
+    pub(crate) fn heap_bytes(&self) -> usize {
+        let b = &self.bodies;
+        let n = b.len();
+        let each = 16 + 16 + 8 + size_of::<Move>() + size_of::<Motion>() + 4 + 4;
+        n * (each + size_of::<Motion>() + size_of::<Move>()) + self.collisions.heap_bytes()
     }
 
     /// Storage reorders so far; slot indices change with each.

@@ -237,6 +237,31 @@ impl Instance {
         self.resident.get() == image
     }
 
+    /// Saves the region into `image` if it is resident, and marks the region
+    /// as nobody's: the robot's buffer then holds its whole image (a
+    /// checkpoint reads or writes it), and its next call copies it in.
+    ///
+    /// # Safety
+    ///
+    /// As [`Instance::make_resident`].
+    pub unsafe fn evict(&self, image: *mut u64) {
+        if self.resident.get() != image {
+            return;
+        }
+        for run in self.runs.iter() {
+            // SAFETY: the run lies in the region and in the image.
+            unsafe {
+                let (from, to) = (self.region.add(run.region), image.cast::<u8>().add(run.image));
+                move_blocks(to, from, run.blocks);
+                if run.word {
+                    let at = 16 * run.blocks;
+                    to.add(at).cast::<u64>().write_unaligned(from.add(at).cast::<u64>().read_unaligned());
+                }
+            }
+        }
+        self.resident.set(std::ptr::null_mut());
+    }
+
     /// Marks the region as nobody's if `image` is resident (its robot is
     /// going away: nothing is saved).
     pub fn release(&self, image: *mut u64) {

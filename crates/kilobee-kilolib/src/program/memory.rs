@@ -57,6 +57,26 @@ impl Memory {
         memory
     }
 
+    /// The whole block: image, host state and user data.
+    pub fn bytes(&self) -> &[u8] {
+        // SAFETY: the block allocated in `new`, `layout.size()` bytes, all
+        // initialised (zeroed).
+        unsafe { std::slice::from_raw_parts(self.block.as_ptr(), self.layout.size()) }
+    }
+
+    /// Writes `bytes` (what [`Memory::bytes`] gave) over the block, in
+    /// place: the pointers into it stay valid.
+    ///
+    /// # Panics
+    ///
+    /// When `bytes` is not the block's length.
+    pub fn put_back(&mut self, bytes: &[u8]) {
+        assert_eq!(bytes.len(), self.layout.size(), "a block of another program");
+        // SAFETY: the block, `layout.size()` bytes, disjoint from `bytes`
+        // (a saved copy).
+        unsafe { std::ptr::copy_nonoverlapping(bytes.as_ptr(), self.block.as_ptr(), bytes.len()) };
+    }
+
     /// Writes `value` into the image's pointer at region offset `offset`.
     fn set_pointer(&self, inst: &Instance, offset: usize, value: usize) {
         if let Some(at) = inst.image_offset(offset, 8) {

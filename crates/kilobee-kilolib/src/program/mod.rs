@@ -12,7 +12,7 @@ mod serial;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-pub use robot::{CRobot, led_of};
+pub use robot::{CRobot, CRobotSaved, led_of};
 pub use serial::LINE as SERIAL_LINE;
 
 use crate::KilolibError;

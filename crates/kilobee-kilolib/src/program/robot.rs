@@ -6,6 +6,7 @@
 use std::sync::Arc;
 
 use kilobee_kilobots::bee::Detection;
+use kilobee_kilobots::checkpoint::Checkpoint;
 use kilobee_kilobots::controller::{Controller, Kilo, Led, Message, Motion, Reception};
 use kilobee_kilobots::record::{Fault, Recorded, colour_class};
 use rand::Rng;
@@ -14,7 +15,7 @@ use super::Program;
 use super::instance::{self, Instance, ThreadId};
 use super::layout::{self, CMessage, Host};
 use super::memory::Memory;
-use super::serial::{self, Serial};
+use super::serial::{self, Serial, SerialSaved};
 use crate::KilolibError;
 use crate::call::{self, Callback};
 use crate::motors::Calibration;
@@ -401,6 +402,101 @@ impl Recorded for CRobot {
         });
         call::leave();
         text
+    }
+}
+
+/// A C robot's state, saved ([`Checkpoint::save`]): its memory block
+/// (image, host state, user data) and what the Rust side keeps of it.
+#[derive(Debug, Clone)]
+pub struct CRobotSaved {
+    /// The block's bytes; `None` before boot (or when it could not boot).
+    block: Option<Vec<u8>>,
+    serial: SerialSaved,
+    ticks_at: u64,
+    ticks: u32,
+    outputs: u32,
+    class: u8,
+    printed: bool,
+    flags: u8,
+    calibration: Calibration,
+    fault: Option<KilolibError>,
+    detection: Option<Detection>,
+}
+
+impl CRobot {
+    /// Whether the robot booted on another thread than this one (it then
+    /// cannot be saved or restored here: its image may be resident there).
+    fn foreign(&self) -> bool {
+        self.thread != 0 && self.thread != instance::this_thread()
+    }
+
+    /// Moves the robot's image out of the loaded program into its memory
+    /// block, which then holds its whole state.
+    fn evict(&self) {
+        if self.thread != 0 {
+            // SAFETY: booted on this thread (checked by the callers): the
+            // copy lives while the thread does; the image is this robot's.
+            unsafe { (*self.instance).evict(self.image) };
+        }
+    }
+}
+
+impl Checkpoint for CRobot {
+    type Saved = CRobotSaved;
+
+    /// On another thread than the robot's, nothing of its memory can be
+    /// read: the robot stops with [`KilolibError::ForeignThread`] (its
+    /// [`Recorded::fault`]).
+    fn save(&mut self) -> CRobotSaved {
+        let block = if self.foreign() {
+            self.cold.fault.get_or_insert(KilolibError::ForeignThread { robot: self.uid });
+            None
+        } else {
+            self.evict();
+            self.cold.memory.as_ref().map(|m| m.bytes().to_vec())
+        };
+        CRobotSaved {
+            block,
+            // SAFETY: no call into the program runs now.
+            serial: unsafe { self.cold.serial.save() },
+            ticks_at: self.ticks_at,
+            ticks: self.ticks,
+            outputs: self.outputs,
+            class: self.class,
+            printed: self.printed,
+            flags: self.flags,
+            calibration: self.cold.calibration,
+            fault: self.cold.fault.clone(),
+            detection: self.cold.detection.clone(),
+        }
+    }
+
+    /// Writes the saved block back over the robot's own (so the program's
+    /// pointers into it stay valid). On another thread, as [`CRobot::save`].
+    fn restore(&mut self, saved: &CRobotSaved) {
+        if self.foreign() {
+            self.cold.fault.get_or_insert(KilolibError::ForeignThread { robot: self.uid });
+            return;
+        }
+        self.evict();
+        if let (Some(memory), Some(block)) = (self.cold.memory.as_mut(), saved.block.as_ref()) {
+            memory.put_back(block);
+        }
+        // SAFETY: no call into the program runs now.
+        unsafe { self.cold.serial.restore(&saved.serial) };
+        self.ticks_at = saved.ticks_at;
+        self.ticks = saved.ticks;
+        self.outputs = saved.outputs;
+        self.class = saved.class;
+        self.printed = saved.printed;
+        self.flags = saved.flags;
+        self.cold.calibration = saved.calibration;
+        self.cold.fault.clone_from(&saved.fault);
+        self.cold.detection.clone_from(&saved.detection);
+    }
+
+    fn saved_bytes(saved: &CRobotSaved) -> usize {
+        std::mem::size_of::<CRobotSaved>() + saved.block.as_ref().map_or(0, Vec::len) + saved.serial.bytes()
     }
 }
 

@@ -4,6 +4,7 @@
 //! with the C side: the bytes and lines printed, the calibration tables).
 
 use std::ffi::{c_char, c_void};
+use std::mem::size_of;
 use std::ptr::NonNull;
 
 use kilobee_kilobots::controller::IrCalibration;
@@ -92,6 +93,57 @@ impl Serial {
     pub unsafe fn drain_into(&mut self, out: &mut Vec<String>) {
         // SAFETY: allocated in `new`, not otherwise borrowed outside calls.
         out.append(unsafe { &mut (*self.sink.as_ptr()).lines });
+    }
+}
+
+/// A serial port's state, saved ([`Serial::save`]): the line being printed,
+/// the counters and the whole lines not yet drained.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SerialSaved {
+    line: Box<[u8; LINE + 1]>,
+    printed: (u32, u32),
+    lines: Vec<String>,
+}
+
+impl SerialSaved {
+    /// Bytes it holds, inline and on the heap.
+    pub fn bytes(&self) -> usize {
+        size_of::<Self>() + LINE + 1 + self.lines.iter().map(|l| 24 + l.capacity()).sum::<usize>()
+    }
+}
+
+impl Serial {
+    /// The port's state now.
+    ///
+    /// # Safety
+    ///
+    /// No call into the program is running.
+    pub unsafe fn save(&self) -> SerialSaved {
+        // SAFETY: allocated in `new`, not otherwise borrowed outside calls.
+        unsafe {
+            let sink = &*self.sink.as_ptr();
+            SerialSaved {
+                line: Box::new(*self.line.as_ptr()),
+                printed: (sink.head.printed_lines, sink.head.printed_bytes),
+                lines: sink.lines.clone(),
+            }
+        }
+    }
+
+    /// Puts `saved` back, in place (the calibration tables stay: they are
+    /// the robot's for its life).
+    ///
+    /// # Safety
+    ///
+    /// No call into the program is running.
+    pub unsafe fn restore(&mut self, saved: &SerialSaved) {
+        // SAFETY: as in `save`.
+        unsafe {
+            *self.line.as_ptr() = *saved.line;
+            let sink = &mut *self.sink.as_ptr();
+            (sink.head.printed_lines, sink.head.printed_bytes) = saved.printed;
+            sink.lines.clone_from(&saved.lines);
+        }
     }
 }
 
