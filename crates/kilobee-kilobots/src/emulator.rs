@@ -259,6 +259,11 @@ impl<C: Controller> Emulator<C> {
         (&mut self.controllers, self.world.bodies())
     }
 
+    /// Each robot's random stream, in slot order.
+    pub fn streams(&self) -> &[StreamRng] {
+        &self.rngs
+    }
+
     /// LEDs in slot order.
     pub fn leds(&self) -> &[Led] {
         &self.leds

@@ -80,6 +80,15 @@ impl Program {
         self.spans.iter().map(|&(_, n)| n).sum()
     }
 
+    /// The named variables of the program's writable data (its globals and
+    /// statics, kilolib's and the host runtime's among them), as (name,
+    /// bytes), in address order; read a robot's with [`CRobot::global`].
+    pub fn variables(&self) -> Vec<(String, usize)> {
+        let mut v: Vec<(&String, &(u64, usize))> = self.image.symbols.iter().collect();
+        v.sort_by_key(|&(name, &(address, _))| (address, name));
+        v.into_iter().map(|(name, &(_, size))| (name.clone(), size)).collect()
+    }
+
     /// The loaded library.
     pub fn library(&self) -> &Path {
         &self.library

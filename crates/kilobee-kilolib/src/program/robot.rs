@@ -141,6 +141,11 @@ impl CRobot {
         self.flags & layout::OBSTACLES != 0
     }
 
+    /// The program this robot runs.
+    pub fn program(&self) -> &Arc<Program> {
+        &self.cold.program
+    }
+
     /// The robot's calibrated duties (drawn at `setup`).
     pub fn calibration(&self) -> Calibration {
         self.cold.calibration

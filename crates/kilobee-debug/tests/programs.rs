@@ -1,0 +1,136 @@
+//! C programs in a session: variables read by name, a variable's and a
+//! serial line's breakpoints against a brute-force scan, the serial log and
+//! botinfo after rewinds.
+
+use std::path::Path;
+
+use kilobee_debug::memory::Memory;
+use kilobee_debug::{Breakpoint, Session};
+use kilobee_run::{Overrides, Scenario};
+
+/// 30 still robots of `program` (robots/), no decision model (the camera
+/// counts colours), poses and botinfo every 50 loops.
+fn scenario(program: &str) -> Scenario {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots").join(program);
+    let text = format!(
+        r#"
+level = "kilobots"
+seed = 5
+[swarm]
+n = 30
+[time]
+steps = 4
+transient = 1
+[arena]
+radius = 14.0
+[decision]
+window = 400
+controller = "c"
+program = "{}"
+[record]
+trajectory_every = 50
+"#,
+        p.canonicalize().unwrap().display()
+    );
+    kilobee_run::program::load(Scenario::from_toml(&text, "programs.toml", &Overrides::default()).unwrap()).unwrap()
+}
+
+fn global(s: &mut Session, robot: u32, name: &str) -> kilobee_debug::memory::Global {
+    match s.inspect(robot).unwrap().memory {
+        Memory::C { globals } => globals.into_iter().find(|g| g.name == name).unwrap_or_else(|| panic!("{name}")),
+        m => panic!("{m:?}"),
+    }
+}
+
+/// gradient.c's hop count, `mydata->value` (the user data's first two bytes).
+fn hops(s: &mut Session, robot: u32) -> u16 {
+    let hex = global(s, robot, "mydata").hex;
+    u16::from_str_radix(&format!("{}{}", &hex[2..4], &hex[0..2]), 16).unwrap()
+}
+
+#[test]
+fn gradient_c_s_globals_read_by_name_with_their_values() {
+    let s = scenario("gradient.c");
+    let mut d = Session::new(&s, 0, 200).unwrap();
+    d.goto(600).unwrap();
+    // botinfo_text, a static of the program, holds what botinfo wrote at the
+    // last trajectory frame (loop 600): the text the run records.
+    let robot = 7;
+    let text = global(&mut d, robot, "botinfo_text");
+    assert_eq!(text.size, 32);
+    let bytes: Vec<u8> = (0..32).map(|i| u8::from_str_radix(&text.hex[2 * i..2 * i + 2], 16).unwrap()).collect();
+    let shown = String::from_utf8(bytes.split(|&b| b == 0).next().unwrap().to_vec()).unwrap();
+    let i = d.inspect(robot).unwrap();
+    assert_eq!(Some(shown.clone()), i.botinfo);
+    assert_eq!(shown, format!("gradient {}", hops(&mut d, robot)));
+    // The seed holds 0 and shows white; the runtime's variables are left out.
+    assert_eq!(hops(&mut d, 0), 0);
+    assert_eq!(d.inspect(0).unwrap().led, "white");
+    let Memory::C { globals } = d.inspect(0).unwrap().memory else { panic!() };
+    assert!(globals.iter().all(|g| !g.name.starts_with("kilo")), "{globals:?}");
+    // Inspecting (and its botinfo call) changed nothing.
+    let before = d.digest();
+    d.inspect(robot).unwrap();
+    assert_eq!(d.digest(), before);
+}
+
+#[test]
+fn a_variable_breakpoint_stops_where_a_scan_first_sees_the_value() {
+    let s = scenario("gradient.c");
+    // The first loop at which each robot has a hop count (value < 0xffff,
+    // its high byte then 0 in a swarm of 30).
+    let mut scan = Session::new(&s, 0, 1_000_000).unwrap();
+    let mut first = [None; 30];
+    while scan.loop_index() < 1600 && first.iter().any(Option::is_none) {
+        scan.step(1).unwrap();
+        for (r, f) in first.iter_mut().enumerate() {
+            if f.is_none() && hops(&mut scan, r as u32) < 0xff {
+                *f = Some(scan.loop_index());
+            }
+        }
+    }
+    let (robot, at) = (0..30u32).filter_map(|r| first[r as usize].map(|l| (r, l))).max_by_key(|&(_, l)| l).unwrap();
+    assert!(at > 1, "robot {robot} gets its value only after loop 1");
+    let mut d = Session::new(&s, 0, 100).unwrap();
+    d.add_breakpoint(Breakpoint::Global { robot, name: "mydata[1]".into(), value: 0 }).unwrap();
+    let stop = d.run_to(1600).unwrap();
+    assert_eq!(stop.loop_index, at, "robot {robot}");
+    assert_eq!(stop.hit.unwrap().robot, robot);
+}
+
+#[test]
+fn a_serial_breakpoint_stops_at_the_first_matching_line_and_the_log_follows_rewinds() {
+    let s = scenario("timing.c");
+    let mut scan = Session::new(&s, 0, 1_000_000).unwrap();
+    let pattern = "^ticks: 3[0-9][0-9]$";
+    let re = regex_lite::Regex::new(pattern).unwrap();
+    let at = loop {
+        scan.step(1).unwrap();
+        let l = scan.loop_index();
+        if scan.inspect(2).unwrap().serial.iter().any(|line| line.loop_index == l && re.is_match(&line.text)) {
+            break l;
+        }
+        assert!(l < 1600);
+    };
+    let mut d = Session::new(&s, 0, 250).unwrap();
+    d.add_breakpoint(Breakpoint::Serial { robot: Some(2), pattern: pattern.into() }).unwrap();
+    let stop = d.run_to(1600).unwrap();
+    assert_eq!(stop.loop_index, at);
+    assert!(stop.hit.unwrap().what.contains("ticks: 3"));
+    // timing.c prints three lines every loop: its log holds them up to now,
+    // and the same after going back and forth.
+    let log = d.inspect(2).unwrap().serial;
+    assert_eq!(log.len(), 200);
+    assert_eq!(log.last().unwrap().loop_index, at);
+    d.goto(100).unwrap();
+    let back = d.inspect(2).unwrap().serial;
+    assert_eq!(back.last().unwrap().loop_index, 100);
+    assert_eq!(back.last().unwrap().text, "window: 0");
+    assert_eq!(
+        back.iter().filter(|l| l.text.starts_with("loop num")).count(),
+        66,
+        "the last 200 lines: 66 whole loops and two lines of one more"
+    );
+    d.goto(at).unwrap();
+    assert_eq!(d.inspect(2).unwrap().serial, log);
+}
