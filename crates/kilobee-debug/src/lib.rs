@@ -2,6 +2,7 @@
 #![doc = include_str!("../README.md")]
 
 pub mod breakpoint;
+pub mod browser;
 pub mod memory;
 pub mod robot;
 pub mod server;

@@ -3,6 +3,7 @@
 mod analyse;
 mod calibrate;
 mod count;
+mod debug;
 #[cfg(unix)]
 mod interrupt;
 mod mean_field;
@@ -48,6 +49,8 @@ enum Command {
     Render(render::RenderArgs),
     /// A kilobots or quenched run recorded with a trajectory as one HTML page to watch in a browser.
     View(view::ViewArgs),
+    /// One replicate of a kilobots scenario live in the browser: pause, step, rewind, breakpoints, robots' memory.
+    Debug(debug::DebugArgs),
     /// A figure (SVG and PNG) of a sweep's points.csv: quantities against a swept axis.
     Plot(plot::PlotArgs),
     /// Every analysis of the study (docs/study.md): data, figures and DIR/index.html.
@@ -228,6 +231,7 @@ where
         Command::Count(args) => count::run(args),
         Command::Render(args) => render::run(args),
         Command::View(args) => view::run(args),
+        Command::Debug(args) => debug::run(args),
         Command::Plot(args) => plot::run(args),
         Command::Reproduce(args) => reproduce::run(args),
         Command::Calibrate(args) => calibrate::run(args),

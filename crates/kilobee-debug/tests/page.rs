@@ -1,0 +1,63 @@
+//! The page in headless Chromium against a live session: step, rewind,
+//! click a robot, and its memory panel shows the values the session holds.
+
+use std::path::Path;
+
+use kilobee_debug::{Server, Session, browser};
+use kilobee_run::{Overrides, Scenario};
+
+fn gradient() -> Scenario {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/gradient.c");
+    let text = format!(
+        r#"
+level = "kilobots"
+seed = 5
+[swarm]
+n = 30
+[time]
+steps = 4
+transient = 1
+[arena]
+radius = 14.0
+[decision]
+window = 400
+controller = "c"
+program = "{}"
+[record]
+trajectory_every = 50
+"#,
+        p.canonicalize().unwrap().display()
+    );
+    kilobee_run::program::load(Scenario::from_toml(&text, "page.toml", &Overrides::default()).unwrap()).unwrap()
+}
+
+#[test]
+fn the_page_steps_rewinds_and_shows_a_clicked_robots_memory() {
+    let s = gradient();
+    // What the panel must show, from a session of its own at loop 500.
+    let mut own = Session::new(&s, 0, 100).unwrap();
+    own.goto(500).unwrap();
+    let robot = 7;
+    let kilobee_debug::memory::Memory::C { globals } = own.inspect(robot).unwrap().memory else { panic!() };
+    let expect = |name: &str| globals.iter().find(|g| g.name == name).unwrap().hex.clone();
+    let botinfo = own.inspect(robot).unwrap().botinfo.unwrap();
+
+    let server = Server::bind(0).unwrap();
+    // Forward 600 loops, one more, back 101: loop 500, then a click on robot 7.
+    let url = format!("{}#script=step:600,step:1,back:101,click:{robot}", server.url());
+    let chromium = std::thread::spawn(move || browser::dom(&url));
+    let mut session = Session::new(&s, 0, 100).unwrap();
+    server.serve(&mut session, &|| chromium.is_finished()).unwrap();
+    let dom = chromium.join().unwrap().unwrap();
+    let result = browser::result(&dom).unwrap_or_else(|| panic!("no result in {dom}"));
+    let r: serde_json::Value = serde_json::from_str(&result).unwrap();
+    assert_eq!(r["loop_index"], 500, "{r}");
+    assert_eq!(r["selected"], robot, "{r}");
+    assert!(r["robot"].as_str().unwrap().starts_with(&format!("robot {robot} (C")), "{r}");
+    // The memory table's rows: name, bytes, unsigned, signed, hex.
+    assert_eq!(r["memory"]["botinfo_text"][4], expect("botinfo_text"), "{r}");
+    assert_eq!(r["memory"]["botinfo_text"][1], "32");
+    assert_eq!(r["memory"]["mydata"][4], expect("mydata"), "{r}");
+    assert_eq!(r["botinfo"], botinfo.as_str());
+    assert_eq!(session.loop_index(), 500);
+}
