@@ -78,9 +78,9 @@ fn rewinds_exactly(s: &Scenario) {
     // Back 100 loops, then 10 single steps forward.
     d.goto(700).unwrap();
     d.goto(600).unwrap();
-    for l in 601..=610 {
+    for (l, expect) in truth.iter().enumerate().skip(601).take(10) {
         d.step(1).unwrap();
-        assert_eq!(d.digest(), truth[l], "step to {l}");
+        assert_eq!(d.digest(), *expect, "step to {l}");
     }
     // run_to back is exact too.
     d.run_to(42).unwrap();

@@ -48,7 +48,7 @@ fn rewinds_exactly(params: &Params) {
     let mut first = Vec::new();
     for _ in 0..900 {
         e.step();
-        if e.ticks() % 50 == 0 {
+        if e.ticks().is_multiple_of(50) {
             first.push(digest(&mut e));
         }
     }
@@ -57,7 +57,7 @@ fn rewinds_exactly(params: &Params) {
     let mut again = Vec::new();
     for _ in 0..900 {
         e.step();
-        if e.ticks() % 50 == 0 {
+        if e.ticks().is_multiple_of(50) {
             again.push(digest(&mut e));
         }
     }
