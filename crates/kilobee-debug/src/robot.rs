@@ -128,11 +128,14 @@ impl Checkpoint for Robot {
     }
 
     fn saved_bytes(saved: &RobotSaved) -> usize {
-        match saved {
-            RobotSaved::Bee(s) => Bee::saved_bytes(s),
-            RobotSaved::Walk(s) => WalkController::saved_bytes(s),
-            RobotSaved::C(s) => CRobot::saved_bytes(s),
-        }
+        use std::mem::size_of;
+        // The enum is as large as its largest variant, whichever it holds.
+        let heap = match saved {
+            RobotSaved::Bee(s) => Bee::saved_bytes(s) - size_of::<Bee>(),
+            RobotSaved::Walk(s) => WalkController::saved_bytes(s) - size_of::<WalkController>(),
+            RobotSaved::C(s) => CRobot::saved_bytes(s) - size_of::<CRobotSaved>(),
+        };
+        size_of::<RobotSaved>() + heap
     }
 }
 
