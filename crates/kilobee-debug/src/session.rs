@@ -31,6 +31,11 @@ use crate::robot::{self, Robot, RobotSaved};
 /// costs 1/1000 of a loop's work per loop (docs/debug.md has the figures).
 pub const CHECKPOINT_EVERY: u64 = 1000;
 
+/// Serial lines a session keeps by default (all robots together): beyond
+/// it the oldest half is dropped, so a program that prints every loop does
+/// not fill the memory (about 100 MB at most).
+pub const SERIAL_LOG_LINES: usize = 1_000_000;
+
 /// A line a robot printed.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub struct Line {
@@ -175,8 +180,10 @@ pub struct Session {
     prints: bool,
     ir_range: f64,
     loop_s: f64,
-    /// Every line printed, in loop order, up to loop `horizon`.
+    /// The lines printed, in loop order, up to loop `horizon` (the last
+    /// `log_limit` to `log_limit / 2` of them).
     log: Vec<Line>,
+    log_limit: usize,
     horizon: u64,
     /// This loop's lines (robot id, line).
     now_lines: Vec<(u32, String)>,
@@ -222,6 +229,7 @@ impl Session {
             ir_range,
             loop_s: p.robot.loop_s,
             log: Vec::new(),
+            log_limit: SERIAL_LOG_LINES,
             horizon: 0,
             now_lines: Vec::new(),
             breakpoints: Vec::new(),
@@ -229,6 +237,18 @@ impl Session {
         };
         s.advance()?;
         Ok(s)
+    }
+
+    /// Keeps at most `lines` serial lines (default [`SERIAL_LOG_LINES`]):
+    /// past them the oldest are dropped, down to half.
+    pub fn with_log_limit(mut self, lines: usize) -> Self {
+        self.log_limit = lines.max(2);
+        self
+    }
+
+    /// Serial lines held.
+    pub fn log_lines(&self) -> usize {
+        self.log.len()
     }
 
     /// The current loop.
@@ -283,6 +303,9 @@ impl Session {
                 });
                 self.log.extend(lines);
                 self.horizon = l + 1;
+                if self.log.len() > self.log_limit {
+                    self.log.drain(..self.log.len() - self.log_limit / 2);
+                }
             }
             if self.frames_every > 0 && l.is_multiple_of(self.frames_every) {
                 for c in self.e.controllers_mut() {

@@ -134,3 +134,20 @@ fn a_serial_breakpoint_stops_at_the_first_matching_line_and_the_log_follows_rewi
     d.goto(at).unwrap();
     assert_eq!(d.inspect(2).unwrap().serial, log);
 }
+
+#[test]
+fn the_serial_log_keeps_the_newest_lines_within_its_limit() {
+    let s = scenario("timing.c");
+    // 30 robots print 3 lines a loop: 90 a loop, 18,090 in loops 0..=200.
+    let mut d = Session::new(&s, 0, 100).unwrap().with_log_limit(1000);
+    let mut all = Session::new(&s, 0, 100).unwrap();
+    for l in [50, 120, 200] {
+        d.goto(l).unwrap();
+        all.goto(l).unwrap();
+        assert!(d.log_lines() <= 1000 && d.log_lines() >= 500, "{}", d.log_lines());
+        // The newest lines are the same as those of an unlimited log.
+        let (kept, full) = (d.inspect(4).unwrap().serial, all.inspect(4).unwrap().serial);
+        assert_eq!(kept[kept.len() - 10..], full[full.len() - 10..]);
+    }
+    assert_eq!(all.log_lines(), 201 * 90);
+}
