@@ -109,12 +109,12 @@ impl Observer for Poses {
     }
 }
 
-fn matches_the_run(s: &Scenario) {
+fn matches_the_run(s: &Scenario, last_loop: u64) {
     let replicate = 1;
     let mut run = Poses::default();
     kilobee_run::run::replicate(s, replicate, Wants::ALL, &mut run).unwrap();
     let last = run.0.last().unwrap().loop_index;
-    assert_eq!(last, 6 * 200);
+    assert_eq!(last, last_loop);
     let mut d = Session::new(s, replicate, 300).unwrap();
     for frame in run.0.chunk_by(|a, b| a.loop_index == b.loop_index) {
         let l = frame[0].loop_index;
@@ -136,8 +136,22 @@ fn matches_the_run(s: &Scenario) {
 
 #[test]
 fn a_session_is_the_replicate_kilobee_run_records_at_every_recorded_loop() {
-    matches_the_run(&scenario(None));
-    matches_the_run(&scenario(Some("bee.c")));
+    matches_the_run(&scenario(None), 6 * 200);
+    matches_the_run(&scenario(Some("bee.c")), 6 * 200);
+}
+
+#[test]
+fn a_session_of_robot_groups_is_the_replicate_kilobee_run_records() {
+    // The study's set-up: a beacon and two relays at fixed places, 35 bees
+    // of bee.c among them; two windows, poses every 100 loops.
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/study-setup.toml");
+    let text = std::fs::read_to_string(&file)
+        .unwrap()
+        .replace("steps = 200", "steps = 2")
+        .replace("transient = 50", "transient = 1")
+        + "\n[record]\ntrajectory_every = 100\n";
+    let s = Scenario::from_toml(&text, &file.display().to_string(), &Overrides::default()).unwrap();
+    matches_the_run(&kilobee_run::program::load(s).unwrap(), 2 * 800);
 }
 
 /// The first loop after `from` at which `holds` is true of a fresh
