@@ -12,7 +12,7 @@ mod serial;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-pub use robot::{CRobot, led_of};
+pub use robot::{CRobot, CRobotSaved, led_of};
 pub use serial::LINE as SERIAL_LINE;
 
 use crate::KilolibError;
@@ -78,6 +78,15 @@ impl Program {
     /// `kilo_ticks`, which every call sets).
     pub fn swapped(&self) -> usize {
         self.spans.iter().map(|&(_, n)| n).sum()
+    }
+
+    /// The named variables of the program's writable data (its globals and
+    /// statics, kilolib's and the host runtime's among them), as (name,
+    /// bytes), in address order; read a robot's with [`CRobot::global`].
+    pub fn variables(&self) -> Vec<(String, usize)> {
+        let mut v: Vec<(&String, &(u64, usize))> = self.image.symbols.iter().collect();
+        v.sort_by_key(|&(name, &(address, _))| (address, name));
+        v.into_iter().map(|(name, &(_, size))| (name.clone(), size)).collect()
     }
 
     /// The loaded library.
