@@ -24,6 +24,11 @@ pub struct Global {
     pub unsigned: Option<u64>,
     /// Read as a little-endian two's complement integer (sizes 1, 2 and 4).
     pub signed: Option<i64>,
+    /// A C string (a `char` array): the printable ASCII text up to the
+    /// first NUL, when every byte before it is printable and there is one;
+    /// only for sizes other than 1, 2 and 4 (those read as integers), and
+    /// never for `mydata` (a struct).
+    pub text: Option<String>,
 }
 
 impl Global {
@@ -42,7 +47,20 @@ impl Global {
             }
             _ => (None, None),
         };
-        Global { name: name.to_string(), size: bytes.len(), hex, unsigned, signed }
+        let text = match unsigned {
+            Some(_) => None,
+            None => {
+                let s = bytes.iter().position(|&b| b == 0).map(|end| &bytes[..end]);
+                s.filter(|s| !s.is_empty() && s.iter().all(|b| (0x20..0x7f).contains(b)))
+                    .map(|s| String::from_utf8_lossy(s).into_owned())
+            }
+        };
+        Global { name: name.to_string(), size: bytes.len(), hex, unsigned, signed, text }
+    }
+
+    /// Kilombo's user data: a struct, never read as text.
+    fn user_data(name: &str, bytes: &[u8]) -> Self {
+        Global { text: None, ..Global::new(name, bytes) }
     }
 
     /// Whether the variable holds `value`, read unsigned or signed.
@@ -79,7 +97,7 @@ pub fn globals(c: &CRobot) -> Vec<Global> {
         .collect();
     let userdata = c.userdata();
     if !userdata.is_empty() {
-        out.push(Global::new("mydata", &userdata));
+        out.push(Global::user_data("mydata", &userdata));
     }
     out
 }
@@ -93,7 +111,7 @@ pub fn global(c: &CRobot, name: &str) -> Option<Global> {
     }
     if name == "mydata" {
         let userdata = c.userdata();
-        return (!userdata.is_empty()).then(|| Global::new(name, &userdata));
+        return (!userdata.is_empty()).then(|| Global::user_data(name, &userdata));
     }
     own(name).then(|| c.global(name).map(|bytes| Global::new(name, &bytes))).flatten()
 }
@@ -166,6 +184,14 @@ mod tests {
         let g = Global::new("d", &[1, 2, 3]);
         assert_eq!((g.unsigned, g.signed, g.hex.as_str(), g.size), (None, None, "010203", 3));
         assert!(!g.holds(0x030201));
+        assert_eq!(g.text, None);
+        // A char array: its text up to the NUL; not without one, nor with
+        // bytes that do not print, nor for an integer's size.
+        assert_eq!(Global::new("e", b"gradient 3\0\0\xff").text.as_deref(), Some("gradient 3"));
+        assert_eq!(Global::new("f", b"abc").text, None);
+        assert_eq!(Global::new("g", b"a\x01c\0").text, None);
+        assert_eq!(Global::new("h", b"\0\0\0\0\0").text, None);
+        assert_eq!(Global::new("i", b"ab\0\0").text, None);
     }
 
     #[test]

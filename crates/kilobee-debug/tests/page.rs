@@ -40,6 +40,7 @@ fn the_page_steps_rewinds_and_shows_a_clicked_robots_memory() {
     let robot = 7;
     let kilobee_debug::memory::Memory::C { globals } = own.inspect(robot).unwrap().memory else { panic!() };
     let expect = |name: &str| globals.iter().find(|g| g.name == name).unwrap().hex.clone();
+    let text = globals.iter().find(|g| g.name == "botinfo_text").unwrap().text.clone().expect("botinfo_text is text");
     let botinfo = own.inspect(robot).unwrap().botinfo.unwrap();
 
     let server = Server::bind(0).unwrap();
@@ -54,8 +55,10 @@ fn the_page_steps_rewinds_and_shows_a_clicked_robots_memory() {
     assert_eq!(r["loop_index"], 500, "{r}");
     assert_eq!(r["selected"], robot, "{r}");
     assert!(r["robot"].as_str().unwrap().starts_with(&format!("robot {robot} (C")), "{r}");
-    // The memory table's rows: name, bytes, unsigned, signed, hex.
-    assert_eq!(r["memory"]["botinfo_text"][4], expect("botinfo_text"), "{r}");
+    // The memory table's rows: name, bytes, unsigned, signed, then a C
+    // string's text or the bytes in hex.
+    assert_eq!(r["memory"]["botinfo_text"][4], format!("\"{text}\""), "{r}");
+    assert!(botinfo.starts_with(&text), "{text} / {botinfo}");
     assert_eq!(r["memory"]["botinfo_text"][1], "32");
     assert_eq!(r["memory"]["mydata"][4], expect("mydata"), "{r}");
     assert_eq!(r["botinfo"], botinfo.as_str());
