@@ -12,7 +12,6 @@ pub use breakpoint::Breakpoint;
 pub use server::Server;
 pub use session::{CHECKPOINT_EVERY, Session};
 
-use kilobee_kilobots::swarm::BuildError;
 use kilobee_model::ParamError;
 use thiserror::Error;
 
@@ -31,9 +30,6 @@ pub enum DebugError {
     /// A value out of its allowed range (a loop, a robot id, a flag).
     #[error(transparent)]
     Param(#[from] ParamError),
-    /// The swarm could not be built.
-    #[error(transparent)]
-    Build(#[from] BuildError),
     /// A robot's program stopped working.
     #[error("robot {robot}'s program failed: {message}")]
     Program {
@@ -42,6 +38,9 @@ pub enum DebugError {
         /// Why.
         message: String,
     },
+    /// The swarm could not be built (placement, parameters).
+    #[error(transparent)]
+    Run(Box<kilobee_run::RunError>),
     /// The server could not bind or answer.
     #[error("debug server: {0}")]
     Io(#[from] std::io::Error),

@@ -83,6 +83,46 @@ fn with_swarm<J: WithSwarm>(scenario: &Scenario, replicate: u64, job: J) -> Resu
     }
 }
 
+/// Replicate `replicate`'s swarm with every robot's controller a [`Mixed`],
+/// whatever the scenario's controller: the swarm [`with_swarm`] builds, from
+/// the same calls and streams (a test of `kilobee-debug` compares them at
+/// every recorded loop), in one type a debugger can hold.
+///
+/// # Errors
+///
+/// [`RunError::ProgramNotLoaded`] when a C program is not loaded, or the
+/// swarm cannot be built.
+pub fn mixed_swarm(scenario: &Scenario, replicate: u64) -> Result<Emulator<Mixed>, RunError> {
+    if scenario.has_groups() {
+        return groups(scenario, replicate);
+    }
+    let p = scenario.kilobots();
+    let (seed, arena) = (scenario.seed(), scenario.arena());
+    let positions = scenario.positions().map(|p| p.points.as_slice());
+    let n = scenario.swarm().n();
+    let initial = || swarm::initial_states(scenario.swarm(), positions.is_some(), seed, replicate);
+    Ok(match p.decision.controller {
+        ControllerKind::Bee => {
+            let settings = BeeSettings::new(scenario.model().expect("validated: a bee swarm has a model"), p);
+            let states = initial();
+            swarm::programs(n, arena, positions, p, seed, replicate, |i| {
+                Mixed::Bee(Bee::new(settings.clone(), states[i as usize]))
+            })?
+        }
+        ControllerKind::Walk => {
+            swarm::programs(n, arena, positions, p, seed, replicate, |_| Mixed::Walk(WalkController::new(p)))?
+        }
+        ControllerKind::C => {
+            let program = scenario.program().ok_or(RunError::ProgramNotLoaded)?;
+            let states = colour_states(scenario, p.decision.led_states);
+            let initial = initial();
+            swarm::programs(n, arena, positions, p, seed, replicate, |i| {
+                Mixed::C(CRobot::new(program.clone(), p.robot.loop_s, states).with_initial_state(initial[i as usize]))
+            })?
+        }
+    })
+}
+
 /// The state a C robot is counted in for each camera colour class: its
 /// `led_states`, or the class itself in a run without a model.
 fn colour_states(scenario: &Scenario, led_states: LedStates) -> [u8; 8] {

@@ -7,7 +7,7 @@ pub mod files;
 pub mod fingerprint;
 pub mod host;
 pub mod kilobots;
-mod mixed;
+pub mod mixed;
 pub mod mutants;
 pub mod output;
 pub mod percolation;

@@ -1,15 +1,19 @@
 //! The controller of a swarm of several groups ([`crate::scenario`]'s
 //! `[[group]]` tables): each robot runs its group's controller, so one
-//! emulator holds Rust bees, walkers and C programs side by side.
+//! emulator holds Rust bees, walkers and C programs side by side. The
+//! debugger (`kilobee-debug`) runs every swarm with it
+//! ([`crate::kilobots::mixed_swarm`]), and saves and restores it
+//! ([`Checkpoint`]).
 
 use kilobee_kilobots::bee::{Bee, Detection};
+use kilobee_kilobots::checkpoint::Checkpoint;
 use kilobee_kilobots::controller::{Controller, Kilo, Message, Reception};
 use kilobee_kilobots::record::{Fault, Recorded};
 use kilobee_kilobots::walk::WalkController;
-use kilobee_kilolib::program::CRobot;
+use kilobee_kilolib::program::{CRobot, CRobotSaved};
 
 /// One robot's controller in a swarm of groups.
-pub(crate) enum Mixed {
+pub enum Mixed {
     /// The Rust bee decision rule.
     Bee(Bee),
     /// The persistent random walk alone.
@@ -83,6 +87,67 @@ impl Recorded for Mixed {
 
     fn botinfo(&mut self) -> Option<String> {
         each!(self, c => c.botinfo())
+    }
+}
+
+/// A robot's saved state ([`Checkpoint`]).
+#[derive(Debug)]
+pub enum MixedSaved {
+    /// A bee's.
+    Bee(Bee),
+    /// A walker's.
+    Walk(WalkController),
+    /// A C robot's memory and host state.
+    C(CRobotSaved),
+}
+
+impl Checkpoint for Mixed {
+    type Saved = MixedSaved;
+
+    fn save(&mut self) -> MixedSaved {
+        match self {
+            Mixed::Bee(c) => MixedSaved::Bee(c.save()),
+            Mixed::Walk(c) => MixedSaved::Walk(c.save()),
+            Mixed::C(c) => MixedSaved::C(c.save()),
+        }
+    }
+
+    /// # Panics
+    ///
+    /// When `saved` is another kind of controller's (a checkpoint of
+    /// another swarm).
+    fn restore(&mut self, saved: &MixedSaved) {
+        match (self, saved) {
+            (Mixed::Bee(c), MixedSaved::Bee(s)) => c.restore(s),
+            (Mixed::Walk(c), MixedSaved::Walk(s)) => c.restore(s),
+            (Mixed::C(c), MixedSaved::C(s)) => c.restore(s),
+            _ => panic!("a checkpoint of another swarm"),
+        }
+    }
+
+    fn saved_bytes(saved: &MixedSaved) -> usize {
+        use std::mem::size_of;
+        // The enum is as large as its largest variant, whichever it holds.
+        let heap = match saved {
+            MixedSaved::Bee(s) => Bee::saved_bytes(s) - size_of::<Bee>(),
+            MixedSaved::Walk(s) => WalkController::saved_bytes(s) - size_of::<WalkController>(),
+            MixedSaved::C(s) => CRobot::saved_bytes(s) - size_of::<CRobotSaved>(),
+        };
+        size_of::<MixedSaved>() + heap
+    }
+}
+
+impl Mixed {
+    /// A short name of the controller: `bee`, `walk`, or `C (LIBRARY)`.
+    pub fn kind(&self) -> String {
+        match self {
+            Mixed::Bee(_) => "bee".into(),
+            Mixed::Walk(_) => "walk".into(),
+            Mixed::C(c) => {
+                let library = c.program().library();
+                format!("C ({})", library.file_name().unwrap_or_default().to_string_lossy())
+            }
+        }
     }
 }
 

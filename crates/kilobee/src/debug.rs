@@ -51,7 +51,8 @@ fn session_error(e: DebugError) -> anyhow::Error {
     match e {
         DebugError::Param(p) => bad_param(p, &["replicate", "checkpoint_every"]),
         DebugError::Level { .. } | DebugError::ProgramNotLoaded => bad(e.to_string()),
-        DebugError::Build(b) => bad(b.to_string()),
+        // As `kilobee run` words and classes it (a placement is bad input).
+        DebugError::Run(r) => anyhow::Error::new(*r),
         e => anyhow::Error::new(e),
     }
 }
