@@ -1,34 +1,12 @@
 //! The page in headless Chromium against a live session: step, rewind,
 //! click a robot, and its memory panel shows the values the session holds.
 
-use std::path::Path;
-
 use kilobee_debug::{Server, Session, browser};
-use kilobee_run::{Overrides, Scenario};
 
-fn gradient() -> Scenario {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/gradient.c");
-    let text = format!(
-        r#"
-level = "kilobots"
-seed = 5
-[swarm]
-n = 30
-[time]
-steps = 4
-transient = 1
-[arena]
-radius = 14.0
-[decision]
-window = 400
-controller = "c"
-program = "{}"
-[record]
-trajectory_every = 50
-"#,
-        p.canonicalize().unwrap().display()
-    );
-    kilobee_run::program::load(Scenario::from_toml(&text, "page.toml", &Overrides::default()).unwrap()).unwrap()
+mod common;
+
+fn gradient() -> kilobee_run::Scenario {
+    common::scenario("gradient.c")
 }
 
 #[test]

@@ -2,38 +2,12 @@
 //! serial line's breakpoints against a brute-force scan, the serial log and
 //! botinfo after rewinds.
 
-use std::path::Path;
-
 use kilobee_debug::memory::Memory;
 use kilobee_debug::{Breakpoint, Session};
-use kilobee_run::{Overrides, Scenario};
 
-/// 30 still robots of `program` (robots/), no decision model (the camera
-/// counts colours), poses and botinfo every 50 loops.
-fn scenario(program: &str) -> Scenario {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots").join(program);
-    let text = format!(
-        r#"
-level = "kilobots"
-seed = 5
-[swarm]
-n = 30
-[time]
-steps = 4
-transient = 1
-[arena]
-radius = 14.0
-[decision]
-window = 400
-controller = "c"
-program = "{}"
-[record]
-trajectory_every = 50
-"#,
-        p.canonicalize().unwrap().display()
-    );
-    kilobee_run::program::load(Scenario::from_toml(&text, "programs.toml", &Overrides::default()).unwrap()).unwrap()
-}
+mod common;
+
+use common::scenario;
 
 fn global(s: &mut Session, robot: u32, name: &str) -> kilobee_debug::memory::Global {
     match s.inspect(robot).unwrap().memory {
