@@ -11,7 +11,9 @@ results as pandas (or polars) frames::
     kilobee.run(s, out="out/symmetric")   # also the run directory of `kilobee run`
 
 Functions: :func:`run`, :func:`sweep`, :func:`percolation`, :func:`analyse`,
-and :mod:`kilobee.mean_field` (``stationary``, ``crossover``, ``integrate``).
+:func:`debug` (a ``kilobee debug`` session, inline in Jupyter), and
+:mod:`kilobee.mean_field` (``stationary``, ``crossover``, ``integrate``).
+:meth:`Result.view` is a recorded run's replay page, inline too.
 Long calls release the GIL and stop at the next replicate on Ctrl-C. The
 wheel also installs the ``kilobee`` command (the Rust command line itself).
 
@@ -29,10 +31,12 @@ calls ``exit()`` or hangs in one call for longer than the call time limit
 and the interpreter carries on.
 """
 
+import html
 import json
 import math
 import os
 import sys
+import tempfile
 
 from . import _kilobee
 from . import mean_field
@@ -40,7 +44,7 @@ from ._kilobee import ProgramError, ScenarioError
 
 __all__ = [
     "Scenario", "ScenarioError", "ProgramError", "Result", "Analysis", "run", "sweep", "percolation", "analyse",
-    "mean_field", "__version__",
+    "debug", "DebugSession", "ReplayPage", "mean_field", "__version__",
 ]
 __version__ = _kilobee.VERSION
 
@@ -284,6 +288,8 @@ class Result:
         The extension module's columns of the run.
     frame : {"pandas", "polars", "numpy"}
         The kind of table the properties hand out.
+    source : tuple, optional
+        ``(scenario, replicates, seed, out)`` of the run, for :meth:`view`.
 
     Attributes
     ----------
@@ -299,9 +305,10 @@ class Result:
         The kind of table handed out.
     """
 
-    def __init__(self, raw, frame):
+    def __init__(self, raw, frame, source=None):
         _check_frame(frame)
         self._raw = raw
+        self._source = source
         self.frame = frame
         self.summary = json.loads(raw["summary"])
         self.level = raw["level"]
@@ -436,6 +443,49 @@ class Result:
         """
         return self._text("botinfo", "text")
 
+    def view(self, width="100%", height=700):
+        """The replay page of this run (``kilobee view``), to show inline in Jupyter.
+
+        The page is the one ``kilobee view DIR`` writes, built by the same
+        code from the run directory: ``out`` when the run wrote one,
+        otherwise a temporary directory written by a second pass of the same
+        replicates with the command's code (the same data as this Result's
+        trajectory), removed afterwards.
+
+        Parameters
+        ----------
+        width : int or str, default "100%"
+            The inline frame's width (pixels, or a CSS length).
+        height : int or str, default 700
+            The inline frame's height.
+
+        Returns
+        -------
+        ReplayPage
+            ``.html`` (the page), ``.save(path)``, and an inline frame in Jupyter.
+
+        Raises
+        ------
+        ScenarioError
+            The run has nothing to show: a level without positions, or no
+            trajectory (set ``[record] trajectory_every``), with the command's message.
+        ValueError
+            A Result not made by :func:`run`.
+        RuntimeError
+            The run directory cannot be written or read.
+        """
+        if self._source is None:
+            raise ValueError("this Result has no scenario to view: make it with kilobee.run(...)")
+        scenario, replicates, seed, out = self._source
+        if out is not None:
+            return ReplayPage(*_kilobee.view_page(os.fspath(out)), width=width, height=height)
+        # Refused before a second pass runs, in the words of `kilobee view`.
+        _kilobee.view_check(scenario.text, scenario.file)
+        with tempfile.TemporaryDirectory(prefix="kilobee-view-") as tmp:
+            run_dir = os.path.join(tmp, "run")
+            _kilobee.run_dir(scenario.text, scenario.file, run_dir, replicates, seed, None)
+            return ReplayPage(*_kilobee.view_page(run_dir), width=width, height=height)
+
     def __repr__(self):
         s = self.summary
         if self.colours is not None:
@@ -509,7 +559,235 @@ def run(scenario, replicates=None, seed=None, threads=None, frame="pandas", out=
     raw = _kilobee.run(s.text, s.file, replicates, seed, threads)
     if out is not None:
         _kilobee.run_dir(s.text, s.file, os.fspath(out), replicates, seed, threads)
-    return Result(raw, frame)
+    return Result(raw, frame, source=(s, replicates, seed, out))
+
+
+def _size(v):
+    return f"{v}px" if isinstance(v, (int, float)) else str(v)
+
+
+class ReplayPage:
+    """A run's replay page (the HTML of ``kilobee view``), shown inline in Jupyter.
+
+    Pages come from :meth:`Result.view`, not from building one by hand.
+
+    Parameters
+    ----------
+    html : str
+        The self-contained page.
+    robots : int
+        Robots in the run.
+    replicates : int
+        Replicates in the page.
+    frames : int
+        Recorded frames, every replicate together.
+    width : int or str, default "100%"
+        The inline frame's width (pixels, or a CSS length).
+    height : int or str, default 700
+        The inline frame's height.
+
+    Attributes
+    ----------
+    html, robots, replicates, frames, width, height
+        As given.
+    """
+
+    def __init__(self, html, robots, replicates, frames, width="100%", height=700):
+        self.html = html
+        self.robots = robots
+        self.replicates = replicates
+        self.frames = frames
+        self.width = width
+        self.height = height
+
+    def save(self, path):
+        """Writes the page to a file, as ``kilobee view --out PATH``.
+
+        Written beside its final name, then renamed: never a half-written page.
+
+        Parameters
+        ----------
+        path : str or path
+            The HTML file.
+
+        Returns
+        -------
+        str
+            The path written.
+
+        Raises
+        ------
+        OSError
+            The file cannot be written.
+        """
+        path = os.fspath(path)
+        fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".tmp", dir=os.path.dirname(os.path.abspath(path)))
+        try:
+            with os.fdopen(fd, "w", encoding="utf-8") as f:
+                f.write(self.html)
+            os.replace(tmp, path)
+        except BaseException:
+            if os.path.exists(tmp):
+                os.remove(tmp)
+            raise
+        return path
+
+    def _repr_html_(self):
+        # srcdoc: the page travels inside the notebook, no file or server needed.
+        return (
+            f'<iframe srcdoc="{html.escape(self.html, quote=True)}" '
+            f'style="width: {_size(self.width)}; height: {_size(self.height)}; border: 0"></iframe>'
+        )
+
+    def __repr__(self):
+        return f"<kilobee.ReplayPage: {self.robots} robots, {self.replicates} replicate(s), {self.frames} frames>"
+
+
+class DebugSession:
+    """A running ``kilobee debug`` session: one replicate behind a local page.
+
+    The session lives on a thread of this interpreter that serves the page
+    and its JSON requests on 127.0.0.1 (every request carrying the session's
+    token; docs/debug.md lists them); C programs run in this process, on that
+    thread. In Jupyter the session shows inline (an IFrame of :attr:`url`).
+    Stop it with :meth:`stop` or a ``with`` block: the port and the thread are
+    freed on return. Sessions come from :func:`debug`.
+
+    Parameters
+    ----------
+    server : object
+        The extension module's server.
+
+    Attributes
+    ----------
+    url : str
+        The page's address, token included (only it drives the session).
+    port : int
+        The port on 127.0.0.1.
+    token : str
+        The session's token (``?token=`` or the ``X-Kilobee-Token`` header).
+    """
+
+    def __init__(self, server):
+        self._server = server
+        self.url = server.url
+        self.port = server.port
+        self.token = self.url.split("token=", 1)[1]
+
+    @property
+    def running(self):
+        """Whether the server still answers.
+
+        Returns
+        -------
+        bool
+            False after :meth:`stop` or the page's quit.
+        """
+        return self._server.running
+
+    def stop(self):
+        """Ends the session: within 200 ms the server stops, and its port and thread are freed.
+
+        Stopping a stopped session does nothing.
+
+        Returns
+        -------
+        None
+
+        Raises
+        ------
+        RuntimeError
+            The server's socket had failed.
+        """
+        self._server.stop()
+
+    def show(self, width="100%", height=700):
+        """The page as an IPython IFrame, for a notebook cell's output.
+
+        Parameters
+        ----------
+        width : int or str, default "100%"
+            The frame's width (pixels, or a CSS length).
+        height : int or str, default 700
+            The frame's height.
+
+        Returns
+        -------
+        IPython.display.IFrame
+
+        Raises
+        ------
+        ImportError
+            IPython is not installed (outside Jupyter: open :attr:`url` in a browser).
+        """
+        from IPython.display import IFrame
+
+        return IFrame(self.url, width=width, height=height)
+
+    def _repr_html_(self):
+        return (
+            f'<iframe src="{html.escape(self.url, quote=True)}" '
+            f'style="width: 100%; height: 700px; border: 0"></iframe>'
+        )
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.stop()
+        return False
+
+    def __repr__(self):
+        state = "running" if self.running else "stopped"
+        return f"<kilobee.DebugSession {state} at {self.url}>"
+
+
+def debug(scenario, replicate=0, checkpoint_every=None, port=0, open=False):
+    """Starts a ``kilobee debug`` session of a kilobots scenario, served from this interpreter.
+
+    Returns at once with the session running on a background thread (the
+    interpreter stays free); show it inline in Jupyter (the session's
+    ``_repr_html_`` is an IFrame, :meth:`DebugSession.show` an IPython one)
+    or open :attr:`DebugSession.url` in a browser. Step, rewind, set
+    breakpoints and inspect robots from the page, or over its JSON requests.
+
+    Parameters
+    ----------
+    scenario : Scenario, dict or path
+        A kilobots-level scenario, as :func:`run` takes it (edits with
+        :meth:`Scenario.with_`).
+    replicate : int, default 0
+        The replicate to debug (the one ``kilobee run`` runs as that replicate).
+    checkpoint_every : int, optional
+        Loops between checkpoints of the whole swarm (a rewind replays at
+        most this many minus one loops); default the command's.
+    port : int, default 0
+        The port on 127.0.0.1 (0: a free one).
+    open : bool, default False
+        Also open the page in the system's browser.
+
+    Returns
+    -------
+    DebugSession
+        ``.url`` (with its token), ``.stop()``, ``.show()``; a context manager.
+
+    Raises
+    ------
+    TypeError
+        ``scenario`` is none of the kinds above.
+    ScenarioError
+        A refused scenario, a level other than kilobots, ``replicate`` or
+        ``checkpoint_every`` out of range, a program that does not build, a
+        port that cannot be bound: the command's one-line message, raised
+        before any thread starts.
+    """
+    s = _scenario(scenario)
+    session = DebugSession(_kilobee.debug_start(s.text, s.file, replicate, checkpoint_every, port))
+    if open:
+        import webbrowser
+
+        webbrowser.open(session.url)
+    return session
 
 
 def sweep(scenario, out, shard=None, threads=None):

@@ -625,6 +625,171 @@ fn analyse(text: &str, file: &str, n: Option<u64>, transient: usize, best: usize
     Ok(v.to_string())
 }
 
+/// A `kilobee debug` session served from a thread of this process: the
+/// session is built, driven and dropped on that thread (a swarm of C
+/// programs stays on the thread that set it up).
+#[pyclass(module = "kilobee._kilobee")]
+struct DebugServer {
+    url: String,
+    port: u16,
+    stop: Arc<AtomicBool>,
+    thread: Option<std::thread::JoinHandle<Result<(), String>>>,
+}
+
+/// A session's error as `kilobee debug` words it; bad input is ScenarioError.
+fn debug_error(e: kilobee_debug::DebugError) -> PyErr {
+    use kilobee_debug::DebugError;
+    match e {
+        DebugError::Param(_) | DebugError::Level { .. } | DebugError::ProgramNotLoaded | DebugError::Build(_) => {
+            ScenarioError::new_err(e.to_string())
+        }
+        e => PyRuntimeError::new_err(e.to_string()),
+    }
+}
+
+/// Starts a debugging session of replicate `replicate` of a kilobots
+/// scenario on 127.0.0.1:`port` (0: a free port), served by a new thread;
+/// returns once the session is built and answering.
+#[pyfunction]
+#[pyo3(signature = (text, file, replicate=0, checkpoint_every=None, port=0))]
+fn debug_start(
+    py: Python<'_>,
+    text: &str,
+    file: &str,
+    replicate: u64,
+    checkpoint_every: Option<u64>,
+    port: u16,
+) -> PyResult<DebugServer> {
+    use kilobee_debug::{DebugError, Server, Session};
+    use kilobee_model::ParamError;
+    if has_sweep(text) {
+        return Err(ScenarioError::new_err(format!("{file} has a [sweep] table: debug one of its points")));
+    }
+    let scenario = parse(text, file, None, None, None)?;
+    // Session::new's own checks, here so that bad input raises before any thread starts.
+    if scenario.level() != Level::Kilobots {
+        return Err(debug_error(DebugError::Level { level: scenario.level().name().to_string() }));
+    }
+    if replicate >= scenario.replicates() {
+        let allowed = format!("0..={} (the scenario's replicates)", scenario.replicates() - 1);
+        return Err(debug_error(ParamError::new("replicate", replicate, allowed).into()));
+    }
+    let every = checkpoint_every.unwrap_or(kilobee_debug::CHECKPOINT_EVERY);
+    if every == 0 {
+        return Err(debug_error(ParamError::new("checkpoint_every", 0, "1 or more loops").into()));
+    }
+    let scenario = kilobee_run::program::load(scenario).map_err(scenario_error)?;
+    let server = Server::bind(port).map_err(|e| ScenarioError::new_err(e.to_string()))?;
+    let (url, port) = (server.url(), server.port());
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    let (ready, built) = std::sync::mpsc::channel();
+    let thread = std::thread::spawn(move || {
+        let mut session = match Session::new(&scenario, replicate, every) {
+            Ok(s) => s,
+            Err(e) => {
+                let _ = ready.send(Err(e));
+                return Ok(());
+            }
+        };
+        let _ = ready.send(Ok(()));
+        // The server (and its port) is dropped when this thread ends.
+        server.serve(&mut session, &|| flag.load(Ordering::Relaxed)).map_err(|e| e.to_string())
+    });
+    let built = py.detach(move || built.recv());
+    match built {
+        Ok(Ok(())) => Ok(DebugServer { url, port, stop, thread: Some(thread) }),
+        Ok(Err(e)) => {
+            let _ = py.detach(|| thread.join());
+            Err(debug_error(e))
+        }
+        Err(_) => Err(PyRuntimeError::new_err("the debug session's thread ended before the session was built")),
+    }
+}
+
+impl DebugServer {
+    fn end(&mut self) -> Result<(), String> {
+        self.stop.store(true, Ordering::Relaxed);
+        let Some(t) = self.thread.take() else { return Ok(()) };
+        let served = t.join().unwrap_or_else(|_| Err("the debug session's thread panicked".into()));
+        // tiny_http closes its listener on its own accept thread a moment after
+        // the server is dropped: wait (at most 2 s) until the port refuses.
+        let addr = std::net::SocketAddr::from(([127, 0, 0, 1], self.port));
+        for _ in 0..40 {
+            if std::net::TcpStream::connect_timeout(&addr, Duration::from_millis(100)).is_err() {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        served
+    }
+}
+
+#[pymethods]
+impl DebugServer {
+    /// The page's address, token included.
+    #[getter]
+    fn url(&self) -> &str {
+        &self.url
+    }
+
+    /// The port bound on 127.0.0.1.
+    #[getter]
+    fn port(&self) -> u16 {
+        self.port
+    }
+
+    /// Whether the server still answers (the page's quit ends it too).
+    #[getter]
+    fn running(&self) -> bool {
+        self.thread.as_ref().is_some_and(|t| !t.is_finished())
+    }
+
+    /// Ends the server within 200 ms and waits for its thread and for the
+    /// port to close: the port is free on return. Stopping a stopped session does nothing.
+    fn stop(&mut self, py: Python<'_>) -> PyResult<()> {
+        py.detach(|| self.end()).map_err(PyRuntimeError::new_err)
+    }
+}
+
+impl Drop for DebugServer {
+    fn drop(&mut self) {
+        // A session dropped unstopped frees its thread and port too.
+        let _ = self.end();
+    }
+}
+
+/// The view page (`kilobee view DIR`) of the run directory `dir`, with the
+/// robots, replicates and frames it holds.
+#[pyfunction]
+fn view_page(py: Python<'_>, dir: &str) -> PyResult<(String, u64, usize, usize)> {
+    use kilobee_view::replay::ViewError;
+    let dir = std::path::PathBuf::from(dir);
+    let replay = py.detach(|| kilobee_view::replay::read(&dir)).map_err(|e| match e {
+        ViewError::Input(_) | ViewError::Trajectory(_) | ViewError::Row { .. } => ScenarioError::new_err(e.to_string()),
+        e => PyRuntimeError::new_err(e.to_string()),
+    })?;
+    let page = py.detach(|| kilobee_view::page::page(&replay));
+    let frames = replay.replicates.iter().map(|r| r.loops.len()).sum();
+    Ok((page, replay.facts.n, replay.replicates.len(), frames))
+}
+
+/// Raises ScenarioError, as `kilobee view` would for the run of this
+/// scenario, when that run has nothing to view: a level without positions,
+/// or no trajectory recorded.
+#[pyfunction]
+fn view_check(text: &str, file: &str) -> PyResult<()> {
+    let scenario = parse(text, file, None, None, None)?;
+    let facts = kilobee_view::replay::Facts::of(&scenario, file).map_err(|e| ScenarioError::new_err(e.to_string()))?;
+    if facts.every == 0 {
+        let unit = if facts.level == "kilobots" { "loops, e.g. the window" } else { "steps, e.g. 1" };
+        return Err(ScenarioError::new_err(format!(
+            "{file} has no trajectory: set `[record] trajectory_every` ({unit}) in the scenario and run it again"
+        )));
+    }
+    Ok(())
+}
+
 #[pymodule]
 fn _kilobee(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
@@ -644,5 +809,9 @@ fn _kilobee(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(percolation, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(analyse, m)?)?;
+    m.add_class::<DebugServer>()?;
+    m.add_function(wrap_pyfunction!(debug_start, m)?)?;
+    m.add_function(wrap_pyfunction!(view_page, m)?)?;
+    m.add_function(wrap_pyfunction!(view_check, m)?)?;
     Ok(())
 }

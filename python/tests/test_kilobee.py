@@ -741,7 +741,7 @@ def section(doc, title):
     return None
 
 
-NO_RAISES = {"Scenario.to_toml", "Result", "Analysis"}
+NO_RAISES = {"Scenario.to_toml", "Result", "Analysis", "DebugSession", "ReplayPage"}
 
 
 def test_every_public_function_and_class_documents_its_arguments_returns_and_raises():
