@@ -34,9 +34,12 @@ pub const IR_TABLES: [&str; 2] = ["kilo_irhigh", "kilo_irlow"];
 /// `char` and bitfields, packed structs, short enums, kilolib's `-std`),
 /// every usual warning (kept as warnings: an implicit declaration is caught
 /// at link time).
-pub const PROGRAM_FLAGS: [&str; 15] = [
+pub const PROGRAM_FLAGS: [&str; 16] = [
     "-std=gnu11",
     "-O2",
+    // Debug information for the debugger's field names and types (GCC's
+    // code is the same with and without it).
+    "-g",
     "-fPIC",
     "-fno-semantic-interposition",
     // Nothing of the program is looked up at run time but main's caller.

@@ -30,6 +30,8 @@ pub struct ImageLayout {
     pub obstacles: bool,
     /// The named variables of the image: name to (address, size).
     pub symbols: HashMap<String, (u64, usize)>,
+    /// What the program's debug information says of its data.
+    pub types: super::dwarf::Types,
 }
 
 fn load_error(e: impl std::fmt::Display) -> KilolibError {
@@ -86,7 +88,8 @@ pub fn read(path: &Path) -> Result<ImageLayout, KilolibError> {
     if !(start..end).contains(&host) {
         return Err(load_error("kilobee_h is not in the library's writable data"));
     }
-    Ok(ImageLayout { start, len: (end - start) as usize, host, boot, userdata, obstacles, symbols })
+    let types = super::dwarf::read(&file);
+    Ok(ImageLayout { start, len: (end - start) as usize, host, boot, userdata, obstacles, symbols, types })
 }
 
 /// Variables no swap needs: the C runtime's own (`completed.0`: its

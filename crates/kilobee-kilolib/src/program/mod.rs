@@ -2,6 +2,7 @@
 //! it for one robot ([`CRobot`]), each robot with its own copy of the
 //! program's writable data.
 
+mod dwarf;
 mod image;
 mod instance;
 mod layout;
@@ -12,6 +13,7 @@ mod serial;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+pub use dwarf::{ELEMENTS, Encoding, Field};
 pub use robot::{CRobot, CRobotSaved, led_of};
 pub use serial::LINE as SERIAL_LINE;
 
@@ -87,6 +89,20 @@ impl Program {
         let mut v: Vec<(&String, &(u64, usize))> = self.image.symbols.iter().collect();
         v.sort_by_key(|&(name, &(address, _))| (address, name));
         v.into_iter().map(|(name, &(_, size))| (name.clone(), size)).collect()
+    }
+
+    /// The fields of Kilombo's user data (`REGISTER_USERDATA(T)`'s `T`),
+    /// flattened, from the program's debug information (every program is
+    /// built with `-g`): empty without user data or DWARF. A field's bytes
+    /// are `CRobot::userdata()[offset..offset + size]`.
+    pub fn userdata_fields(&self) -> &[Field] {
+        &self.image.types.userdata
+    }
+
+    /// How the program's file-scope variable `name` reads, from its debug
+    /// information (`None`: not known).
+    pub fn encoding(&self, name: &str) -> Option<Encoding> {
+        self.image.types.globals.get(name).copied()
     }
 
     /// The loaded library.
