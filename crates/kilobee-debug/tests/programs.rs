@@ -16,10 +16,58 @@ fn global(s: &mut Session, robot: u32, name: &str) -> kilobee_debug::memory::Glo
     }
 }
 
-/// gradient.c's hop count, `mydata->value` (the user data's first two bytes).
+/// gradient.c's hop count, `mydata->value`, by its name from the DWARF.
 fn hops(s: &mut Session, robot: u32) -> u16 {
-    let hex = global(s, robot, "mydata").hex;
-    u16::from_str_radix(&format!("{}{}", &hex[2..4], &hex[0..2]), 16).unwrap()
+    let g = global(s, robot, "mydata.value");
+    assert_eq!((g.size, g.signed), (2, None), "a uint16_t reads unsigned only");
+    u16::try_from(g.unsigned.unwrap()).unwrap()
+}
+
+fn bytes(hex: &str) -> Vec<u8> {
+    (0..hex.len() / 2).map(|i| u8::from_str_radix(&hex[2 * i..2 * i + 2], 16).unwrap()).collect()
+}
+
+#[test]
+fn gradient_c_s_user_data_fields_are_its_bytes_at_their_offsets() {
+    let s = scenario("gradient.c");
+    let mut d = Session::new(&s, 0, 200).unwrap();
+    d.goto(600).unwrap();
+    let Memory::C { globals } = d.inspect(7).unwrap().memory else { panic!() };
+    let at = globals.iter().position(|g| g.name == "mydata").unwrap();
+    let userdata = bytes(&globals[at].hex);
+    // USERDATA { uint16_t value; message_t message; }: message_t is kilolib's
+    // packed { uint8_t data[9]; uint8_t type; uint16_t crc; }.
+    let names: Vec<&str> = globals[at + 1..].iter().map(|g| g.name.as_str()).collect();
+    let mut expected = vec!["mydata.value".to_string()];
+    expected.extend((0..9).map(|i| format!("mydata.message.data[{i}]")));
+    expected.extend(["mydata.message.type".to_string(), "mydata.message.crc".to_string()]);
+    assert_eq!(names, expected);
+    // The offsets from the DWARF of the same build (cached).
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/gradient.c");
+    let built =
+        kilobee_kilolib::compile::build(&kilobee_kilolib::compile::Source { files: vec![file], defines: vec![] });
+    let program = kilobee_kilolib::program::Program::load(&built.unwrap().library).unwrap();
+    assert_eq!(program.userdata_fields().len(), globals.len() - at - 1);
+    for (g, f) in globals[at + 1..].iter().zip(program.userdata_fields()) {
+        assert_eq!(bytes(&g.hex), userdata[f.offset..f.offset + f.size], "{}", g.name);
+        let le = userdata[f.offset..f.offset + f.size].iter().rev().fold(0u64, |v, &b| v << 8 | u64::from(b));
+        assert_eq!(g.unsigned, Some(le), "{}", g.name);
+    }
+    // Each field also reads on its own, as breakpoints read it.
+    assert_eq!(global(&mut d, 7, "mydata.message.crc"), globals[globals.len() - 1]);
+}
+
+#[test]
+fn a_program_without_user_data_has_no_mydata_rows() {
+    let s = scenario("../crates/kilobee-kilolib/tests/programs/plain.c");
+    let mut d = Session::new(&s, 0, 200).unwrap();
+    d.goto(100).unwrap();
+    let Memory::C { globals } = d.inspect(3).unwrap().memory else { panic!() };
+    assert!(globals.iter().all(|g| !g.name.starts_with("mydata")), "{globals:?}");
+    // Its own counter reads unsigned, as declared (uint16_t).
+    let loops = globals.iter().find(|g| g.name == "loops").unwrap();
+    assert_eq!((loops.size, loops.signed), (2, None));
+    assert!(loops.unsigned.unwrap() > 0);
 }
 
 #[test]
@@ -51,22 +99,26 @@ fn gradient_c_s_globals_read_by_name_with_their_values() {
 #[test]
 fn a_variable_breakpoint_stops_where_a_scan_first_sees_the_value() {
     let s = scenario("gradient.c");
-    // The first loop at which each robot has a hop count (value < 0xffff,
-    // its high byte then 0 in a swarm of 30).
+    // The first loop at which each robot has a hop count (value < 0xffff:
+    // under 0xff in a swarm of 30), and that count.
     let mut scan = Session::new(&s, 0, 1_000_000).unwrap();
     let mut first = [None; 30];
     while scan.loop_index() < 1600 && first.iter().any(Option::is_none) {
         scan.step(1).unwrap();
         for (r, f) in first.iter_mut().enumerate() {
-            if f.is_none() && hops(&mut scan, r as u32) < 0xff {
-                *f = Some(scan.loop_index());
+            let h = hops(&mut scan, r as u32);
+            if f.is_none() && h < 0xff {
+                *f = Some((scan.loop_index(), h));
             }
         }
     }
-    let (robot, at) = (0..30u32).filter_map(|r| first[r as usize].map(|l| (r, l))).max_by_key(|&(_, l)| l).unwrap();
+    let (robot, (at, value)) =
+        (0..30u32).filter_map(|r| first[r as usize].map(|l| (r, l))).max_by_key(|&(_, (l, _))| l).unwrap();
     assert!(at > 1, "robot {robot} gets its value only after loop 1");
     let mut d = Session::new(&s, 0, 100).unwrap();
-    d.add_breakpoint(Breakpoint::Global { robot, name: "mydata[1]".into(), value: 0 }).unwrap();
+    // Before it the robot holds GRADIENT_NONE, so the first loop its
+    // mydata.value is that count is the first loop it has one.
+    d.add_breakpoint(Breakpoint::Global { robot, name: "mydata.value".into(), value: i64::from(value) }).unwrap();
     let stop = d.run_to(1600).unwrap();
     assert_eq!(stop.loop_index, at, "robot {robot}");
     assert_eq!(stop.hit.unwrap().robot, robot);
