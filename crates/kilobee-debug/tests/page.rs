@@ -39,6 +39,10 @@ fn the_page_steps_rewinds_and_shows_a_clicked_robots_memory() {
     assert!(botinfo.starts_with(&text), "{text} / {botinfo}");
     assert_eq!(r["memory"]["botinfo_text"][1], "32");
     assert_eq!(r["memory"]["mydata"][4], expect("mydata"), "{r}");
+    // Its fields follow by name: the hop count, a uint16_t, unsigned only.
+    let value = globals.iter().find(|g| g.name == "mydata.value").unwrap();
+    assert_eq!(r["memory"]["mydata.value"][2], value.unsigned.unwrap().to_string(), "{r}");
+    assert_eq!(r["memory"]["mydata.value"][3], "", "{r}");
     assert_eq!(r["botinfo"], botinfo.as_str());
     assert_eq!(session.loop_index(), 500);
 }

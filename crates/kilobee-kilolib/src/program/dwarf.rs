@@ -85,10 +85,11 @@ fn read_dwarf(file: &object::File) -> Result<Types, gimli::Error> {
         let mut entries = unit.entries();
         let mut variables = Vec::new();
         while let Some(e) = entries.next_dfs()? {
-            if e.depth() == 1 && e.tag() == constants::DW_TAG_variable {
-                if let (Some(name), Some(ty)) = (c.name(e), type_of(e)) {
-                    variables.push((name, ty));
-                }
+            if e.depth() == 1
+                && e.tag() == constants::DW_TAG_variable
+                && let (Some(name), Some(ty)) = (c.name(e), type_of(e))
+            {
+                variables.push((name, ty));
             }
         }
         for (name, ty) in variables {
