@@ -640,9 +640,11 @@ struct DebugServer {
 fn debug_error(e: kilobee_debug::DebugError) -> PyErr {
     use kilobee_debug::DebugError;
     match e {
-        DebugError::Param(_) | DebugError::Level { .. } | DebugError::ProgramNotLoaded | DebugError::Build(_) => {
+        DebugError::Param(_) | DebugError::Level { .. } | DebugError::ProgramNotLoaded => {
             ScenarioError::new_err(e.to_string())
         }
+        // As kilobee.run words and classes it (a placement is bad input).
+        DebugError::Run(r) => run_error(*r),
         e => PyRuntimeError::new_err(e.to_string()),
     }
 }
