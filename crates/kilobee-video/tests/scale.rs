@@ -8,11 +8,6 @@
 //! Exactness is checked on every frame (no tolerance: the renderer's noise
 //! stream is fixed, so the frames are the same at every run).
 
-use kilobee_kilobots::params::Params;
-use kilobee_kilobots::record::{Collect, Plan, record};
-use kilobee_kilobots::swarm;
-use kilobee_model::{Dance, Model, Site, Swarm};
-use kilobee_space::Arena;
 use kilobee_video::camera::{self, Camera};
 use kilobee_video::count::{Config, FrameCount};
 use kilobee_video::count_batch::{CountError, CountOptions, count_frames, find_region};
@@ -21,27 +16,11 @@ use kilobee_video::roi::RoiChoice;
 use kilobee_video::scale::{ESTIMATE_FRAMES, ScaleSource, estimate};
 use kilobee_video::source::{FrameSource, RenderedFrames};
 
+mod common;
+
 /// The robots at 12 window boundaries of a 35-robot bee run.
 fn robots() -> Vec<Vec<Robot>> {
-    let model = Model::new(vec![Site::new(7.0, 0.3), Site::new(10.0, 0.3)], 0.6, Dance::Fixed).unwrap();
-    let swarm = Swarm::new(35, vec![5, 15, 15], 2).unwrap();
-    let params = Params::default();
-    let mut e = swarm::bees(&model, &swarm, &Arena::new(20.0, 3.3).unwrap(), None, &params, 11, 0).unwrap();
-    let window = params.decision.window;
-    let plan = Plan { trajectory_every: window, detections: false, ..Plan::windows(2, window, 11) };
-    let mut seen = Collect::default();
-    record(&mut e, &plan, &mut seen).unwrap();
-    let mut frames: Vec<Vec<Robot>> = vec![Vec::new(); 12];
-    for p in &seen.poses {
-        frames[(p.loop_index / window) as usize].push(Robot {
-            id: p.robot,
-            x: p.x,
-            y: p.y,
-            heading: p.heading,
-            led: p.led,
-        });
-    }
-    frames
+    common::emulate(35, 20.0, 11, 11).0
 }
 
 fn truth(camera: &Camera, robots: &[Vec<Robot>]) -> Vec<[u32; 4]> {
